@@ -1,0 +1,123 @@
+// nanobind module geodesia._core. Python (geodesia.eikonal) validates arguments and
+// allocates the outputs; this layer re-checks what the core relies on (shapes, dtypes,
+// contiguity) and runs the solvers with the GIL released.
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/optional.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/tuple.h>
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "isotropic.hpp"
+
+namespace nb = nanobind;
+using namespace nb::literals;
+
+namespace {
+
+template <class T>
+using CArray = nb::ndarray<T, nb::c_contig, nb::device::cpu>;
+
+void require(bool ok, const std::string& msg) {
+    if (!ok) throw std::invalid_argument(msg);
+}
+
+template <class A>
+void same_shape(const A& a, const CArray<const double>& ref, const char* name) {
+    require(a.ndim() == ref.ndim(), std::string(name) + " must have the shape of cost");
+    for (size_t k = 0; k < ref.ndim(); ++k)
+        require(a.shape(k) == ref.shape(k), std::string(name) + " must have the shape of cost");
+}
+
+template <class T>
+nb::ndarray<nb::numpy, T> to_numpy(std::unique_ptr<T[]> buf, const CArray<const double>& like) {
+    T* data = buf.release();
+    nb::capsule owner(data, [](void* q) noexcept { delete[] static_cast<T*>(q); });
+    std::vector<size_t> shape(like.ndim());
+    for (size_t k = 0; k < like.ndim(); ++k) shape[k] = like.shape(k);
+    return nb::ndarray<nb::numpy, T>(data, like.ndim(), shape.data(), owner);
+}
+
+// Returns (distance, labels or None, info); fills `state` in place.
+nb::tuple march_isotropic(CArray<const double> cost, CArray<const double> spacing,
+                          CArray<const double> seeds, CArray<const double> seed_values,
+                          std::optional<CArray<const uint8_t>> mask, CArray<const int64_t> targets,
+                          CArray<uint8_t> state, bool want_labels, int order, bool factoring,
+                          double max_distance, bool iterative, double tol, int64_t max_sweeps) {
+    const int d = static_cast<int>(cost.ndim());
+    require(d >= 1 && d <= 3, "cost must be 1-, 2- or 3-dimensional");
+    require(spacing.ndim() == 1 && static_cast<int>(spacing.shape(0)) == d,
+            "spacing must have one value per axis");
+    require(seeds.ndim() == 2 && static_cast<int>(seeds.shape(1)) == d && seeds.shape(0) > 0,
+            "seeds must have shape (n, ndim) with n >= 1");
+    require(seed_values.ndim() == 1 && seed_values.shape(0) == seeds.shape(0),
+            "seed_values must have one value per seed");
+    require(targets.ndim() == 1, "targets must be a flat index array");
+    require(order == 1 || order == 2, "order must be 1 or 2");
+    require(max_sweeps > 0, "max_sweeps must be > 0");
+    same_shape(state, cost, "state");
+    if (mask) same_shape(*mask, cost, "mask");
+    require(cost.size() < (size_t(1) << 62), "grid too large");
+    require(seeds.shape(0) < (size_t(1) << 31), "too many seeds");
+
+    int64_t shape[3];
+    for (int k = 0; k < d; ++k) shape[k] = static_cast<int64_t>(cost.shape(k));
+    const int64_t n = static_cast<int64_t>(cost.size());
+    for (size_t t = 0; t < targets.shape(0); ++t)
+        require(targets.data()[t] >= 0 && targets.data()[t] < n, "targets index out of range");
+
+    geodesia::IsoInput in;
+    in.cost = cost.data();
+    in.mask = mask ? mask->data() : nullptr;
+    in.seeds = seeds.data();
+    in.seed_values = seed_values.data();
+    in.n_seeds = static_cast<int64_t>(seeds.shape(0));
+    in.targets = targets.data();
+    in.n_targets = static_cast<int64_t>(targets.shape(0));
+    geodesia::IsoOutput out;
+    out.state = state.data();
+    out.want_labels = want_labels;
+    geodesia::IsoOptions opt;
+    opt.order = order;
+    opt.factoring = factoring;
+    opt.max_distance = max_distance;
+    opt.iterative = iterative;
+    opt.tol = tol;
+    opt.max_sweeps = max_sweeps;
+
+    geodesia::IsoInfo info;
+    {
+        nb::gil_scoped_release release;
+        switch (d) {
+            case 1: info = geodesia::solve_isotropic<1>(shape, spacing.data(), in, out, opt); break;
+            case 2: info = geodesia::solve_isotropic<2>(shape, spacing.data(), in, out, opt); break;
+            default: info = geodesia::solve_isotropic<3>(shape, spacing.data(), in, out, opt); break;
+        }
+    }
+    static const char* stops[] = {"complete", "targets", "max_distance", "max_sweeps"};
+    nb::dict r;
+    r["accepted"] = info.accepted;
+    r["sweeps"] = info.sweeps;
+    r["residual"] = info.residual;
+    r["queue_peak"] = info.queue_peak;
+    r["stop"] = stops[info.stop];
+    nb::object labels = nb::none();
+    if (want_labels) labels = nb::cast(to_numpy(std::move(out.labels), cost));
+    return nb::make_tuple(to_numpy(std::move(out.distance), cost), labels, r);
+}
+
+}  // namespace
+
+NB_MODULE(_core, m) {
+    m.doc() = "geodesia native core (fast marching and iterative eikonal solvers)";
+    m.def("march_isotropic", &march_isotropic, "cost"_a, "spacing"_a, "seeds"_a, "seed_values"_a,
+          "mask"_a.none(), "targets"_a, "state"_a, "want_labels"_a, "order"_a,
+          "factoring"_a, "max_distance"_a, "iterative"_a, "tol"_a, "max_sweeps"_a,
+          "Isotropic eikonal solver; see geodesia.march. Returns (distance, labels, info).");
+}

@@ -1,0 +1,112 @@
+// Grid geometry: index arithmetic, padding with sentinel walls, spacing.
+//
+// The solvers keep two index spaces:
+//  * the unpadded C-order index i into the user's arrays (cost, distance, labels);
+//  * the padded index p into a state array that carries kPad layers of kWall on
+//    every side, so that neighbour and second-neighbour lookups in the inner loop
+//    need no bounds checks: a wall sentinel stops them.
+// Moving to a neighbour adds stride[k] to i and pstride[k] to p.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace geodesia {
+
+// Point states, shared with Python (see geodesia.front.State).
+enum : uint8_t {
+    kFar = 0,       // never touched
+    kTrial = 1,     // has a tentative value, in the queue
+    kAccepted = 2,  // final value
+    kWall = 3,      // outside the domain: mask, infinite cost or padding
+    kFrozen = 4,    // seed value given up front: queued, never updated
+};
+
+constexpr int kPad = 2;  // second-order stencils look two points away
+
+template <int D>
+struct Grid {
+    std::array<int64_t, D> n{}, stride{}, pn{}, pstride{};
+    std::array<double, D> h{};
+    int64_t size = 1, psize = 1;
+
+    Grid(const int64_t* shape, const double* spacing) {
+        for (int k = 0; k < D; ++k) {
+            if (shape[k] <= 0) throw std::invalid_argument("grid: empty axis");
+            if (!(spacing[k] > 0) || !std::isfinite(spacing[k]))
+                throw std::invalid_argument("grid: spacing must be finite and > 0");
+            n[k] = shape[k];
+            pn[k] = shape[k] + 2 * kPad;
+            h[k] = spacing[k];
+        }
+        for (int k = D - 1; k >= 0; --k) {
+            stride[k] = size;
+            pstride[k] = psize;
+            size *= n[k];
+            psize *= pn[k];
+        }
+    }
+
+    int64_t index(const int64_t* c) const {
+        int64_t i = 0;
+        for (int k = 0; k < D; ++k) i += c[k] * stride[k];
+        return i;
+    }
+    int64_t padded(const int64_t* c) const {
+        int64_t p = 0;
+        for (int k = 0; k < D; ++k) p += (c[k] + kPad) * pstride[k];
+        return p;
+    }
+    // Coordinates of an unpadded index. Divisions: called once per accepted point
+    // at most, and only by schemes that need positions (source factoring).
+    void coords(int64_t i, int64_t* c) const {
+        for (int k = 0; k < D - 1; ++k) {
+            c[k] = i / stride[k];
+            i -= c[k] * stride[k];
+        }
+        c[D - 1] = i;
+    }
+    bool inside(const int64_t* c) const {
+        for (int k = 0; k < D; ++k)
+            if (c[k] < 0 || c[k] >= n[k]) return false;
+        return true;
+    }
+
+    // Visit every grid point in C order: f(i, p, c).
+    template <class F>
+    void for_each(F&& f) const {
+        std::array<int64_t, D> c{};
+        int64_t p = padded(c.data());
+        const int64_t row = n[D - 1];
+        for (int64_t i = 0; i < size; i += row) {
+            for (int64_t x = 0; x < row; ++x) {
+                c[D - 1] = x;
+                f(i + x, p + x, c.data());
+            }
+            c[D - 1] = 0;
+            // odometer over the outer axes
+            for (int k = D - 2; k >= 0; --k) {
+                if (++c[k] < n[k]) break;
+                c[k] = 0;
+            }
+            p = padded(c.data());
+        }
+    }
+};
+
+// The padded state array: walls everywhere, then interior points set to kFar unless
+// `wall(i)` says they are outside the domain.
+template <int D, class IsWall>
+std::vector<uint8_t> make_state(const Grid<D>& g, IsWall&& wall) {
+    std::vector<uint8_t> state(static_cast<size_t>(g.psize), kWall);
+    g.for_each([&](int64_t i, int64_t p, const int64_t*) {
+        state[p] = wall(i) ? kWall : kFar;
+    });
+    return state;
+}
+
+}  // namespace geodesia

@@ -1,0 +1,140 @@
+// Priority queues for fronts.
+//
+// Fast marching only ever lowers tentative values, so instead of an indexed heap with
+// decrease-key (an extra int per grid point) we push a new entry on every decrease and
+// drop stale entries when they surface ("lazy deletion"). Memory is proportional to the
+// front, not to the grid, and the 4-ary layout keeps the children of a node in one cache
+// line (16-byte entries when 32-bit indices suffice).
+#pragma once
+
+#include <cstdint>
+#include <cstring>
+#include <utility>
+#include <vector>
+
+namespace geodesia {
+
+template <class Idx>
+struct Entry {
+    double key;
+    Idx p;  // padded index (state array)
+    Idx i;  // unpadded index (user arrays)
+};
+
+template <class Idx>
+class QuadHeap {
+public:
+    using E = Entry<Idx>;
+
+    bool empty() const { return a_.empty(); }
+    size_t size() const { return a_.size(); }
+    size_t peak() const { return peak_; }
+    const E& top() const { return a_.front(); }
+
+    void push(double key, Idx p, Idx i) {
+        size_t k = a_.size();
+        a_.push_back(E{key, p, i});
+        if (a_.size() > peak_) peak_ = a_.size();
+        E e = a_[k];
+        while (k > 0) {
+            size_t parent = (k - 1) >> 2;
+            if (!(e.key < a_[parent].key)) break;
+            a_[k] = a_[parent];
+            k = parent;
+        }
+        a_[k] = e;
+    }
+
+    E pop() {
+        E out = a_.front();
+        E last = a_.back();
+        a_.pop_back();
+        const size_t n = a_.size();
+        if (n == 0) return out;
+        size_t k = 0;
+        for (;;) {
+            size_t c = 4 * k + 1;
+            if (c >= n) break;
+            size_t best = c;
+            double bk = a_[c].key;
+            size_t end = c + 4 < n ? c + 4 : n;
+            for (size_t j = c + 1; j < end; ++j)
+                if (a_[j].key < bk) {
+                    bk = a_[j].key;
+                    best = j;
+                }
+            if (!(bk < last.key)) break;
+            a_[k] = a_[best];
+            k = best;
+        }
+        a_[k] = last;
+        return out;
+    }
+
+    void reserve(size_t n) { a_.reserve(n); }
+
+private:
+    std::vector<E> a_;
+    size_t peak_ = 0;
+};
+
+// Radix heap (Ahuja, Mehlhorn, Orlin and Tarjan 1990) on the IEEE bit patterns of the
+// keys: an exact monotone priority queue. Fast marching pops keys in increasing order,
+// so every pushed key is >= the last popped one (a key below it, which a non-causal
+// update could produce, is queued as equal to it and comes out next). Bucket b holds the
+// keys whose highest bit differing from the last popped key is bit b - 1; popping from
+// an empty bucket 0 redistributes the lowest non-empty bucket around its minimum. Each
+// entry moves down a few buckets over its life, in sequential memory: no sift loops.
+template <class Idx>
+class RadixHeap {
+public:
+    using E = Entry<Idx>;
+
+    bool empty() const { return size_ == 0; }
+    size_t size() const { return size_; }
+    size_t peak() const { return peak_; }
+
+    void push(double key, Idx p, Idx i) {
+        uint64_t b = order_bits(key);
+        if (b < last_) b = last_;
+        buckets_[bucket(b)].push_back(Item{b, E{key, p, i}});
+        if (++size_ > peak_) peak_ = size_;
+    }
+
+    E pop() {
+        if (buckets_[0].empty()) {
+            int j = 1;
+            while (buckets_[j].empty()) ++j;
+            auto& src = buckets_[j];
+            uint64_t m = src[0].bits;
+            for (const Item& it : src)
+                if (it.bits < m) m = it.bits;
+            last_ = m;
+            for (const Item& it : src) buckets_[bucket(it.bits)].push_back(it);
+            src.clear();
+        }
+        E out = buckets_[0].back().e;
+        buckets_[0].pop_back();
+        --size_;
+        return out;
+    }
+
+private:
+    struct Item {
+        uint64_t bits;
+        E e;
+    };
+    // order-preserving map of doubles to unsigned integers
+    static uint64_t order_bits(double x) {
+        uint64_t u;
+        std::memcpy(&u, &x, sizeof u);
+        return (u >> 63) ? ~u : (u | (uint64_t(1) << 63));
+    }
+    int bucket(uint64_t b) const { return b == last_ ? 0 : 64 - __builtin_clzll(b ^ last_); }
+
+    std::vector<Item> buckets_[65];
+    uint64_t last_ = 0;
+    size_t size_ = 0, peak_ = 0;
+};
+
+}  // namespace geodesia

@@ -1,0 +1,529 @@
+// Isotropic eikonal equation |grad u| = W on a Cartesian grid with per-axis spacing.
+//
+// Local solver (shared by fast marching and by the iterative scheme):
+//   on each axis k the upwind one-sided difference is written alpha_k (u - w_k):
+//     order 1:  alpha = 1/h,      w = u1
+//     order 2:  alpha = 3/(2h),   w = (4 u1 - u2) / 3     (when u2 <= u1)
+//   and the update solves sum_k alpha_k^2 (u - w_k)^2 = W^2 over the upwind axes
+//   (those with w_k <= u), adding axes in increasing w.
+// Source factoring: u = u0 + tau with u0 = W(s) |x - s| the exact distance of the metric
+//   frozen at the seed s. Differences are taken on tau and the exact gradient of u0 is
+//   added back; this only shifts w_k:
+//     w_k = v_k + (u0(x) - v0_k) + sign * d_k u0(x) / alpha_k
+//   where v0_k is the same finite-difference combination applied to u0. For constant
+//   cost the scheme is then exact; otherwise it keeps its order near point sources.
+//   With several seeds, the factoring centre at x is the seed that labels x.
+//
+// Memory layout: the distance buffer is padded with kPad layers on every side and walls
+// (mask, infinite cost, padding) hold NaN. A neighbour is "known" when its value is <= the
+// current front value (fast marching: exactly the accepted points; NaN and inf compare
+// false), so the inner loop reads one array and needs neither bounds checks nor a state
+// array. At the end the buffer is compacted in place into a C-order array.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "grid.hpp"
+#include "heap.hpp"
+
+namespace geodesia {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+struct IsoOptions {
+    int order = 2;
+    bool factoring = true;
+    double max_distance = kInf;
+    bool iterative = false;
+    double tol = 1e-12;
+    int64_t max_sweeps = 10000;
+};
+
+struct IsoInfo {
+    int64_t accepted = 0;
+    int64_t sweeps = 0;
+    int64_t queue_peak = 0;
+    double residual = 0.0;
+    int stop = 0;  // 0 exhausted/converged, 1 targets reached, 2 max_distance, 3 max_sweeps
+};
+
+struct IsoInput {
+    const double* cost = nullptr;       // W, C-order, size of the grid
+    const uint8_t* mask = nullptr;      // optional: nonzero inside the domain
+    const double* seeds = nullptr;      // (n_seeds, D) index coordinates
+    const double* seed_values = nullptr;
+    int64_t n_seeds = 0;
+    const int64_t* targets = nullptr;   // unpadded indices
+    int64_t n_targets = 0;
+};
+
+// Outputs. distance and labels are allocated by the solver (padded, then compacted so
+// that their first `size` entries are the C-order result); state is the caller's.
+struct IsoOutput {
+    std::unique_ptr<double[]> distance;
+    std::unique_ptr<int32_t[]> labels;
+    uint8_t* state = nullptr;  // size of the grid, filled with kFar/kTrial/kAccepted/kWall
+    bool want_labels = false;
+};
+
+template <int D>
+std::string format_index(const int64_t* c) {
+    std::ostringstream s;
+    s << "(";
+    for (int k = 0; k < D; ++k) s << (k ? ", " : "") << c[k];
+    s << (D == 1 ? ",)" : ")");
+    return s.str();
+}
+
+template <int D, class Idx>
+class IsoSolver {
+public:
+    IsoSolver(const Grid<D>& g, const IsoInput& in, IsoOutput& out, const IsoOptions& opt)
+        : g_(g), in_(in), out_(out), opt_(opt) {
+        for (int k = 0; k < D; ++k) ih_[k] = 1.0 / g_.h[k];
+        need_labels_ = out_.want_labels || (opt_.factoring && in_.n_seeds > 1);
+        u_.reset(new double[static_cast<size_t>(g_.psize)]);
+        if (need_labels_) lab_.reset(new int32_t[static_cast<size_t>(g_.psize)]);
+        frozen_.assign(static_cast<size_t>((g_.psize + 63) / 64), 0);
+        build();
+        place_seeds();
+        if (in_.n_targets) {
+            targets_.assign(in_.targets, in_.targets + in_.n_targets);
+            std::sort(targets_.begin(), targets_.end());
+            targets_.erase(std::unique(targets_.begin(), targets_.end()), targets_.end());
+        }
+    }
+
+    IsoInfo run() {
+        IsoInfo info;
+        const bool f = opt_.factoring, l = need_labels_;
+        if (opt_.order == 1) {
+            info = f ? (l ? solve<1, true, true>() : solve<1, true, false>())
+                     : (l ? solve<1, false, true>() : solve<1, false, false>());
+        } else {
+            info = f ? (l ? solve<2, true, true>() : solve<2, true, false>())
+                     : (l ? solve<2, false, true>() : solve<2, false, false>());
+        }
+        finish(info);
+        return info;
+    }
+
+private:
+    const Grid<D>& g_;
+    IsoInput in_;
+    IsoOutput& out_;
+    IsoOptions opt_;
+    std::unique_ptr<double[]> u_;    // padded distances; NaN = wall
+    std::unique_ptr<int32_t[]> lab_;  // padded labels (when needed)
+    std::vector<uint64_t> frozen_;    // padded bitset: seed values, never updated
+    std::vector<int64_t> targets_;
+    std::array<double, D> ih_{};
+    bool need_labels_ = false;
+    double front_ = -kInf;  // value of the last accepted point
+    // per seed: physical position, cost, initial value
+    std::vector<double> spos_, sw_;
+
+    bool is_frozen(int64_t p) const { return (frozen_[p >> 6] >> (p & 63)) & 1; }
+    void freeze(int64_t p) { frozen_[p >> 6] |= uint64_t(1) << (p & 63); }
+
+    // ---- set-up -------------------------------------------------------------------
+    void build() {
+        int64_t nan = 0, nonpos = 0, first_nan = -1, first_nonpos = -1;
+        const double* W = in_.cost;
+        const uint8_t* M = in_.mask;
+        double* u = u_.get();
+        std::fill(u, u + g_.psize, kNaN);
+        if (lab_) std::fill(lab_.get(), lab_.get() + g_.psize, -1);
+        g_.for_each([&](int64_t i, int64_t p, const int64_t*) {
+            const double w = W[i];
+            if (!(w > 0)) {  // NaN, zero or negative
+                if (std::isnan(w)) {
+                    if (nan++ == 0) first_nan = i;
+                } else if (nonpos++ == 0) {
+                    first_nonpos = i;
+                }
+                return;
+            }
+            if (w != kInf && !(M && !M[i])) u[p] = kInf;
+        });
+        auto where = [&](int64_t i) {
+            std::array<int64_t, D> c{};
+            g_.coords(i, c.data());
+            return format_index<D>(c.data());
+        };
+        if (nan)
+            throw std::invalid_argument("cost contains " + std::to_string(nan) +
+                                        " NaN value(s), the first at index " + where(first_nan));
+        if (nonpos)
+            throw std::invalid_argument("cost must be > 0 (use inf for walls): " +
+                                        std::to_string(nonpos) +
+                                        " value(s) are <= 0, the first at index " +
+                                        where(first_nonpos));
+    }
+
+    bool open(const int64_t* c) const { return g_.inside(c) && !std::isnan(u_[g_.padded(c)]); }
+
+    // Multilinear interpolation of the cost over the open corners of the seed's cell.
+    double seed_cost(const double* x, const std::array<int64_t, D>& base) const {
+        double acc = 0, wsum = 0;
+        for (int corner = 0; corner < (1 << D); ++corner) {
+            std::array<int64_t, D> c{};
+            double wt = 1;
+            for (int k = 0; k < D; ++k) {
+                const int bit = (corner >> k) & 1;
+                const double f = x[k] - static_cast<double>(base[k]);
+                c[k] = base[k] + bit;
+                wt *= bit ? f : 1 - f;
+            }
+            if (wt <= 0 || !open(c.data())) continue;
+            acc += wt * in_.cost[g_.index(c.data())];
+            wsum += wt;
+        }
+        return wsum > 0 ? acc / wsum : kInf;
+    }
+
+    // Seeds freeze the grid points of the cell that contains them (|c_k - s_k| < 1 on
+    // every axis: one point for a seed on a grid point, 2^D for a generic one) at
+    // v + (W(s) + W(c)) / 2 * |c - s|, the exact value for a point source up to O(h^3).
+    std::vector<int64_t> seeds_p_;  // padded indices of frozen points (queue set-up)
+    void place_seeds() {
+        const int64_t ns = in_.n_seeds;
+        spos_.resize(static_cast<size_t>(ns * D));
+        sw_.resize(static_cast<size_t>(ns));
+        for (int64_t s = 0; s < ns; ++s) {
+            const double* x = in_.seeds + s * D;
+            const double v = in_.seed_values ? in_.seed_values[s] : 0.0;
+            std::array<int64_t, D> base{};
+            for (int k = 0; k < D; ++k) {
+                if (!(x[k] >= 0) || !(x[k] <= static_cast<double>(g_.n[k] - 1)))
+                    throw std::invalid_argument("seeds[" + std::to_string(s) +
+                                                "] lies outside the grid");
+                base[k] = std::min<int64_t>(static_cast<int64_t>(std::floor(x[k])), g_.n[k] - 1);
+                spos_[s * D + k] = x[k] * g_.h[k];
+            }
+            const double ws = seed_cost(x, base);
+            if (ws == kInf)
+                throw std::invalid_argument("seeds[" + std::to_string(s) +
+                                            "] lies in a wall (infinite cost or outside the mask)");
+            sw_[s] = ws;
+            for (int corner = 0; corner < (1 << D); ++corner) {
+                std::array<int64_t, D> c{};
+                bool ok = true;
+                double r2 = 0;
+                for (int k = 0; k < D; ++k) {
+                    c[k] = base[k] + ((corner >> k) & 1);
+                    const double d = static_cast<double>(c[k]) - x[k];
+                    if (std::fabs(d) >= 1.0 || c[k] >= g_.n[k]) ok = false;
+                    r2 += d * d * g_.h[k] * g_.h[k];
+                }
+                if (!ok || !open(c.data())) continue;
+                const int64_t i = g_.index(c.data()), p = g_.padded(c.data());
+                const double val = v + 0.5 * (ws + in_.cost[i]) * std::sqrt(r2);
+                if (val < u_[p]) {
+                    if (!is_frozen(p)) seeds_p_.push_back(p);
+                    u_[p] = val;
+                    if (lab_) lab_[p] = static_cast<int32_t>(s);
+                    freeze(p);
+                }
+            }
+        }
+    }
+
+    // Sort the terms by w with a compare-exchange network (m <= 3).
+    static void cswap(std::array<double, D>& a2, std::array<double, D>& w, int x, int y) {
+        const bool sw = w[y] < w[x];
+        const double wx = sw ? w[y] : w[x], wy = sw ? w[x] : w[y];
+        const double ax = sw ? a2[y] : a2[x], ay = sw ? a2[x] : a2[y];
+        w[x] = wx, w[y] = wy, a2[x] = ax, a2[y] = ay;
+    }
+    static void sort_terms(std::array<double, D>& a2, std::array<double, D>& w, int m) {
+        if constexpr (D >= 2) {
+            if (m == 2) {
+                cswap(a2, w, 0, 1);
+            } else if constexpr (D >= 3) {
+                cswap(a2, w, 0, 1);
+                cswap(a2, w, 1, 2);
+                cswap(a2, w, 0, 1);
+            }
+        }
+    }
+
+    // ---- local solver ---------------------------------------------------------------
+    // New value at padded q / unpadded j / coordinates c from the neighbours whose value
+    // is <= lim (the known ones); label of the smallest known neighbour in *label.
+    template <int Order, bool Fact, bool Lab>
+    double local(int64_t q, int64_t j, const int64_t* c, double lim, int32_t* label) const {
+        const double* u = u_.get();
+        int32_t lbl = 0;
+        if constexpr (Lab) {
+            double best = kInf;
+            lbl = -1;
+            for (int k = 0; k < D; ++k)
+                for (int s = -1; s <= 1; s += 2) {
+                    const int64_t q1 = q + s * g_.pstride[k];
+                    if (u[q1] <= lim && u[q1] < best) {
+                        best = u[q1];
+                        lbl = lab_[q1];
+                    }
+                }
+            *label = lbl;
+            if (lbl < 0) return kInf;
+        } else {
+            *label = 0;
+        }
+        [[maybe_unused]] std::array<double, D> d{};
+        [[maybe_unused]] double r2 = 0, ws = 0, u0x = 0, ir = 0;
+        if constexpr (Fact) {
+            ws = sw_[lbl];
+            for (int k = 0; k < D; ++k) {
+                d[k] = static_cast<double>(c[k]) * g_.h[k] - spos_[lbl * D + k];
+                r2 += d[k] * d[k];
+            }
+            const double r = std::sqrt(r2);
+            u0x = ws * r;
+            ir = r > 0 ? 1.0 / r : 0.0;
+        }
+        std::array<double, D> a2{}, w{};
+        [[maybe_unused]] double extra = 0;
+        int m = 0;
+        for (int k = 0; k < D; ++k) {
+            double bw = kInf, ba = 0;
+            for (int s = -1; s <= 1; s += 2) {
+                const int64_t q1 = q + s * g_.pstride[k];
+                const double u1 = u[q1];
+                if (!(u1 <= lim)) continue;
+                double alpha = ih_[k], v = u1;
+                [[maybe_unused]] bool second = false;
+                if constexpr (Order == 2) {
+                    const double u2 = u[q1 + s * g_.pstride[k]];
+                    if (u2 <= u1) {
+                        alpha = 1.5 * ih_[k];
+                        v = (4.0 * u1 - u2) * (1.0 / 3.0);
+                        second = true;
+                    }
+                }
+                if constexpr (Fact) {
+                    const double h = g_.h[k], sh = s * h;
+                    const double r1 = std::sqrt(std::max(0.0, r2 + 2 * sh * d[k] + h * h));
+                    double v0 = ws * r1;
+                    if (Order == 2 && second) {
+                        const double rb = std::sqrt(std::max(0.0, r2 + 4 * sh * d[k] + 4 * h * h));
+                        v0 = (4.0 * v0 - ws * rb) * (1.0 / 3.0);
+                    }
+                    // exact derivative of u0 along -s e_k, divided by alpha
+                    const double grad = -s * ws * d[k] * ir;
+                    v += (u0x - v0) - grad / alpha;
+                }
+                if (v < bw) {
+                    bw = v;
+                    ba = alpha;
+                }
+            }
+            if (bw < kInf) {
+                a2[m] = ba * ba;
+                w[m] = bw;
+                ++m;
+            } else if constexpr (Fact) {
+                // No known neighbour on this axis, next to a sub-voxel seed: the point is
+                // a discrete minimum along k although u0 is not, so take d_k tau = 0 and
+                // keep the exact d_k u0 (otherwise its square is lost, an O(h) error).
+                if (std::fabs(d[k]) < g_.h[k]) {
+                    const double gk = ws * d[k] * ir;
+                    extra += gk * gk;
+                }
+            }
+        }
+        if (m == 0) return kInf;
+        const double W = in_.cost[j];
+        const double W2 = std::max(0.0, W * W - extra);
+        if (m == 1) return w[0] + std::sqrt(W2 / a2[0]);
+        sort_terms(a2, w, m);
+        double A = 0, B = 0, cross = 0, result = kInf;
+        for (int t = 0; t < m; ++t) {
+            // sum a2 (u - w)^2 = W2  <=>  u = (B + sqrt(A W2 - sum_{b<t} a2_b a2_t (w_t - w_b)^2)) / A
+            for (int b = 0; b < t; ++b) cross += a2[b] * a2[t] * (w[t] - w[b]) * (w[t] - w[b]);
+            A += a2[t];
+            B += a2[t] * w[t];
+            result = (B + std::sqrt(std::max(0.0, A * W2 - cross))) / A;
+            if (t + 1 == m || result <= w[t + 1]) break;
+        }
+        return result;
+    }
+
+    template <int Order, bool Fact, bool Lab>
+    IsoInfo solve() {
+        return opt_.iterative ? iterate<Order, Fact, Lab>() : march<Order, Fact, Lab>();
+    }
+
+    // ---- fast marching ----------------------------------------------------------------
+    template <int Order, bool Fact, bool Lab>
+    IsoInfo march() {
+        IsoInfo info;
+        double* u = u_.get();
+        RadixHeap<Idx> queue;
+        std::array<int64_t, D> c{};
+        for (int64_t p : seeds_p_) {
+            // seeds are pushed with their unpadded index
+            std::array<int64_t, D> pc{};
+            int64_t r = p;
+            for (int k = 0; k < D; ++k) {
+                pc[k] = r / g_.pstride[k] - kPad;
+                r %= g_.pstride[k];
+            }
+            queue.push(u[p], static_cast<Idx>(p), static_cast<Idx>(g_.index(pc.data())));
+        }
+        size_t targets_left = targets_.size();
+        std::vector<uint8_t> hit(targets_.size(), 0);
+        while (!queue.empty()) {
+            const Entry<Idx> e = queue.pop();
+            const int64_t p = e.p, i = e.i;
+            if (e.key != u[p]) continue;  // stale: a lower value was queued since
+            if (e.key > opt_.max_distance) {
+                info.stop = 2;
+                break;
+            }
+            if (e.key > front_) front_ = e.key;
+            ++info.accepted;
+            if (targets_left) {
+                auto it = std::lower_bound(targets_.begin(), targets_.end(), i);
+                if (it != targets_.end() && *it == i && !hit[it - targets_.begin()]) {
+                    hit[it - targets_.begin()] = 1;
+                    if (--targets_left == 0) {
+                        info.stop = 1;
+                        break;
+                    }
+                }
+            }
+            if constexpr (Fact) g_.coords(i, c.data());
+            const double lim = front_;
+            for (int k = 0; k < D; ++k)
+                for (int s = -1; s <= 1; s += 2) {
+                    const int64_t q = p + s * g_.pstride[k];
+                    const double uq = u[q];
+                    if (!(uq > lim)) continue;  // known, or a wall (NaN)
+                    const int64_t j = i + s * g_.stride[k];
+                    c[k] += s;
+                    int32_t lbl;
+                    const double nv = local<Order, Fact, Lab>(q, j, c.data(), lim, &lbl);
+                    c[k] -= s;
+                    if (nv < uq && !is_frozen(q)) {
+                        u[q] = nv;
+                        if constexpr (Lab) lab_[q] = lbl;
+                        queue.push(nv, static_cast<Idx>(q), static_cast<Idx>(j));
+                    }
+                }
+        }
+        if (info.stop == 0) front_ = kInf;  // everything reachable was reached
+        info.queue_peak = static_cast<int64_t>(queue.peak());
+        return info;
+    }
+
+    // ---- iterative scheme: Gauss-Seidel sweeps of U = Gamma(U) --------------------------
+    // The same local solver, with "known" meaning a neighbour value <= the current value
+    // at the point, which at the fixed point is the set fast marching accepted first.
+    template <int Order, bool Fact, bool Lab>
+    IsoInfo iterate() {
+        IsoInfo info;
+        double* u = u_.get();
+        const int ndir = 1 << D;
+        int quiet = 0;  // consecutive sweeps without change
+        for (int64_t sweep = 0; sweep < opt_.max_sweeps; ++sweep) {
+            const int dir = static_cast<int>(sweep % ndir);
+            double change = 0;
+            std::array<int64_t, D> c{};
+            for (int k = 0; k < D; ++k) c[k] = ((dir >> k) & 1) ? g_.n[k] - 1 : 0;
+            for (int64_t t = 0; t < g_.size; ++t) {
+                const int64_t p = g_.padded(c.data());
+                const double old = u[p];
+                if (!std::isnan(old) && !is_frozen(p)) {
+                    int32_t lbl;
+                    const double nv = local<Order, Fact, Lab>(p, g_.index(c.data()), c.data(), old, &lbl);
+                    if (nv < kInf) {
+                        const double dv = old == kInf ? kInf : std::fabs(nv - old) / (1.0 + std::fabs(nv));
+                        if (dv > change) change = dv;
+                        u[p] = nv;
+                        if constexpr (Lab) lab_[p] = lbl;
+                    }
+                }
+                for (int k = D - 1; k >= 0; --k) {  // odometer in this sweep's direction
+                    if ((dir >> k) & 1) {
+                        if (--c[k] >= 0) break;
+                        c[k] = g_.n[k] - 1;
+                    } else {
+                        if (++c[k] < g_.n[k]) break;
+                        c[k] = 0;
+                    }
+                }
+            }
+            info.sweeps = sweep + 1;
+            info.residual = change;
+            quiet = change <= opt_.tol ? quiet + 1 : 0;
+            if (quiet >= ndir) {
+                front_ = opt_.max_distance;
+                return info;
+            }
+        }
+        front_ = opt_.max_distance;
+        info.stop = 3;
+        return info;
+    }
+
+    // State export, unreached -> inf / label -1, then in-place compaction of the padded
+    // buffers into C-order arrays (destination rows never overtake source rows).
+    void finish(IsoInfo& info) {
+        double* u = u_.get();
+        int32_t* lab = lab_.get();
+        const double lim = std::min(front_, opt_.max_distance);
+        int64_t accepted = 0;
+        const int64_t row = g_.n[D - 1];
+        for (int64_t i = 0; i < g_.size; i += row) {
+            std::array<int64_t, D> c{};
+            g_.coords(i, c.data());
+            const int64_t p = g_.padded(c.data());
+            for (int64_t x = 0; x < row; ++x) {
+                double v = u[p + x];
+                uint8_t s;
+                if (std::isnan(v)) {
+                    s = kWall;
+                    v = kInf;
+                } else if (v <= lim) {
+                    s = kAccepted;
+                    ++accepted;
+                } else {
+                    s = v < kInf ? kTrial : kFar;
+                    v = kInf;
+                }
+                if (out_.state) out_.state[i + x] = s;
+                u[i + x] = v;  // i + x <= p + x: reads stay ahead of writes
+                if (lab) lab[i + x] = s == kAccepted ? lab[p + x] : -1;
+            }
+        }
+        info.accepted = accepted;
+        out_.distance = std::move(u_);
+        if (out_.want_labels) out_.labels = std::move(lab_);
+    }
+};
+
+template <int D>
+IsoInfo solve_isotropic(const int64_t* shape, const double* spacing, const IsoInput& in,
+                        IsoOutput& out, const IsoOptions& opt) {
+    Grid<D> g(shape, spacing);
+    if (g.psize < static_cast<int64_t>(std::numeric_limits<uint32_t>::max())) {
+        IsoSolver<D, uint32_t> s(g, in, out, opt);
+        return s.run();
+    }
+    IsoSolver<D, uint64_t> s(g, in, out, opt);
+    return s.run();
+}
+
+}  // namespace geodesia

@@ -1,0 +1,20 @@
+"""geodesia: geodesic image and volume segmentation.
+
+The public surface is small: :func:`march` solves the eikonal equation on a grid and
+returns a :class:`Front`; metrics live in :mod:`geodesia.metrics`.
+"""
+
+from importlib.metadata import PackageNotFoundError, version
+
+from . import metrics
+from .domains import Grid
+from .eikonal import march
+from .front import Front, State
+from .metrics import IsotropicMetric
+
+try:
+    __version__ = version("geodesia")
+except PackageNotFoundError:  # pragma: no cover - running from a source tree
+    __version__ = "0+unknown"
+
+__all__ = ["Front", "Grid", "IsotropicMetric", "State", "march", "metrics", "__version__"]

@@ -1,0 +1,72 @@
+"""Domains on which metrics live.
+
+A :class:`Grid` is a Cartesian grid in numpy axis order (z, y, x): its ``shape``, the
+physical ``spacing`` between samples along each axis and the physical ``origin`` of
+index (0, ..., 0). Points are in index coordinates unless a function says *physical*.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validate import as_spacing
+
+__all__ = ["Grid"]
+
+
+@dataclass(frozen=True)
+class Grid:
+    """A Cartesian grid with physical spacing and origin.
+
+    Parameters
+    ----------
+    shape : tuple of int
+        Number of samples per axis, numpy order.
+    spacing : float or sequence of float, optional
+        Physical distance between neighbouring samples per axis (default 1).
+    origin : sequence of float, optional
+        Physical position of index (0, ..., 0) (default 0).
+
+    Examples
+    --------
+    >>> g = Grid((4, 5), spacing=(2.0, 0.5))
+    >>> g.to_physical([[1, 2]]).tolist()
+    [[2.0, 1.0]]
+    >>> g.to_index([[2.0, 1.0]]).tolist()
+    [[1.0, 2.0]]
+    """
+
+    shape: tuple[int, ...]
+    spacing: tuple[float, ...] | None = None
+    origin: tuple[float, ...] | None = None
+
+    def __post_init__(self) -> None:
+        shape = tuple(int(n) for n in np.atleast_1d(self.shape))
+        if not shape or any(n <= 0 for n in shape):
+            raise ValueError(f"shape: every axis needs at least one sample, got {shape}")
+        object.__setattr__(self, "shape", shape)
+        object.__setattr__(self, "spacing", as_spacing(self.spacing, len(shape)))
+        if self.origin is None:
+            origin = (0.0,) * len(shape)
+        else:
+            origin = tuple(float(o) for o in np.atleast_1d(np.asarray(self.origin, dtype=float)))
+            if len(origin) != len(shape) or not np.all(np.isfinite(origin)):
+                raise ValueError(f"origin: expected {len(shape)} finite values, got {self.origin!r}")
+        object.__setattr__(self, "origin", origin)
+
+    @property
+    def ndim(self) -> int:
+        """Number of axes."""
+        return len(self.shape)
+
+    def to_physical(self, points: object) -> np.ndarray:
+        """Index coordinates (n, ndim) -> physical coordinates."""
+        p = np.asarray(points, dtype=np.float64)
+        return np.asarray(self.origin) + p * np.asarray(self.spacing)
+
+    def to_index(self, points: object) -> np.ndarray:
+        """Physical coordinates (n, ndim) -> index coordinates."""
+        p = np.asarray(points, dtype=np.float64)
+        return (p - np.asarray(self.origin)) / np.asarray(self.spacing)

@@ -1,0 +1,196 @@
+"""Eikonal solvers on grids: fast marching and the iterative (Gauss-Seidel) scheme."""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+
+from . import _core
+from ._validate import as_cost, as_mask, as_points, as_values
+from .front import Front
+from .metrics import IsotropicMetric
+
+__all__ = ["march"]
+
+_METHODS = ("fast_marching", "iterative")
+
+
+def _as_metric(metric: object, spacing: object) -> IsotropicMetric:
+    if isinstance(metric, IsotropicMetric):
+        if spacing is not None and tuple(np.broadcast_to(np.asarray(spacing, float), (metric.ndim,))) != metric.spacing:
+            raise ValueError(
+                f"spacing: {spacing!r} conflicts with the metric's spacing {metric.spacing}; "
+                "pass one or the other"
+            )
+        return metric
+    if isinstance(metric, np.ndarray | list | tuple):
+        return IsotropicMetric(as_cost(metric), spacing)
+    raise TypeError(f"metric: expected a cost array or an IsotropicMetric, got {type(metric).__name__}")
+
+
+def _seeds(seeds: object, seed_values: object, shape: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+    arr = np.asarray(seeds) if not isinstance(seeds, np.ndarray) else seeds
+    if arr.dtype == bool:  # a region: every True point is a seed
+        if arr.shape != shape:
+            raise ValueError(f"seeds: a boolean seed mask must have the grid shape {shape}, got {arr.shape}")
+        pts = np.argwhere(arr).astype(np.float64)
+        if len(pts) == 0:
+            raise ValueError("seeds: the boolean seed mask selects no point")
+        if seed_values is not None and np.shape(seed_values) == shape:
+            seed_values = np.asarray(seed_values, dtype=np.float64)[arr]
+    else:
+        pts = as_points("seeds", arr, shape)
+    if len(pts) >= 2**31 - 1:
+        raise ValueError(f"seeds: at most 2**31 - 2 seeds are supported, got {len(pts)}")
+    values = as_values("seed_values", 0.0 if seed_values is None else seed_values, len(pts))
+    return np.ascontiguousarray(pts), values
+
+
+def _target_indices(targets: object, shape: tuple[int, ...]) -> np.ndarray:
+    """Flat indices of the grid points around each target (its cell's corners)."""
+    if targets is None:
+        return np.empty(0, dtype=np.int64)
+    pts = as_points("targets", targets, shape)
+    ndim = len(shape)
+    upper = np.asarray(shape) - 1
+    base = np.minimum(np.floor(pts).astype(np.int64), upper)
+    corners = []
+    for corner in range(1 << ndim):
+        bits = np.array([(corner >> k) & 1 for k in range(ndim)])
+        c = base + bits
+        keep = np.all((c <= upper) & (np.abs(c - pts) < 1), axis=1)
+        corners.append(c[keep])
+    idx = np.ravel_multi_index(tuple(np.concatenate(corners).T), shape)
+    return np.ascontiguousarray(np.unique(idx), dtype=np.int64)
+
+
+def march(
+    metric: np.ndarray | IsotropicMetric,
+    seeds: object,
+    *,
+    spacing: object = None,
+    order: int = 2,
+    seed_values: object = None,
+    labels: bool = False,
+    targets: object = None,
+    max_distance: float = math.inf,
+    mask: object = None,
+    factoring: bool = True,
+    method: Literal["fast_marching", "iterative"] = "fast_marching",
+    tol: float = 1e-12,
+    max_sweeps: int = 1_000,
+) -> Front:
+    """Geodesic distance from seeds: solve ``|grad u| = W`` on a 1-, 2- or 3-D grid.
+
+    Parameters
+    ----------
+    metric : array_like or IsotropicMetric
+        Cost ``W > 0`` per grid point (travel time per unit length; speed is ``1/W``).
+        ``inf`` marks walls. NaN, zero or negative values are errors.
+    seeds : array_like, shape (n, ndim) or (ndim,), or boolean array of the grid shape
+        Seed positions in index coordinates (numpy axis order), anywhere in the domain,
+        sub-voxel positions included: the grid points of the cell around a seed get the
+        exact value of a point source. A boolean array makes every True point a seed.
+    spacing : float or sequence of float, optional
+        Physical spacing per axis (default 1); taken from ``metric`` when it is an
+        :class:`IsotropicMetric`.
+    order : {1, 2}
+        Order of the upwind finite differences.
+    seed_values : float or array_like, optional
+        Initial distance of each seed (default 0), e.g. to restart a front or to seed
+        from a curve or region with known values. With a boolean ``seeds`` array it may
+        have the grid shape.
+    labels : bool
+        Also compute :attr:`Front.labels`, the index of the nearest seed.
+    targets : array_like, shape (m, ndim), optional
+        Stop as soon as the distance is final at every target (all grid points of the
+        cell around each target are accepted).
+    max_distance : float
+        Stop once the front passes this distance; points beyond it stay ``inf``.
+    mask : array_like of bool, optional
+        True where the front may travel; points outside are walls.
+    factoring : bool
+        Source factoring (``u = u0 + tau`` with ``u0`` the distance of the cost frozen at
+        the seed): exact for constant cost, and keeps order 2 near point sources.
+    method : {"fast_marching", "iterative"}
+        Fast marching (single pass, ``O(N log N)``), or Gauss-Seidel sweeps of the fixed
+        point ``U = Gamma(U)`` with the same local update (a cross-check; it ignores
+        ``targets`` and applies ``max_distance`` at the end).
+    tol, max_sweeps
+        Convergence test of the iterative method: it stops after ``2**ndim`` sweeps in a
+        row change no value by more than ``tol * (1 + |u|)``, or after ``max_sweeps``.
+
+    Returns
+    -------
+    Front
+        ``distance``, ``labels``, ``state`` and what path extraction needs.
+
+    Raises
+    ------
+    TypeError
+        Non-numeric ``metric``, ``seeds``, ``spacing`` or non-boolean ``mask``.
+    ValueError
+        Bad values or shapes; the message names the argument, the count and the first
+        offending index.
+
+    Examples
+    --------
+    >>> import numpy as np, geodesia
+    >>> front = geodesia.march(np.ones((64, 64)), [[31.5, 20.25]], spacing=(0.5, 1.0))
+    >>> d = front.distance[31, 40]   # exact: |(31 - 31.5) * 0.5, 40 - 20.25|
+    >>> bool(abs(d - np.hypot(0.25, 19.75)) < 1e-9)
+    True
+    """
+    m = _as_metric(metric, spacing)
+    shape = m.shape
+    if order not in (1, 2) or isinstance(order, bool):
+        raise ValueError(f"order: expected 1 or 2, got {order!r}")
+    if method not in _METHODS:
+        raise ValueError(f"method: expected one of {_METHODS}, got {method!r}")
+    try:
+        max_distance = float(max_distance)
+    except (TypeError, ValueError):
+        raise TypeError(f"max_distance: expected a number, got {type(max_distance).__name__}") from None
+    if math.isnan(max_distance) or max_distance < 0:
+        raise ValueError(f"max_distance: expected a number >= 0, got {max_distance}")
+    if not (isinstance(tol, int | float) and tol >= 0):
+        raise ValueError(f"tol: expected a number >= 0, got {tol!r}")
+    if not isinstance(max_sweeps, int | np.integer) or max_sweeps < 1:
+        raise ValueError(f"max_sweeps: expected an integer >= 1, got {max_sweeps!r}")
+    pts, values = _seeds(seeds, seed_values, shape)
+    mask8 = as_mask(mask, shape)
+    tgt = _target_indices(targets, shape)
+
+    state = np.empty(shape, dtype=np.uint8)
+    distance, lab, info = _core.march_isotropic(
+        m.cost,
+        np.asarray(m.spacing, dtype=np.float64),
+        pts,
+        values,
+        mask8,
+        tgt,
+        state,
+        bool(labels),
+        int(order),
+        bool(factoring),
+        max_distance,
+        method == "iterative",
+        float(tol),
+        int(max_sweeps),
+    )
+    return Front(
+        distance=distance,
+        labels=lab,
+        state=state,
+        metric=m,
+        seeds=pts,
+        seed_values=values,
+        order=int(order),
+        method=method,
+        stop=info["stop"],
+        accepted=int(info["accepted"]),
+        sweeps=int(info["sweeps"]),
+        residual=float(info["residual"]),
+    )
