@@ -447,7 +447,8 @@ private:
                 const double old = u[p];
                 if (!std::isnan(old) && !is_frozen(p)) {
                     int32_t lbl;
-                    const double nv = local<Order, Fact, Lab>(p, g_.index(c.data()), c.data(), old, &lbl);
+                    const double lim = std::min(old, std::numeric_limits<double>::max());  // inf is unknown
+                    const double nv = local<Order, Fact, Lab>(p, g_.index(c.data()), c.data(), lim, &lbl);
                     if (nv < kInf) {
                         const double dv = old == kInf ? kInf : std::fabs(nv - old) / (1.0 + std::fabs(nv));
                         if (dv > change) change = dv;
