@@ -27,10 +27,9 @@ REFERENCE = "geodesia-o2"  # ratios are peer / this solver (override with --refe
 
 # geodesia variants: add a line to benchmark a new option; "kwargs" go to geodesia.march().
 GEODESIA_VARIANTS = [
-    {"id": "geodesia-o2", "label": "geodesia order 2", "kwargs": {"order": 2}},
-    {"id": "geodesia-o1", "label": "geodesia order 1", "kwargs": {"order": 1}},
-    # {"id": "geodesia-o2-bucket", "label": "geodesia order 2, bucket queue",
-    #  "kwargs": {"order": 2, "queue": "bucket"}},
+    {"id": "geodesia-o2", "label": "geodesia order 2 (source factoring, default)", "kwargs": {"order": 2}},
+    {"id": "geodesia-o2-plain", "label": "geodesia order 2, no factoring", "kwargs": {"order": 2, "factoring": False}},
+    {"id": "geodesia-o1-plain", "label": "geodesia order 1, no factoring", "kwargs": {"order": 1, "factoring": False}},
 ]
 
 # peers: (id, label, adapter kind, adapter params, run by default)

@@ -25,9 +25,9 @@ def _as_metric(metric: object, spacing: object) -> IsotropicMetric:
                 "pass one or the other"
             )
         return metric
-    if isinstance(metric, np.ndarray | list | tuple):
-        return IsotropicMetric(as_cost(metric), spacing)
-    raise TypeError(f"metric: expected a cost array or an IsotropicMetric, got {type(metric).__name__}")
+    if metric is None or isinstance(metric, str | bytes | dict):
+        raise TypeError(f"metric: expected a cost array or an IsotropicMetric, got {type(metric).__name__}")
+    return IsotropicMetric(as_cost(metric), spacing)
 
 
 def _seeds(seeds: object, seed_values: object, shape: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
