@@ -30,6 +30,7 @@ GEODESIA_VARIANTS = [
     {"id": "geodesia-o2", "label": "geodesia order 2 (source factoring, default)", "kwargs": {"order": 2}},
     {"id": "geodesia-o2-plain", "label": "geodesia order 2, no factoring", "kwargs": {"order": 2, "factoring": False}},
     {"id": "geodesia-o1-plain", "label": "geodesia order 1, no factoring", "kwargs": {"order": 1, "factoring": False}},
+    {"id": "geodesia-o2-untidy", "label": "geodesia order 2, untidy queue (bucket 0.02)", "kwargs": {"order": 2, "bucket_width": 0.02}},
 ]
 
 # peers: (id, label, adapter kind, adapter params, run by default)

@@ -7,6 +7,7 @@
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
@@ -49,7 +50,8 @@ nb::tuple march_isotropic(CArray<const double> cost, CArray<const double> spacin
                           CArray<const double> seeds, CArray<const double> seed_values,
                           std::optional<CArray<const uint8_t>> mask, CArray<const int64_t> targets,
                           CArray<uint8_t> state, bool want_labels, int order, bool factoring,
-                          double max_distance, bool iterative, double tol, int64_t max_sweeps) {
+                          double max_distance, bool iterative, double tol, int64_t max_sweeps,
+                          double bucket_width) {
     const int d = static_cast<int>(cost.ndim());
     require(d >= 1 && d <= 3, "cost must be 1-, 2- or 3-dimensional");
     require(spacing.ndim() == 1 && static_cast<int>(spacing.shape(0)) == d,
@@ -90,6 +92,8 @@ nb::tuple march_isotropic(CArray<const double> cost, CArray<const double> spacin
     opt.iterative = iterative;
     opt.tol = tol;
     opt.max_sweeps = max_sweeps;
+    require(bucket_width >= 0 && std::isfinite(bucket_width), "bucket_width must be finite and >= 0");
+    opt.bucket_width = bucket_width;
 
     geodesia::IsoInfo info;
     {
@@ -118,6 +122,6 @@ NB_MODULE(_core, m) {
     m.doc() = "geodesia native core (fast marching and iterative eikonal solvers)";
     m.def("march_isotropic", &march_isotropic, "cost"_a, "spacing"_a, "seeds"_a, "seed_values"_a,
           "mask"_a.none(), "targets"_a, "state"_a, "want_labels"_a, "order"_a,
-          "factoring"_a, "max_distance"_a, "iterative"_a, "tol"_a, "max_sweeps"_a,
+          "factoring"_a, "max_distance"_a, "iterative"_a, "tol"_a, "max_sweeps"_a, "bucket_width"_a = 0.0,
           "Isotropic eikonal solver; see geodesia.march. Returns (distance, labels, info).");
 }

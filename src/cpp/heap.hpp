@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <algorithm>
 #include <cstring>
 #include <utility>
 #include <vector>
@@ -134,6 +135,77 @@ private:
 
     std::vector<Item> buckets_[65];
     uint64_t last_ = 0;
+    size_t size_ = 0, peak_ = 0;
+};
+
+// Untidy priority queue (Yatziv, Bartesaghi and Sapiro 2006): buckets of width delta,
+// first in first out inside a bucket, O(1) per operation. Points whose keys differ by less
+// than delta may come out of order, which adds an error of the order of delta: an option,
+// not the default.
+template <class Idx>
+class UntidyQueue {
+public:
+    using E = Entry<Idx>;
+
+    explicit UntidyQueue(double delta) : inv_(1.0 / delta), buckets_(1024) {}
+
+    bool empty() const { return size_ == 0; }
+    size_t size() const { return size_; }
+    size_t peak() const { return peak_; }
+
+    void push(double key, Idx p, Idx i) {
+        int64_t k = slot(key);
+        if (!started_) {
+            cur_ = k;
+            started_ = true;
+        }
+        if (k < cur_) k = cur_;
+        while (k - cur_ >= static_cast<int64_t>(buckets_.size())) grow();
+        buckets_[static_cast<size_t>(k) & (buckets_.size() - 1)].items.push_back(E{key, p, i});
+        if (++size_ > peak_) peak_ = size_;
+    }
+
+    E pop() {
+        for (;;) {
+            Bucket& b = buckets_[static_cast<size_t>(cur_) & (buckets_.size() - 1)];
+            if (b.head < b.items.size()) {
+                E e = b.items[b.head++];
+                if (b.head == b.items.size()) {
+                    b.items.clear();
+                    b.head = 0;
+                }
+                --size_;
+                return e;
+            }
+            ++cur_;
+        }
+    }
+
+private:
+    struct Bucket {
+        std::vector<E> items;
+        size_t head = 0;
+    };
+    int64_t slot(double key) const {
+        const double k = key * inv_;
+        return k < 9e18 ? static_cast<int64_t>(k) : int64_t(9e18);
+    }
+    void grow() {  // double the ring of buckets, keeping every bucket's order
+        std::vector<Bucket> next(buckets_.size() * 2);
+        for (size_t t = 0; t < buckets_.size(); ++t) {
+            Bucket& b = buckets_[static_cast<size_t>(cur_ + static_cast<int64_t>(t)) & (buckets_.size() - 1)];
+            for (size_t j = b.head; j < b.items.size(); ++j) {
+                const int64_t k = std::max(cur_, slot(b.items[j].key));
+                next[static_cast<size_t>(k) & (next.size() - 1)].items.push_back(b.items[j]);
+            }
+        }
+        buckets_.swap(next);
+    }
+
+    double inv_;
+    std::vector<Bucket> buckets_;
+    int64_t cur_ = 0;
+    bool started_ = false;
     size_t size_ = 0, peak_ = 0;
 };
 

@@ -47,6 +47,7 @@ struct IsoOptions {
     bool iterative = false;
     double tol = 1e-12;
     int64_t max_sweeps = 10000;
+    double bucket_width = 0;  // > 0: untidy queue with buckets of bucket_width * min(W) * min(h)
 };
 
 struct IsoInfo {
@@ -130,6 +131,7 @@ private:
     std::array<double, D> ih_{};
     bool need_labels_ = false;
     double front_ = -kInf;  // value of the last accepted point
+    double wmin_ = kInf;    // smallest finite cost
     // per seed: physical position, cost, initial value
     std::vector<double> spos_, sw_;
 
@@ -154,7 +156,10 @@ private:
                 }
                 return;
             }
-            if (w != kInf && !(M && !M[i])) u[p] = kInf;
+            if (w != kInf && !(M && !M[i])) {
+                u[p] = kInf;
+                if (w < wmin_) wmin_ = w;
+            }
         });
         auto where = [&](int64_t i) {
             std::array<int64_t, D> c{};
@@ -239,22 +244,20 @@ private:
         }
     }
 
-    // Sort the terms by w with a compare-exchange network (m <= 3).
+    // Sort the terms by w with a compare-exchange network.
     static void cswap(std::array<double, D>& a2, std::array<double, D>& w, int x, int y) {
         const bool sw = w[y] < w[x];
         const double wx = sw ? w[y] : w[x], wy = sw ? w[x] : w[y];
         const double ax = sw ? a2[y] : a2[x], ay = sw ? a2[x] : a2[y];
         w[x] = wx, w[y] = wy, a2[x] = ax, a2[y] = ay;
     }
-    static void sort_terms(std::array<double, D>& a2, std::array<double, D>& w, int m) {
-        if constexpr (D >= 2) {
-            if (m == 2) {
-                cswap(a2, w, 0, 1);
-            } else if constexpr (D >= 3) {
-                cswap(a2, w, 0, 1);
-                cswap(a2, w, 1, 2);
-                cswap(a2, w, 0, 1);
-            }
+    static void sort_terms(std::array<double, D>& a2, std::array<double, D>& w) {
+        if constexpr (D == 2) {
+            cswap(a2, w, 0, 1);
+        } else if constexpr (D == 3) {
+            cswap(a2, w, 0, 1);
+            cswap(a2, w, 1, 2);
+            cswap(a2, w, 0, 1);
         }
     }
 
@@ -295,67 +298,78 @@ private:
         }
         std::array<double, D> a2{}, w{};
         [[maybe_unused]] double extra = 0;
-        int m = 0;
         for (int k = 0; k < D; ++k) {
+            // both sides computed without branches (known/second-order are data-dependent
+            // and unpredictable); unknown sides end as +inf
             double bw = kInf, ba = 0;
             for (int s = -1; s <= 1; s += 2) {
                 const int64_t q1 = q + s * g_.pstride[k];
                 const double u1 = u[q1];
-                if (!(u1 <= lim)) continue;
+                const bool known = u1 <= lim;  // false for NaN walls and unreached points
                 double alpha = ih_[k], v = u1;
                 [[maybe_unused]] bool second = false;
                 if constexpr (Order == 2) {
                     const double u2 = u[q1 + s * g_.pstride[k]];
-                    if (u2 <= u1) {
-                        alpha = 1.5 * ih_[k];
-                        v = (4.0 * u1 - u2) * (1.0 / 3.0);
-                        second = true;
-                    }
+                    second = u2 <= u1;
+                    alpha = second ? 1.5 * ih_[k] : alpha;
+                    v = second ? (4.0 * u1 - u2) * (1.0 / 3.0) : v;
                 }
                 if constexpr (Fact) {
+                    if (!known) continue;  // spare the square roots
                     const double h = g_.h[k], sh = s * h;
-                    const double r1 = std::sqrt(std::max(0.0, r2 + 2 * sh * d[k] + h * h));
-                    double v0 = ws * r1;
-                    if (Order == 2 && second) {
-                        const double rb = std::sqrt(std::max(0.0, r2 + 4 * sh * d[k] + 4 * h * h));
-                        v0 = (4.0 * v0 - ws * rb) * (1.0 / 3.0);
+                    const double e1 = r2 + 2 * sh * d[k] + h * h;
+                    const double v1 = ws * std::sqrt(e1 > 0 ? e1 : 0.0);
+                    double v0 = v1;
+                    if constexpr (Order == 2) {
+                        const double e2 = r2 + 4 * sh * d[k] + 4 * h * h;
+                        const double v2 = ws * std::sqrt(e2 > 0 ? e2 : 0.0);
+                        v0 = second ? (4.0 * v1 - v2) * (1.0 / 3.0) : v1;
                     }
                     // exact derivative of u0 along -s e_k, divided by alpha
                     const double grad = -s * ws * d[k] * ir;
-                    v += (u0x - v0) - grad / alpha;
+                    v += (u0x - v0) - grad * (second ? (2.0 / 3.0) * g_.h[k] : g_.h[k]);
                 }
-                if (v < bw) {
-                    bw = v;
-                    ba = alpha;
-                }
+                v = known ? v : kInf;
+                const bool take = v < bw;
+                bw = take ? v : bw;
+                ba = take ? alpha : ba;
             }
-            if (bw < kInf) {
-                a2[m] = ba * ba;
-                w[m] = bw;
-                ++m;
-            } else if constexpr (Fact) {
+            w[k] = bw;
+            a2[k] = ba * ba;
+            if constexpr (Fact) {
                 // No known neighbour on this axis, next to a sub-voxel seed: the point is
                 // a discrete minimum along k although u0 is not, so take d_k tau = 0 and
                 // keep the exact d_k u0 (otherwise its square is lost, an O(h) error).
-                if (std::fabs(d[k]) < g_.h[k]) {
+                if (bw == kInf && std::fabs(d[k]) < g_.h[k]) {
                     const double gk = ws * d[k] * ir;
                     extra += gk * gk;
                 }
             }
         }
-        if (m == 0) return kInf;
+        // Axes without a known neighbour have w = inf and sort last; the sorted terms are
+        // added while the solution stays above the next w (the upwind condition).
+        sort_terms(a2, w);
+        if (!(w[0] < kInf)) return kInf;
         const double W = in_.cost[j];
         const double W2 = std::max(0.0, W * W - extra);
-        if (m == 1) return w[0] + std::sqrt(W2 / a2[0]);
-        sort_terms(a2, w, m);
-        double A = 0, B = 0, cross = 0, result = kInf;
-        for (int t = 0; t < m; ++t) {
-            // sum a2 (u - w)^2 = W2  <=>  u = (B + sqrt(A W2 - sum_{b<t} a2_b a2_t (w_t - w_b)^2)) / A
-            for (int b = 0; b < t; ++b) cross += a2[b] * a2[t] * (w[t] - w[b]) * (w[t] - w[b]);
-            A += a2[t];
-            B += a2[t] * w[t];
-            result = (B + std::sqrt(std::max(0.0, A * W2 - cross))) / A;
-            if (t + 1 == m || result <= w[t + 1]) break;
+        double result = w[0] + std::sqrt(W2 / a2[0]);
+        if constexpr (D >= 2) {
+            if (result > w[1]) {
+                // sum a2 (u - w)^2 = W2:  u = (B + sqrt(A W2 - sum_{a<b} a2_a a2_b (w_a - w_b)^2)) / A
+                const double d01 = w[1] - w[0];
+                double A = a2[0] + a2[1], B = a2[0] * w[0] + a2[1] * w[1];
+                double cross = a2[0] * a2[1] * d01 * d01;
+                result = (B + std::sqrt(std::max(0.0, A * W2 - cross))) / A;
+                if constexpr (D >= 3) {
+                    if (result > w[2]) {
+                        const double d02 = w[2] - w[0], d12 = w[2] - w[1];
+                        cross += a2[2] * (a2[0] * d02 * d02 + a2[1] * d12 * d12);
+                        A += a2[2];
+                        B += a2[2] * w[2];
+                        result = (B + std::sqrt(std::max(0.0, A * W2 - cross))) / A;
+                    }
+                }
+            }
         }
         return result;
     }
@@ -368,9 +382,20 @@ private:
     // ---- fast marching ----------------------------------------------------------------
     template <int Order, bool Fact, bool Lab>
     IsoInfo march() {
+        if (opt_.bucket_width > 0) {
+            double hmin = g_.h[0];
+            for (int k = 1; k < D; ++k) hmin = std::min(hmin, g_.h[k]);
+            UntidyQueue<Idx> queue(opt_.bucket_width * wmin_ * hmin);
+            return march_with<Order, Fact, Lab>(queue);
+        }
+        RadixHeap<Idx> queue;
+        return march_with<Order, Fact, Lab>(queue);
+    }
+
+    template <int Order, bool Fact, bool Lab, class Queue>
+    IsoInfo march_with(Queue& queue) {
         IsoInfo info;
         double* u = u_.get();
-        RadixHeap<Idx> queue;
         std::array<int64_t, D> c{};
         for (int64_t p : seeds_p_) {
             // seeds are pushed with their unpadded index

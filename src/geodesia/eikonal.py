@@ -81,6 +81,7 @@ def march(
     method: Literal["fast_marching", "iterative"] = "fast_marching",
     tol: float = 1e-12,
     max_sweeps: int = 1_000,
+    bucket_width: float | None = None,
 ) -> Front:
     """Geodesic distance from seeds: solve ``|grad u| = W`` on a 1-, 2- or 3-D grid.
 
@@ -121,6 +122,11 @@ def march(
     tol, max_sweeps
         Convergence test of the iterative method: it stops after ``2**ndim`` sweeps in a
         row change no value by more than ``tol * (1 + |u|)``, or after ``max_sweeps``.
+    bucket_width : float, optional
+        Use the untidy bucket queue of Yatziv et al. (2006) instead of the exact queue:
+        buckets ``bucket_width * min(cost) * min(spacing)`` wide, ``O(1)`` per operation,
+        at the price of an extra error of about the bucket width (measured in
+        ``benchmarks/RESULTS.md``). Default: exact ordering.
 
     Returns
     -------
@@ -159,6 +165,13 @@ def march(
         raise ValueError(f"tol: expected a number >= 0, got {tol!r}")
     if not isinstance(max_sweeps, int | np.integer) or max_sweeps < 1:
         raise ValueError(f"max_sweeps: expected an integer >= 1, got {max_sweeps!r}")
+    if bucket_width is not None:
+        try:
+            bucket_width = float(bucket_width)
+        except (TypeError, ValueError):
+            raise TypeError(f"bucket_width: expected a number, got {type(bucket_width).__name__}") from None
+        if not (math.isfinite(bucket_width) and bucket_width > 0):
+            raise ValueError(f"bucket_width: expected a finite number > 0, got {bucket_width}")
     pts, values = _seeds(seeds, seed_values, shape)
     mask8 = as_mask(mask, shape)
     tgt = _target_indices(targets, shape)
@@ -179,6 +192,7 @@ def march(
         method == "iterative",
         float(tol),
         int(max_sweeps),
+        0.0 if bucket_width is None else bucket_width,
     )
     return Front(
         distance=distance,
