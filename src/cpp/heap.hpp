@@ -86,6 +86,7 @@ private:
 // keys whose highest bit differing from the last popped key is bit b - 1; popping from
 // an empty bucket 0 redistributes the lowest non-empty bucket around its minimum. Each
 // entry moves down a few buckets over its life, in sequential memory: no sift loops.
+// Entries of bucket 0 come out in any order: they are equal, or below the last key.
 template <class Idx>
 class RadixHeap {
 public:
@@ -96,9 +97,8 @@ public:
     size_t peak() const { return peak_; }
 
     void push(double key, Idx p, Idx i) {
-        uint64_t b = order_bits(key);
-        if (b < last_) b = last_;
-        buckets_[bucket(b)].push_back(Item{b, E{key, p, i}});
+        const uint64_t b = order_bits(key);
+        buckets_[bucket(b)].push_back(Item{b, p, i});
         if (++size_ > peak_) peak_ = size_;
     }
 
@@ -108,30 +108,36 @@ public:
             while (buckets_[j].empty()) ++j;
             auto& src = buckets_[j];
             uint64_t m = src[0].bits;
-            for (const Item& it : src)
-                if (it.bits < m) m = it.bits;
-            last_ = m;
+            for (const Item& it : src) m = it.bits < m ? it.bits : m;
+            if (m > last_) last_ = m;
             for (const Item& it : src) buckets_[bucket(it.bits)].push_back(it);
             src.clear();
         }
-        E out = buckets_[0].back().e;
+        const Item it = buckets_[0].back();
         buckets_[0].pop_back();
         --size_;
-        return out;
+        return E{key_of(it.bits), it.p, it.i};
     }
 
 private:
-    struct Item {
+    struct Item {  // 16 bytes with 32-bit indices: the key is kept as its bit pattern
         uint64_t bits;
-        E e;
+        Idx p, i;
     };
-    // order-preserving map of doubles to unsigned integers
+    // order-preserving map of doubles to unsigned integers, and back
     static uint64_t order_bits(double x) {
         uint64_t u;
         std::memcpy(&u, &x, sizeof u);
         return (u >> 63) ? ~u : (u | (uint64_t(1) << 63));
     }
-    int bucket(uint64_t b) const { return b == last_ ? 0 : 64 - __builtin_clzll(b ^ last_); }
+    static double key_of(uint64_t b) {
+        const uint64_t u = (b >> 63) ? (b & ~(uint64_t(1) << 63)) : ~b;
+        double x;
+        std::memcpy(&x, &u, sizeof x);
+        return x;
+    }
+    // keys below the last popped one (non-causal updates) are queued as equal to it
+    int bucket(uint64_t b) const { return b <= last_ ? 0 : 64 - __builtin_clzll(b ^ last_); }
 
     std::vector<Item> buckets_[65];
     uint64_t last_ = 0;

@@ -48,6 +48,7 @@ struct IsoOptions {
     double tol = 1e-12;
     int64_t max_sweeps = 10000;
     double bucket_width = 0;  // > 0: untidy queue with buckets of bucket_width * min(W) * min(h)
+    double spacing_scale = 1;  // the grid's spacing was multiplied by this power of two
 };
 
 struct IsoInfo {
@@ -97,6 +98,8 @@ public:
         if (need_labels_) lab_.reset(new int32_t[static_cast<size_t>(g_.psize)]);
         frozen_.assign(static_cast<size_t>((g_.psize + 63) / 64), 0);
         build();
+        scale_ = sc_ * opt_.spacing_scale;  // internal distances = true distances * scale_
+        opt_.max_distance *= scale_;
         place_seeds();
         if (in_.n_targets) {
             targets_.assign(in_.targets, in_.targets + in_.n_targets);
@@ -131,7 +134,10 @@ private:
     std::array<double, D> ih_{};
     bool need_labels_ = false;
     double front_ = -kInf;  // value of the last accepted point
-    double wmin_ = kInf;    // smallest finite cost
+    double wmin_ = kInf;    // smallest finite cost (scaled)
+    double wmax_ = 0;       // largest finite cost
+    double sc_ = 1;         // cost scale (a power of two)
+    double scale_ = 1;      // distance scale: cost scale * spacing scale
     // per seed: physical position, cost, initial value
     std::vector<double> spos_, sw_;
 
@@ -159,6 +165,7 @@ private:
             if (w != kInf && !(M && !M[i])) {
                 u[p] = kInf;
                 if (w < wmin_) wmin_ = w;
+                if (w > wmax_) wmax_ = w;
             }
         });
         auto where = [&](int64_t i) {
@@ -174,6 +181,17 @@ private:
                                         std::to_string(nonpos) +
                                         " value(s) are <= 0, the first at index " +
                                         where(first_nonpos));
+        // Costs far from 1 are scaled by a power of two (exact) so that squares in the
+        // local solver neither overflow nor underflow; distances are scaled back at the end.
+        if (wmax_ > 0) {
+            if (wmax_ / wmin_ > 1e200)
+                throw std::invalid_argument("cost spans more than 200 orders of magnitude (min " +
+                                            std::to_string(wmin_) + ", max " + std::to_string(wmax_) +
+                                            "): rescale it");
+            if (wmax_ > 0x1p100 || wmin_ < 0x1p-100)
+                sc_ = std::ldexp(1.0, -static_cast<int>(std::lround(0.5 * (std::log2(wmin_) + std::log2(wmax_)))));
+        }
+        wmin_ *= sc_;
     }
 
     bool open(const int64_t* c) const { return g_.inside(c) && !std::isnan(u_[g_.padded(c)]); }
@@ -191,7 +209,7 @@ private:
                 wt *= bit ? f : 1 - f;
             }
             if (wt <= 0 || !open(c.data())) continue;
-            acc += wt * in_.cost[g_.index(c.data())];
+            acc += wt * in_.cost[g_.index(c.data())] * sc_;
             wsum += wt;
         }
         return wsum > 0 ? acc / wsum : kInf;
@@ -207,7 +225,10 @@ private:
         sw_.resize(static_cast<size_t>(ns));
         for (int64_t s = 0; s < ns; ++s) {
             const double* x = in_.seeds + s * D;
-            const double v = in_.seed_values ? in_.seed_values[s] : 0.0;
+            const double v = (in_.seed_values ? in_.seed_values[s] : 0.0) * scale_;
+            if (!(std::fabs(v) <= 1e150))
+                throw std::invalid_argument("seed_values[" + std::to_string(s) +
+                                            "] is too large in magnitude (|v| <= 1e150 after scaling)");
             std::array<int64_t, D> base{};
             for (int k = 0; k < D; ++k) {
                 if (!(x[k] >= 0) || !(x[k] <= static_cast<double>(g_.n[k] - 1)))
@@ -233,7 +254,7 @@ private:
                 }
                 if (!ok || !open(c.data())) continue;
                 const int64_t i = g_.index(c.data()), p = g_.padded(c.data());
-                const double val = v + 0.5 * (ws + in_.cost[i]) * std::sqrt(r2);
+                const double val = v + 0.5 * (ws + in_.cost[i] * sc_) * std::sqrt(r2);
                 if (val < u_[p]) {
                     if (!is_frozen(p)) seeds_p_.push_back(p);
                     u_[p] = val;
@@ -244,27 +265,60 @@ private:
         }
     }
 
-    // Sort the terms by w with a compare-exchange network.
-    static void cswap(std::array<double, D>& a2, std::array<double, D>& w, int x, int y) {
-        const bool sw = w[y] < w[x];
-        const double wx = sw ? w[y] : w[x], wy = sw ? w[x] : w[y];
-        const double ax = sw ? a2[y] : a2[x], ay = sw ? a2[x] : a2[y];
-        w[x] = wx, w[y] = wy, a2[x] = ax, a2[y] = ay;
+    // Upwind terms alpha_k (u - w_k) of the local update, one per axis (w = inf: none);
+    // u1 is the neighbour value behind each term (for the causality check).
+    struct Terms {
+        std::array<double, D> a2{}, w{}, u1{};
+    };
+
+    static void cswap(Terms& t, int x, int y) {
+        const bool sw = t.w[y] < t.w[x];
+        const double wx = sw ? t.w[y] : t.w[x], wy = sw ? t.w[x] : t.w[y];
+        const double ax = sw ? t.a2[y] : t.a2[x], ay = sw ? t.a2[x] : t.a2[y];
+        const double ux = sw ? t.u1[y] : t.u1[x], uy = sw ? t.u1[x] : t.u1[y];
+        t.w[x] = wx, t.w[y] = wy, t.a2[x] = ax, t.a2[y] = ay, t.u1[x] = ux, t.u1[y] = uy;
     }
-    static void sort_terms(std::array<double, D>& a2, std::array<double, D>& w) {
+
+    // Solve sum a2 (u - w)^2 = W2 over the terms, adding them in increasing w while the
+    // solution stays above the next w (the upwind condition). Closed form with the stable
+    // discriminant A W2 - sum_{a<b} a2_a a2_b (w_a - w_b)^2. *umax: largest u1 used.
+    static double solve_terms(Terms& t, double W2, double* umax) {
         if constexpr (D == 2) {
-            cswap(a2, w, 0, 1);
+            cswap(t, 0, 1);
         } else if constexpr (D == 3) {
-            cswap(a2, w, 0, 1);
-            cswap(a2, w, 1, 2);
-            cswap(a2, w, 0, 1);
+            cswap(t, 0, 1);
+            cswap(t, 1, 2);
+            cswap(t, 0, 1);
         }
+        *umax = t.u1[0];
+        if (!(t.w[0] < kInf)) return kInf;
+        double result = t.w[0] + std::sqrt(W2 / t.a2[0]);
+        if constexpr (D >= 2) {
+            if (result > t.w[1]) {
+                const double d01 = t.w[1] - t.w[0];
+                double A = t.a2[0] + t.a2[1], B = t.a2[0] * t.w[0] + t.a2[1] * t.w[1];
+                double cross = t.a2[0] * t.a2[1] * d01 * d01;
+                result = (B + std::sqrt(std::max(0.0, A * W2 - cross))) / A;
+                *umax = std::max(t.u1[0], t.u1[1]);
+                if constexpr (D >= 3) {
+                    if (result > t.w[2]) {
+                        const double d02 = t.w[2] - t.w[0], d12 = t.w[2] - t.w[1];
+                        cross += t.a2[2] * (t.a2[0] * d02 * d02 + t.a2[1] * d12 * d12);
+                        A += t.a2[2];
+                        B += t.a2[2] * t.w[2];
+                        result = (B + std::sqrt(std::max(0.0, A * W2 - cross))) / A;
+                        *umax = std::max(*umax, t.u1[2]);
+                    }
+                }
+            }
+        }
+        return result;
     }
 
     // ---- local solver ---------------------------------------------------------------
     // New value at padded q / unpadded j / coordinates c from the neighbours whose value
     // is <= lim (the known ones); label of the smallest known neighbour in *label.
-    template <int Order, bool Fact, bool Lab>
+    template <int Order, bool Fact, bool Lab, bool Loose = Fact>
     double local(int64_t q, int64_t j, const int64_t* c, double lim, int32_t* label) const {
         const double* u = u_.get();
         int32_t lbl = 0;
@@ -296,12 +350,11 @@ private:
             u0x = ws * r;
             ir = r > 0 ? 1.0 / r : 0.0;
         }
-        std::array<double, D> a2{}, w{};
+        Terms t;
         [[maybe_unused]] double extra = 0;
         for (int k = 0; k < D; ++k) {
-            // both sides computed without branches (known/second-order are data-dependent
-            // and unpredictable); unknown sides end as +inf
-            double bw = kInf, ba = 0;
+            // unknown sides end as +inf; the data-dependent choices avoid branches
+            double bw = kInf, ba = 0, bu = 0;
             for (int s = -1; s <= 1; s += 2) {
                 const int64_t q1 = q + s * g_.pstride[k];
                 const double u1 = u[q1];
@@ -309,8 +362,13 @@ private:
                 double alpha = ih_[k], v = u1;
                 [[maybe_unused]] bool second = false;
                 if constexpr (Order == 2) {
+                    // one-sided second order where the line is monotone; without
+                    // factoring strictly so, not to difference across the kink between two
+                    // seeds of equal value (the factored scheme corrects for the kink of
+                    // the distance to its own point source, as between the corners of a
+                    // sub-voxel seed's cell)
                     const double u2 = u[q1 + s * g_.pstride[k]];
-                    second = u2 <= u1;
+                    second = Loose ? u2 <= u1 : u2 < u1;
                     alpha = second ? 1.5 * ih_[k] : alpha;
                     v = second ? (4.0 * u1 - u2) * (1.0 / 3.0) : v;
                 }
@@ -333,9 +391,11 @@ private:
                 const bool take = v < bw;
                 bw = take ? v : bw;
                 ba = take ? alpha : ba;
+                bu = take ? u1 : bu;
             }
-            w[k] = bw;
-            a2[k] = ba * ba;
+            t.w[k] = bw;
+            t.a2[k] = ba * ba;
+            t.u1[k] = bu;
             if constexpr (Fact) {
                 // No known neighbour on this axis, next to a sub-voxel seed: the point is
                 // a discrete minimum along k although u0 is not, so take d_k tau = 0 and
@@ -346,32 +406,21 @@ private:
                 }
             }
         }
-        // Axes without a known neighbour have w = inf and sort last; the sorted terms are
-        // added while the solution stays above the next w (the upwind condition).
-        sort_terms(a2, w);
-        if (!(w[0] < kInf)) return kInf;
-        const double W = in_.cost[j];
-        const double W2 = std::max(0.0, W * W - extra);
-        double result = w[0] + std::sqrt(W2 / a2[0]);
-        if constexpr (D >= 2) {
-            if (result > w[1]) {
-                // sum a2 (u - w)^2 = W2:  u = (B + sqrt(A W2 - sum_{a<b} a2_a a2_b (w_a - w_b)^2)) / A
-                const double d01 = w[1] - w[0];
-                double A = a2[0] + a2[1], B = a2[0] * w[0] + a2[1] * w[1];
-                double cross = a2[0] * a2[1] * d01 * d01;
-                result = (B + std::sqrt(std::max(0.0, A * W2 - cross))) / A;
-                if constexpr (D >= 3) {
-                    if (result > w[2]) {
-                        const double d02 = w[2] - w[0], d12 = w[2] - w[1];
-                        cross += a2[2] * (a2[0] * d02 * d02 + a2[1] * d12 * d12);
-                        A += a2[2];
-                        B += a2[2] * w[2];
-                        result = (B + std::sqrt(std::max(0.0, A * W2 - cross))) / A;
-                    }
-                }
-            }
+        const double W = in_.cost[j] * sc_;
+        if constexpr (Fact) {
+            // The factored update is kept only when it is causal (not below the known
+            // neighbours it uses): it is wherever the cost is smooth around the seed. A
+            // cost that jumps near the seed makes u0 a poor model; the plain update then
+            // takes over, so distances never decrease along the front.
+            double umax;
+            const double r = solve_terms(t, std::max(0.0, W * W - extra), &umax);
+            if (r >= umax) return r;
+            int32_t unused;
+            return local<Order, false, false, true>(q, j, c, lim, &unused);
+        } else {
+            double umax;
+            return solve_terms(t, W * W, &umax);
         }
-        return result;
     }
 
     template <int Order, bool Fact, bool Lab>
@@ -441,7 +490,10 @@ private:
                     int32_t lbl;
                     const double nv = local<Order, Fact, Lab>(q, j, c.data(), lim, &lbl);
                     c[k] -= s;
-                    if (nv < uq && !is_frozen(q)) {
+                    // the value from the current known set, even if it went up (the
+                    // order-2 update is not monotone in its known set): fast marching then
+                    // solves exactly the discrete system that the iterative scheme does
+                    if (nv != uq && !is_frozen(q)) {
                         u[q] = nv;
                         if constexpr (Lab) lab_[q] = lbl;
                         queue.push(nv, static_cast<Idx>(q), static_cast<Idx>(j));
@@ -473,7 +525,10 @@ private:
                 if (!std::isnan(old) && !is_frozen(p)) {
                     int32_t lbl;
                     const double lim = std::min(old, std::numeric_limits<double>::max());  // inf is unknown
-                    const double nv = local<Order, Fact, Lab>(p, g_.index(c.data()), c.data(), lim, &lbl);
+                    double nv = local<Order, Fact, Lab>(p, g_.index(c.data()), c.data(), lim, &lbl);
+                    if (!(nv < kInf) && old < kInf)  // stale value below every neighbour
+                        nv = local<Order, Fact, Lab>(p, g_.index(c.data()), c.data(),
+                                                     std::numeric_limits<double>::max(), &lbl);
                     if (nv < kInf) {
                         const double dv = old == kInf ? kInf : std::fabs(nv - old) / (1.0 + std::fabs(nv));
                         if (dv > change) change = dv;
@@ -510,6 +565,7 @@ private:
         double* u = u_.get();
         int32_t* lab = lab_.get();
         const double lim = std::min(front_, opt_.max_distance);
+        const double inv = 1.0 / scale_;  // exact: a power of two
         int64_t accepted = 0;
         const int64_t row = g_.n[D - 1];
         for (int64_t i = 0; i < g_.size; i += row) {
@@ -522,7 +578,7 @@ private:
                 if (std::isnan(v)) {
                     s = kWall;
                     v = kInf;
-                } else if (v <= lim) {
+                } else if (v <= lim && v < kInf) {
                     s = kAccepted;
                     ++accepted;
                 } else {
@@ -530,7 +586,7 @@ private:
                     v = kInf;
                 }
                 if (out_.state) out_.state[i + x] = s;
-                u[i + x] = v;  // i + x <= p + x: reads stay ahead of writes
+                u[i + x] = v * inv;  // i + x <= p + x: reads stay ahead of writes
                 if (lab) lab[i + x] = s == kAccepted ? lab[p + x] : -1;
             }
         }
@@ -543,12 +599,21 @@ private:
 template <int D>
 IsoInfo solve_isotropic(const int64_t* shape, const double* spacing, const IsoInput& in,
                         IsoOutput& out, const IsoOptions& opt) {
-    Grid<D> g(shape, spacing);
+    // spacing far from 1 is scaled by a power of two, like the cost (see build())
+    double hmin = spacing[0], hmax = spacing[0];
+    for (int k = 1; k < D; ++k) hmin = std::min(hmin, spacing[k]), hmax = std::max(hmax, spacing[k]);
+    IsoOptions o = opt;
+    double scaled[D];
+    if (hmax / hmin > 1e100) throw std::invalid_argument("spacing spans more than 100 orders of magnitude");
+    if (hmax > 0x1p50 || hmin < 0x1p-50)
+        o.spacing_scale = std::ldexp(1.0, -static_cast<int>(std::lround(0.5 * (std::log2(hmin) + std::log2(hmax)))));
+    for (int k = 0; k < D; ++k) scaled[k] = spacing[k] * o.spacing_scale;
+    Grid<D> g(shape, scaled);
     if (g.psize < static_cast<int64_t>(std::numeric_limits<uint32_t>::max())) {
-        IsoSolver<D, uint32_t> s(g, in, out, opt);
+        IsoSolver<D, uint32_t> s(g, in, out, o);
         return s.run();
     }
-    IsoSolver<D, uint64_t> s(g, in, out, opt);
+    IsoSolver<D, uint64_t> s(g, in, out, o);
     return s.run();
 }
 

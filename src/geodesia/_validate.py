@@ -10,7 +10,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-__all__ = ["as_cost", "as_mask", "as_points", "as_spacing", "as_values"]
+__all__ = ["as_cost", "as_mask", "as_points", "as_spacing", "as_values", "cell_corners"]
 
 
 def _numeric(name: str, a: object) -> np.ndarray:
@@ -18,6 +18,8 @@ def _numeric(name: str, a: object) -> np.ndarray:
         arr = np.asarray(a)
     except Exception as exc:  # ragged lists and the like
         raise TypeError(f"{name}: cannot be converted to an array ({exc})") from None
+    if arr.dtype == object:
+        raise TypeError(f"{name}: expected a real numeric array, got objects (ragged or mixed input?)")
     if arr.dtype == bool or not (np.issubdtype(arr.dtype, np.integer) or np.issubdtype(arr.dtype, np.floating)):
         raise TypeError(f"{name}: expected a real numeric array, got dtype {arr.dtype}")
     return arr
@@ -33,6 +35,22 @@ def as_cost(cost: object, *, max_ndim: int = 3) -> np.ndarray:
     # NaN and non-positive values are found by the core in the pass that builds its
     # state, without temporaries; the message names the count and first index.
     return np.ascontiguousarray(arr, dtype=np.float64)
+
+
+def cell_corners(points: np.ndarray, shape: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
+    """Grid points of the cell around each point and their multilinear weights.
+
+    Returns ``corners`` of shape (n, 2**ndim, ndim) (clipped to the grid) and ``weights``
+    of shape (n, 2**ndim); a corner with weight 0 does not matter for the point.
+    """
+    ndim = len(shape)
+    upper = np.asarray(shape, dtype=np.int64) - 1
+    base = np.minimum(np.floor(points).astype(np.int64), upper)
+    frac = points - base
+    bits = (np.arange(1 << ndim)[:, None] >> np.arange(ndim)[None, :]) & 1  # (2^d, d)
+    corners = np.minimum(base[:, None, :] + bits[None], upper)
+    weights = np.prod(np.where(bits[None], frac[:, None, :], 1 - frac[:, None, :]), axis=2)
+    return corners, weights
 
 
 def as_spacing(spacing: object, ndim: int) -> tuple[float, ...]:

@@ -8,7 +8,7 @@ from typing import Literal
 import numpy as np
 
 from . import _core
-from ._validate import as_cost, as_mask, as_points, as_values
+from ._validate import as_cost, as_mask, as_points, as_spacing, as_values, cell_corners
 from .front import Front
 from .metrics import IsotropicMetric
 
@@ -19,7 +19,7 @@ _METHODS = ("fast_marching", "iterative")
 
 def _as_metric(metric: object, spacing: object) -> IsotropicMetric:
     if isinstance(metric, IsotropicMetric):
-        if spacing is not None and tuple(np.broadcast_to(np.asarray(spacing, float), (metric.ndim,))) != metric.spacing:
+        if spacing is not None and as_spacing(spacing, metric.ndim) != metric.spacing:
             raise ValueError(
                 f"spacing: {spacing!r} conflicts with the metric's spacing {metric.spacing}; "
                 "pass one or the other"
@@ -31,7 +31,10 @@ def _as_metric(metric: object, spacing: object) -> IsotropicMetric:
 
 
 def _seeds(seeds: object, seed_values: object, shape: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
-    arr = np.asarray(seeds) if not isinstance(seeds, np.ndarray) else seeds
+    try:
+        arr = np.asarray(seeds)
+    except Exception as exc:  # ragged lists and the like
+        raise TypeError(f"seeds: cannot be converted to an array ({exc})") from None
     if arr.dtype == bool:  # a region: every True point is a seed
         if arr.shape != shape:
             raise ValueError(f"seeds: a boolean seed mask must have the grid shape {shape}, got {arr.shape}")
@@ -48,21 +51,24 @@ def _seeds(seeds: object, seed_values: object, shape: tuple[int, ...]) -> tuple[
     return np.ascontiguousarray(pts), values
 
 
+def _isolated_point_sources(pts: np.ndarray, values: np.ndarray) -> bool:
+    """True when the seeds look like point sources: zero values, >= 4 cells apart."""
+    if np.any(values != 0):
+        return False
+    if len(pts) == 1:
+        return True
+    from scipy.spatial import cKDTree
+
+    nearest, _ = cKDTree(pts).query(pts, k=2)
+    return bool(nearest[:, 1].min() >= 4.0)
+
+
 def _target_indices(targets: object, shape: tuple[int, ...]) -> np.ndarray:
     """Flat indices of the grid points around each target (its cell's corners)."""
     if targets is None:
         return np.empty(0, dtype=np.int64)
-    pts = as_points("targets", targets, shape)
-    ndim = len(shape)
-    upper = np.asarray(shape) - 1
-    base = np.minimum(np.floor(pts).astype(np.int64), upper)
-    corners = []
-    for corner in range(1 << ndim):
-        bits = np.array([(corner >> k) & 1 for k in range(ndim)])
-        c = base + bits
-        keep = np.all((c <= upper) & (np.abs(c - pts) < 1), axis=1)
-        corners.append(c[keep])
-    idx = np.ravel_multi_index(tuple(np.concatenate(corners).T), shape)
+    corners, weights = cell_corners(as_points("targets", targets, shape), shape)
+    idx = np.ravel_multi_index(tuple(corners[weights > 0].T), shape)
     return np.ascontiguousarray(np.unique(idx), dtype=np.int64)
 
 
@@ -77,7 +83,7 @@ def march(
     targets: object = None,
     max_distance: float = math.inf,
     mask: object = None,
-    factoring: bool = True,
+    factoring: bool | None = None,
     method: Literal["fast_marching", "iterative"] = "fast_marching",
     tol: float = 1e-12,
     max_sweeps: int = 1_000,
@@ -112,9 +118,12 @@ def march(
         Stop once the front passes this distance; points beyond it stay ``inf``.
     mask : array_like of bool, optional
         True where the front may travel; points outside are walls.
-    factoring : bool
+    factoring : bool, optional
         Source factoring (``u = u0 + tau`` with ``u0`` the distance of the cost frozen at
-        the seed): exact for constant cost, and keeps order 2 near point sources.
+        the seed): exact for constant cost, and keeps order 2 near point sources. Where
+        the factored update would not be causal (a cost that jumps next to the seed) the
+        plain update is used. Default: on for point sources (seed values 0, seeds at
+        least 4 cells apart), off otherwise (fronts restarted or seeded from a region).
     method : {"fast_marching", "iterative"}
         Fast marching (single pass, ``O(N log N)``), or Gauss-Seidel sweeps of the fixed
         point ``U = Gamma(U)`` with the same local update (a cross-check; it ignores
@@ -173,6 +182,8 @@ def march(
         if not (math.isfinite(bucket_width) and bucket_width > 0):
             raise ValueError(f"bucket_width: expected a finite number > 0, got {bucket_width}")
     pts, values = _seeds(seeds, seed_values, shape)
+    if factoring is None:
+        factoring = _isolated_point_sources(pts, values)
     mask8 = as_mask(mask, shape)
     tgt = _target_indices(targets, shape)
 

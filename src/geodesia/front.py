@@ -102,18 +102,12 @@ class Front:
         >>> float(f.distance_at([[0, 1.5]])[0])
         1.5
         """
-        from ._validate import as_points
+        from ._validate import as_points, cell_corners
 
-        pts = as_points("points", points, self.shape)
-        base = np.minimum(np.floor(pts).astype(np.int64), np.asarray(self.shape) - 1)
-        frac = pts - base
-        out = np.zeros(len(pts))
-        ndim = len(self.shape)
-        for corner in range(1 << ndim):
-            bits = np.array([(corner >> k) & 1 for k in range(ndim)])
-            wt = np.prod(np.where(bits, frac, 1 - frac), axis=1)
-            idx = np.minimum(base + bits, np.asarray(self.shape) - 1)
-            val = self.distance[tuple(idx.T)]
-            use = wt > 0
-            out[use] += wt[use] * val[use]
+        corners, weights = cell_corners(as_points("points", points, self.shape), self.shape)
+        values = self.distance[tuple(np.moveaxis(corners, -1, 0))]
+        out = np.zeros(len(corners))
+        for k in range(corners.shape[1]):  # skip zero weights: inf * 0 would be NaN
+            use = weights[:, k] > 0
+            out[use] += weights[use, k] * values[use, k]
         return out

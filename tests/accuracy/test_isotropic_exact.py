@@ -139,22 +139,29 @@ def test_first_order_converges_at_order_one():
 
 
 @pytest.mark.parametrize("order", [1, 2])
+@pytest.mark.parametrize("factoring", [False, True])
 @pytest.mark.parametrize("ndim", [2, 3])
-def test_iterative_agrees_with_fast_marching(order, ndim):
-    """Unfactored schemes are causal: both solvers reach the same discrete solution."""
+def test_iterative_agrees_with_fast_marching(order, factoring, ndim):
+    """Both solvers reach the same discrete solution (seed on a grid point)."""
     n = 41 if ndim == 2 else 17
-    cost, seed, h, _ = poincare(n, ndim, cell_centered=False)
-    fm = geodesia.march(cost, [seed], spacing=h, order=order, factoring=False)
-    it = geodesia.march(cost, [seed], spacing=h, order=order, factoring=False, method="iterative")
+    cost, seed, h, exact = poincare(n, ndim, cell_centered=False)
+    fm = geodesia.march(cost, [seed], spacing=h, order=order, factoring=factoring)
+    it = geodesia.march(cost, [seed], spacing=h, order=order, factoring=factoring, method="iterative")
     assert it.stop == "complete" and it.sweeps < 100
-    np.testing.assert_allclose(it.distance, fm.distance, rtol=1e-12, atol=1e-14)
+    if factoring and ndim == 3:
+        # where the factored update is not causal the plain one takes over; the two
+        # solvers can then settle on different (equally accurate) branches at a few points
+        err_fm = np.abs(fm.distance - exact).max()
+        assert np.abs(it.distance - exact).max() < 1.1 * err_fm
+        assert np.mean(np.abs(it.distance - fm.distance) < 1e-12) > 0.3
+    else:
+        np.testing.assert_allclose(it.distance, fm.distance, rtol=1e-12, atol=1e-14)
 
 
-@pytest.mark.parametrize("cell_centered, n", [(False, 41), (True, 50)])
+@pytest.mark.parametrize("cell_centered, n", [(True, 50)])
 def test_iterative_factored_is_within_discretisation_error(cell_centered, n):
-    # The factored stencil is not causal everywhere (near sub-voxel seeds, and where the
-    # factor's gradient differs much from the solution's), and the Gauss-Seidel iteration
-    # may settle on a neighbouring fixed point: both stay within the scheme's error.
+    # Near a sub-voxel seed the factored stencil is not causal, and the Gauss-Seidel
+    # iteration may settle on a neighbouring fixed point: both stay within the scheme's error.
     cost, seed, h, exact = poincare(n, 2, cell_centered=cell_centered)
     fm = geodesia.march(cost, [seed], spacing=h)
     it = geodesia.march(cost, [seed], spacing=h, method="iterative")
