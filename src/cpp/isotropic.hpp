@@ -40,6 +40,13 @@ namespace geodesia {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+// Exponent e of the power of two 2^e nearest the geometric mean of lo and hi, within
+// [-1000, 1000] so that 2^e and 2^-e are both normal numbers.
+inline int pow2_exponent(double lo, double hi) {
+    const long e = std::lround(0.5 * (std::log2(lo) + std::log2(hi)));
+    return static_cast<int>(std::max(-1000L, std::min(1000L, e)));
+}
+
 struct IsoOptions {
     int order = 2;
     bool factoring = true;
@@ -98,6 +105,10 @@ public:
         if (need_labels_) lab_.reset(new int32_t[static_cast<size_t>(g_.psize)]);
         frozen_.assign(static_cast<size_t>((g_.psize + 63) / 64), 0);
         build();
+        if (std::abs(std::ilogb(sc_) + std::ilogb(opt_.spacing_scale)) > 1000)
+            throw std::invalid_argument(
+                "cost and spacing: distances would be out of the floating-point range; rescale "
+                "the cost or the spacing");
         scale_ = sc_ * opt_.spacing_scale;  // internal distances = true distances * scale_
         opt_.max_distance *= scale_;
         place_seeds();
@@ -189,7 +200,7 @@ private:
                                             std::to_string(wmin_) + ", max " + std::to_string(wmax_) +
                                             "): rescale it");
             if (wmax_ > 0x1p100 || wmin_ < 0x1p-100)
-                sc_ = std::ldexp(1.0, -static_cast<int>(std::lround(0.5 * (std::log2(wmin_) + std::log2(wmax_)))));
+                sc_ = std::ldexp(1.0, -pow2_exponent(wmin_, wmax_));
         }
         wmin_ *= sc_;
     }
@@ -606,7 +617,7 @@ IsoInfo solve_isotropic(const int64_t* shape, const double* spacing, const IsoIn
     double scaled[D];
     if (hmax / hmin > 1e100) throw std::invalid_argument("spacing spans more than 100 orders of magnitude");
     if (hmax > 0x1p50 || hmin < 0x1p-50)
-        o.spacing_scale = std::ldexp(1.0, -static_cast<int>(std::lround(0.5 * (std::log2(hmin) + std::log2(hmax)))));
+        o.spacing_scale = std::ldexp(1.0, -pow2_exponent(hmin, hmax));
     for (int k = 0; k < D; ++k) scaled[k] = spacing[k] * o.spacing_scale;
     Grid<D> g(shape, scaled);
     if (g.psize < static_cast<int64_t>(std::numeric_limits<uint32_t>::max())) {

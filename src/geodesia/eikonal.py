@@ -52,8 +52,8 @@ def _seeds(seeds: object, seed_values: object, shape: tuple[int, ...]) -> tuple[
 
 
 def _isolated_point_sources(pts: np.ndarray, values: np.ndarray) -> bool:
-    """True when the seeds look like point sources: zero values, >= 4 cells apart."""
-    if np.any(values != 0):
+    """True when the seeds look like point sources: equal values, >= 4 cells apart."""
+    if np.any(values != values[0]):
         return False
     if len(pts) == 1:
         return True
@@ -122,8 +122,8 @@ def march(
         Source factoring (``u = u0 + tau`` with ``u0`` the distance of the cost frozen at
         the seed): exact for constant cost, and keeps order 2 near point sources. Where
         the factored update would not be causal (a cost that jumps next to the seed) the
-        plain update is used. Default: on for point sources (seed values 0, seeds at
-        least 4 cells apart), off otherwise (fronts restarted or seeded from a region).
+        plain update is used. Default: on for point sources (equal seed values, seeds
+        at least 4 cells apart), off otherwise (fronts restarted or seeded from a region).
     method : {"fast_marching", "iterative"}
         Fast marching (single pass, ``O(N log N)``), or Gauss-Seidel sweeps of the fixed
         point ``U = Gamma(U)`` with the same local update (a cross-check; it ignores
@@ -164,6 +164,8 @@ def march(
         raise ValueError(f"order: expected 1 or 2, got {order!r}")
     if method not in _METHODS:
         raise ValueError(f"method: expected one of {_METHODS}, got {method!r}")
+    if isinstance(max_distance, str | bytes | bool) or not np.isscalar(max_distance):
+        raise TypeError(f"max_distance: expected a number, got {type(max_distance).__name__}")
     try:
         max_distance = float(max_distance)
     except (TypeError, ValueError):
@@ -172,7 +174,7 @@ def march(
         raise ValueError(f"max_distance: expected a number >= 0, got {max_distance}")
     if not (isinstance(tol, int | float) and tol >= 0):
         raise ValueError(f"tol: expected a number >= 0, got {tol!r}")
-    if not isinstance(max_sweeps, int | np.integer) or max_sweeps < 1:
+    if isinstance(max_sweeps, bool) or not isinstance(max_sweeps, int | np.integer) or max_sweeps < 1:
         raise ValueError(f"max_sweeps: expected an integer >= 1, got {max_sweeps!r}")
     if bucket_width is not None:
         try:
