@@ -1,0 +1,86 @@
+// Small numerical pieces of the upwind schemes: the local quadratic solve, and helpers.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <sstream>
+#include <string>
+
+namespace geodesia {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Exponent e of the power of two 2^e nearest the geometric mean of lo and hi, within
+// [-1000, 1000] so that 2^e and 2^-e are both normal numbers.
+inline int pow2_exponent(double lo, double hi) {
+    const long e = std::lround(0.5 * (std::log2(lo) + std::log2(hi)));
+    return static_cast<int>(std::max(-1000L, std::min(1000L, e)));
+}
+
+// Upwind terms alpha_k (u - w_k) of the local update, one per axis (w = inf: none);
+// u1 is the neighbour value behind each term (for the causality check).
+template <int D>
+struct Terms {
+    std::array<double, D> a2{}, w{}, u1{};
+};
+
+template <int D>
+inline void cswap(Terms<D>& t, int x, int y) {
+    const bool sw = t.w[y] < t.w[x];
+    const double wx = sw ? t.w[y] : t.w[x], wy = sw ? t.w[x] : t.w[y];
+    const double ax = sw ? t.a2[y] : t.a2[x], ay = sw ? t.a2[x] : t.a2[y];
+    const double ux = sw ? t.u1[y] : t.u1[x], uy = sw ? t.u1[x] : t.u1[y];
+    t.w[x] = wx, t.w[y] = wy, t.a2[x] = ax, t.a2[y] = ay, t.u1[x] = ux, t.u1[y] = uy;
+}
+
+// Solve sum a2 (u - w)^2 = W2 over the terms, adding them in increasing w while the
+// solution stays above the next w (the upwind condition). Closed form with the stable
+// discriminant A W2 - sum_{a<b} a2_a a2_b (w_a - w_b)^2. *umax: largest u1 used.
+template <int D>
+inline double solve_terms(Terms<D>& t, double W2, double* umax) {
+    if constexpr (D == 2) {
+        cswap(t, 0, 1);
+    } else if constexpr (D == 3) {
+        cswap(t, 0, 1);
+        cswap(t, 1, 2);
+        cswap(t, 0, 1);
+    }
+    *umax = t.u1[0];
+    if (!(t.w[0] < kInf)) return kInf;
+    double result = t.w[0] + std::sqrt(W2 / t.a2[0]);
+    if constexpr (D >= 2) {
+        if (result > t.w[1]) {
+            const double d01 = t.w[1] - t.w[0];
+            double A = t.a2[0] + t.a2[1], B = t.a2[0] * t.w[0] + t.a2[1] * t.w[1];
+            double cross = t.a2[0] * t.a2[1] * d01 * d01;
+            result = (B + std::sqrt(std::max(0.0, A * W2 - cross))) / A;
+            *umax = std::max(t.u1[0], t.u1[1]);
+            if constexpr (D >= 3) {
+                if (result > t.w[2]) {
+                    const double d02 = t.w[2] - t.w[0], d12 = t.w[2] - t.w[1];
+                    cross += t.a2[2] * (t.a2[0] * d02 * d02 + t.a2[1] * d12 * d12);
+                    A += t.a2[2];
+                    B += t.a2[2] * t.w[2];
+                    result = (B + std::sqrt(std::max(0.0, A * W2 - cross))) / A;
+                    *umax = std::max(*umax, t.u1[2]);
+                }
+            }
+        }
+    }
+    return result;
+}
+
+template <int D>
+std::string format_index(const int64_t* c) {
+    std::ostringstream s;
+    s << "(";
+    for (int k = 0; k < D; ++k) s << (k ? ", " : "") << c[k];
+    s << (D == 1 ? ",)" : ")");
+    return s.str();
+}
+
+}  // namespace geodesia
