@@ -51,7 +51,7 @@ nb::tuple march_isotropic(CArray<const double> cost, CArray<const double> spacin
                           std::optional<CArray<const uint8_t>> mask, CArray<const int64_t> targets,
                           CArray<uint8_t> state, bool want_labels, int order, bool factoring,
                           double max_distance, bool iterative, double tol, int64_t max_sweeps,
-                          double bucket_width) {
+                          double bucket_width, geodesia::Progress* progress) {
     const int d = static_cast<int>(cost.ndim());
     require(d >= 1 && d <= 3, "cost must be 1-, 2- or 3-dimensional");
     require(spacing.ndim() == 1 && static_cast<int>(spacing.shape(0)) == d,
@@ -94,6 +94,7 @@ nb::tuple march_isotropic(CArray<const double> cost, CArray<const double> spacin
     opt.max_sweeps = max_sweeps;
     require(bucket_width >= 0 && std::isfinite(bucket_width), "bucket_width must be finite and >= 0");
     opt.bucket_width = bucket_width;
+    opt.progress = progress;
 
     geodesia::IsoInfo info;
     {
@@ -120,8 +121,18 @@ nb::tuple march_isotropic(CArray<const double> cost, CArray<const double> spacin
 
 NB_MODULE(_core, m) {
     m.doc() = "geodesia native core (fast marching and iterative eikonal solvers)";
+    nb::class_<geodesia::Progress>(m, "Progress",
+                                   "Progress of a solve running in another thread, and a way to stop it.")
+        .def(nb::init<>())
+        .def_prop_ro("done", [](const geodesia::Progress& p) { return p.done.load(); },
+                     "accepted points (fast marching) or sweeps done (iterative)")
+        .def_prop_ro("total", [](const geodesia::Progress& p) { return p.total.load(); },
+                     "points to accept (fast marching), 0 when unknown")
+        .def("cancel", [](geodesia::Progress& p) { p.cancel.store(true); },
+             "ask the solve to stop: it raises geodesia._core.Cancelled");
+    nb::exception<geodesia::Cancelled>(m, "Cancelled");
     m.def("march_isotropic", &march_isotropic, "cost"_a, "spacing"_a, "seeds"_a, "seed_values"_a,
           "mask"_a.none(), "targets"_a, "state"_a, "want_labels"_a, "order"_a,
-          "factoring"_a, "max_distance"_a, "iterative"_a, "tol"_a, "max_sweeps"_a, "bucket_width"_a = 0.0,
+          "factoring"_a, "max_distance"_a, "iterative"_a, "tol"_a, "max_sweeps"_a, "bucket_width"_a = 0.0, "progress"_a.none() = nb::none(),
           "Isotropic eikonal solver; see geodesia.march. Returns (distance, labels, info).");
 }

@@ -23,6 +23,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -38,6 +39,17 @@
 
 namespace geodesia {
 
+// Shared with the thread that waits for a solve: progress to report, and a request to stop.
+struct Progress {
+    std::atomic<int64_t> done{0};   // accepted points (fast marching) or sweeps (iterative)
+    std::atomic<int64_t> total{0};  // open grid points (fast marching) or 0
+    std::atomic<bool> cancel{false};
+};
+
+struct Cancelled : std::runtime_error {
+    Cancelled() : std::runtime_error("cancelled") {}
+};
+
 struct IsoOptions {
     int order = 2;
     bool factoring = true;
@@ -47,6 +59,7 @@ struct IsoOptions {
     int64_t max_sweeps = 10000;
     double bucket_width = 0;  // > 0: untidy queue with buckets of bucket_width * min(W) * min(h)
     double spacing_scale = 1;  // the grid's spacing was multiplied by this power of two
+    Progress* progress = nullptr;
 };
 
 struct IsoInfo {
@@ -92,6 +105,7 @@ public:
                 "cost and spacing: distances would be out of the floating-point range; rescale "
                 "the cost or the spacing");
         scale_ = sc_ * opt_.spacing_scale;  // internal distances = true distances * scale_
+        if (opt_.progress) opt_.progress->total.store(opt_.iterative ? 0 : open_);
         opt_.max_distance *= scale_;
         place_seeds();
         if (in_.n_targets) {
@@ -131,6 +145,7 @@ private:
     double wmax_ = 0;       // largest finite cost
     double sc_ = 1;         // cost scale (a power of two)
     double scale_ = 1;      // distance scale: cost scale * spacing scale
+    int64_t open_ = 0;      // grid points inside the domain
     // per seed: physical position, cost, initial value
     std::vector<double> spos_, sw_;
 
@@ -157,6 +172,7 @@ private:
             }
             if (w != kInf && !(M && !M[i])) {
                 u[p] = kInf;
+                ++open_;
                 if (w < wmin_) wmin_ = w;
                 if (w > wmax_) wmax_ = w;
             }
@@ -410,7 +426,10 @@ private:
                 break;
             }
             if (e.key > front_) front_ = e.key;
-            ++info.accepted;
+            if ((++info.accepted & 0xffff) == 0 && opt_.progress) {
+                opt_.progress->done.store(info.accepted, std::memory_order_relaxed);
+                if (opt_.progress->cancel.load(std::memory_order_relaxed)) throw Cancelled();
+            }
             if (targets_left) {
                 auto it = std::lower_bound(targets_.begin(), targets_.end(), i);
                 if (it != targets_.end() && *it == i && !hit[it - targets_.begin()]) {
@@ -490,6 +509,10 @@ private:
                 }
             }
             info.sweeps = sweep + 1;
+            if (opt_.progress) {
+                opt_.progress->done.store(info.sweeps, std::memory_order_relaxed);
+                if (opt_.progress->cancel.load(std::memory_order_relaxed)) throw Cancelled();
+            }
             info.residual = change;
             quiet = change <= opt_.tol ? quiet + 1 : 0;
             if (quiet >= ndir) {

@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 import math
+import sys
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import TimeoutError as FuturesTimeout
 from typing import Literal
 
 import numpy as np
@@ -15,6 +19,49 @@ from .metrics import IsotropicMetric
 __all__ = ["march"]
 
 _METHODS = ("fast_marching", "iterative")
+_THREAD_MIN_SIZE = 1 << 20  # grids this large run in a worker thread (Ctrl-C, progress)
+
+
+def _print_progress(value: float, method: str) -> None:
+    text = f"{100 * value:5.1f} %" if method == "fast_marching" else f"{int(value)} sweeps"
+    print(f"\rgeodesia.march: {text}", end="", file=sys.stderr, flush=True)
+
+
+def _run(progress: object, method: str, solve: Callable, *args: object, big: bool) -> tuple:
+    """Run a core solve; in a worker thread when it is big or reports progress.
+
+    The waiting thread wakes up ten times a second to report progress and to turn Ctrl-C
+    into a cancellation that the core honours within a few milliseconds.
+    """
+    if progress is not None and progress is not False and progress is not True and not callable(progress):
+        raise TypeError(f"progress: expected a bool or a callable, got {type(progress).__name__}")
+    if not big and not progress:
+        return solve(*args)
+    handle = _core.Progress()
+    report = (lambda v: _print_progress(v, method)) if progress is True else (progress or None)
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="geodesia-march") as pool:
+        future = pool.submit(solve, *args, handle)
+        try:
+            while True:
+                try:
+                    result = future.result(timeout=0.1)
+                    break
+                except FuturesTimeout:
+                    if report:
+                        total = handle.total
+                        report(handle.done / total if total else float(handle.done))
+        except KeyboardInterrupt:
+            handle.cancel()
+            try:
+                future.result()
+            except _core.Cancelled:
+                pass
+            raise
+    if report:
+        report(1.0 if method == "fast_marching" else float(result[2]["sweeps"]))
+        if progress is True:
+            print(file=sys.stderr)
+    return result
 
 
 def _as_metric(metric: object, spacing: object) -> IsotropicMetric:
@@ -88,6 +135,7 @@ def march(
     tol: float = 1e-12,
     max_sweeps: int = 1_000,
     bucket_width: float | None = None,
+    progress: bool | Callable[[float], None] | None = None,
 ) -> Front:
     """Geodesic distance from seeds: solve ``|grad u| = W`` on a 1-, 2- or 3-D grid.
 
@@ -136,6 +184,11 @@ def march(
         buckets ``bucket_width * min(cost) * min(spacing)`` wide, ``O(1)`` per operation,
         at the price of an extra error of about the bucket width (measured in
         ``benchmarks/RESULTS.md``). Default: exact ordering.
+    progress : bool or callable, optional
+        Report progress of long solves: ``True`` prints a percentage to stderr, a callable
+        is called with the fraction done (fast marching) or the sweep count (iterative)
+        about ten times a second, from the calling thread. Large grids (and any solve with
+        ``progress``) run in a worker thread so that Ctrl-C stops them promptly.
 
     Returns
     -------
@@ -190,7 +243,10 @@ def march(
     tgt = _target_indices(targets, shape)
 
     state = np.empty(shape, dtype=np.uint8)
-    distance, lab, info = _core.march_isotropic(
+    distance, lab, info = _run(
+        progress,
+        method,
+        _core.march_isotropic,
         m.cost,
         np.asarray(m.spacing, dtype=np.float64),
         pts,
@@ -206,6 +262,7 @@ def march(
         float(tol),
         int(max_sweeps),
         0.0 if bucket_width is None else bucket_width,
+        big=state.size >= _THREAD_MIN_SIZE,
     )
     return Front(
         distance=distance,
