@@ -450,7 +450,9 @@ private:
                     const int64_t j = i + s * g_.stride[k];
                     c[k] += s;
                     int32_t lbl;
-                    const double nv = local<Order, Fact, Lab>(q, j, c.data(), lim, &lbl);
+                    // never below the front: acceptance stays in increasing order even
+                    // where adding a known neighbour switches the update to another branch
+                    const double nv = std::max(lim, local<Order, Fact, Lab>(q, j, c.data(), lim, &lbl));
                     c[k] -= s;
                     // the value from the current known set, even if it went up (the
                     // order-2 update is not monotone in its known set): fast marching then
