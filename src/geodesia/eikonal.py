@@ -237,8 +237,8 @@ def march(
         if not (math.isfinite(bucket_width) and bucket_width > 0):
             raise ValueError(f"bucket_width: expected a finite number > 0, got {bucket_width}")
     pts, values = _seeds(seeds, seed_values, shape)
-    if factoring is None:
-        factoring = _isolated_point_sources(pts, values)
+    if factoring is None:  # a boolean seed array is a region, not point sources
+        factoring = np.asarray(seeds).dtype != bool and _isolated_point_sources(pts, values)
     mask8 = as_mask(mask, shape)
     tgt = _target_indices(targets, shape)
 
