@@ -99,8 +99,11 @@ def _seeds(seeds: object, seed_values: object, shape: tuple[int, ...]) -> tuple[
 
 
 def _isolated_point_sources(pts: np.ndarray, values: np.ndarray) -> bool:
-    """True when the seeds look like point sources: equal values, >= 4 cells apart."""
-    if np.any(values != values[0]):
+    """True when the seeds look like point sources: equal values, >= 4 cells apart.
+
+    More than 50,000 seeds are taken for a region (and spare the neighbour search).
+    """
+    if np.any(values != values[0]) or len(pts) > 50_000:
         return False
     if len(pts) == 1:
         return True
@@ -237,8 +240,8 @@ def march(
         if not (math.isfinite(bucket_width) and bucket_width > 0):
             raise ValueError(f"bucket_width: expected a finite number > 0, got {bucket_width}")
     pts, values = _seeds(seeds, seed_values, shape)
-    if factoring is None:  # a boolean seed array is a region, not point sources
-        factoring = np.asarray(seeds).dtype != bool and _isolated_point_sources(pts, values)
+    if factoring is None:
+        factoring = _isolated_point_sources(pts, values)
     mask8 = as_mask(mask, shape)
     tgt = _target_indices(targets, shape)
 
