@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "isotropic.hpp"
+#include "selling.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -117,6 +118,43 @@ nb::tuple march_isotropic(CArray<const double> cost, CArray<const double> spacin
     return nb::make_tuple(to_numpy(std::move(out.distance), cost), labels, r);
 }
 
+template <int D>
+void selling_all(const double* t, int64_t n, double* rho, int32_t* off) {
+    constexpr int M = D * (D + 1) / 2;
+    int64_t failed = -1;
+    {
+        nb::gil_scoped_release release;
+        for (int64_t a = 0; a < n && failed < 0; ++a) {
+            geodesia::SellingStencil<D> st;
+            if (geodesia::selling<D>(t + a * D * D, st) < 0) {
+                failed = a;
+                break;
+            }
+            for (int k = 0; k < M; ++k) {
+                rho[a * M + k] = st.rho[k];
+                for (int r = 0; r < D; ++r) off[(a * M + k) * D + r] = st.v[k][r];
+            }
+        }
+    }
+    require(failed < 0, "tensors: Selling's algorithm did not settle at tensor " +
+                            std::to_string(failed) + " (not positive definite, or too anisotropic)");
+}
+
+// Fills rho (n, M) and offsets (n, M, d) in place for tensors (n, d, d), d = 2 or 3.
+void selling_decomposition(CArray<const double> tensors, CArray<double> rho, CArray<int32_t> offsets) {
+    require(tensors.ndim() == 3 && tensors.shape(1) == tensors.shape(2) &&
+                (tensors.shape(1) == 2 || tensors.shape(1) == 3),
+            "tensors must have shape (n, d, d) with d = 2 or 3");
+    const int d = static_cast<int>(tensors.shape(1));
+    const size_t n = tensors.shape(0), M = static_cast<size_t>(d * (d + 1) / 2);
+    require(rho.ndim() == 2 && rho.shape(0) == n && rho.shape(1) == M, "rho must have shape (n, d(d+1)/2)");
+    require(offsets.ndim() == 3 && offsets.shape(0) == n && offsets.shape(1) == M &&
+                offsets.shape(2) == static_cast<size_t>(d),
+            "offsets must have shape (n, d(d+1)/2, d)");
+    if (d == 2) selling_all<2>(tensors.data(), static_cast<int64_t>(n), rho.data(), offsets.data());
+    else selling_all<3>(tensors.data(), static_cast<int64_t>(n), rho.data(), offsets.data());
+}
+
 }  // namespace
 
 NB_MODULE(_core, m) {
@@ -131,6 +169,8 @@ NB_MODULE(_core, m) {
         .def("cancel", [](geodesia::Progress& p) { p.cancel.store(true); },
              "ask the solve to stop: it raises geodesia._core.Cancelled");
     nb::exception<geodesia::Cancelled>(m, "Cancelled");
+    m.def("selling_decomposition", &selling_decomposition, "tensors"_a, "rho"_a, "offsets"_a,
+          "Selling's decomposition D = sum rho_i v_i v_i^T of each SPD tensor (in place).");
     m.def("march_isotropic", &march_isotropic, "cost"_a, "spacing"_a, "seeds"_a, "seed_values"_a,
           "mask"_a.none(), "targets"_a, "state"_a, "want_labels"_a, "order"_a,
           "factoring"_a, "max_distance"_a, "iterative"_a, "tol"_a, "max_sweeps"_a, "bucket_width"_a = 0.0, "progress"_a.none() = nb::none(),

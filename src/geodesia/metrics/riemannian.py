@@ -1,0 +1,156 @@
+"""Riemannian (tensor) metrics on grids, and Selling's decomposition of their duals.
+
+Convention: a field of symmetric positive definite tensors ``H`` of shape
+``(*shape, d, d)`` in physical coordinates; the length of a step ``v`` is
+``sqrt(v^T H v)`` and the distance solves ``|grad u|_{H^-1} = 1``. Adaptive stencils come
+from Selling's decomposition of the dual ``D = H^-1`` written in index coordinates.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import _core
+from .._validate import _numeric
+from ..domains import Grid
+
+__all__ = ["RiemannianMetric", "selling_decomposition"]
+
+
+def selling_decomposition(tensors: object) -> tuple[np.ndarray, np.ndarray]:
+    """Selling's decomposition ``D = sum_i rho_i v_i v_i^T`` of SPD matrices (d = 2, 3).
+
+    Parameters
+    ----------
+    tensors : array_like, shape (..., d, d)
+        Symmetric positive definite matrices.
+
+    Returns
+    -------
+    rho : ndarray, shape (..., d (d + 1) / 2)
+        Non-negative weights.
+    offsets : ndarray of int32, shape (..., d (d + 1) / 2, d)
+        Integer offsets ``v_i``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> D = np.array([[2.0, 0.5], [0.5, 1.0]])
+    >>> rho, v = selling_decomposition(D)
+    >>> bool(np.allclose(np.einsum("k,ki,kj->ij", rho, v, v), D))
+    True
+    """
+    arr = _numeric("tensors", tensors).astype(np.float64)
+    if arr.ndim < 2 or arr.shape[-1] != arr.shape[-2] or arr.shape[-1] not in (2, 3):
+        raise ValueError(f"tensors: expected shape (..., d, d) with d = 2 or 3, got {arr.shape}")
+    d = arr.shape[-1]
+    lead = arr.shape[:-2]
+    flat = np.ascontiguousarray(arr.reshape(-1, d, d))
+    _check_spd("tensors", flat, lead)
+    m = d * (d + 1) // 2
+    rho = np.empty((len(flat), m))
+    off = np.empty((len(flat), m, d), dtype=np.int32)
+    _core.selling_decomposition(flat, rho, off)
+    return rho.reshape(*lead, m), off.reshape(*lead, m, d)
+
+
+def _where(flat_index: int, lead: tuple[int, ...]) -> tuple[int, ...]:
+    return tuple(int(i) for i in np.unravel_index(flat_index, lead)) if lead else ()
+
+
+def _check_spd(name: str, flat: np.ndarray, lead: tuple[int, ...], max_anisotropy: float = np.inf) -> None:
+    """Finite, symmetric and positive definite, with a bounded anisotropy; else ValueError."""
+    bad = ~np.all(np.isfinite(flat), axis=(1, 2))
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(f"{name}: {int(bad.sum())} tensor(s) have non-finite entries, the first at {_where(i, lead)}")
+    scale = np.abs(flat).max(axis=(1, 2))
+    asym = np.abs(flat - flat.transpose(0, 2, 1)).max(axis=(1, 2)) > 1e-10 * np.maximum(scale, 1e-300)
+    if asym.any():
+        i = int(np.flatnonzero(asym)[0])
+        raise ValueError(f"{name}: {int(asym.sum())} tensor(s) are not symmetric, the first at {_where(i, lead)}")
+    ev = np.linalg.eigvalsh(0.5 * (flat + flat.transpose(0, 2, 1)))
+    notpd = ~(ev[:, 0] > 0)
+    if notpd.any():
+        i = int(np.flatnonzero(notpd)[0])
+        raise ValueError(
+            f"{name}: {int(notpd.sum())} tensor(s) are not positive definite, the first at "
+            f"{_where(i, lead)} (eigenvalues {ev[i].tolist()})"
+        )
+    kappa = np.sqrt(ev[:, -1] / ev[:, 0])
+    over = kappa > max_anisotropy
+    if over.any():
+        i = int(np.flatnonzero(over)[0])
+        raise ValueError(
+            f"{name}: {int(over.sum())} tensor(s) exceed the anisotropy bound {max_anisotropy:g} "
+            f"(sqrt(lambda_max / lambda_min)), the first at {_where(i, lead)} with {kappa[i]:.4g}"
+        )
+
+
+class RiemannianMetric:
+    """A field of SPD tensors ``H(x)``: the length of a step ``v`` is ``sqrt(v^T H v)``.
+
+    Parameters
+    ----------
+    tensors : array_like, shape (*shape, d, d)
+        One symmetric positive definite tensor per grid point, in physical coordinates
+        (numpy axis order), ``d = len(shape)`` in {2, 3}.
+    spacing, origin : optional
+        Grid geometry, as for :class:`~geodesia.IsotropicMetric`.
+    max_anisotropy : float
+        Largest ``sqrt(lambda_max / lambda_min)`` accepted (default 1e3). Selling stencils
+        reach offsets of about this length in grid units.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> H = np.broadcast_to(np.diag([4.0, 1.0]), (8, 9, 2, 2))
+    >>> m = RiemannianMetric(H, spacing=(1.0, 0.5))
+    >>> rho, offsets = m.stencils()
+    >>> rho.shape, offsets.shape
+    ((8, 9, 3), (8, 9, 3, 2))
+    """
+
+    __slots__ = ("tensors", "grid")
+
+    def __init__(self, tensors: object, spacing: object = None, origin: object = None, *, max_anisotropy: float = 1e3) -> None:
+        arr = _numeric("tensors", tensors).astype(np.float64)
+        if arr.ndim < 4 or arr.shape[-1] != arr.shape[-2] or arr.shape[-1] != arr.ndim - 2 or arr.shape[-1] not in (2, 3):
+            raise ValueError(f"tensors: expected shape (*shape, d, d) with d = len(shape) in {{2, 3}}, got {arr.shape}")
+        if arr.size == 0:
+            raise ValueError(f"tensors: the grid is empty (shape {arr.shape[:-2]})")
+        arr = np.ascontiguousarray(arr)
+        d = arr.shape[-1]
+        _check_spd("tensors", arr.reshape(-1, d, d), arr.shape[:-2], max_anisotropy)
+        self.tensors: np.ndarray = arr
+        self.grid: Grid = Grid(arr.shape[:-2], spacing, origin)
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Grid shape."""
+        return self.grid.shape
+
+    @property
+    def spacing(self) -> tuple[float, ...]:
+        """Physical spacing per axis."""
+        return self.grid.spacing
+
+    @property
+    def ndim(self) -> int:
+        """Number of axes."""
+        return self.grid.ndim
+
+    def dual(self, index_space: bool = False) -> np.ndarray:
+        """The dual tensors ``D = H^-1``; in index coordinates ``S^-1 D S^-1`` if asked."""
+        dual = np.linalg.inv(self.tensors)
+        if index_space:
+            inv_h = 1.0 / np.asarray(self.spacing)
+            dual = dual * inv_h[:, None] * inv_h[None, :]
+        return dual
+
+    def stencils(self) -> tuple[np.ndarray, np.ndarray]:
+        """Selling stencils of the index-space dual: ``(rho, offsets)`` per grid point."""
+        return selling_decomposition(self.dual(index_space=True))
+
+    def __repr__(self) -> str:
+        return f"RiemannianMetric(shape={self.shape}, spacing={self.spacing})"

@@ -1,0 +1,112 @@
+"""Riemannian metrics and Selling's decomposition (groundwork of the anisotropic solver)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from geodesia.metrics import RiemannianMetric, selling_decomposition
+
+
+def random_spd(rng, d, kappa_max):
+    q, _ = np.linalg.qr(rng.normal(size=(d, d)))
+    lam = np.exp(rng.uniform(-np.log(kappa_max), np.log(kappa_max), d))
+    return q @ np.diag(lam) @ q.T
+
+
+def reconstruct(rho, v):
+    return np.einsum("...k,...ki,...kj->...ij", rho, v, v)
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_selling_reproduces_the_tensor(d):
+    rng = np.random.default_rng(d)
+    D = np.stack([random_spd(rng, d, 100.0) for _ in range(500)])  # anisotropy up to 100
+    rho, v = selling_decomposition(D)
+    assert rho.shape == (500, d * (d + 1) // 2) and v.shape == (500, d * (d + 1) // 2, d)
+    assert v.dtype == np.int32 and np.all(rho >= 0)
+    np.testing.assert_allclose(reconstruct(rho, v), D, rtol=0, atol=1e-11 * np.abs(D).max())
+
+
+def test_selling_of_identity_is_the_axes():
+    rho, v = selling_decomposition(np.eye(2))
+    used = {tuple(abs(x) for x in row) for row, r in zip(v, rho) if r > 0}
+    assert used == {(1, 0), (0, 1)}
+
+
+def test_selling_offsets_grow_with_anisotropy():
+    theta = 0.3
+    q = np.array([[np.cos(theta), -np.sin(theta)], [np.sin(theta), np.cos(theta)]])
+    sizes = []
+    for kappa in (1.0, 10.0, 100.0):
+        D = q @ np.diag([kappa**2, 1.0]) @ q.T
+        rho, v = selling_decomposition(D)
+        sizes.append(np.abs(v[rho > 0]).max())
+        np.testing.assert_allclose(reconstruct(rho, v), D, atol=1e-10 * kappa**2)
+    assert sizes[0] <= sizes[1] <= sizes[2] and sizes[2] > 1
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(2, 3), st.floats(0, 2 * np.pi), st.floats(0, 4), st.integers(0, 2**31))
+def test_selling_property(d, angle, log_kappa, seed):
+    rng = np.random.default_rng(seed)
+    q, _ = np.linalg.qr(rng.normal(size=(d, d)))
+    lam = np.exp(np.linspace(0, log_kappa, d)) * (1 + angle)
+    D = q @ np.diag(lam) @ q.T
+    rho, v = selling_decomposition(D)
+    assert np.all(rho >= 0)
+    np.testing.assert_allclose(reconstruct(rho, v), D, atol=1e-10 * lam.max())
+
+
+def test_metric_stencils_are_in_index_space():
+    H = np.broadcast_to(np.diag([4.0, 1.0]), (5, 6, 2, 2))
+    m = RiemannianMetric(H, spacing=(0.5, 2.0))
+    rho, v = m.stencils()
+    # index-space dual: diag(1/4, 1) / spacing^2 = diag(1, 0.25)
+    np.testing.assert_allclose(reconstruct(rho, v)[2, 3], np.diag([1.0, 0.25]), atol=1e-12)
+    assert m.shape == (5, 6) and m.spacing == (0.5, 2.0)
+
+
+@pytest.mark.parametrize(
+    "tensors, match",
+    [
+        (np.ones((4, 4, 2)), "shape"),
+        (np.ones((4, 4, 3, 3)), "shape"),
+        (np.ones((4, 4, 4, 4, 4)), "shape"),
+        (np.zeros((0, 3, 2, 2)), "empty"),
+    ],
+)
+def test_metric_bad_shapes(tensors, match):
+    with pytest.raises(ValueError, match=match):
+        RiemannianMetric(tensors)
+
+
+def test_metric_bad_values_name_count_and_index():
+    H = np.tile(np.eye(2), (3, 4, 1, 1))
+    bad = H.copy()
+    bad[1, 2] = [[1.0, 0.5], [0.2, 1.0]]
+    with pytest.raises(ValueError, match=r"1 tensor\(s\) are not symmetric, the first at \(1, 2\)"):
+        RiemannianMetric(bad)
+    bad = H.copy()
+    bad[2, 3] = [[1.0, 2.0], [2.0, 1.0]]
+    with pytest.raises(ValueError, match=r"not positive definite, the first at \(2, 3\)"):
+        RiemannianMetric(bad)
+    bad = H.copy()
+    bad[0, 1, 0, 0] = np.nan
+    with pytest.raises(ValueError, match=r"non-finite entries, the first at \(0, 1\)"):
+        RiemannianMetric(bad)
+    bad = H.copy()
+    bad[0, 0] = np.diag([1e8, 1.0])
+    with pytest.raises(ValueError, match="anisotropy bound"):
+        RiemannianMetric(bad)
+    with pytest.raises(TypeError, match="tensors"):
+        RiemannianMetric(np.full((2, 2, 2, 2), "a"))
+
+
+def test_selling_rejects_bad_input():
+    with pytest.raises(ValueError, match="tensors"):
+        selling_decomposition(np.eye(4))
+    with pytest.raises(ValueError, match="positive definite"):
+        selling_decomposition(-np.eye(3))
