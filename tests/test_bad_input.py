@@ -276,7 +276,7 @@ def test_spacing_with_metric_conflict(bad):
 # order, method, max_distance, targets, tol, max_sweeps
 
 
-@pytest.mark.parametrize("bad", [3, 0, -1, 1.5, "2", None, True, False])
+@pytest.mark.parametrize("bad", [3, 0, -1, 1.5, "2", True, False])
 def test_order(bad):
     raises(ValueError, "order", ONE, S, order=bad)
 

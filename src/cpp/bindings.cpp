@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "isotropic.hpp"
+#include "riemann.hpp"
 #include "selling.hpp"
 
 namespace nb = nanobind;
@@ -155,6 +156,48 @@ void selling_decomposition(CArray<const double> tensors, CArray<double> rho, CAr
     else selling_all<3>(tensors.data(), static_cast<int64_t>(n), rho.data(), offsets.data());
 }
 
+// Riemannian fast marching (order 1); fills distance, labels (optional) and state in place.
+int64_t march_riemann(CArray<const double> tensors, CArray<const double> spacing, CArray<const double> seeds,
+                      std::optional<CArray<const uint8_t>> mask, CArray<double> distance,
+                      std::optional<CArray<int32_t>> labels, CArray<uint8_t> state, double max_distance,
+                      bool factoring) {
+    const int d = static_cast<int>(distance.ndim());
+    require(d == 2 || d == 3, "Riemannian marching needs a 2- or 3-dimensional grid");
+    require(tensors.ndim() == static_cast<size_t>(d + 2) && tensors.shape(d) == static_cast<size_t>(d) &&
+                tensors.shape(d + 1) == static_cast<size_t>(d),
+            "tensors must have shape (*shape, d, d)");
+    for (int k = 0; k < d; ++k) require(tensors.shape(k) == distance.shape(k), "tensors and distance shapes differ");
+    require(spacing.ndim() == 1 && static_cast<int>(spacing.shape(0)) == d, "spacing must have one value per axis");
+    require(seeds.ndim() == 2 && static_cast<int>(seeds.shape(1)) == d && seeds.shape(0) > 0,
+            "seeds must have shape (n, ndim) with n >= 1");
+    require(distance.size() < (size_t(1) << 32), "grid too large for the Riemannian solver (2^32 points)");
+    auto same = [&](size_t nd, auto shape_of, const char* name) {
+        require(nd == static_cast<size_t>(d), std::string(name) + " must have the grid shape");
+        for (int k = 0; k < d; ++k) require(shape_of(k) == distance.shape(k), std::string(name) + " must have the grid shape");
+    };
+    same(state.ndim(), [&](int k) { return state.shape(k); }, "state");
+    if (mask) same(mask->ndim(), [&](int k) { return mask->shape(k); }, "mask");
+    if (labels) same(labels->ndim(), [&](int k) { return labels->shape(k); }, "labels");
+    int64_t shape[3];
+    for (int k = 0; k < d; ++k) shape[k] = static_cast<int64_t>(distance.shape(k));
+    geodesia::RiemannInput in;
+    in.tensors = tensors.data();
+    in.mask = mask ? mask->data() : nullptr;
+    in.seeds = seeds.data();
+    in.n_seeds = static_cast<int64_t>(seeds.shape(0));
+    in.max_distance = max_distance;
+    in.factoring = factoring;
+    nb::gil_scoped_release release;
+    if (d == 2) {
+        geodesia::Grid<2> g(shape, spacing.data());
+        geodesia::RiemannSolver<2> s(g, in, distance.data(), labels ? labels->data() : nullptr, state.data());
+        return s.run();
+    }
+    geodesia::Grid<3> g(shape, spacing.data());
+    geodesia::RiemannSolver<3> s(g, in, distance.data(), labels ? labels->data() : nullptr, state.data());
+    return s.run();
+}
+
 }  // namespace
 
 NB_MODULE(_core, m) {
@@ -169,6 +212,9 @@ NB_MODULE(_core, m) {
         .def("cancel", [](geodesia::Progress& p) { p.cancel.store(true); },
              "ask the solve to stop: it raises geodesia._core.Cancelled");
     nb::exception<geodesia::Cancelled>(m, "Cancelled");
+    m.def("march_riemann", &march_riemann, "tensors"_a, "spacing"_a, "seeds"_a, "mask"_a.none(), "distance"_a,
+          "labels"_a.none(), "state"_a, "max_distance"_a, "factoring"_a,
+          "Riemannian fast marching, order 1 (in place); returns the number of accepted points.");
     m.def("selling_decomposition", &selling_decomposition, "tensors"_a, "rho"_a, "offsets"_a,
           "Selling's decomposition D = sum rho_i v_i v_i^T of each SPD tensor (in place).");
     m.def("march_isotropic", &march_isotropic, "cost"_a, "spacing"_a, "seeds"_a, "seed_values"_a,

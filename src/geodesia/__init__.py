@@ -10,11 +10,11 @@ from . import metrics
 from .domains import Grid
 from .eikonal import march
 from .front import Front, State
-from .metrics import IsotropicMetric
+from .metrics import IsotropicMetric, RiemannianMetric
 
 try:
     __version__ = version("geodesia")
 except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0+unknown"
 
-__all__ = ["Front", "Grid", "IsotropicMetric", "State", "march", "metrics", "__version__"]
+__all__ = ["Front", "Grid", "IsotropicMetric", "RiemannianMetric", "State", "march", "metrics", "__version__"]

@@ -14,7 +14,7 @@ import numpy as np
 from . import _core
 from ._validate import as_cost, as_mask, as_points, as_spacing, as_values, cell_corners
 from .front import Front
-from .metrics import IsotropicMetric
+from .metrics import IsotropicMetric, RiemannianMetric
 
 __all__ = ["march"]
 
@@ -64,8 +64,8 @@ def _run(progress: object, method: str, solve: Callable, *args: object, big: boo
     return result
 
 
-def _as_metric(metric: object, spacing: object) -> IsotropicMetric:
-    if isinstance(metric, IsotropicMetric):
+def _as_metric(metric: object, spacing: object) -> IsotropicMetric | RiemannianMetric:
+    if isinstance(metric, IsotropicMetric | RiemannianMetric):
         if spacing is not None and as_spacing(spacing, metric.ndim) != metric.spacing:
             raise ValueError(
                 f"spacing: {spacing!r} conflicts with the metric's spacing {metric.spacing}; "
@@ -123,11 +123,11 @@ def _target_indices(targets: object, shape: tuple[int, ...]) -> np.ndarray:
 
 
 def march(
-    metric: np.ndarray | IsotropicMetric,
+    metric: np.ndarray | IsotropicMetric | RiemannianMetric,
     seeds: object,
     *,
     spacing: object = None,
-    order: int = 2,
+    order: int | None = None,
     seed_values: object = None,
     labels: bool = False,
     targets: object = None,
@@ -144,9 +144,12 @@ def march(
 
     Parameters
     ----------
-    metric : array_like or IsotropicMetric
+    metric : array_like, IsotropicMetric or RiemannianMetric
         Cost ``W > 0`` per grid point (travel time per unit length; speed is ``1/W``).
-        ``inf`` marks walls. NaN, zero or negative values are errors.
+        ``inf`` marks walls. NaN, zero or negative values are errors. A
+        :class:`RiemannianMetric` (a tensor field) is marched with Selling's adaptive
+        stencils; that solver is new and supports order 1, fast marching, ``mask``,
+        ``labels``, ``factoring`` and ``max_distance`` so far.
     seeds : array_like, shape (n, ndim) or (ndim,), or boolean array of the grid shape
         Seed positions in index coordinates (numpy axis order), anywhere in the domain,
         sub-voxel positions included: the grid points of the cell around a seed get the
@@ -154,8 +157,9 @@ def march(
     spacing : float or sequence of float, optional
         Physical spacing per axis (default 1); taken from ``metric`` when it is an
         :class:`IsotropicMetric`.
-    order : {1, 2}
-        Order of the upwind finite differences.
+    order : {1, 2}, optional
+        Order of the upwind finite differences (default: 2 for an isotropic cost, 1 for a
+        Riemannian metric).
     seed_values : float or array_like, optional
         Initial distance of each seed (default 0), e.g. to restart a front or to seed
         from a curve or region with known values. With a boolean ``seeds`` array it may
@@ -216,6 +220,9 @@ def march(
     """
     m = _as_metric(metric, spacing)
     shape = m.shape
+    if isinstance(m, RiemannianMetric):
+        return _march_riemann(m, seeds, order, seed_values, labels, targets, max_distance, mask, factoring, method, bucket_width)
+    order = 2 if order is None else order
     if order not in (1, 2) or isinstance(order, bool):
         raise ValueError(f"order: expected 1 or 2, got {order!r}")
     if method not in _METHODS:
@@ -280,4 +287,50 @@ def march(
         accepted=int(info["accepted"]),
         sweeps=int(info["sweeps"]),
         residual=float(info["residual"]),
+    )
+
+
+def _march_riemann(
+    m: RiemannianMetric,
+    seeds: object,
+    order: int | None,
+    seed_values: object,
+    labels: bool,
+    targets: object,
+    max_distance: float,
+    mask: object,
+    factoring: bool | None,
+    method: str,
+    bucket_width: float | None,
+) -> Front:
+    """Fast marching with Selling stencils (order 1): the first Riemannian solver."""
+    unsupported = {
+        "order": order not in (None, 1),
+        "method": method != "fast_marching",
+        "targets": targets is not None,
+        "seed_values": seed_values is not None,
+        "bucket_width": bucket_width is not None,
+    }
+    for name, bad in unsupported.items():
+        if bad:
+            raise ValueError(f"{name}: not available yet for a RiemannianMetric (order 1 fast marching only)")
+    try:
+        max_distance = float(max_distance)
+    except (TypeError, ValueError):
+        raise TypeError(f"max_distance: expected a number, got {type(max_distance).__name__}") from None
+    if math.isnan(max_distance) or max_distance < 0:
+        raise ValueError(f"max_distance: expected a number >= 0, got {max_distance}")
+    pts, values = _seeds(seeds, None, m.shape)
+    if factoring is None:
+        factoring = _isolated_point_sources(pts, values)
+    distance = np.empty(m.shape)
+    state = np.empty(m.shape, dtype=np.uint8)
+    lab = np.empty(m.shape, dtype=np.int32) if labels else None
+    accepted = _core.march_riemann(
+        m.tensors, np.asarray(m.spacing), pts, as_mask(mask, m.shape), distance, lab, state, max_distance, bool(factoring)
+    )
+    stop = "max_distance" if np.any(state == 1) else "complete"
+    return Front(
+        distance=distance, labels=lab, state=state, metric=m, seeds=pts, seed_values=values,
+        order=1, method="fast_marching", stop=stop, accepted=int(accepted),
     )

@@ -7,7 +7,7 @@ from enum import IntEnum
 
 import numpy as np
 
-from .metrics import IsotropicMetric
+from .metrics import IsotropicMetric, RiemannianMetric
 
 __all__ = ["Front", "State"]
 
@@ -34,8 +34,8 @@ class Front:
         partition), ``-1`` where not reached; ``None`` unless ``labels=True``.
     state : ndarray of uint8
         :class:`State` codes. Only ``ACCEPTED`` points have final distances.
-    metric : IsotropicMetric
-        The metric marched through (cost and grid: shape, spacing, origin).
+    metric : IsotropicMetric or RiemannianMetric
+        The metric marched through (cost or tensors, and the grid: shape, spacing, origin).
     seeds : ndarray, shape (n, ndim)
         Seed positions in index coordinates; ``seed_values`` their initial distances.
     seed_values : ndarray, shape (n,)
@@ -65,7 +65,7 @@ class Front:
     distance: np.ndarray
     labels: np.ndarray | None
     state: np.ndarray
-    metric: IsotropicMetric
+    metric: IsotropicMetric | RiemannianMetric
     seeds: np.ndarray
     seed_values: np.ndarray
     order: int

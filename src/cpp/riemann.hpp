@@ -1,0 +1,328 @@
+// Riemannian eikonal equation |grad u|_{D} = 1, D = H^-1, on a Cartesian grid.
+//
+// Scheme (Mirebeau 2014): with Selling's decomposition D_idx = sum_i rho_i v_i v_i^T of
+// the dual metric in index coordinates,
+//     sum_i rho_i max(0, u(x) - u(x - v_i), u(x) - u(x + v_i))^2 = 1,
+// which is monotone and causal for any anisotropy, so fast marching applies. A point x
+// depends on the points x +- v_i(x) of its own stencil, so accepting p must update the
+// points whose stencils contain p: the reverse stencils, built once (CSR).
+// Source factoring as in the isotropic solver, with u0(x) = |x - s|_{H(s)}.
+// This first version: order 1, fast marching, one or several point seeds, walls (mask),
+// max_distance. Targets, order 2 and the iterative scheme come next.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "grid.hpp"
+#include "heap.hpp"
+#include "selling.hpp"
+#include "upwind.hpp"
+
+namespace geodesia {
+
+struct RiemannInput {
+    const double* tensors = nullptr;  // (size, D, D) physical step metric H
+    const uint8_t* mask = nullptr;    // optional, nonzero inside
+    const double* seeds = nullptr;    // (n, D) index coordinates
+    int64_t n_seeds = 0;
+    double max_distance = kInf;
+    bool factoring = true;
+};
+
+template <int D>
+class RiemannSolver {
+public:
+    static constexpr int M = D * (D + 1) / 2;
+
+    RiemannSolver(const Grid<D>& g, const RiemannInput& in, double* u, int32_t* labels, uint8_t* state)
+        : g_(g), in_(in), u_(u), lab_(labels), state_(state) {
+        stencils();
+        reverse();
+        seed();
+    }
+
+    int64_t run() {
+        RadixHeap<uint32_t> queue;
+        for (int64_t i : frozen_) queue.push(u_[i], 0, static_cast<uint32_t>(i));
+        std::vector<uint8_t> done(static_cast<size_t>(g_.size), 0);
+        int64_t accepted = 0;
+        double front = -kInf;
+        while (!queue.empty()) {
+            const Entry<uint32_t> e = queue.pop();
+            const int64_t p = e.i;
+            if (done[p] || e.key != u_[p]) continue;
+            if (e.key > in_.max_distance) break;
+            done[p] = 1;
+            front = std::max(front, e.key);
+            ++accepted;
+            for (int64_t r = rstart_[p]; r < rstart_[p + 1]; ++r) {
+                const int64_t x = rev_[r];
+                if (done[x] || is_frozen(x)) continue;
+                int32_t lbl;
+                const double nv = std::max(front, local(x, front, &lbl));
+                if (nv < u_[x]) {
+                    u_[x] = nv;
+                    if (lab_) lab_[x] = lbl;
+                    queue.push(nv, 0, static_cast<uint32_t>(x));
+                }
+            }
+        }
+        for (int64_t i = 0; i < g_.size; ++i) {
+            uint8_t s = wall_[i] ? kWall : (done[i] ? kAccepted : (u_[i] < kInf ? kTrial : kFar));
+            if (s != kAccepted) {
+                u_[i] = kInf;
+                if (lab_) lab_[i] = -1;
+            }
+            state_[i] = s;
+        }
+        return accepted;
+    }
+
+private:
+    const Grid<D>& g_;
+    RiemannInput in_;
+    double* u_;
+    int32_t* lab_;
+    uint8_t* state_;
+    std::vector<double> rho_;            // (size, M)
+    std::vector<int64_t> off_;           // (size, M): linear offset of v_i
+    std::vector<uint8_t> side_;          // (size, M): bit 0: x - v_i inside, bit 1: x + v_i inside
+    std::vector<int32_t> vcoord_;        // (size, M, D): the integer offsets
+    std::vector<uint8_t> wall_;
+    std::vector<int64_t> rstart_, rev_;  // reverse stencils (CSR)
+    std::vector<int64_t> frozen_;
+    std::vector<uint8_t> frozen_flag_;
+    std::vector<double> spos_, shidx_;   // per seed: index position, index-space H (D x D)
+
+    bool is_frozen(int64_t i) const { return frozen_flag_[i]; }
+
+    void stencils() {
+        const int64_t n = g_.size;
+        rho_.resize(n * M);
+        off_.resize(n * M);
+        side_.resize(n * M);
+        vcoord_.resize(n * M * D);
+        wall_.assign(n, 0);
+        std::array<int64_t, D> c{};
+        for (int64_t i = 0; i < n; ++i) {
+            g_.coords(i, c.data());
+            wall_[i] = in_.mask && !in_.mask[i];
+            // dual in index coordinates: S^-1 H^-1 S^-1
+            const double* H = in_.tensors + i * D * D;
+            double Dm[D * D];
+            invert(H, Dm);
+            for (int r = 0; r < D; ++r)
+                for (int q = 0; q < D; ++q) Dm[r * D + q] /= g_.h[r] * g_.h[q];
+            SellingStencil<D> st;
+            if (selling<D>(Dm, st) < 0)
+                throw std::invalid_argument("tensors: Selling's algorithm did not settle at point " +
+                                            format_index<D>(c.data()));
+            for (int k = 0; k < M; ++k) {
+                rho_[i * M + k] = st.rho[k];
+                int64_t o = 0;
+                uint8_t sides = 0;
+                std::array<int64_t, D> a{}, b{};
+                for (int r = 0; r < D; ++r) {
+                    vcoord_[(i * M + k) * D + r] = st.v[k][r];
+                    o += st.v[k][r] * g_.stride[r];
+                    a[r] = c[r] - st.v[k][r];
+                    b[r] = c[r] + st.v[k][r];
+                }
+                if (st.rho[k] > 0) {
+                    if (g_.inside(a.data())) sides |= 1;
+                    if (g_.inside(b.data())) sides |= 2;
+                }
+                off_[i * M + k] = o;
+                side_[i * M + k] = sides;
+            }
+        }
+    }
+
+    static void invert(const double* a, double* inv) {
+        if constexpr (D == 2) {
+            const double det = a[0] * a[3] - a[1] * a[2];
+            inv[0] = a[3] / det, inv[1] = -a[1] / det, inv[2] = -a[2] / det, inv[3] = a[0] / det;
+        } else {
+            const double c00 = a[4] * a[8] - a[5] * a[7], c01 = a[5] * a[6] - a[3] * a[8],
+                         c02 = a[3] * a[7] - a[4] * a[6];
+            const double det = a[0] * c00 + a[1] * c01 + a[2] * c02;
+            inv[0] = c00 / det;
+            inv[1] = (a[2] * a[7] - a[1] * a[8]) / det;
+            inv[2] = (a[1] * a[5] - a[2] * a[4]) / det;
+            inv[3] = c01 / det;
+            inv[4] = (a[0] * a[8] - a[2] * a[6]) / det;
+            inv[5] = (a[2] * a[3] - a[0] * a[5]) / det;
+            inv[6] = c02 / det;
+            inv[7] = (a[1] * a[6] - a[0] * a[7]) / det;
+            inv[8] = (a[0] * a[4] - a[1] * a[3]) / det;
+        }
+    }
+
+    void reverse() {
+        const int64_t n = g_.size;
+        rstart_.assign(n + 1, 0);
+        auto each = [&](auto&& f) {
+            for (int64_t x = 0; x < n; ++x) {
+                if (wall_[x]) continue;
+                for (int k = 0; k < M; ++k) {
+                    const uint8_t s = side_[x * M + k];
+                    if (s & 1) f(x, x - off_[x * M + k]);
+                    if (s & 2) f(x, x + off_[x * M + k]);
+                }
+            }
+        };
+        each([&](int64_t, int64_t y) { ++rstart_[y + 1]; });
+        for (int64_t y = 0; y < n; ++y) rstart_[y + 1] += rstart_[y];
+        rev_.resize(static_cast<size_t>(rstart_[n]));
+        std::vector<int64_t> fill(rstart_.begin(), rstart_.end() - 1);
+        each([&](int64_t x, int64_t y) { rev_[fill[y]++] = x; });
+    }
+
+    double u0(int64_t s, const double* x) const {  // |x - s| in the seed's metric (index space)
+        double d[D], q = 0;
+        for (int r = 0; r < D; ++r) d[r] = x[r] - spos_[s * D + r];
+        for (int r = 0; r < D; ++r)
+            for (int c = 0; c < D; ++c) q += d[r] * shidx_[s * D * D + r * D + c] * d[c];
+        return std::sqrt(std::max(0.0, q));
+    }
+
+    void seed() {
+        const int64_t n = g_.size;
+        std::fill(u_, u_ + n, kInf);
+        if (lab_) std::fill(lab_, lab_ + n, -1);
+        frozen_flag_.assign(n, 0);
+        spos_.assign(in_.seeds, in_.seeds + in_.n_seeds * D);
+        shidx_.resize(in_.n_seeds * D * D);
+        for (int64_t s = 0; s < in_.n_seeds; ++s) {
+            const double* x = in_.seeds + s * D;
+            std::array<int64_t, D> base{}, near{};
+            for (int r = 0; r < D; ++r) {
+                if (!(x[r] >= 0) || !(x[r] <= static_cast<double>(g_.n[r] - 1)))
+                    throw std::invalid_argument("seeds[" + std::to_string(s) + "] lies outside the grid");
+                base[r] = std::min<int64_t>(static_cast<int64_t>(std::floor(x[r])), g_.n[r] - 1);
+                near[r] = std::min<int64_t>(static_cast<int64_t>(std::lround(x[r])), g_.n[r] - 1);
+            }
+            // the metric at the nearest grid point, in index coordinates: S H S
+            const double* H = in_.tensors + g_.index(near.data()) * D * D;
+            for (int r = 0; r < D; ++r)
+                for (int c = 0; c < D; ++c) shidx_[s * D * D + r * D + c] = H[r * D + c] * g_.h[r] * g_.h[c];
+            int placed = 0;
+            for (int corner = 0; corner < (1 << D); ++corner) {
+                std::array<int64_t, D> c{};
+                double cx[D];
+                bool ok = true;
+                for (int r = 0; r < D; ++r) {
+                    c[r] = base[r] + ((corner >> r) & 1);
+                    cx[r] = static_cast<double>(c[r]);
+                    if (c[r] >= g_.n[r] || std::fabs(cx[r] - x[r]) >= 1.0) ok = false;
+                }
+                if (!ok) continue;
+                const int64_t i = g_.index(c.data());
+                if (wall_[i]) continue;
+                const double v = u0(s, cx);
+                ++placed;
+                if (v < u_[i]) {
+                    if (!frozen_flag_[i]) frozen_.push_back(i);
+                    frozen_flag_[i] = 1;
+                    u_[i] = v;
+                    if (lab_) lab_[i] = static_cast<int32_t>(s);
+                }
+            }
+            if (!placed)
+                throw std::invalid_argument("seeds[" + std::to_string(s) + "] lies in a wall (outside the mask)");
+        }
+    }
+
+    // Local update of x from its known stencil neighbours (value <= lim).
+    double local(int64_t x, double lim, int32_t* label) const {
+        // label and factoring centre: the seed of the smallest known stencil neighbour
+        double best = kInf;
+        int32_t lbl = 0;
+        for (int k = 0; k < M; ++k) {
+            const uint8_t s = side_[x * M + k];
+            const int64_t o = off_[x * M + k];
+            if ((s & 1) && !wall_[x - o] && u_[x - o] <= lim && u_[x - o] < best) best = u_[x - o], lbl = lab_ ? lab_[x - o] : 0;
+            if ((s & 2) && !wall_[x + o] && u_[x + o] <= lim && u_[x + o] < best) best = u_[x + o], lbl = lab_ ? lab_[x + o] : 0;
+        }
+        *label = lbl;
+        if (best == kInf) return kInf;
+        std::array<int64_t, D> ci{};
+        g_.coords(x, ci.data());
+        double cx[D];
+        for (int r = 0; r < D; ++r) cx[r] = static_cast<double>(ci[r]);
+        const bool fact = in_.factoring && lbl >= 0;
+        double u0x = 0, grad[D] = {};
+        if (fact) {
+            u0x = u0(lbl, cx);
+            if (u0x > 0)
+                for (int r = 0; r < D; ++r) {
+                    double g = 0;
+                    for (int c = 0; c < D; ++c) g += shidx_[lbl * D * D + r * D + c] * (cx[c] - spos_[lbl * D + c]);
+                    grad[r] = g / u0x;
+                }
+        }
+        std::array<double, M> w{}, a{}, wp{}, up{};
+        for (int k = 0; k < M; ++k) {
+            w[k] = wp[k] = kInf;
+            a[k] = rho_[x * M + k];
+            up[k] = 0;
+            const uint8_t s = side_[x * M + k];
+            const int64_t o = off_[x * M + k];
+            for (int sg = -1; sg <= 1; sg += 2) {
+                if (!(s & (sg < 0 ? 1 : 2))) continue;
+                const int64_t y = x + sg * o;
+                const double uy = u_[y];
+                if (wall_[y] || !(uy <= lim)) continue;
+                if (uy < wp[k]) wp[k] = uy;
+                double v = uy;
+                if (fact) {
+                    double cy[D], gv = 0;
+                    for (int r = 0; r < D; ++r) {
+                        const double vr = vcoord_[(x * M + k) * D + r];
+                        cy[r] = cx[r] + sg * vr;
+                        gv += grad[r] * vr;
+                    }
+                    v += (u0x - u0(lbl, cy)) + sg * gv;
+                }
+                if (v < w[k]) w[k] = v, up[k] = uy;
+            }
+        }
+        double umax;
+        const double r = solve(a, w, up, &umax);
+        if (!fact || r >= umax) return r;
+        std::array<double, M> a2 = a, u2{};
+        return solve(a2, wp, u2, &umax);
+    }
+
+    // sum_k a_k (u - w_k)^2 = 1 over the terms with w_k < u (insertion sort, M <= 6)
+    static double solve(std::array<double, M>& a, std::array<double, M>& w, std::array<double, M>& up, double* umax) {
+        for (int i = 1; i < M; ++i)
+            for (int j = i; j > 0 && w[j] < w[j - 1]; --j) {
+                std::swap(w[j], w[j - 1]);
+                std::swap(a[j], a[j - 1]);
+                std::swap(up[j], up[j - 1]);
+            }
+        double A = 0, B = 0, cross = 0, result = kInf;
+        *umax = -kInf;
+        for (int t = 0; t < M && w[t] < kInf; ++t) {
+            if (a[t] <= 0) continue;
+            if (result <= w[t]) break;
+            for (int b = 0; b < t; ++b)
+                if (a[b] > 0 && w[b] < kInf) cross += a[b] * a[t] * (w[t] - w[b]) * (w[t] - w[b]);
+            A += a[t];
+            B += a[t] * w[t];
+            result = (B + std::sqrt(std::max(0.0, A - cross))) / A;
+            *umax = std::max(*umax, up[t]);
+        }
+        return result;
+    }
+};
+
+}  // namespace geodesia

@@ -1,0 +1,86 @@
+"""First Riemannian solver (Selling stencils, order 1) against constant metrics.
+
+u(x) = sqrt((x - s)^T M (x - s)) for a constant step metric M (ANCHORS.md, case 1).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import geodesia
+from geodesia import RiemannianMetric
+
+
+def constant_metric(theta: float, kappa: float, d: int = 2) -> np.ndarray:
+    if d == 2:
+        q = np.array([[np.cos(theta), -np.sin(theta)], [np.sin(theta), np.cos(theta)]])
+    else:
+        q, _ = np.linalg.qr(np.random.default_rng(int(1000 * theta)).normal(size=(3, 3)))
+    lam = np.array([kappa**2] + [1.0] * (d - 1))
+    return q @ np.diag(lam) @ q.T / kappa
+
+
+def errors(n, M, factoring=True, spacing=None):
+    d = M.shape[0]
+    h = np.full(d, 1.0 / (n - 1)) if spacing is None else np.asarray(spacing)
+    seed = np.full(d, (n - 1) / 2)
+    metric = RiemannianMetric(np.broadcast_to(M, (n,) * d + (d, d)), spacing=tuple(h))
+    front = geodesia.march(metric, [seed], factoring=factoring)
+    idx = np.indices((n,) * d, dtype=float)
+    dx = np.stack([(idx[k] - seed[k]) * h[k] for k in range(d)], -1)
+    exact = np.sqrt(np.einsum("...i,ij,...j->...", dx, M, dx))
+    reached = np.isfinite(front.distance)
+    err = np.abs(front.distance - exact)[reached]
+    return err.max(), err.mean(), int((~reached).sum()), front
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_axis_aligned_metric_is_exact_with_factoring(d):
+    M = np.diag([9.0, 1.0] if d == 2 else [9.0, 1.0, 4.0])
+    linf, _, unreached, _ = errors(21 if d == 3 else 41, M)
+    assert linf < 1e-12 and unreached == 0
+
+
+@pytest.mark.parametrize("theta, kappa", [(0.3, 5.0), (1.1, 20.0), (0.5, 50.0)])
+def test_rotated_metric_converges_at_order_one(theta, kappa):
+    M = constant_metric(theta, kappa)
+    res = [errors(n, M) for n in (51, 101, 201)]
+    linf = np.array([r[0] for r in res])
+    l1 = np.array([r[1] for r in res])
+    assert np.all(np.log2(linf[:-1] / linf[1:]) > 0.85)
+    assert np.all(np.log2(l1[:-1] / l1[1:]) > 0.9)
+    plain = errors(101, M, factoring=False)
+    assert res[1][1] < plain[1]  # factoring lowers the mean error
+    # wide stencils leave a few corner points without any in-grid neighbour (documented)
+    assert res[1][2] <= 40
+
+
+def test_3d_rotated_metric_is_accurate():
+    M = constant_metric(0.7, 5.0, d=3)
+    res = [errors(n, M) for n in (17, 33)]
+    assert res[1][1] < 0.6 * res[0][1] and res[1][1] < 2e-2
+
+
+def test_labels_voronoi_and_unsupported_options():
+    M = np.diag([1.0, 1.0])
+    metric = RiemannianMetric(np.broadcast_to(M, (30, 40, 2, 2)))
+    front = geodesia.march(metric, [[5, 5], [25, 35]], labels=True)
+    assert front.labels[0, 0] == 0 and front.labels[29, 39] == 1
+    with pytest.raises(ValueError, match="order"):
+        geodesia.march(metric, [[5, 5]], order=2)
+    with pytest.raises(ValueError, match="method"):
+        geodesia.march(metric, [[5, 5]], method="iterative")
+    with pytest.raises(ValueError, match="targets"):
+        geodesia.march(metric, [[5, 5]], targets=[[9, 9]])
+
+
+def test_mask_and_max_distance():
+    metric = RiemannianMetric(np.broadcast_to(np.eye(2), (30, 30, 2, 2)))
+    mask = np.ones((30, 30), bool)
+    mask[:, 15] = False
+    front = geodesia.march(metric, [[5, 5]], mask=mask)
+    assert np.all(np.isinf(front.distance[:, 16:])) and front.state[0, 15] == geodesia.State.WALL
+    front = geodesia.march(metric, [[15, 15]], max_distance=5.0)
+    assert np.nanmax(np.where(np.isfinite(front.distance), front.distance, np.nan)) <= 5.0
+    assert front.stop == "max_distance"
