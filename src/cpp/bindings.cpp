@@ -160,7 +160,7 @@ void selling_decomposition(CArray<const double> tensors, CArray<double> rho, CAr
 int64_t march_riemann(CArray<const double> tensors, CArray<const double> spacing, CArray<const double> seeds,
                       std::optional<CArray<const uint8_t>> mask, CArray<double> distance,
                       std::optional<CArray<int32_t>> labels, CArray<uint8_t> state, double max_distance,
-                      bool factoring) {
+                      bool factoring, int order) {
     const int d = static_cast<int>(distance.ndim());
     require(d == 2 || d == 3, "Riemannian marching needs a 2- or 3-dimensional grid");
     require(tensors.ndim() == static_cast<size_t>(d + 2) && tensors.shape(d) == static_cast<size_t>(d) &&
@@ -187,6 +187,8 @@ int64_t march_riemann(CArray<const double> tensors, CArray<const double> spacing
     in.n_seeds = static_cast<int64_t>(seeds.shape(0));
     in.max_distance = max_distance;
     in.factoring = factoring;
+    require(order == 1 || order == 2, "order must be 1 or 2");
+    in.order = order;
     nb::gil_scoped_release release;
     if (d == 2) {
         geodesia::Grid<2> g(shape, spacing.data());
@@ -213,8 +215,8 @@ NB_MODULE(_core, m) {
              "ask the solve to stop: it raises geodesia._core.Cancelled");
     nb::exception<geodesia::Cancelled>(m, "Cancelled");
     m.def("march_riemann", &march_riemann, "tensors"_a, "spacing"_a, "seeds"_a, "mask"_a.none(), "distance"_a,
-          "labels"_a.none(), "state"_a, "max_distance"_a, "factoring"_a,
-          "Riemannian fast marching, order 1 (in place); returns the number of accepted points.");
+          "labels"_a.none(), "state"_a, "max_distance"_a, "factoring"_a, "order"_a = 1,
+          "Riemannian fast marching (in place); returns the number of accepted points.");
     m.def("selling_decomposition", &selling_decomposition, "tensors"_a, "rho"_a, "offsets"_a,
           "Selling's decomposition D = sum rho_i v_i v_i^T of each SPD tensor (in place).");
     m.def("march_isotropic", &march_isotropic, "cost"_a, "spacing"_a, "seeds"_a, "seed_values"_a,

@@ -7,8 +7,8 @@
 // depends on the points x +- v_i(x) of its own stencil, so accepting p must update the
 // points whose stencils contain p: the reverse stencils, built once (CSR).
 // Source factoring as in the isotropic solver, with u0(x) = |x - s|_{H(s)}.
-// This first version: order 1, fast marching, one or several point seeds, walls (mask),
-// max_distance. Targets, order 2 and the iterative scheme come next.
+// Order 1 and 2 (one-sided second differences along each offset), fast marching, one or
+// several point seeds, walls (mask), max_distance. Targets and the iterative scheme come next.
 #pragma once
 
 #include <algorithm>
@@ -34,6 +34,7 @@ struct RiemannInput {
     int64_t n_seeds = 0;
     double max_distance = kInf;
     bool factoring = true;
+    int order = 1;
 };
 
 template <int D>
@@ -268,10 +269,10 @@ private:
                     grad[r] = g / u0x;
                 }
         }
-        std::array<double, M> w{}, a{}, wp{}, up{};
+        std::array<double, M> w{}, a{}, wp{}, up{}, af{}, ap{};
         for (int k = 0; k < M; ++k) {
             w[k] = wp[k] = kInf;
-            a[k] = rho_[x * M + k];
+            af[k] = ap[k] = 1.0;
             up[k] = 0;
             const uint8_t s = side_[x * M + k];
             const int64_t o = off_[x * M + k];
@@ -280,25 +281,43 @@ private:
                 const int64_t y = x + sg * o;
                 const double uy = u_[y];
                 if (wall_[y] || !(uy <= lim)) continue;
-                if (uy < wp[k]) wp[k] = uy;
-                double v = uy;
+                // second order along the offset where x + 2 sg v is inside, known and the
+                // values are monotone: alpha (u - v) with alpha = 3/2, v = (4 u(y) - u(z)) / 3
+                double alpha = 1.0, v = uy, uz = kInf;
+                std::array<int64_t, D> cz{};
+                if (in_.order == 2) {
+                    for (int r = 0; r < D; ++r) cz[r] = ci[r] + 2 * sg * vcoord_[(x * M + k) * D + r];
+                    if (g_.inside(cz.data())) {
+                        const int64_t z = x + 2 * sg * o;
+                        if (!wall_[z] && u_[z] <= uy) {
+                            uz = u_[z];
+                            alpha = 1.5;
+                            v = (4.0 * uy - uz) * (1.0 / 3.0);
+                        }
+                    }
+                }
+                if (v < wp[k]) wp[k] = v, ap[k] = alpha;
                 if (fact) {
-                    double cy[D], gv = 0;
+                    double cy[D], czd[D], gv = 0;
                     for (int r = 0; r < D; ++r) {
                         const double vr = vcoord_[(x * M + k) * D + r];
                         cy[r] = cx[r] + sg * vr;
+                        czd[r] = cx[r] + 2 * sg * vr;
                         gv += grad[r] * vr;
                     }
-                    v += (u0x - u0(lbl, cy)) + sg * gv;
+                    const double v0 = alpha == 1.0 ? u0(lbl, cy) : (4.0 * u0(lbl, cy) - u0(lbl, czd)) * (1.0 / 3.0);
+                    v += (u0x - v0) + sg * gv / alpha;
                 }
-                if (v < w[k]) w[k] = v, up[k] = uy;
+                if (v < w[k]) w[k] = v, up[k] = uy, af[k] = alpha;
             }
         }
         double umax;
+        for (int k = 0; k < M; ++k) a[k] = rho_[x * M + k] * af[k] * af[k];
         const double r = solve(a, w, up, &umax);
         if (!fact || r >= umax) return r;
-        std::array<double, M> a2 = a, u2{};
-        return solve(a2, wp, u2, &umax);
+        std::array<double, M> u2{};
+        for (int k = 0; k < M; ++k) a[k] = rho_[x * M + k] * ap[k] * ap[k];
+        return solve(a, wp, u2, &umax);
     }
 
     // sum_k a_k (u - w_k)^2 = 1 over the terms with w_k < u (insertion sort, M <= 6)

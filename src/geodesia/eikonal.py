@@ -148,8 +148,8 @@ def march(
         Cost ``W > 0`` per grid point (travel time per unit length; speed is ``1/W``).
         ``inf`` marks walls. NaN, zero or negative values are errors. A
         :class:`RiemannianMetric` (a tensor field) is marched with Selling's adaptive
-        stencils; that solver is new and supports order 1, fast marching, ``mask``,
-        ``labels``, ``factoring`` and ``max_distance`` so far.
+        stencils; that solver is new and supports fast marching (order 1 and 2),
+        ``mask``, ``labels``, ``factoring`` and ``max_distance`` so far.
     seeds : array_like, shape (n, ndim) or (ndim,), or boolean array of the grid shape
         Seed positions in index coordinates (numpy axis order), anywhere in the domain,
         sub-voxel positions included: the grid points of the cell around a seed get the
@@ -158,8 +158,7 @@ def march(
         Physical spacing per axis (default 1); taken from ``metric`` when it is an
         :class:`IsotropicMetric`.
     order : {1, 2}, optional
-        Order of the upwind finite differences (default: 2 for an isotropic cost, 1 for a
-        Riemannian metric).
+        Order of the upwind finite differences (default 2).
     seed_values : float or array_like, optional
         Initial distance of each seed (default 0), e.g. to restart a front or to seed
         from a curve or region with known values. With a boolean ``seeds`` array it may
@@ -303,9 +302,9 @@ def _march_riemann(
     method: str,
     bucket_width: float | None,
 ) -> Front:
-    """Fast marching with Selling stencils (order 1): the first Riemannian solver."""
+    """Fast marching with Selling stencils: the first Riemannian solver."""
     unsupported = {
-        "order": order not in (None, 1),
+        "order": order not in (None, 1, 2) or isinstance(order, bool),
         "method": method != "fast_marching",
         "targets": targets is not None,
         "seed_values": seed_values is not None,
@@ -313,7 +312,7 @@ def _march_riemann(
     }
     for name, bad in unsupported.items():
         if bad:
-            raise ValueError(f"{name}: not available yet for a RiemannianMetric (order 1 fast marching only)")
+            raise ValueError(f"{name}: not available yet for a RiemannianMetric (fast marching, order 1 or 2)")
     try:
         max_distance = float(max_distance)
     except (TypeError, ValueError):
@@ -327,10 +326,11 @@ def _march_riemann(
     state = np.empty(m.shape, dtype=np.uint8)
     lab = np.empty(m.shape, dtype=np.int32) if labels else None
     accepted = _core.march_riemann(
-        m.tensors, np.asarray(m.spacing), pts, as_mask(mask, m.shape), distance, lab, state, max_distance, bool(factoring)
+        m.tensors, np.asarray(m.spacing), pts, as_mask(mask, m.shape), distance, lab, state, max_distance,
+        bool(factoring), 2 if order is None else int(order),
     )
     stop = "max_distance" if np.any(state == 1) else "complete"
     return Front(
         distance=distance, labels=lab, state=state, metric=m, seeds=pts, seed_values=values,
-        order=1, method="fast_marching", stop=stop, accepted=int(accepted),
+        order=2 if order is None else int(order), method="fast_marching", stop=stop, accepted=int(accepted),
     )

@@ -1,4 +1,4 @@
-"""First Riemannian solver (Selling stencils, order 1) against constant metrics.
+"""First Riemannian solver (Selling stencils, orders 1 and 2) against closed forms.
 
 u(x) = sqrt((x - s)^T M (x - s)) for a constant step metric M (ANCHORS.md, case 1).
 """
@@ -21,12 +21,12 @@ def constant_metric(theta: float, kappa: float, d: int = 2) -> np.ndarray:
     return q @ np.diag(lam) @ q.T / kappa
 
 
-def errors(n, M, factoring=True, spacing=None):
+def errors(n, M, factoring=True, spacing=None, order=1):
     d = M.shape[0]
     h = np.full(d, 1.0 / (n - 1)) if spacing is None else np.asarray(spacing)
     seed = np.full(d, (n - 1) / 2)
     metric = RiemannianMetric(np.broadcast_to(M, (n,) * d + (d, d)), spacing=tuple(h))
-    front = geodesia.march(metric, [seed], factoring=factoring)
+    front = geodesia.march(metric, [seed], factoring=factoring, order=order)
     idx = np.indices((n,) * d, dtype=float)
     dx = np.stack([(idx[k] - seed[k]) * h[k] for k in range(d)], -1)
     exact = np.sqrt(np.einsum("...i,ij,...j->...", dx, M, dx))
@@ -52,6 +52,7 @@ def test_rotated_metric_converges_at_order_one(theta, kappa):
     assert np.all(np.log2(l1[:-1] / l1[1:]) > 0.9)
     plain = errors(101, M, factoring=False)
     assert res[1][1] < plain[1]  # factoring lowers the mean error
+    assert errors(101, M, order=2)[0] < res[1][0]  # and order 2 the largest one
     # wide stencils leave a few corner points without any in-grid neighbour (documented)
     assert res[1][2] <= 40
 
@@ -68,7 +69,7 @@ def test_labels_voronoi_and_unsupported_options():
     front = geodesia.march(metric, [[5, 5], [25, 35]], labels=True)
     assert front.labels[0, 0] == 0 and front.labels[29, 39] == 1
     with pytest.raises(ValueError, match="order"):
-        geodesia.march(metric, [[5, 5]], order=2)
+        geodesia.march(metric, [[5, 5]], order=3)
     with pytest.raises(ValueError, match="method"):
         geodesia.march(metric, [[5, 5]], method="iterative")
     with pytest.raises(ValueError, match="targets"):
@@ -84,3 +85,39 @@ def test_mask_and_max_distance():
     front = geodesia.march(metric, [[15, 15]], max_distance=5.0)
     assert np.nanmax(np.where(np.isfinite(front.distance), front.distance, np.nan)) <= 5.0
     assert front.stop == "max_distance"
+
+
+def diffeomorphism_case(nx=200, ny=100):
+    """ANCHORS case 3: f(x, y) = (x, y + sin(pi x) / 2), M = Jf^T diag(1/4, 1) Jf.
+
+    Cell-centred grid on [-1, 1] x [-0.5, 0.5] (axis 0 is y), seed at the origin (between
+    grid points). Exact u(p) = |f(p) - f(0)|_M0, valid where |x - y| < 1.
+    """
+    h = 2.0 / nx
+    x = -1 + (np.arange(nx) + 0.5) * h
+    y = -0.5 + (np.arange(ny) + 0.5) * h
+    Y, X = np.meshgrid(y, x, indexing="ij")
+    J = np.zeros(Y.shape + (2, 2))
+    J[..., 0, 0] = J[..., 1, 1] = 1
+    J[..., 0, 1] = 0.5 * np.pi * np.cos(np.pi * X)
+    M0 = np.diag([1.0, 0.25])
+    M = np.einsum("...ki,kl,...lj->...ij", J, M0, J)
+    d = np.stack([Y + 0.5 * np.sin(np.pi * X), X], -1)
+    exact = np.sqrt(np.einsum("...i,ij,...j->...", d, M0, d))
+    seed = np.array([-y[0] / h, -x[0] / h])
+    return M, seed, h, exact, np.abs(X - Y) < 1
+
+
+def test_diffeomorphism_metric_200x100():
+    """Published (HFM): order 1 L-inf 2.9e-2 / L1 9.8e-3; order 2 + factoring 1.6e-3 / 1.2e-4.
+
+    This solver beats the first-order figures (2.2e-2 / 7.3e-3) and is close in L-inf at
+    order 2 (1.8e-3), but its L1 error at order 2 (4.9e-4) is about 4x the published one:
+    a regression guard, not a win yet.
+    """
+    M, seed, h, exact, valid = diffeomorphism_case()
+    metric = RiemannianMetric(M, spacing=h)
+    e1 = np.abs(geodesia.march(metric, [seed], order=1).distance - exact)[valid]
+    e2 = np.abs(geodesia.march(metric, [seed], order=2).distance - exact)[valid]
+    assert e1.max() < 2.9e-2 and e1.mean() < 9.8e-3
+    assert e2.max() < 2.5e-3 and e2.mean() < 7e-4
