@@ -93,21 +93,25 @@ private:
     int32_t* lab_;
     uint8_t* state_;
     std::vector<double> rho_;            // (size, M)
-    std::vector<int64_t> off_;           // (size, M): linear offset of v_i
     std::vector<uint8_t> side_;          // (size, M): bit 0: x - v_i inside, bit 1: x + v_i inside
-    std::vector<int32_t> vcoord_;        // (size, M, D): the integer offsets
+    std::vector<int16_t> vcoord_;        // (size, M, D): the integer offsets
     std::vector<uint8_t> wall_;
-    std::vector<int64_t> rstart_, rev_;  // reverse stencils (CSR)
+    std::vector<int64_t> rstart_;        // reverse stencils (CSR): starts
+    std::vector<uint32_t> rev_;          // and dependent points (grids < 2^32 points)
     std::vector<int64_t> frozen_;
     std::vector<uint8_t> frozen_flag_;
     std::vector<double> spos_, shidx_;   // per seed: index position, index-space H (D x D)
 
     bool is_frozen(int64_t i) const { return frozen_flag_[i]; }
+    int64_t offset(int64_t x, int k) const {  // linear index offset of v_k(x)
+        int64_t o = 0;
+        for (int r = 0; r < D; ++r) o += vcoord_[(x * M + k) * D + r] * g_.stride[r];
+        return o;
+    }
 
     void stencils() {
         const int64_t n = g_.size;
         rho_.resize(n * M);
-        off_.resize(n * M);
         side_.resize(n * M);
         vcoord_.resize(n * M * D);
         wall_.assign(n, 0);
@@ -127,12 +131,13 @@ private:
                                             format_index<D>(c.data()));
             for (int k = 0; k < M; ++k) {
                 rho_[i * M + k] = st.rho[k];
-                int64_t o = 0;
                 uint8_t sides = 0;
                 std::array<int64_t, D> a{}, b{};
                 for (int r = 0; r < D; ++r) {
-                    vcoord_[(i * M + k) * D + r] = st.v[k][r];
-                    o += st.v[k][r] * g_.stride[r];
+                    if (std::abs(st.v[k][r]) > 32767)
+                        throw std::invalid_argument("tensors: stencil offsets exceed 32767 at point " +
+                                                    format_index<D>(c.data()) + " (anisotropy too large)");
+                    vcoord_[(i * M + k) * D + r] = static_cast<int16_t>(st.v[k][r]);
                     a[r] = c[r] - st.v[k][r];
                     b[r] = c[r] + st.v[k][r];
                 }
@@ -140,7 +145,6 @@ private:
                     if (g_.inside(a.data())) sides |= 1;
                     if (g_.inside(b.data())) sides |= 2;
                 }
-                off_[i * M + k] = o;
                 side_[i * M + k] = sides;
             }
         }
@@ -174,8 +178,8 @@ private:
                 if (wall_[x]) continue;
                 for (int k = 0; k < M; ++k) {
                     const uint8_t s = side_[x * M + k];
-                    if (s & 1) f(x, x - off_[x * M + k]);
-                    if (s & 2) f(x, x + off_[x * M + k]);
+                    if (s & 1) f(x, x - offset(x, k));
+                    if (s & 2) f(x, x + offset(x, k));
                 }
             }
         };
@@ -183,7 +187,7 @@ private:
         for (int64_t y = 0; y < n; ++y) rstart_[y + 1] += rstart_[y];
         rev_.resize(static_cast<size_t>(rstart_[n]));
         std::vector<int64_t> fill(rstart_.begin(), rstart_.end() - 1);
-        each([&](int64_t x, int64_t y) { rev_[fill[y]++] = x; });
+        each([&](int64_t x, int64_t y) { rev_[fill[y]++] = static_cast<uint32_t>(x); });
     }
 
     double u0(int64_t s, const double* x) const {  // |x - s| in the seed's metric (index space)
@@ -248,7 +252,7 @@ private:
         int32_t lbl = 0;
         for (int k = 0; k < M; ++k) {
             const uint8_t s = side_[x * M + k];
-            const int64_t o = off_[x * M + k];
+            const int64_t o = offset(x, k);
             if ((s & 1) && !wall_[x - o] && u_[x - o] <= lim && u_[x - o] < best) best = u_[x - o], lbl = lab_ ? lab_[x - o] : 0;
             if ((s & 2) && !wall_[x + o] && u_[x + o] <= lim && u_[x + o] < best) best = u_[x + o], lbl = lab_ ? lab_[x + o] : 0;
         }
@@ -275,7 +279,7 @@ private:
             af[k] = ap[k] = 1.0;
             up[k] = 0;
             const uint8_t s = side_[x * M + k];
-            const int64_t o = off_[x * M + k];
+            const int64_t o = offset(x, k);
             for (int sg = -1; sg <= 1; sg += 2) {
                 if (!(s & (sg < 0 ? 1 : 2))) continue;
                 const int64_t y = x + sg * o;
