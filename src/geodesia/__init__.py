@@ -9,6 +9,7 @@ from importlib.metadata import PackageNotFoundError, version
 from . import metrics
 from .domains import Grid
 from .eikonal import march
+from .flow import geodesic_flow
 from .front import Front, State
 from .metrics import IsotropicMetric, RiemannianMetric
 
@@ -17,4 +18,4 @@ try:
 except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0+unknown"
 
-__all__ = ["Front", "Grid", "IsotropicMetric", "RiemannianMetric", "State", "march", "metrics", "__version__"]
+__all__ = ["Front", "Grid", "IsotropicMetric", "RiemannianMetric", "State", "geodesic_flow", "march", "metrics", "__version__"]

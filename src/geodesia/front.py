@@ -57,9 +57,9 @@ class Front:
     -----
     Minimal-path extraction needs, and finds here: the distance map with its accepted
     set (a descent must stay on accepted points: trial values are not final), the
-    metric (to evaluate the geodesic flow ``grad u / W^2`` in physical units and
-    integrate in index space via the grid spacing), the seeds (to end a path exactly at
-    the seed it descends to) and the labels (which seed that is, with several seeds).
+    metric (for the upwind geodesic flow ``V = D grad u``, :func:`geodesia.geodesic_flow`,
+    from the same stencils as the scheme), the seeds (to end a path exactly at the seed
+    it descends to) and the labels (which seed that is, with several seeds).
     """
 
     distance: np.ndarray

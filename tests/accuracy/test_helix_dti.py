@@ -1,6 +1,6 @@
 """A DTI-like field whose fibres follow a helix: the geodesic between the two ends of the
 fibre must follow it (issue 3). The path is extracted by steepest descent along the
-geodesic flow V = -D grad u (D = H^-1, index space), not along -grad u.
+upwind geodesic flow -V = -D grad u (D = H^-1, index space), not along -grad u.
 """
 
 from __future__ import annotations
@@ -37,13 +37,12 @@ def helix_field():
 
 
 def descend(front, start, stop, step=0.4, max_steps=4000):
-    """Steepest descent along V = -D grad u; where u stops decreasing (at kinks of the
+    """Steepest descent along -V = -D grad u; where u stops decreasing (at kinks of the
     discrete solution) it steps to the lowest point of the grid point's Selling stencil,
     which a causal scheme guarantees to be lower."""
     finite = np.isfinite(front.distance)
     u = np.where(finite, front.distance, 2 * front.distance[finite].max())
-    grad = np.stack(np.gradient(u), -1)  # index space
-    flow = -np.einsum("...ij,...j->...i", front.metric.dual(index_space=True), grad)
+    flow = -geodesia.geodesic_flow(front)  # upwind D grad u, index space
     ui = lambda x: map_coordinates(u, x[:, None], order=1, mode="nearest")[0]  # noqa: E731
     _, stencil = front.metric.stencils()
     path = [np.asarray(start, float)]
