@@ -157,10 +157,11 @@ void selling_decomposition(CArray<const double> tensors, CArray<double> rho, CAr
 }
 
 // Riemannian fast marching (order 1); fills distance, labels (optional) and state in place.
-int64_t march_riemann(CArray<const double> tensors, CArray<const double> spacing, CArray<const double> seeds,
-                      std::optional<CArray<const uint8_t>> mask, CArray<double> distance,
-                      std::optional<CArray<int32_t>> labels, CArray<uint8_t> state, double max_distance,
-                      bool factoring, int order) {
+nb::tuple march_riemann(CArray<const double> tensors, CArray<const double> spacing, CArray<const double> seeds,
+                        CArray<const double> seed_values, CArray<const int64_t> targets,
+                        std::optional<CArray<const uint8_t>> mask, CArray<double> distance,
+                        std::optional<CArray<int32_t>> labels, CArray<uint8_t> state, double max_distance,
+                        bool factoring, int order) {
     const int d = static_cast<int>(distance.ndim());
     require(d == 2 || d == 3, "Riemannian marching needs a 2- or 3-dimensional grid");
     require(tensors.ndim() == static_cast<size_t>(d + 2) && tensors.shape(d) == static_cast<size_t>(d) &&
@@ -185,19 +186,36 @@ int64_t march_riemann(CArray<const double> tensors, CArray<const double> spacing
     in.mask = mask ? mask->data() : nullptr;
     in.seeds = seeds.data();
     in.n_seeds = static_cast<int64_t>(seeds.shape(0));
+    require(seed_values.ndim() == 1 && seed_values.shape(0) == seeds.shape(0), "seed_values must have one value per seed");
+    in.seed_values = seed_values.data();
+    require(targets.ndim() == 1, "targets must be a flat index array");
+    for (size_t t = 0; t < targets.shape(0); ++t)
+        require(targets.data()[t] >= 0 && targets.data()[t] < static_cast<int64_t>(distance.size()),
+                "targets index out of range");
+    in.targets = targets.data();
+    in.n_targets = static_cast<int64_t>(targets.shape(0));
     in.max_distance = max_distance;
     in.factoring = factoring;
     require(order == 1 || order == 2, "order must be 1 or 2");
     in.order = order;
-    nb::gil_scoped_release release;
-    if (d == 2) {
-        geodesia::Grid<2> g(shape, spacing.data());
-        geodesia::RiemannSolver<2> s(g, in, distance.data(), labels ? labels->data() : nullptr, state.data());
-        return s.run();
+    int64_t accepted = 0;
+    int stop = 0;
+    {
+        nb::gil_scoped_release release;
+        if (d == 2) {
+            geodesia::Grid<2> g(shape, spacing.data());
+            geodesia::RiemannSolver<2> s(g, in, distance.data(), labels ? labels->data() : nullptr, state.data());
+            accepted = s.run();
+            stop = s.stop_;
+        } else {
+            geodesia::Grid<3> g(shape, spacing.data());
+            geodesia::RiemannSolver<3> s(g, in, distance.data(), labels ? labels->data() : nullptr, state.data());
+            accepted = s.run();
+            stop = s.stop_;
+        }
     }
-    geodesia::Grid<3> g(shape, spacing.data());
-    geodesia::RiemannSolver<3> s(g, in, distance.data(), labels ? labels->data() : nullptr, state.data());
-    return s.run();
+    static const char* stops[] = {"complete", "targets", "max_distance"};
+    return nb::make_tuple(accepted, stops[stop]);
 }
 
 }  // namespace
@@ -214,9 +232,10 @@ NB_MODULE(_core, m) {
         .def("cancel", [](geodesia::Progress& p) { p.cancel.store(true); },
              "ask the solve to stop: it raises geodesia._core.Cancelled");
     nb::exception<geodesia::Cancelled>(m, "Cancelled");
-    m.def("march_riemann", &march_riemann, "tensors"_a, "spacing"_a, "seeds"_a, "mask"_a.none(), "distance"_a,
+    m.def("march_riemann", &march_riemann, "tensors"_a, "spacing"_a, "seeds"_a, "seed_values"_a, "targets"_a,
+          "mask"_a.none(), "distance"_a,
           "labels"_a.none(), "state"_a, "max_distance"_a, "factoring"_a, "order"_a = 1,
-          "Riemannian fast marching (in place); returns the number of accepted points.");
+          "Riemannian fast marching (in place); returns (accepted points, stop reason).");
     m.def("selling_decomposition", &selling_decomposition, "tensors"_a, "rho"_a, "offsets"_a,
           "Selling's decomposition D = sum rho_i v_i v_i^T of each SPD tensor (in place).");
     m.def("march_isotropic", &march_isotropic, "cost"_a, "spacing"_a, "seeds"_a, "seed_values"_a,

@@ -7,8 +7,9 @@
 // depends on the points x +- v_i(x) of its own stencil, so accepting p must update the
 // points whose stencils contain p: the reverse stencils, built once (CSR).
 // Source factoring as in the isotropic solver, with u0(x) = |x - s|_{H(s)}.
-// Order 1 and 2 (one-sided second differences along each offset), fast marching, one or
-// several point seeds, walls (mask), max_distance. Targets and the iterative scheme come next.
+// Order 1 and 2 (one-sided second differences along each offset), fast marching, point
+// seeds with initial values, walls (mask), targets, max_distance. The iterative scheme is
+// not implemented for tensors yet.
 #pragma once
 
 #include <algorithm>
@@ -31,7 +32,10 @@ struct RiemannInput {
     const double* tensors = nullptr;  // (size, D, D) physical step metric H
     const uint8_t* mask = nullptr;    // optional, nonzero inside
     const double* seeds = nullptr;    // (n, D) index coordinates
+    const double* seed_values = nullptr;  // (n) initial distances
     int64_t n_seeds = 0;
+    const int64_t* targets = nullptr;  // flat indices: stop once all are accepted
+    int64_t n_targets = 0;
     double max_distance = kInf;
     bool factoring = true;
     int order = 1;
@@ -41,6 +45,7 @@ template <int D>
 class RiemannSolver {
 public:
     static constexpr int M = D * (D + 1) / 2;
+    int stop_ = 0;  // 0 complete, 1 targets, 2 max_distance
 
     RiemannSolver(const Grid<D>& g, const RiemannInput& in, double* u, int32_t* labels, uint8_t* state)
         : g_(g), in_(in), u_(u), lab_(labels), state_(state) {
@@ -53,16 +58,28 @@ public:
         RadixHeap<uint32_t> queue;
         for (int64_t i : frozen_) queue.push(u_[i], 0, static_cast<uint32_t>(i));
         std::vector<uint8_t> done(static_cast<size_t>(g_.size), 0);
+        std::vector<int64_t> targets(in_.targets, in_.targets + in_.n_targets);
+        std::sort(targets.begin(), targets.end());
+        targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
+        size_t left = targets.size();
         int64_t accepted = 0;
         double front = -kInf;
+        stop_ = 0;
         while (!queue.empty()) {
             const Entry<uint32_t> e = queue.pop();
             const int64_t p = e.i;
             if (done[p] || e.key != u_[p]) continue;
-            if (e.key > in_.max_distance) break;
+            if (e.key > in_.max_distance) {
+                stop_ = 2;
+                break;
+            }
             done[p] = 1;
             front = std::max(front, e.key);
             ++accepted;
+            if (left && std::binary_search(targets.begin(), targets.end(), p) && --left == 0) {
+                stop_ = 1;
+                break;
+            }
             for (int64_t r = rstart_[p]; r < rstart_[p + 1]; ++r) {
                 const int64_t x = rev_[r];
                 if (done[x] || is_frozen(x)) continue;
@@ -231,7 +248,7 @@ private:
                 if (!ok) continue;
                 const int64_t i = g_.index(c.data());
                 if (wall_[i]) continue;
-                const double v = u0(s, cx);
+                const double v = (in_.seed_values ? in_.seed_values[s] : 0.0) + u0(s, cx);
                 ++placed;
                 if (v < u_[i]) {
                     if (!frozen_flag_[i]) frozen_.push_back(i);

@@ -148,8 +148,8 @@ def march(
         Cost ``W > 0`` per grid point (travel time per unit length; speed is ``1/W``).
         ``inf`` marks walls. NaN, zero or negative values are errors. A
         :class:`RiemannianMetric` (a tensor field) is marched with Selling's adaptive
-        stencils; that solver is new and supports fast marching (order 1 and 2),
-        ``mask``, ``labels``, ``factoring`` and ``max_distance`` so far.
+        stencils; that solver is new: fast marching only (order 1 and 2), no
+        ``bucket_width``.
     seeds : array_like, shape (n, ndim) or (ndim,), or boolean array of the grid shape
         Seed positions in index coordinates (numpy axis order), anywhere in the domain,
         sub-voxel positions included: the grid points of the cell around a seed get the
@@ -306,8 +306,6 @@ def _march_riemann(
     unsupported = {
         "order": order not in (None, 1, 2) or isinstance(order, bool),
         "method": method != "fast_marching",
-        "targets": targets is not None,
-        "seed_values": seed_values is not None,
         "bucket_width": bucket_width is not None,
     }
     for name, bad in unsupported.items():
@@ -319,17 +317,16 @@ def _march_riemann(
         raise TypeError(f"max_distance: expected a number, got {type(max_distance).__name__}") from None
     if math.isnan(max_distance) or max_distance < 0:
         raise ValueError(f"max_distance: expected a number >= 0, got {max_distance}")
-    pts, values = _seeds(seeds, None, m.shape)
+    pts, values = _seeds(seeds, seed_values, m.shape)
     if factoring is None:
         factoring = _isolated_point_sources(pts, values)
     distance = np.empty(m.shape)
     state = np.empty(m.shape, dtype=np.uint8)
     lab = np.empty(m.shape, dtype=np.int32) if labels else None
-    accepted = _core.march_riemann(
-        m.tensors, np.asarray(m.spacing), pts, as_mask(mask, m.shape), distance, lab, state, max_distance,
-        bool(factoring), 2 if order is None else int(order),
+    accepted, stop = _core.march_riemann(
+        m.tensors, np.asarray(m.spacing), pts, values, _target_indices(targets, m.shape), as_mask(mask, m.shape),
+        distance, lab, state, max_distance, bool(factoring), 2 if order is None else int(order),
     )
-    stop = "max_distance" if np.any(state == 1) else "complete"
     return Front(
         distance=distance, labels=lab, state=state, metric=m, seeds=pts, seed_values=values,
         order=2 if order is None else int(order), method="fast_marching", stop=stop, accepted=int(accepted),

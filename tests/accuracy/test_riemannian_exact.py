@@ -72,8 +72,20 @@ def test_labels_voronoi_and_unsupported_options():
         geodesia.march(metric, [[5, 5]], order=3)
     with pytest.raises(ValueError, match="method"):
         geodesia.march(metric, [[5, 5]], method="iterative")
-    with pytest.raises(ValueError, match="targets"):
-        geodesia.march(metric, [[5, 5]], targets=[[9, 9]])
+    with pytest.raises(ValueError, match="bucket_width"):
+        geodesia.march(metric, [[5, 5]], bucket_width=0.1)
+
+
+def test_targets_and_seed_values():
+    metric = RiemannianMetric(np.broadcast_to(np.diag([4.0, 1.0]), (40, 40, 2, 2)))
+    full = geodesia.march(metric, [[5, 5]])
+    early = geodesia.march(metric, [[5, 5]], targets=[[12.5, 9]])
+    assert early.stop == "targets" and early.accepted < full.accepted
+    np.testing.assert_array_equal(early.distance_at([[12.5, 9]]), full.distance_at([[12.5, 9]]))
+    acc = early.state == geodesia.State.ACCEPTED
+    np.testing.assert_array_equal(early.distance[acc], full.distance[acc])
+    shifted = geodesia.march(metric, [[5, 5]], seed_values=3.0, factoring=True)
+    np.testing.assert_allclose(shifted.distance, full.distance + 3.0, atol=1e-12)
 
 
 def test_mask_and_max_distance():
