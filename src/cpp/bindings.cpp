@@ -161,7 +161,7 @@ nb::tuple march_riemann(CArray<const double> tensors, CArray<const double> spaci
                         CArray<const double> seed_values, CArray<const int64_t> targets,
                         std::optional<CArray<const uint8_t>> mask, CArray<double> distance,
                         std::optional<CArray<int32_t>> labels, CArray<uint8_t> state, double max_distance,
-                        bool factoring, int order) {
+                        bool factoring, int order, bool iterative, double tol, int64_t max_sweeps) {
     const int d = static_cast<int>(distance.ndim());
     require(d == 2 || d == 3, "Riemannian marching needs a 2- or 3-dimensional grid");
     require(tensors.ndim() == static_cast<size_t>(d + 2) && tensors.shape(d) == static_cast<size_t>(d) &&
@@ -198,7 +198,11 @@ nb::tuple march_riemann(CArray<const double> tensors, CArray<const double> spaci
     in.factoring = factoring;
     require(order == 1 || order == 2, "order must be 1 or 2");
     in.order = order;
-    int64_t accepted = 0;
+    require(max_sweeps > 0, "max_sweeps must be > 0");
+    in.iterative = iterative;
+    in.tol = tol;
+    in.max_sweeps = max_sweeps;
+    int64_t accepted = 0, sweeps = 0;
     int stop = 0;
     {
         nb::gil_scoped_release release;
@@ -207,15 +211,17 @@ nb::tuple march_riemann(CArray<const double> tensors, CArray<const double> spaci
             geodesia::RiemannSolver<2> s(g, in, distance.data(), labels ? labels->data() : nullptr, state.data());
             accepted = s.run();
             stop = s.stop_;
+            sweeps = s.sweeps_;
         } else {
             geodesia::Grid<3> g(shape, spacing.data());
             geodesia::RiemannSolver<3> s(g, in, distance.data(), labels ? labels->data() : nullptr, state.data());
             accepted = s.run();
             stop = s.stop_;
+            sweeps = s.sweeps_;
         }
     }
-    static const char* stops[] = {"complete", "targets", "max_distance"};
-    return nb::make_tuple(accepted, stops[stop]);
+    static const char* stops[] = {"complete", "targets", "max_distance", "max_sweeps"};
+    return nb::make_tuple(accepted, stops[stop], sweeps);
 }
 
 }  // namespace
@@ -234,7 +240,8 @@ NB_MODULE(_core, m) {
     nb::exception<geodesia::Cancelled>(m, "Cancelled");
     m.def("march_riemann", &march_riemann, "tensors"_a, "spacing"_a, "seeds"_a, "seed_values"_a, "targets"_a,
           "mask"_a.none(), "distance"_a,
-          "labels"_a.none(), "state"_a, "max_distance"_a, "factoring"_a, "order"_a = 1,
+          "labels"_a.none(), "state"_a, "max_distance"_a, "factoring"_a, "order"_a = 1, "iterative"_a = false,
+          "tol"_a = 1e-12, "max_sweeps"_a = 1000,
           "Riemannian fast marching (in place); returns (accepted points, stop reason).");
     m.def("selling_decomposition", &selling_decomposition, "tensors"_a, "rho"_a, "offsets"_a,
           "Selling's decomposition D = sum rho_i v_i v_i^T of each SPD tensor (in place).");

@@ -8,14 +8,15 @@
 // points whose stencils contain p: the reverse stencils, built once (CSR).
 // Source factoring as in the isotropic solver, with u0(x) = |x - s|_{H(s)}.
 // Order 1 and 2 (one-sided second differences along each offset), fast marching, point
-// seeds with initial values, walls (mask), targets, max_distance. The iterative scheme is
-// not implemented for tensors yet.
+// seeds with initial values, walls (mask), targets, max_distance; and the iterative
+// (Gauss-Seidel) scheme with the same local update, as a cross-check.
 #pragma once
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -39,13 +40,16 @@ struct RiemannInput {
     double max_distance = kInf;
     bool factoring = true;
     int order = 1;
+    bool iterative = false;  // Gauss-Seidel sweeps of U = Gamma(U) instead of fast marching
+    double tol = 1e-12;
+    int64_t max_sweeps = 1000;
 };
 
 template <int D>
 class RiemannSolver {
 public:
     static constexpr int M = D * (D + 1) / 2;
-    int stop_ = 0;  // 0 complete, 1 targets, 2 max_distance
+    int stop_ = 0;  // 0 complete, 1 targets, 2 max_distance, 3 max_sweeps
 
     RiemannSolver(const Grid<D>& g, const RiemannInput& in, double* u, int32_t* labels, uint8_t* state)
         : g_(g), in_(in), u_(u), lab_(labels), state_(state) {
@@ -54,7 +58,10 @@ public:
         seed();
     }
 
+    int64_t sweeps_ = 0;
+
     int64_t run() {
+        if (in_.iterative) return iterate();
         RadixHeap<uint32_t> queue;
         for (int64_t i : frozen_) queue.push(u_[i], 0, static_cast<uint32_t>(i));
         std::vector<uint8_t> done(static_cast<size_t>(g_.size), 0);
@@ -104,6 +111,61 @@ public:
     }
 
 private:
+    // Sweeps in the 2^D axis orders; "known" neighbours are those not above the point's
+    // current value, as for the isotropic iterative scheme.
+    int64_t iterate() {
+        const int ndir = 1 << D;
+        int quiet = 0;
+        stop_ = 3;
+        for (int64_t sweep = 0; sweep < in_.max_sweeps; ++sweep) {
+            const int dir = static_cast<int>(sweep % ndir);
+            double change = 0;
+            std::array<int64_t, D> c{};
+            for (int k = 0; k < D; ++k) c[k] = ((dir >> k) & 1) ? g_.n[k] - 1 : 0;
+            for (int64_t t = 0; t < g_.size; ++t) {
+                const int64_t x = g_.index(c.data());
+                if (!wall_[x] && !is_frozen(x)) {
+                    const double old = u_[x];
+                    int32_t lbl;
+                    double nv = local(x, std::min(old, std::numeric_limits<double>::max()), &lbl);
+                    if (!(nv < kInf) && old < kInf) nv = local(x, std::numeric_limits<double>::max(), &lbl);
+                    if (nv < kInf) {
+                        const double dv = old == kInf ? kInf : std::fabs(nv - old) / (1.0 + std::fabs(nv));
+                        change = std::max(change, dv);
+                        u_[x] = nv;
+                        if (lab_) lab_[x] = lbl;
+                    }
+                }
+                for (int k = D - 1; k >= 0; --k) {
+                    if ((dir >> k) & 1) {
+                        if (--c[k] >= 0) break;
+                        c[k] = g_.n[k] - 1;
+                    } else {
+                        if (++c[k] < g_.n[k]) break;
+                        c[k] = 0;
+                    }
+                }
+            }
+            sweeps_ = sweep + 1;
+            quiet = change <= in_.tol ? quiet + 1 : 0;
+            if (quiet >= ndir) {
+                stop_ = 0;
+                break;
+            }
+        }
+        int64_t reached = 0;
+        for (int64_t i = 0; i < g_.size; ++i) {
+            const bool ok = !wall_[i] && u_[i] <= in_.max_distance;
+            if (!ok) {
+                u_[i] = kInf;
+                if (lab_) lab_[i] = -1;
+            }
+            state_[i] = wall_[i] ? kWall : (ok ? kAccepted : kFar);
+            reached += ok;
+        }
+        return reached;
+    }
+
     const Grid<D>& g_;
     RiemannInput in_;
     double* u_;

@@ -148,8 +148,7 @@ def march(
         Cost ``W > 0`` per grid point (travel time per unit length; speed is ``1/W``).
         ``inf`` marks walls. NaN, zero or negative values are errors. A
         :class:`RiemannianMetric` (a tensor field) is marched with Selling's adaptive
-        stencils; that solver is new: fast marching only (order 1 and 2), no
-        ``bucket_width``.
+        stencils (no ``bucket_width`` there).
     seeds : array_like, shape (n, ndim) or (ndim,), or boolean array of the grid shape
         Seed positions in index coordinates (numpy axis order), anywhere in the domain,
         sub-voxel positions included: the grid points of the cell around a seed get the
@@ -220,7 +219,9 @@ def march(
     m = _as_metric(metric, spacing)
     shape = m.shape
     if isinstance(m, RiemannianMetric):
-        return _march_riemann(m, seeds, order, seed_values, labels, targets, max_distance, mask, factoring, method, bucket_width)
+        return _march_riemann(
+            m, seeds, order, seed_values, labels, targets, max_distance, mask, factoring, method, bucket_width, tol, max_sweeps
+        )
     order = 2 if order is None else order
     if order not in (1, 2) or isinstance(order, bool):
         raise ValueError(f"order: expected 1 or 2, got {order!r}")
@@ -301,16 +302,18 @@ def _march_riemann(
     factoring: bool | None,
     method: str,
     bucket_width: float | None,
+    tol: float,
+    max_sweeps: int,
 ) -> Front:
-    """Fast marching with Selling stencils: the first Riemannian solver."""
+    """Fast marching or sweeps with Selling stencils: the Riemannian solver."""
     unsupported = {
         "order": order not in (None, 1, 2) or isinstance(order, bool),
-        "method": method != "fast_marching",
+        "method": method not in _METHODS,
         "bucket_width": bucket_width is not None,
     }
     for name, bad in unsupported.items():
         if bad:
-            raise ValueError(f"{name}: not available yet for a RiemannianMetric (fast marching, order 1 or 2)")
+            raise ValueError(f"{name}: not available for a RiemannianMetric (order 1 or 2, no bucket_width)")
     try:
         max_distance = float(max_distance)
     except (TypeError, ValueError):
@@ -323,11 +326,16 @@ def _march_riemann(
     distance = np.empty(m.shape)
     state = np.empty(m.shape, dtype=np.uint8)
     lab = np.empty(m.shape, dtype=np.int32) if labels else None
-    accepted, stop = _core.march_riemann(
+    if not (isinstance(tol, int | float) and tol >= 0):
+        raise ValueError(f"tol: expected a number >= 0, got {tol!r}")
+    if isinstance(max_sweeps, bool) or not isinstance(max_sweeps, int | np.integer) or max_sweeps < 1:
+        raise ValueError(f"max_sweeps: expected an integer >= 1, got {max_sweeps!r}")
+    accepted, stop, sweeps = _core.march_riemann(
         m.tensors, np.asarray(m.spacing), pts, values, _target_indices(targets, m.shape), as_mask(mask, m.shape),
         distance, lab, state, max_distance, bool(factoring), 2 if order is None else int(order),
+        method == "iterative", float(tol), int(max_sweeps),
     )
     return Front(
         distance=distance, labels=lab, state=state, metric=m, seeds=pts, seed_values=values,
-        order=2 if order is None else int(order), method="fast_marching", stop=stop, accepted=int(accepted),
+        order=2 if order is None else int(order), method=method, stop=stop, accepted=int(accepted), sweeps=int(sweeps),
     )

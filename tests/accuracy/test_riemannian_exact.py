@@ -71,7 +71,7 @@ def test_labels_voronoi_and_unsupported_options():
     with pytest.raises(ValueError, match="order"):
         geodesia.march(metric, [[5, 5]], order=3)
     with pytest.raises(ValueError, match="method"):
-        geodesia.march(metric, [[5, 5]], method="iterative")
+        geodesia.march(metric, [[5, 5]], method="sweeps")
     with pytest.raises(ValueError, match="bucket_width"):
         geodesia.march(metric, [[5, 5]], bucket_width=0.1)
 
@@ -133,3 +133,16 @@ def test_diffeomorphism_metric_200x100():
     e2 = np.abs(geodesia.march(metric, [seed], order=2).distance - exact)[valid]
     assert e1.max() < 2.9e-2 and e1.mean() < 9.8e-3
     assert e2.max() < 2.5e-3 and e2.mean() < 7e-4
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_iterative_agrees_with_fast_marching_unfactored(order):
+    n = 31
+    g = np.indices((n, n), dtype=float) / (n - 1)
+    th = 2 * g[0] + g[1]
+    v = np.stack([np.cos(th), np.sin(th)], -1)
+    metric = RiemannianMetric(24 * v[..., :, None] * v[..., None, :] + np.eye(2), spacing=1 / (n - 1))
+    fm = geodesia.march(metric, [[15, 15]], order=order, factoring=False)
+    it = geodesia.march(metric, [[15, 15]], order=order, factoring=False, method="iterative")
+    assert it.stop == "complete" and 0 < it.sweeps < 100
+    np.testing.assert_allclose(it.distance, fm.distance, rtol=1e-12, atol=1e-14)
