@@ -76,6 +76,26 @@ struct Grid {
         return true;
     }
 
+    // Visit every grid point with axis k running backwards where bit k of dir is set
+    // (the 2^D Gauss-Seidel sweep orders): f(c).
+    template <class F>
+    void sweep(int dir, F&& f) const {
+        std::array<int64_t, D> c{};
+        for (int k = 0; k < D; ++k) c[k] = ((dir >> k) & 1) ? n[k] - 1 : 0;
+        for (int64_t t = 0; t < size; ++t) {
+            f(c.data());
+            for (int k = D - 1; k >= 0; --k) {
+                if ((dir >> k) & 1) {
+                    if (--c[k] >= 0) break;
+                    c[k] = n[k] - 1;
+                } else {
+                    if (++c[k] < n[k]) break;
+                    c[k] = 0;
+                }
+            }
+        }
+    }
+
     // Visit every grid point in C order: f(i, p, c).
     template <class F>
     void for_each(F&& f) const {

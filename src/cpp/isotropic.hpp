@@ -481,35 +481,22 @@ private:
         for (int64_t sweep = 0; sweep < opt_.max_sweeps; ++sweep) {
             const int dir = static_cast<int>(sweep % ndir);
             double change = 0;
-            std::array<int64_t, D> c{};
-            for (int k = 0; k < D; ++k) c[k] = ((dir >> k) & 1) ? g_.n[k] - 1 : 0;
-            for (int64_t t = 0; t < g_.size; ++t) {
-                const int64_t p = g_.padded(c.data());
+            g_.sweep(dir, [&](const int64_t* c) {
+                const int64_t p = g_.padded(c);
                 const double old = u[p];
-                if (!std::isnan(old) && !is_frozen(p)) {
-                    int32_t lbl;
-                    const double lim = std::min(old, std::numeric_limits<double>::max());  // inf is unknown
-                    double nv = local<Order, Fact, Lab>(p, g_.index(c.data()), c.data(), lim, &lbl);
-                    if (!(nv < kInf) && old < kInf)  // stale value below every neighbour
-                        nv = local<Order, Fact, Lab>(p, g_.index(c.data()), c.data(),
-                                                     std::numeric_limits<double>::max(), &lbl);
-                    if (nv < kInf) {
-                        const double dv = old == kInf ? kInf : std::fabs(nv - old) / (1.0 + std::fabs(nv));
-                        if (dv > change) change = dv;
-                        u[p] = nv;
-                        if constexpr (Lab) lab_[p] = lbl;
-                    }
+                if (std::isnan(old) || is_frozen(p)) return;
+                int32_t lbl;
+                const double lim = std::min(old, std::numeric_limits<double>::max());  // inf is unknown
+                double nv = local<Order, Fact, Lab>(p, g_.index(c), c, lim, &lbl);
+                if (!(nv < kInf) && old < kInf)  // stale value below every neighbour
+                    nv = local<Order, Fact, Lab>(p, g_.index(c), c, std::numeric_limits<double>::max(), &lbl);
+                if (nv < kInf) {
+                    const double dv = old == kInf ? kInf : std::fabs(nv - old) / (1.0 + std::fabs(nv));
+                    if (dv > change) change = dv;
+                    u[p] = nv;
+                    if constexpr (Lab) lab_[p] = lbl;
                 }
-                for (int k = D - 1; k >= 0; --k) {  // odometer in this sweep's direction
-                    if ((dir >> k) & 1) {
-                        if (--c[k] >= 0) break;
-                        c[k] = g_.n[k] - 1;
-                    } else {
-                        if (++c[k] < g_.n[k]) break;
-                        c[k] = 0;
-                    }
-                }
-            }
+            });
             info.sweeps = sweep + 1;
             if (opt_.progress) {
                 opt_.progress->done.store(info.sweeps, std::memory_order_relaxed);

@@ -120,32 +120,20 @@ private:
         for (int64_t sweep = 0; sweep < in_.max_sweeps; ++sweep) {
             const int dir = static_cast<int>(sweep % ndir);
             double change = 0;
-            std::array<int64_t, D> c{};
-            for (int k = 0; k < D; ++k) c[k] = ((dir >> k) & 1) ? g_.n[k] - 1 : 0;
-            for (int64_t t = 0; t < g_.size; ++t) {
-                const int64_t x = g_.index(c.data());
-                if (!wall_[x] && !is_frozen(x)) {
-                    const double old = u_[x];
-                    int32_t lbl;
-                    double nv = local(x, std::min(old, std::numeric_limits<double>::max()), &lbl);
-                    if (!(nv < kInf) && old < kInf) nv = local(x, std::numeric_limits<double>::max(), &lbl);
-                    if (nv < kInf) {
-                        const double dv = old == kInf ? kInf : std::fabs(nv - old) / (1.0 + std::fabs(nv));
-                        change = std::max(change, dv);
-                        u_[x] = nv;
-                        if (lab_) lab_[x] = lbl;
-                    }
+            g_.sweep(dir, [&](const int64_t* c) {
+                const int64_t x = g_.index(c);
+                if (wall_[x] || is_frozen(x)) return;
+                const double old = u_[x];
+                int32_t lbl;
+                double nv = local(x, std::min(old, std::numeric_limits<double>::max()), &lbl);
+                if (!(nv < kInf) && old < kInf) nv = local(x, std::numeric_limits<double>::max(), &lbl);
+                if (nv < kInf) {
+                    const double dv = old == kInf ? kInf : std::fabs(nv - old) / (1.0 + std::fabs(nv));
+                    change = std::max(change, dv);
+                    u_[x] = nv;
+                    if (lab_) lab_[x] = lbl;
                 }
-                for (int k = D - 1; k >= 0; --k) {
-                    if ((dir >> k) & 1) {
-                        if (--c[k] >= 0) break;
-                        c[k] = g_.n[k] - 1;
-                    } else {
-                        if (++c[k] < g_.n[k]) break;
-                        c[k] = 0;
-                    }
-                }
-            }
+            });
             sweeps_ = sweep + 1;
             quiet = change <= in_.tol ? quiet + 1 : 0;
             if (quiet >= ndir) {

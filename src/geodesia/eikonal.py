@@ -98,6 +98,23 @@ def _seeds(seeds: object, seed_values: object, shape: tuple[int, ...]) -> tuple[
     return np.ascontiguousarray(pts), values
 
 
+def _check_stopping(max_distance: object, tol: object, max_sweeps: object) -> float:
+    """Validate the stopping arguments; returns max_distance as a float."""
+    if isinstance(max_distance, str | bytes | bool) or not np.isscalar(max_distance):
+        raise TypeError(f"max_distance: expected a number, got {type(max_distance).__name__}")
+    try:
+        value = float(max_distance)
+    except (TypeError, ValueError):
+        raise TypeError(f"max_distance: expected a number, got {type(max_distance).__name__}") from None
+    if math.isnan(value) or value < 0:
+        raise ValueError(f"max_distance: expected a number >= 0, got {value}")
+    if not (isinstance(tol, int | float) and tol >= 0):
+        raise ValueError(f"tol: expected a number >= 0, got {tol!r}")
+    if isinstance(max_sweeps, bool) or not isinstance(max_sweeps, int | np.integer) or max_sweeps < 1:
+        raise ValueError(f"max_sweeps: expected an integer >= 1, got {max_sweeps!r}")
+    return value
+
+
 def _isolated_point_sources(pts: np.ndarray, values: np.ndarray) -> bool:
     """True when the seeds look like point sources: equal values, >= 4 cells apart.
 
@@ -227,18 +244,7 @@ def march(
         raise ValueError(f"order: expected 1 or 2, got {order!r}")
     if method not in _METHODS:
         raise ValueError(f"method: expected one of {_METHODS}, got {method!r}")
-    if isinstance(max_distance, str | bytes | bool) or not np.isscalar(max_distance):
-        raise TypeError(f"max_distance: expected a number, got {type(max_distance).__name__}")
-    try:
-        max_distance = float(max_distance)
-    except (TypeError, ValueError):
-        raise TypeError(f"max_distance: expected a number, got {type(max_distance).__name__}") from None
-    if math.isnan(max_distance) or max_distance < 0:
-        raise ValueError(f"max_distance: expected a number >= 0, got {max_distance}")
-    if not (isinstance(tol, int | float) and tol >= 0):
-        raise ValueError(f"tol: expected a number >= 0, got {tol!r}")
-    if isinstance(max_sweeps, bool) or not isinstance(max_sweeps, int | np.integer) or max_sweeps < 1:
-        raise ValueError(f"max_sweeps: expected an integer >= 1, got {max_sweeps!r}")
+    max_distance = _check_stopping(max_distance, tol, max_sweeps)
     if bucket_width is not None:
         try:
             bucket_width = float(bucket_width)
@@ -314,22 +320,13 @@ def _march_riemann(
     for name, bad in unsupported.items():
         if bad:
             raise ValueError(f"{name}: not available for a RiemannianMetric (order 1 or 2, no bucket_width)")
-    try:
-        max_distance = float(max_distance)
-    except (TypeError, ValueError):
-        raise TypeError(f"max_distance: expected a number, got {type(max_distance).__name__}") from None
-    if math.isnan(max_distance) or max_distance < 0:
-        raise ValueError(f"max_distance: expected a number >= 0, got {max_distance}")
+    max_distance = _check_stopping(max_distance, tol, max_sweeps)
     pts, values = _seeds(seeds, seed_values, m.shape)
     if factoring is None:
         factoring = _isolated_point_sources(pts, values)
     distance = np.empty(m.shape)
     state = np.empty(m.shape, dtype=np.uint8)
     lab = np.empty(m.shape, dtype=np.int32) if labels else None
-    if not (isinstance(tol, int | float) and tol >= 0):
-        raise ValueError(f"tol: expected a number >= 0, got {tol!r}")
-    if isinstance(max_sweeps, bool) or not isinstance(max_sweeps, int | np.integer) or max_sweeps < 1:
-        raise ValueError(f"max_sweeps: expected an integer >= 1, got {max_sweeps!r}")
     accepted, stop, sweeps = _core.march_riemann(
         m.tensors, np.asarray(m.spacing), pts, values, _target_indices(targets, m.shape), as_mask(mask, m.shape),
         distance, lab, state, max_distance, bool(factoring), 2 if order is None else int(order),
