@@ -146,3 +146,37 @@ def test_iterative_agrees_with_fast_marching_unfactored(order):
     it = geodesia.march(metric, [[15, 15]], order=order, factoring=False, method="iterative")
     assert it.stop == "complete" and 0 < it.sweeps < 100
     np.testing.assert_allclose(it.distance, fm.distance, rtol=1e-12, atol=1e-14)
+
+
+def conformal_case(n):
+    """ANCHORS case 3 in 3D: phi(x) = (x - |x|^2 b) / (1 - 2 <x, b> + |x|^2 |b|^2), b = (.1, .2, .3),
+    M = Jphi^T M0 Jphi with M0 = diag(1/4, 1, 1), on [-0.5, 0.5]^3 (vertex grid, seed at 0)."""
+    b = np.array([0.1, 0.2, 0.3])
+    x = np.linspace(-0.5, 0.5, n)
+    X = np.stack(np.meshgrid(x, x, x, indexing="ij"), -1)
+
+    def phi(p):
+        r2 = np.sum(p * p, -1, keepdims=True)
+        return (p - r2 * b) / (1 - 2 * (p @ b)[..., None] + r2 * (b @ b))
+
+    eps = 1e-6
+    J = np.stack([(phi(X + eps * e) - phi(X - eps * e)) / (2 * eps) for e in np.eye(3)], -1)
+    M0 = np.diag([0.25, 1.0, 1.0])
+    M = np.einsum("...ki,kl,...lj->...ij", J, M0, J)
+    d = phi(X) - phi(np.zeros(3))
+    exact = np.sqrt(np.einsum("...i,ij,...j->...", d, M0, d))
+    return M, np.full(3, (n - 1) / 2), 1.0 / (n - 1), exact
+
+
+@pytest.mark.parametrize("order, l1_order, l1_at_33", [(1, 0.9, 3e-3), (2, 1.7, 5e-4)])
+def test_conformal_map_metric_3d_converges(order, l1_order, l1_at_33):
+    """Measured L-inf / L1: order 1 1.1e-2 / 2.4e-3, order 2 2.5e-3 / 4.1e-4 at n = 33;
+    order 2 at n = 65: 1.2e-3 / 1.1e-4 (L1 order about 1.9)."""
+    errs = []
+    for n in (17, 33):
+        M, seed, h, exact = conformal_case(n)
+        front = geodesia.march(RiemannianMetric(M, spacing=h), [seed], order=order)
+        e = np.abs(front.distance - exact)
+        errs.append((e.max(), e.mean()))
+    assert np.log2(errs[0][1] / errs[1][1]) > l1_order and errs[1][0] < errs[0][0]
+    assert errs[1][1] < l1_at_33
