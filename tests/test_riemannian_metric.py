@@ -110,3 +110,17 @@ def test_selling_rejects_bad_input():
         selling_decomposition(np.eye(4))
     with pytest.raises(ValueError, match="positive definite"):
         selling_decomposition(-np.eye(3))
+
+
+def test_stencils_are_built_once_and_reused():
+    import geodesia
+
+    H = np.broadcast_to(np.array([[3.0, 1.0], [1.0, 2.0]]), (20, 30, 2, 2))
+    m = RiemannianMetric(H)
+    assert m.stencil_bytes == 0
+    a = geodesia.march(m, [[4, 5]])
+    held = m._stencils
+    assert m.stencil_bytes > 0
+    b = geodesia.march(m, [[4, 5]], mask=np.ones((20, 30), bool))  # walls are per march
+    assert m._stencils is held
+    np.testing.assert_array_equal(a.distance, b.distance)

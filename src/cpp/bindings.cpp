@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <optional>
+#include <type_traits>
 #include <stdexcept>
 #include <memory>
 #include <string>
@@ -156,22 +157,54 @@ void selling_decomposition(CArray<const double> tensors, CArray<double> rho, CAr
     else selling_all<3>(tensors.data(), static_cast<int64_t>(n), rho.data(), offsets.data());
 }
 
-// Riemannian fast marching (order 1); fills distance, labels (optional) and state in place.
-nb::tuple march_riemann(CArray<const double> tensors, CArray<const double> spacing, CArray<const double> seeds,
+// Stencils of a tensor field, built once (opaque to Python, held by RiemannianMetric).
+struct Stencils {
+    int d = 0;
+    std::unique_ptr<geodesia::RiemannStencils<2>> s2;
+    std::unique_ptr<geodesia::RiemannStencils<3>> s3;
+    std::vector<size_t> shape;
+    size_t bytes() const { return s2 ? s2->bytes() : s3->bytes(); }
+};
+
+Stencils* build_stencils(CArray<const double> tensors, CArray<const double> spacing) {
+    const int d = static_cast<int>(tensors.ndim()) - 2;
+    require(d == 2 || d == 3, "tensors must have shape (*shape, d, d) with d = 2 or 3");
+    require(tensors.shape(d) == static_cast<size_t>(d) && tensors.shape(d + 1) == static_cast<size_t>(d),
+            "tensors must have shape (*shape, d, d)");
+    require(spacing.ndim() == 1 && static_cast<int>(spacing.shape(0)) == d, "spacing must have one value per axis");
+    size_t n = 1;
+    int64_t shape[3];
+    auto* out = new Stencils();
+    std::unique_ptr<Stencils> guard(out);
+    for (int k = 0; k < d; ++k) {
+        shape[k] = static_cast<int64_t>(tensors.shape(k));
+        out->shape.push_back(tensors.shape(k));
+        n *= tensors.shape(k);
+    }
+    require(n < (size_t(1) << 32), "grid too large for the Riemannian solver (2^32 points)");
+    out->d = d;
+    {
+        nb::gil_scoped_release release;
+        if (d == 2) out->s2 = std::make_unique<geodesia::RiemannStencils<2>>(shape, spacing.data(), tensors.data());
+        else out->s3 = std::make_unique<geodesia::RiemannStencils<3>>(shape, spacing.data(), tensors.data());
+    }
+    return guard.release();
+}
+
+// Riemannian fast marching or sweeps; fills distance, labels (optional) and state in place.
+nb::tuple march_riemann(const Stencils& st, CArray<const double> tensors, CArray<const double> seeds,
                         CArray<const double> seed_values, CArray<const int64_t> targets,
                         std::optional<CArray<const uint8_t>> mask, CArray<double> distance,
                         std::optional<CArray<int32_t>> labels, CArray<uint8_t> state, double max_distance,
                         bool factoring, int order, bool iterative, double tol, int64_t max_sweeps) {
-    const int d = static_cast<int>(distance.ndim());
-    require(d == 2 || d == 3, "Riemannian marching needs a 2- or 3-dimensional grid");
-    require(tensors.ndim() == static_cast<size_t>(d + 2) && tensors.shape(d) == static_cast<size_t>(d) &&
-                tensors.shape(d + 1) == static_cast<size_t>(d),
-            "tensors must have shape (*shape, d, d)");
-    for (int k = 0; k < d; ++k) require(tensors.shape(k) == distance.shape(k), "tensors and distance shapes differ");
-    require(spacing.ndim() == 1 && static_cast<int>(spacing.shape(0)) == d, "spacing must have one value per axis");
+    const int d = st.d;
+    require(static_cast<int>(distance.ndim()) == d && tensors.ndim() == static_cast<size_t>(d + 2),
+            "distance and tensors must match the stencils");
+    for (int k = 0; k < d; ++k)
+        require(distance.shape(k) == st.shape[k] && tensors.shape(k) == st.shape[k],
+                "distance and tensors must match the stencils");
     require(seeds.ndim() == 2 && static_cast<int>(seeds.shape(1)) == d && seeds.shape(0) > 0,
             "seeds must have shape (n, ndim) with n >= 1");
-    require(distance.size() < (size_t(1) << 32), "grid too large for the Riemannian solver (2^32 points)");
     auto same = [&](size_t nd, auto shape_of, const char* name) {
         require(nd == static_cast<size_t>(d), std::string(name) + " must have the grid shape");
         for (int k = 0; k < d; ++k) require(shape_of(k) == distance.shape(k), std::string(name) + " must have the grid shape");
@@ -179,8 +212,6 @@ nb::tuple march_riemann(CArray<const double> tensors, CArray<const double> spaci
     same(state.ndim(), [&](int k) { return state.shape(k); }, "state");
     if (mask) same(mask->ndim(), [&](int k) { return mask->shape(k); }, "mask");
     if (labels) same(labels->ndim(), [&](int k) { return labels->shape(k); }, "labels");
-    int64_t shape[3];
-    for (int k = 0; k < d; ++k) shape[k] = static_cast<int64_t>(distance.shape(k));
     geodesia::RiemannInput in;
     in.tensors = tensors.data();
     in.mask = mask ? mask->data() : nullptr;
@@ -206,19 +237,16 @@ nb::tuple march_riemann(CArray<const double> tensors, CArray<const double> spaci
     int stop = 0;
     {
         nb::gil_scoped_release release;
-        if (d == 2) {
-            geodesia::Grid<2> g(shape, spacing.data());
-            geodesia::RiemannSolver<2> s(g, in, distance.data(), labels ? labels->data() : nullptr, state.data());
+        auto go = [&](const auto& stencils) {
+            using S = std::decay_t<decltype(stencils)>;
+            geodesia::RiemannSolver<S::kDim> s(stencils, in, distance.data(), labels ? labels->data() : nullptr,
+                                               state.data());
             accepted = s.run();
             stop = s.stop_;
             sweeps = s.sweeps_;
-        } else {
-            geodesia::Grid<3> g(shape, spacing.data());
-            geodesia::RiemannSolver<3> s(g, in, distance.data(), labels ? labels->data() : nullptr, state.data());
-            accepted = s.run();
-            stop = s.stop_;
-            sweeps = s.sweeps_;
-        }
+        };
+        if (d == 2) go(*st.s2);
+        else go(*st.s3);
     }
     static const char* stops[] = {"complete", "targets", "max_distance", "max_sweeps"};
     return nb::make_tuple(accepted, stops[stop], sweeps);
@@ -238,7 +266,11 @@ NB_MODULE(_core, m) {
         .def("cancel", [](geodesia::Progress& p) { p.cancel.store(true); },
              "ask the solve to stop: it raises geodesia._core.Cancelled");
     nb::exception<geodesia::Cancelled>(m, "Cancelled");
-    m.def("march_riemann", &march_riemann, "tensors"_a, "spacing"_a, "seeds"_a, "seed_values"_a, "targets"_a,
+    nb::class_<Stencils>(m, "RiemannStencils", "Selling stencils and reverse lists of a tensor field")
+        .def_prop_ro("nbytes", &Stencils::bytes, "memory held, in bytes");
+    m.def("build_stencils", &build_stencils, "tensors"_a, "spacing"_a, nb::rv_policy::take_ownership,
+          "Selling stencils of a tensor field (physical step metric H, index-space dual).");
+    m.def("march_riemann", &march_riemann, "stencils"_a, "tensors"_a, "seeds"_a, "seed_values"_a, "targets"_a,
           "mask"_a.none(), "distance"_a,
           "labels"_a.none(), "state"_a, "max_distance"_a, "factoring"_a, "order"_a = 1, "iterative"_a = false,
           "tol"_a = 1e-12, "max_sweeps"_a = 1000,

@@ -45,16 +45,126 @@ struct RiemannInput {
     int64_t max_sweeps = 1000;
 };
 
+// Selling stencils of a tensor field and their reverse lists, built once per metric and
+// reused by every march on it (walls are applied per march).
+template <int D>
+struct RiemannStencils {
+    static constexpr int kDim = D;
+    static constexpr int M = D * (D + 1) / 2;
+    Grid<D> g;
+    std::vector<double> rho;      // (size, M)
+    std::vector<uint8_t> side;    // (size, M): bit 0: x - v_i inside, bit 1: x + v_i inside
+    std::vector<int16_t> vcoord;  // (size, M, D): the integer offsets
+    std::vector<int64_t> rstart;  // reverse stencils (CSR): starts
+    std::vector<uint32_t> rev;    // and dependent points (grids < 2^32 points)
+
+    RiemannStencils(const int64_t* shape, const double* spacing, const double* tensors) : g(shape, spacing) {
+        build(tensors);
+        build_reverse();
+    }
+
+    int64_t offset(int64_t x, int k) const {  // linear index offset of v_k(x)
+        int64_t o = 0;
+        for (int r = 0; r < D; ++r) o += vcoord[(x * M + k) * D + r] * g.stride[r];
+        return o;
+    }
+    size_t bytes() const {
+        return rho.size() * sizeof(double) + side.size() + vcoord.size() * sizeof(int16_t) +
+               rstart.size() * sizeof(int64_t) + rev.size() * sizeof(uint32_t);
+    }
+
+private:
+    void build(const double* tensors) {
+        const int64_t n = g.size;
+        rho.resize(n * M);
+        side.resize(n * M);
+        vcoord.resize(n * M * D);
+        std::array<int64_t, D> c{};
+        for (int64_t i = 0; i < n; ++i) {
+            g.coords(i, c.data());
+            // dual in index coordinates: S^-1 H^-1 S^-1
+            const double* H = tensors + i * D * D;
+            double Dm[D * D];
+            invert(H, Dm);
+            for (int r = 0; r < D; ++r)
+                for (int q = 0; q < D; ++q) Dm[r * D + q] /= g.h[r] * g.h[q];
+            SellingStencil<D> st;
+            if (selling<D>(Dm, st) < 0)
+                throw std::invalid_argument("tensors: Selling's algorithm did not settle at point " +
+                                            format_index<D>(c.data()));
+            for (int k = 0; k < M; ++k) {
+                rho[i * M + k] = st.rho[k];
+                uint8_t sides = 0;
+                std::array<int64_t, D> a{}, b{};
+                for (int r = 0; r < D; ++r) {
+                    if (std::abs(st.v[k][r]) > 32767)
+                        throw std::invalid_argument("tensors: stencil offsets exceed 32767 at point " +
+                                                    format_index<D>(c.data()) + " (anisotropy too large)");
+                    vcoord[(i * M + k) * D + r] = static_cast<int16_t>(st.v[k][r]);
+                    a[r] = c[r] - st.v[k][r];
+                    b[r] = c[r] + st.v[k][r];
+                }
+                if (st.rho[k] > 0) {
+                    if (g.inside(a.data())) sides |= 1;
+                    if (g.inside(b.data())) sides |= 2;
+                }
+                side[i * M + k] = sides;
+            }
+        }
+    }
+
+    static void invert(const double* a, double* inv) {
+        if constexpr (D == 2) {
+            const double det = a[0] * a[3] - a[1] * a[2];
+            inv[0] = a[3] / det, inv[1] = -a[1] / det, inv[2] = -a[2] / det, inv[3] = a[0] / det;
+        } else {
+            const double c00 = a[4] * a[8] - a[5] * a[7], c01 = a[5] * a[6] - a[3] * a[8],
+                         c02 = a[3] * a[7] - a[4] * a[6];
+            const double det = a[0] * c00 + a[1] * c01 + a[2] * c02;
+            inv[0] = c00 / det;
+            inv[1] = (a[2] * a[7] - a[1] * a[8]) / det;
+            inv[2] = (a[1] * a[5] - a[2] * a[4]) / det;
+            inv[3] = c01 / det;
+            inv[4] = (a[0] * a[8] - a[2] * a[6]) / det;
+            inv[5] = (a[2] * a[3] - a[0] * a[5]) / det;
+            inv[6] = c02 / det;
+            inv[7] = (a[1] * a[6] - a[0] * a[7]) / det;
+            inv[8] = (a[0] * a[4] - a[1] * a[3]) / det;
+        }
+    }
+
+    void build_reverse() {
+        const int64_t n = g.size;
+        rstart.assign(n + 1, 0);
+        auto each = [&](auto&& f) {
+            for (int64_t x = 0; x < n; ++x) {
+                for (int k = 0; k < M; ++k) {
+                    const uint8_t s = side[x * M + k];
+                    if (s & 1) f(x, x - offset(x, k));
+                    if (s & 2) f(x, x + offset(x, k));
+                }
+            }
+        };
+        each([&](int64_t, int64_t y) { ++rstart[y + 1]; });
+        for (int64_t y = 0; y < n; ++y) rstart[y + 1] += rstart[y];
+        rev.resize(static_cast<size_t>(rstart[n]));
+        std::vector<int64_t> fill(rstart.begin(), rstart.end() - 1);
+        each([&](int64_t x, int64_t y) { rev[fill[y]++] = static_cast<uint32_t>(x); });
+    }
+
+};
+
 template <int D>
 class RiemannSolver {
 public:
     static constexpr int M = D * (D + 1) / 2;
     int stop_ = 0;  // 0 complete, 1 targets, 2 max_distance, 3 max_sweeps
 
-    RiemannSolver(const Grid<D>& g, const RiemannInput& in, double* u, int32_t* labels, uint8_t* state)
-        : g_(g), in_(in), u_(u), lab_(labels), state_(state) {
-        stencils();
-        reverse();
+    RiemannSolver(const RiemannStencils<D>& st, const RiemannInput& in, double* u, int32_t* labels, uint8_t* state)
+        : st_(st), g_(st.g), in_(in), u_(u), lab_(labels), state_(state) {
+        wall_.assign(static_cast<size_t>(g_.size), 0);
+        if (in_.mask)
+            for (int64_t i = 0; i < g_.size; ++i) wall_[i] = !in_.mask[i];
         seed();
     }
 
@@ -87,9 +197,9 @@ public:
                 stop_ = 1;
                 break;
             }
-            for (int64_t r = rstart_[p]; r < rstart_[p + 1]; ++r) {
-                const int64_t x = rev_[r];
-                if (done[x] || is_frozen(x)) continue;
+            for (int64_t r = st_.rstart[p]; r < st_.rstart[p + 1]; ++r) {
+                const int64_t x = st_.rev[r];
+                if (done[x] || wall_[x] || is_frozen(x)) continue;
                 int32_t lbl;
                 const double nv = std::max(front, local(x, front, &lbl));
                 if (nv < u_[x]) {
@@ -154,108 +264,19 @@ private:
         return reached;
     }
 
+    const RiemannStencils<D>& st_;
     const Grid<D>& g_;
     RiemannInput in_;
     double* u_;
     int32_t* lab_;
     uint8_t* state_;
-    std::vector<double> rho_;            // (size, M)
-    std::vector<uint8_t> side_;          // (size, M): bit 0: x - v_i inside, bit 1: x + v_i inside
-    std::vector<int16_t> vcoord_;        // (size, M, D): the integer offsets
     std::vector<uint8_t> wall_;
-    std::vector<int64_t> rstart_;        // reverse stencils (CSR): starts
-    std::vector<uint32_t> rev_;          // and dependent points (grids < 2^32 points)
     std::vector<int64_t> frozen_;
     std::vector<uint8_t> frozen_flag_;
     std::vector<double> spos_, shidx_;   // per seed: index position, index-space H (D x D)
 
     bool is_frozen(int64_t i) const { return frozen_flag_[i]; }
-    int64_t offset(int64_t x, int k) const {  // linear index offset of v_k(x)
-        int64_t o = 0;
-        for (int r = 0; r < D; ++r) o += vcoord_[(x * M + k) * D + r] * g_.stride[r];
-        return o;
-    }
 
-    void stencils() {
-        const int64_t n = g_.size;
-        rho_.resize(n * M);
-        side_.resize(n * M);
-        vcoord_.resize(n * M * D);
-        wall_.assign(n, 0);
-        std::array<int64_t, D> c{};
-        for (int64_t i = 0; i < n; ++i) {
-            g_.coords(i, c.data());
-            wall_[i] = in_.mask && !in_.mask[i];
-            // dual in index coordinates: S^-1 H^-1 S^-1
-            const double* H = in_.tensors + i * D * D;
-            double Dm[D * D];
-            invert(H, Dm);
-            for (int r = 0; r < D; ++r)
-                for (int q = 0; q < D; ++q) Dm[r * D + q] /= g_.h[r] * g_.h[q];
-            SellingStencil<D> st;
-            if (selling<D>(Dm, st) < 0)
-                throw std::invalid_argument("tensors: Selling's algorithm did not settle at point " +
-                                            format_index<D>(c.data()));
-            for (int k = 0; k < M; ++k) {
-                rho_[i * M + k] = st.rho[k];
-                uint8_t sides = 0;
-                std::array<int64_t, D> a{}, b{};
-                for (int r = 0; r < D; ++r) {
-                    if (std::abs(st.v[k][r]) > 32767)
-                        throw std::invalid_argument("tensors: stencil offsets exceed 32767 at point " +
-                                                    format_index<D>(c.data()) + " (anisotropy too large)");
-                    vcoord_[(i * M + k) * D + r] = static_cast<int16_t>(st.v[k][r]);
-                    a[r] = c[r] - st.v[k][r];
-                    b[r] = c[r] + st.v[k][r];
-                }
-                if (st.rho[k] > 0) {
-                    if (g_.inside(a.data())) sides |= 1;
-                    if (g_.inside(b.data())) sides |= 2;
-                }
-                side_[i * M + k] = sides;
-            }
-        }
-    }
-
-    static void invert(const double* a, double* inv) {
-        if constexpr (D == 2) {
-            const double det = a[0] * a[3] - a[1] * a[2];
-            inv[0] = a[3] / det, inv[1] = -a[1] / det, inv[2] = -a[2] / det, inv[3] = a[0] / det;
-        } else {
-            const double c00 = a[4] * a[8] - a[5] * a[7], c01 = a[5] * a[6] - a[3] * a[8],
-                         c02 = a[3] * a[7] - a[4] * a[6];
-            const double det = a[0] * c00 + a[1] * c01 + a[2] * c02;
-            inv[0] = c00 / det;
-            inv[1] = (a[2] * a[7] - a[1] * a[8]) / det;
-            inv[2] = (a[1] * a[5] - a[2] * a[4]) / det;
-            inv[3] = c01 / det;
-            inv[4] = (a[0] * a[8] - a[2] * a[6]) / det;
-            inv[5] = (a[2] * a[3] - a[0] * a[5]) / det;
-            inv[6] = c02 / det;
-            inv[7] = (a[1] * a[6] - a[0] * a[7]) / det;
-            inv[8] = (a[0] * a[4] - a[1] * a[3]) / det;
-        }
-    }
-
-    void reverse() {
-        const int64_t n = g_.size;
-        rstart_.assign(n + 1, 0);
-        auto each = [&](auto&& f) {
-            for (int64_t x = 0; x < n; ++x) {
-                if (wall_[x]) continue;
-                for (int k = 0; k < M; ++k) {
-                    const uint8_t s = side_[x * M + k];
-                    if (s & 1) f(x, x - offset(x, k));
-                    if (s & 2) f(x, x + offset(x, k));
-                }
-            }
-        };
-        each([&](int64_t, int64_t y) { ++rstart_[y + 1]; });
-        for (int64_t y = 0; y < n; ++y) rstart_[y + 1] += rstart_[y];
-        rev_.resize(static_cast<size_t>(rstart_[n]));
-        std::vector<int64_t> fill(rstart_.begin(), rstart_.end() - 1);
-        each([&](int64_t x, int64_t y) { rev_[fill[y]++] = static_cast<uint32_t>(x); });
-    }
 
     double u0(int64_t s, const double* x) const {  // |x - s| in the seed's metric (index space)
         double d[D], q = 0;
@@ -318,8 +339,8 @@ private:
         double best = kInf;
         int32_t lbl = 0;
         for (int k = 0; k < M; ++k) {
-            const uint8_t s = side_[x * M + k];
-            const int64_t o = offset(x, k);
+            const uint8_t s = st_.side[x * M + k];
+            const int64_t o = st_.offset(x, k);
             if ((s & 1) && !wall_[x - o] && u_[x - o] <= lim && u_[x - o] < best) best = u_[x - o], lbl = lab_ ? lab_[x - o] : 0;
             if ((s & 2) && !wall_[x + o] && u_[x + o] <= lim && u_[x + o] < best) best = u_[x + o], lbl = lab_ ? lab_[x + o] : 0;
         }
@@ -345,8 +366,8 @@ private:
             w[k] = wp[k] = kInf;
             af[k] = ap[k] = 1.0;
             up[k] = 0;
-            const uint8_t s = side_[x * M + k];
-            const int64_t o = offset(x, k);
+            const uint8_t s = st_.side[x * M + k];
+            const int64_t o = st_.offset(x, k);
             for (int sg = -1; sg <= 1; sg += 2) {
                 if (!(s & (sg < 0 ? 1 : 2))) continue;
                 const int64_t y = x + sg * o;
@@ -357,7 +378,7 @@ private:
                 double alpha = 1.0, v = uy, uz = kInf;
                 std::array<int64_t, D> cz{};
                 if (in_.order == 2) {
-                    for (int r = 0; r < D; ++r) cz[r] = ci[r] + 2 * sg * vcoord_[(x * M + k) * D + r];
+                    for (int r = 0; r < D; ++r) cz[r] = ci[r] + 2 * sg * st_.vcoord[(x * M + k) * D + r];
                     if (g_.inside(cz.data())) {
                         const int64_t z = x + 2 * sg * o;
                         if (!wall_[z] && u_[z] <= uy) {
@@ -371,7 +392,7 @@ private:
                 if (fact) {
                     double cy[D], czd[D], gv = 0;
                     for (int r = 0; r < D; ++r) {
-                        const double vr = vcoord_[(x * M + k) * D + r];
+                        const double vr = st_.vcoord[(x * M + k) * D + r];
                         cy[r] = cx[r] + sg * vr;
                         czd[r] = cx[r] + 2 * sg * vr;
                         gv += grad[r] * vr;
@@ -383,11 +404,11 @@ private:
             }
         }
         double umax;
-        for (int k = 0; k < M; ++k) a[k] = rho_[x * M + k] * af[k] * af[k];
+        for (int k = 0; k < M; ++k) a[k] = st_.rho[x * M + k] * af[k] * af[k];
         const double r = solve(a, w, up, &umax);
         if (!fact || r >= umax) return r;
         std::array<double, M> u2{};
-        for (int k = 0; k < M; ++k) a[k] = rho_[x * M + k] * ap[k] * ap[k];
+        for (int k = 0; k < M; ++k) a[k] = st_.rho[x * M + k] * ap[k] * ap[k];
         return solve(a, wp, u2, &umax);
     }
 

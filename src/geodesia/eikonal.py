@@ -328,7 +328,7 @@ def _march_riemann(
     state = np.empty(m.shape, dtype=np.uint8)
     lab = np.empty(m.shape, dtype=np.int32) if labels else None
     accepted, stop, sweeps = _core.march_riemann(
-        m.tensors, np.asarray(m.spacing), pts, values, _target_indices(targets, m.shape), as_mask(mask, m.shape),
+        m.precompute()._stencils, m.tensors, pts, values, _target_indices(targets, m.shape), as_mask(mask, m.shape),
         distance, lab, state, max_distance, bool(factoring), 2 if order is None else int(order),
         method == "iterative", float(tol), int(max_sweeps),
     )

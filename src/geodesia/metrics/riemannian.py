@@ -109,9 +109,12 @@ class RiemannianMetric:
     >>> rho, offsets = m.stencils()
     >>> rho.shape, offsets.shape
     ((8, 9, 3), (8, 9, 3, 2))
+
+    The stencils the solver uses are built on the first march and kept: later marches on
+    the same metric (several seeds, farthest-point sampling) skip that work.
     """
 
-    __slots__ = ("tensors", "grid")
+    __slots__ = ("tensors", "grid", "_stencils")
 
     def __init__(self, tensors: object, spacing: object = None, origin: object = None, *, max_anisotropy: float = 1e3) -> None:
         arr = _numeric("tensors", tensors).astype(np.float64)
@@ -124,6 +127,27 @@ class RiemannianMetric:
         _check_spd("tensors", arr.reshape(-1, d, d), arr.shape[:-2], max_anisotropy)
         self.tensors: np.ndarray = arr
         self.grid: Grid = Grid(arr.shape[:-2], spacing, origin)
+        self._stencils: object = None
+
+    def precompute(self) -> RiemannianMetric:
+        """Build the solver's Selling stencils and reverse lists now (else on the first
+        march); every march on this metric reuses them. Returns the metric.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> m = RiemannianMetric(np.broadcast_to(np.eye(2), (4, 5, 2, 2))).precompute()
+        >>> m.stencil_bytes > 0
+        True
+        """
+        if self._stencils is None:
+            self._stencils = _core.build_stencils(self.tensors, np.asarray(self.spacing, dtype=np.float64))
+        return self
+
+    @property
+    def stencil_bytes(self) -> int:
+        """Memory held by the precomputed stencils (0 before the first march)."""
+        return 0 if self._stencils is None else int(self._stencils.nbytes)
 
     @property
     def shape(self) -> tuple[int, ...]:
