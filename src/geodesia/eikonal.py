@@ -165,7 +165,7 @@ def march(
         Cost ``W > 0`` per grid point (travel time per unit length; speed is ``1/W``).
         ``inf`` marks walls. NaN, zero or negative values are errors. A
         :class:`RiemannianMetric` (a tensor field) is marched with Selling's adaptive
-        stencils (no ``bucket_width`` there).
+        stencils (no ``bucket_width`` or ``progress`` there yet).
     seeds : array_like, shape (n, ndim) or (ndim,), or boolean array of the grid shape
         Seed positions in index coordinates (numpy axis order), anywhere in the domain,
         sub-voxel positions included: the grid points of the cell around a seed get the
@@ -236,6 +236,8 @@ def march(
     m = _as_metric(metric, spacing)
     shape = m.shape
     if isinstance(m, RiemannianMetric):
+        if progress not in (None, False):
+            raise ValueError("progress: not available for a RiemannianMetric yet")
         return _march_riemann(
             m, seeds, order, seed_values, labels, targets, max_distance, mask, factoring, method, bucket_width, tol, max_sweeps
         )
