@@ -8,6 +8,7 @@
 // Moving to a neighbour adds stride[k] to i and pstride[k] to p.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -74,6 +75,31 @@ struct Grid {
         for (int k = 0; k < D; ++k)
             if (c[k] < 0 || c[k] >= n[k]) return false;
         return true;
+    }
+
+    // The cell of a point x in index coordinates: base = floor(x) clipped to the grid.
+    // Returns false when x lies outside the grid (or is NaN).
+    bool cell_base(const double* x, std::array<int64_t, D>& base) const {
+        for (int k = 0; k < D; ++k) {
+            if (!(x[k] >= 0) || !(x[k] <= static_cast<double>(n[k] - 1))) return false;
+            base[k] = std::min<int64_t>(static_cast<int64_t>(std::floor(x[k])), n[k] - 1);
+        }
+        return true;
+    }
+
+    // Visit the grid points c of x's cell with |c_k - x_k| < 1 on every axis (one point
+    // when x is a grid point, 2^D in general): f(c).
+    template <class F>
+    void for_each_cell_corner(const double* x, const std::array<int64_t, D>& base, F&& f) const {
+        for (int corner = 0; corner < (1 << D); ++corner) {
+            std::array<int64_t, D> c{};
+            bool ok = true;
+            for (int k = 0; k < D; ++k) {
+                c[k] = base[k] + ((corner >> k) & 1);
+                if (c[k] >= n[k] || std::fabs(static_cast<double>(c[k]) - x[k]) >= 1.0) ok = false;
+            }
+            if (ok) f(c.data());
+        }
     }
 
     // Visit every grid point with axis k running backwards where bit k of dir is set

@@ -239,30 +239,22 @@ private:
                 throw std::invalid_argument("seed_values[" + std::to_string(s) +
                                             "] is too large in magnitude (|v| <= 1e150 after scaling)");
             std::array<int64_t, D> base{};
-            for (int k = 0; k < D; ++k) {
-                if (!(x[k] >= 0) || !(x[k] <= static_cast<double>(g_.n[k] - 1)))
-                    throw std::invalid_argument("seeds[" + std::to_string(s) +
-                                                "] lies outside the grid");
-                base[k] = std::min<int64_t>(static_cast<int64_t>(std::floor(x[k])), g_.n[k] - 1);
-                spos_[s * D + k] = x[k] * g_.h[k];
-            }
+            if (!g_.cell_base(x, base))
+                throw std::invalid_argument("seeds[" + std::to_string(s) + "] lies outside the grid");
+            for (int k = 0; k < D; ++k) spos_[s * D + k] = x[k] * g_.h[k];
             const double ws = seed_cost(x, base);
             if (ws == kInf)
                 throw std::invalid_argument("seeds[" + std::to_string(s) +
                                             "] lies in a wall (infinite cost or outside the mask)");
             sw_[s] = ws;
-            for (int corner = 0; corner < (1 << D); ++corner) {
-                std::array<int64_t, D> c{};
-                bool ok = true;
+            g_.for_each_cell_corner(x, base, [&](const int64_t* c) {
+                if (!open(c)) return;
                 double r2 = 0;
                 for (int k = 0; k < D; ++k) {
-                    c[k] = base[k] + ((corner >> k) & 1);
-                    const double d = static_cast<double>(c[k]) - x[k];
-                    if (std::fabs(d) >= 1.0 || c[k] >= g_.n[k]) ok = false;
-                    r2 += d * d * g_.h[k] * g_.h[k];
+                    const double d = (static_cast<double>(c[k]) - x[k]) * g_.h[k];
+                    r2 += d * d;
                 }
-                if (!ok || !open(c.data())) continue;
-                const int64_t i = g_.index(c.data()), p = g_.padded(c.data());
+                const int64_t i = g_.index(c), p = g_.padded(c);
                 const double val = v + 0.5 * (ws + in_.cost[i] * sc_) * std::sqrt(r2);
                 if (val < u_[p]) {
                     if (!is_frozen(p)) seeds_p_.push_back(p);
@@ -270,7 +262,7 @@ private:
                     if (lab_) lab_[p] = static_cast<int32_t>(s);
                     freeze(p);
                 }
-            }
+            });
         }
     }
 

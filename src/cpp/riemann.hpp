@@ -296,29 +296,19 @@ private:
         for (int64_t s = 0; s < in_.n_seeds; ++s) {
             const double* x = in_.seeds + s * D;
             std::array<int64_t, D> base{}, near{};
-            for (int r = 0; r < D; ++r) {
-                if (!(x[r] >= 0) || !(x[r] <= static_cast<double>(g_.n[r] - 1)))
-                    throw std::invalid_argument("seeds[" + std::to_string(s) + "] lies outside the grid");
-                base[r] = std::min<int64_t>(static_cast<int64_t>(std::floor(x[r])), g_.n[r] - 1);
-                near[r] = std::min<int64_t>(static_cast<int64_t>(std::lround(x[r])), g_.n[r] - 1);
-            }
+            if (!g_.cell_base(x, base))
+                throw std::invalid_argument("seeds[" + std::to_string(s) + "] lies outside the grid");
+            for (int r = 0; r < D; ++r) near[r] = std::min<int64_t>(std::lround(x[r]), g_.n[r] - 1);
             // the metric at the nearest grid point, in index coordinates: S H S
             const double* H = in_.tensors + g_.index(near.data()) * D * D;
             for (int r = 0; r < D; ++r)
                 for (int c = 0; c < D; ++c) shidx_[s * D * D + r * D + c] = H[r * D + c] * g_.h[r] * g_.h[c];
             int placed = 0;
-            for (int corner = 0; corner < (1 << D); ++corner) {
-                std::array<int64_t, D> c{};
+            g_.for_each_cell_corner(x, base, [&](const int64_t* c) {
+                const int64_t i = g_.index(c);
+                if (wall_[i]) return;
                 double cx[D];
-                bool ok = true;
-                for (int r = 0; r < D; ++r) {
-                    c[r] = base[r] + ((corner >> r) & 1);
-                    cx[r] = static_cast<double>(c[r]);
-                    if (c[r] >= g_.n[r] || std::fabs(cx[r] - x[r]) >= 1.0) ok = false;
-                }
-                if (!ok) continue;
-                const int64_t i = g_.index(c.data());
-                if (wall_[i]) continue;
+                for (int r = 0; r < D; ++r) cx[r] = static_cast<double>(c[r]);
                 const double v = (in_.seed_values ? in_.seed_values[s] : 0.0) + u0(s, cx);
                 ++placed;
                 if (v < u_[i]) {
@@ -327,7 +317,7 @@ private:
                     u_[i] = v;
                     if (lab_) lab_[i] = static_cast<int32_t>(s);
                 }
-            }
+            });
             if (!placed)
                 throw std::invalid_argument("seeds[" + std::to_string(s) + "] lies in a wall (outside the mask)");
         }
