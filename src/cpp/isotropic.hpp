@@ -466,43 +466,34 @@ private:
     // at the point, which at the fixed point is the set fast marching accepted first.
     template <int Order, bool Fact, bool Lab>
     IsoInfo iterate() {
-        IsoInfo info;
         double* u = u_.get();
-        const int ndir = 1 << D;
-        int quiet = 0;  // consecutive sweeps without change
-        for (int64_t sweep = 0; sweep < opt_.max_sweeps; ++sweep) {
-            const int dir = static_cast<int>(sweep % ndir);
-            double change = 0;
-            g_.sweep(dir, [&](const int64_t* c) {
-                const int64_t p = g_.padded(c);
-                const double old = u[p];
-                if (std::isnan(old) || is_frozen(p)) return;
-                int32_t lbl;
-                const double lim = std::min(old, std::numeric_limits<double>::max());  // inf is unknown
-                double nv = local<Order, Fact, Lab>(p, g_.index(c), c, lim, &lbl);
-                if (!(nv < kInf) && old < kInf)  // stale value below every neighbour
-                    nv = local<Order, Fact, Lab>(p, g_.index(c), c, std::numeric_limits<double>::max(), &lbl);
-                if (nv < kInf) {
-                    const double dv = old == kInf ? kInf : std::fabs(nv - old) / (1.0 + std::fabs(nv));
-                    if (dv > change) change = dv;
-                    u[p] = nv;
-                    if constexpr (Lab) lab_[p] = lbl;
-                }
-            });
-            info.sweeps = sweep + 1;
-            if (opt_.progress) {
-                opt_.progress->done.store(info.sweeps, std::memory_order_relaxed);
+        const SweepResult r = gauss_seidel<D>(
+            opt_.tol, opt_.max_sweeps,
+            [&](int dir) {
+                double change = 0;
+                g_.sweep(dir, [&](const int64_t* c) {
+                    const int64_t p = g_.padded(c);
+                    if (std::isnan(u[p]) || is_frozen(p)) return;
+                    int32_t lbl;
+                    const auto solve = [&](double lim, int32_t* l) {
+                        return local<Order, Fact, Lab>(p, g_.index(c), c, lim, l);
+                    };
+                    if (gauss_seidel_update(u[p], solve, &lbl, &change)) {
+                        if constexpr (Lab) lab_[p] = lbl;
+                    }
+                });
+                return change;
+            },
+            [&](int64_t sweeps) {
+                if (!opt_.progress) return;
+                opt_.progress->done.store(sweeps, std::memory_order_relaxed);
                 if (opt_.progress->cancel.load(std::memory_order_relaxed)) throw Cancelled();
-            }
-            info.residual = change;
-            quiet = change <= opt_.tol ? quiet + 1 : 0;
-            if (quiet >= ndir) {
-                front_ = opt_.max_distance;
-                return info;
-            }
-        }
+            });
         front_ = opt_.max_distance;
-        info.stop = 3;
+        IsoInfo info;
+        info.sweeps = r.sweeps;
+        info.residual = r.residual;
+        info.stop = r.converged ? 0 : 3;
         return info;
     }
 

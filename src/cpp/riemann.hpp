@@ -224,33 +224,22 @@ private:
     // Sweeps in the 2^D axis orders; "known" neighbours are those not above the point's
     // current value, as for the isotropic iterative scheme.
     int64_t iterate() {
-        const int ndir = 1 << D;
-        int quiet = 0;
-        stop_ = 3;
-        for (int64_t sweep = 0; sweep < in_.max_sweeps; ++sweep) {
-            const int dir = static_cast<int>(sweep % ndir);
-            double change = 0;
-            g_.sweep(dir, [&](const int64_t* c) {
-                const int64_t x = g_.index(c);
-                if (wall_[x] || is_frozen(x)) return;
-                const double old = u_[x];
-                int32_t lbl;
-                double nv = local(x, std::min(old, std::numeric_limits<double>::max()), &lbl);
-                if (!(nv < kInf) && old < kInf) nv = local(x, std::numeric_limits<double>::max(), &lbl);
-                if (nv < kInf) {
-                    const double dv = old == kInf ? kInf : std::fabs(nv - old) / (1.0 + std::fabs(nv));
-                    change = std::max(change, dv);
-                    u_[x] = nv;
-                    if (lab_) lab_[x] = lbl;
-                }
-            });
-            sweeps_ = sweep + 1;
-            quiet = change <= in_.tol ? quiet + 1 : 0;
-            if (quiet >= ndir) {
-                stop_ = 0;
-                break;
-            }
-        }
+        const SweepResult r = gauss_seidel<D>(
+            in_.tol, in_.max_sweeps,
+            [&](int dir) {
+                double change = 0;
+                g_.sweep(dir, [&](const int64_t* c) {
+                    const int64_t x = g_.index(c);
+                    if (wall_[x] || is_frozen(x)) return;
+                    int32_t lbl;
+                    const auto solve = [&](double lim, int32_t* l) { return local(x, lim, l); };
+                    if (gauss_seidel_update(u_[x], solve, &lbl, &change) && lab_) lab_[x] = lbl;
+                });
+                return change;
+            },
+            [](int64_t) {});
+        sweeps_ = r.sweeps;
+        stop_ = r.converged ? 0 : 3;
         int64_t reached = 0;
         for (int64_t i = 0; i < g_.size; ++i) {
             const bool ok = !wall_[i] && u_[i] <= in_.max_distance;

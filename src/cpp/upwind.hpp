@@ -83,4 +83,49 @@ std::string format_index(const int64_t* c) {
     return s.str();
 }
 
+// ---- the iterative (Gauss-Seidel) scheme, shared by the isotropic and Riemannian solvers
+
+// One update u <- Gamma(u) at a point. Known neighbours are those not above the current
+// value; a stale value below all of them is recomputed from every finite neighbour.
+// solve(lim, &label) returns the local update. Returns false (u unchanged) when no
+// neighbour is known; else updates u, *label and the largest relative change.
+template <class Solve>
+inline bool gauss_seidel_update(double& u, Solve&& solve, int32_t* label, double* change) {
+    constexpr double kMax = std::numeric_limits<double>::max();  // inf itself is unknown
+    const double old = u;
+    double nv = solve(std::min(old, kMax), label);
+    if (!(nv < kInf) && old < kInf) nv = solve(kMax, label);
+    if (!(nv < kInf)) return false;
+    const double dv = old == kInf ? kInf : std::fabs(nv - old) / (1.0 + std::fabs(nv));
+    if (dv > *change) *change = dv;
+    u = nv;
+    return true;
+}
+
+struct SweepResult {
+    int64_t sweeps = 0;
+    double residual = 0;  // largest relative change in the last sweep
+    bool converged = false;
+};
+
+// Sweeps in the 2^D axis orders, sweep(dir) returning the largest change, until 2^D sweeps
+// in a row change nothing by more than tol, or max_sweeps; after(sweeps) runs after each.
+template <int D, class Sweep, class After>
+SweepResult gauss_seidel(double tol, int64_t max_sweeps, Sweep&& sweep, After&& after) {
+    constexpr int ndir = 1 << D;
+    SweepResult r;
+    int quiet = 0;
+    for (int64_t k = 0; k < max_sweeps; ++k) {
+        r.residual = sweep(static_cast<int>(k % ndir));
+        r.sweeps = k + 1;
+        after(r.sweeps);
+        quiet = r.residual <= tol ? quiet + 1 : 0;
+        if (quiet >= ndir) {
+            r.converged = true;
+            break;
+        }
+    }
+    return r;
+}
+
 }  // namespace geodesia
