@@ -6,11 +6,12 @@ import numpy as np
 
 from .._validate import as_cost
 from ..domains import Grid
+from ._base import GridMetric
 
 __all__ = ["IsotropicMetric"]
 
 
-class IsotropicMetric:
+class IsotropicMetric(GridMetric):
     """A scalar cost field ``W`` on a grid: ``|grad u| = W`` in physical units.
 
     Parameters
@@ -31,26 +32,8 @@ class IsotropicMetric:
     ((3, 4), (1.0, 0.5))
     """
 
-    __slots__ = ("cost", "grid")
+    __slots__ = ("cost",)
 
     def __init__(self, cost: object, spacing: object = None, origin: object = None) -> None:
         self.cost: np.ndarray = as_cost(cost)
         self.grid: Grid = Grid(self.cost.shape, spacing, origin)
-
-    @property
-    def spacing(self) -> tuple[float, ...]:
-        """Physical spacing per axis (numpy order)."""
-        return self.grid.spacing
-
-    @property
-    def shape(self) -> tuple[int, ...]:
-        """Grid shape."""
-        return self.grid.shape
-
-    @property
-    def ndim(self) -> int:
-        """Number of axes."""
-        return self.grid.ndim
-
-    def __repr__(self) -> str:
-        return f"IsotropicMetric(shape={self.shape}, spacing={self.spacing})"

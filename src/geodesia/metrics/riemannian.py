@@ -13,6 +13,7 @@ import numpy as np
 from .. import _core
 from .._validate import _numeric
 from ..domains import Grid
+from ._base import GridMetric
 
 __all__ = ["RiemannianMetric", "selling_decomposition"]
 
@@ -87,7 +88,7 @@ def _check_spd(name: str, flat: np.ndarray, lead: tuple[int, ...], max_anisotrop
         )
 
 
-class RiemannianMetric:
+class RiemannianMetric(GridMetric):
     """A field of SPD tensors ``H(x)``: the length of a step ``v`` is ``sqrt(v^T H v)``.
 
     Parameters
@@ -114,7 +115,7 @@ class RiemannianMetric:
     the same metric (several seeds, farthest-point sampling) skip that work.
     """
 
-    __slots__ = ("tensors", "grid", "_stencils")
+    __slots__ = ("tensors", "_stencils")
 
     def __init__(self, tensors: object, spacing: object = None, origin: object = None, *, max_anisotropy: float = 1e3) -> None:
         arr = _numeric("tensors", tensors).astype(np.float64)
@@ -149,21 +150,6 @@ class RiemannianMetric:
         """Memory held by the precomputed stencils (0 before the first march)."""
         return 0 if self._stencils is None else int(self._stencils.nbytes)
 
-    @property
-    def shape(self) -> tuple[int, ...]:
-        """Grid shape."""
-        return self.grid.shape
-
-    @property
-    def spacing(self) -> tuple[float, ...]:
-        """Physical spacing per axis."""
-        return self.grid.spacing
-
-    @property
-    def ndim(self) -> int:
-        """Number of axes."""
-        return self.grid.ndim
-
     def dual(self, index_space: bool = False) -> np.ndarray:
         """The dual tensors ``D = H^-1``; in index coordinates ``S^-1 D S^-1`` if asked."""
         dual = np.linalg.inv(self.tensors)
@@ -176,5 +162,3 @@ class RiemannianMetric:
         """Selling stencils of the index-space dual: ``(rho, offsets)`` per grid point."""
         return selling_decomposition(self.dual(index_space=True))
 
-    def __repr__(self) -> str:
-        return f"RiemannianMetric(shape={self.shape}, spacing={self.spacing})"
