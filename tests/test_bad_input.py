@@ -8,9 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-hypothesis = pytest.importorskip("hypothesis")
-
-from geodesia import IsotropicMetric, march  # noqa: E402
+from geodesia import IsotropicMetric, march
 
 ONE = np.ones((5, 6))
 S = [[1, 1]]

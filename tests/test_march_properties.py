@@ -9,12 +9,11 @@ import math
 import numpy as np
 import pytest
 
-hypothesis = pytest.importorskip("hypothesis")
-from hypothesis import HealthCheck, example, given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
-from hypothesis.extra import numpy as hnp  # noqa: E402
+from hypothesis import HealthCheck, example, given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 
-from geodesia import State, march  # noqa: E402
+from geodesia import State, march
 
 # ---------------------------------------------------------------------------------------
 # hypothesis: random (mostly invalid) input never does anything but work or raise
