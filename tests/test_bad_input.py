@@ -4,7 +4,6 @@ never another exception, never a crash (property tests: test_march_properties.py
 
 from __future__ import annotations
 
-
 import numpy as np
 import pytest
 

@@ -8,7 +8,6 @@ import math
 
 import numpy as np
 import pytest
-
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
