@@ -54,9 +54,13 @@ def test_distance_picture_marks_unreached_black():
         distance_picture(np.zeros(4))
 
 
-@pytest.mark.parametrize(
-    "module", ["geodesia.eikonal", "geodesia.front", "geodesia.domains", "geodesia.metrics.isotropic", "geodesia.metrics.riemannian", "geodesia.data", "geodesia.viz", "geodesia.flow"]
-)
+def _modules() -> list[str]:
+    import pkgutil
+
+    return sorted(m.name for m in pkgutil.walk_packages(geodesia.__path__, "geodesia.") if not m.name.endswith("_core"))
+
+
+@pytest.mark.parametrize("module", _modules())
 def test_docstring_examples_run(module):
     import doctest
     import importlib

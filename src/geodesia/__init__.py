@@ -1,7 +1,8 @@
 """geodesia: geodesic image and volume segmentation.
 
 The public surface is small: :func:`march` solves the eikonal equation on a grid and
-returns a :class:`Front`; metrics live in :mod:`geodesia.metrics`.
+returns a :class:`Front`; :func:`minimal_path` traces geodesics through points and returns a
+:class:`Path`; metrics live in :mod:`geodesia.metrics`.
 """
 
 from importlib.metadata import PackageNotFoundError, version
@@ -12,10 +13,24 @@ from .eikonal import march
 from .flow import geodesic_flow
 from .front import Front, State
 from .metrics import IsotropicMetric, RiemannianMetric
+from .paths import Path, backtrack, minimal_path
 
 try:
     __version__ = version("geodesia")
 except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0+unknown"
 
-__all__ = ["Front", "Grid", "IsotropicMetric", "RiemannianMetric", "State", "geodesic_flow", "march", "metrics", "__version__"]
+__all__ = [
+    "Front",
+    "Grid",
+    "IsotropicMetric",
+    "Path",
+    "RiemannianMetric",
+    "State",
+    "backtrack",
+    "geodesic_flow",
+    "march",
+    "metrics",
+    "minimal_path",
+    "__version__",
+]

@@ -4,10 +4,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import IntEnum
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .metrics import IsotropicMetric, RiemannianMetric
+
+if TYPE_CHECKING:
+    from .paths import Path
 
 __all__ = ["Front", "State"]
 
@@ -89,6 +93,20 @@ class Front:
     def reached(self) -> np.ndarray:
         """Boolean array: True where the distance is final."""
         return self.state == State.ACCEPTED
+
+    def geodesic(self, point: object, *, step: float = 0.25) -> Path:
+        """The minimal path from ``point`` down to its seed; see :func:`geodesia.backtrack`.
+
+        Examples
+        --------
+        >>> import numpy as np, geodesia
+        >>> f = geodesia.march(np.ones((9, 9)), [[4, 4]])
+        >>> f.geodesic([4, 8]).points[-1].tolist()
+        [4.0, 4.0]
+        """
+        from .paths import backtrack
+
+        return backtrack(self, point, step=step)
 
     def distance_at(self, points: object) -> np.ndarray:
         """Distance at index-space points, by multilinear interpolation.

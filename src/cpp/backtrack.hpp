@@ -1,0 +1,338 @@
+// Geodesic backtracking: descend a solved distance map u from a start point to a seed.
+//
+// The path integrates gamma' = -V(gamma) with V = D grad u the geodesic flow (in index
+// coordinates), built at the grid points on the stencils of the schemes: for an isotropic
+// cost V_k = d_k u / (W^2 h_k^2); for a tensor field, from Selling's decomposition of the
+// index-space dual D = sum_i rho_i v_i v_i^T, V = sum_i rho_i (d_{v_i} u) v_i. The
+// derivatives d_v u are centred where u is monotone through the point along v (second
+// order), and upwind one-sided at ridges, minima and next to unreached points (where the
+// centred difference would average two fronts). V is interpolated multilinearly
+// (unreached corners left out), and the path advances by midpoint (RK2) steps of fixed
+// length in index units along -V/|V|.
+//
+// Robustness: a step is kept only if it lowers the interpolated distance. Otherwise it is
+// halved (down to 1/16), and then replaced by a discrete step to the lowest grid point
+// around. Every accepted step lowers u strictly, so the path cannot loop; a cap on the number
+// of continuous steps switches to pure discrete descent, which ends after at most one step
+// per grid point. The path ends exactly at a seed once it is within two cells of it, or at
+// a discrete local minimum of u (which, for a fast-marching solution, only happens next
+// to a seed).
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "selling.hpp"
+
+namespace geodesia {
+
+constexpr double kSeedRadius = 2.0;  // cells
+constexpr uint8_t kWall = 3;         // geodesia.State.WALL
+
+struct BacktrackInput {
+    const double* u = nullptr;       // distance, C order, inf where not reached
+    const uint8_t* state = nullptr;  // geodesia.State codes (3: wall), C order
+    const double* cost = nullptr;    // isotropic cost W (or nullptr)
+    const double* tensors = nullptr; // physical metric tensors H, (N, d, d) (or nullptr)
+    const double* spacing = nullptr;
+    const double* seeds = nullptr;   // (n_seeds, d) index coordinates
+    int64_t n_seeds = 0;
+    double step = 0.25;              // index units
+    int64_t max_steps = 0;           // continuous steps before pure discrete descent
+};
+
+struct BacktrackResult {
+    std::vector<double> points;  // flattened (n, d)
+    int64_t seed = -1;           // seed the path ended at (-1: a local minimum elsewhere)
+    int64_t discrete_steps = 0;  // steps taken by the discrete fallback
+};
+
+template <int D>
+class Backtracker {
+   public:
+    Backtracker(const int64_t* shape, const BacktrackInput& in) : in_(in) {
+        int64_t s = 1;
+        for (int k = D - 1; k >= 0; --k) {
+            shape_[k] = shape[k];
+            stride_[k] = s;
+            s *= shape[k];
+        }
+    }
+
+    BacktrackResult run(const double* start) {
+        BacktrackResult r;
+        std::array<double, D> p;
+        for (int k = 0; k < D; ++k) p[k] = start[k];
+        push(r, p);
+        double up = interp_u(p);
+        if (!std::isfinite(up)) return r;
+        int64_t cont = 0;
+        const int64_t max_total = in_.max_steps + 4 * total() + 16;
+        for (int64_t it = 0; it < max_total; ++it) {
+            const int64_t s = near_seed(p);
+            if (s >= 0) {
+                std::array<double, D> q;
+                for (int k = 0; k < D; ++k) q[k] = in_.seeds[s * D + k];
+                if (dist2(p, q) > 0) push(r, q);
+                r.seed = s;
+                return r;
+            }
+            bool moved = false;
+            if (cont < in_.max_steps) {
+                for (double h = in_.step; h >= in_.step / 16 && !moved; h *= 0.5) {
+                    std::array<double, D> q;
+                    if (!rk2(p, h, q)) break;
+                    const double uq = interp_u(q);
+                    if (uq < up) {
+                        p = q;
+                        up = uq;
+                        moved = true;
+                        ++cont;
+                    }
+                }
+            }
+            if (!moved) {
+                std::array<double, D> q;
+                double uq;
+                if (!discrete(p, q, uq) || !(uq < up)) return r;  // a local minimum: stop
+                p = q;
+                up = uq;
+                ++r.discrete_steps;
+            }
+            push(r, p);
+        }
+        return r;
+    }
+
+   private:
+    const BacktrackInput& in_;
+    std::array<int64_t, D> shape_{}, stride_{};
+
+    int64_t total() const {
+        int64_t n = 1;
+        for (int k = 0; k < D; ++k) n *= shape_[k];
+        return n;
+    }
+    static void push(BacktrackResult& r, const std::array<double, D>& p) {
+        r.points.insert(r.points.end(), p.begin(), p.end());
+    }
+    static double dist2(const std::array<double, D>& a, const std::array<double, D>& b) {
+        double s = 0;
+        for (int k = 0; k < D; ++k) s += (a[k] - b[k]) * (a[k] - b[k]);
+        return s;
+    }
+    bool inside(const std::array<int64_t, D>& c) const {
+        for (int k = 0; k < D; ++k)
+            if (c[k] < 0 || c[k] >= shape_[k]) return false;
+        return true;
+    }
+    int64_t flat(const std::array<int64_t, D>& c) const {
+        int64_t i = 0;
+        for (int k = 0; k < D; ++k) i += c[k] * stride_[k];
+        return i;
+    }
+    double u_at(const std::array<int64_t, D>& c) const {
+        return inside(c) ? in_.u[flat(c)] : std::numeric_limits<double>::infinity();
+    }
+
+    // The nearest seed within kSeedRadius cells (Euclidean, index units), or -1. Closer
+    // than that the distance is the cone of the metric frozen at the seed (what source
+    // factoring assumes), whose geodesics are straight: the path ends with a segment.
+    int64_t near_seed(const std::array<double, D>& p) const {
+        int64_t best = -1;
+        double bd = kSeedRadius * kSeedRadius;
+        for (int64_t s = 0; s < in_.n_seeds; ++s) {
+            double d2 = 0;
+            for (int k = 0; k < D; ++k) {
+                const double t = p[k] - in_.seeds[s * D + k];
+                d2 += t * t;
+            }
+            if (d2 <= bd) {
+                bd = d2;
+                best = s;
+            }
+        }
+        return best;
+    }
+
+    // Cell base and multilinear weights of p; the cell is clamped into the grid.
+    void cell(const std::array<double, D>& p, std::array<int64_t, D>& base, std::array<double, D>& frac) const {
+        for (int k = 0; k < D; ++k) {
+            const double x = std::clamp(p[k], 0.0, static_cast<double>(shape_[k] - 1));
+            int64_t b = static_cast<int64_t>(std::floor(x));
+            if (b > shape_[k] - 2) b = std::max<int64_t>(shape_[k] - 2, 0);
+            base[k] = b;
+            frac[k] = shape_[k] > 1 ? x - static_cast<double>(b) : 0.0;
+        }
+    }
+
+    template <class F>
+    void corners(const std::array<double, D>& p, F&& f) const {
+        std::array<int64_t, D> base;
+        std::array<double, D> frac;
+        cell(p, base, frac);
+        for (int m = 0; m < (1 << D); ++m) {
+            std::array<int64_t, D> c;
+            double w = 1;
+            for (int k = 0; k < D; ++k) {
+                const int bit = (m >> k) & 1;
+                c[k] = std::min(base[k] + bit, shape_[k] - 1);
+                w *= bit ? frac[k] : 1 - frac[k];
+            }
+            f(c, w);
+        }
+    }
+
+    // Interpolated distance at p over the corners of its cell, walls left out; inf if a
+    // corner inside the domain was not reached (the path must not cut through a cell the
+    // march did not finish) or if only walls have weight.
+    double interp_u(const std::array<double, D>& p) const {
+        double s = 0, ws = 0;
+        bool open = false;
+        corners(p, [&](const std::array<int64_t, D>& c, double w) {
+            if (!(w > 0)) return;
+            const int64_t i = flat(c);
+            if (in_.state[i] == kWall) return;
+            const double v = in_.u[i];
+            if (!std::isfinite(v)) open = true;
+            s += w * v;
+            ws += w;
+        });
+        return ws > 1e-12 && !open ? s / ws : std::numeric_limits<double>::infinity();
+    }
+
+    // Derivative of u along e at c (index units): the centred difference where u is
+    // monotone through c along e (second order on smooth maps), else the upwind one-sided
+    // difference (at ridges, local minima and next to unreached points), else 0.
+    double derivative(const std::array<int64_t, D>& c, double uc, const std::array<int64_t, D>& e) const {
+        std::array<int64_t, D> a, b;
+        for (int k = 0; k < D; ++k) {
+            a[k] = c[k] - e[k];
+            b[k] = c[k] + e[k];
+        }
+        const double ua = u_at(a), ub = u_at(b);  // inf where unreached
+        if (std::isfinite(ua) && std::isfinite(ub) && (ua - uc) * (uc - ub) >= 0) return 0.5 * (ub - ua);
+        const double dm = uc - ua, dp = uc - ub;  // -inf where unreached
+        if (dm >= dp && dm > 0) return dm;
+        if (dp > 0) return -dp;
+        return 0;
+    }
+
+    // Flow V at grid point c (index coordinates); false where u(c) is not finite.
+    bool flow_at(const std::array<int64_t, D>& c, std::array<double, D>& v) const {
+        const int64_t i = flat(c);
+        const double uc = in_.u[i];
+        v.fill(0);
+        if (!std::isfinite(uc)) return false;
+        if (in_.cost) {
+            const double w = in_.cost[i];
+            for (int k = 0; k < D; ++k) {
+                std::array<int64_t, D> e{};
+                e[k] = 1;
+                v[k] = derivative(c, uc, e) / (w * w * in_.spacing[k] * in_.spacing[k]);
+            }
+            return true;
+        }
+        if constexpr (D >= 2) {
+            double dual[D * D];
+            index_dual(in_.tensors + i * D * D, dual);
+            SellingStencil<D> st;
+            if (selling<D>(dual, st) < 0) return false;
+            for (int t = 0; t < SellingStencil<D>::M; ++t) {
+                if (!(st.rho[t] > 0)) continue;
+                std::array<int64_t, D> e;
+                for (int k = 0; k < D; ++k) e[k] = st.v[t][k];
+                const double g = derivative(c, uc, e);
+                for (int k = 0; k < D; ++k) v[k] += st.rho[t] * g * static_cast<double>(e[k]);
+            }
+            return true;
+        }
+        return false;
+    }
+
+    // D = H^-1 in index coordinates: S^-1 H^-1 S^-1 with S = diag(spacing).
+    void index_dual(const double* h, double* out) const {
+        if constexpr (D == 2) {
+            const double det = h[0] * h[3] - h[1] * h[2];
+            out[0] = h[3] / det;
+            out[1] = -h[1] / det;
+            out[2] = -h[2] / det;
+            out[3] = h[0] / det;
+        } else if constexpr (D == 3) {
+            const double a = h[0], b = h[1], c = h[2], d = h[4], e = h[5], f = h[8];
+            const double A = d * f - e * e, B = c * e - b * f, C = b * e - c * d;
+            const double det = a * A + b * B + c * C;
+            const double inv[9] = {A, B, C, B, a * f - c * c, b * c - a * e, C, b * c - a * e, a * d - b * b};
+            for (int k = 0; k < 9; ++k) out[k] = inv[k] / det;
+        }
+        for (int r = 0; r < D; ++r)
+            for (int q = 0; q < D; ++q) out[r * D + q] /= in_.spacing[r] * in_.spacing[q];
+    }
+
+    // Unit descent direction -V/|V| at p (index coordinates); false if V vanishes there.
+    bool direction(const std::array<double, D>& p, std::array<double, D>& dir) const {
+        std::array<double, D> acc{};
+        double ws = 0;
+        corners(p, [&](const std::array<int64_t, D>& c, double w) {
+            if (!(w > 0)) return;
+            std::array<double, D> v;
+            if (!flow_at(c, v)) return;
+            for (int k = 0; k < D; ++k) acc[k] += w * v[k];
+            ws += w;
+        });
+        double n = 0;
+        for (int k = 0; k < D; ++k) n += acc[k] * acc[k];
+        n = std::sqrt(n);
+        if (!(ws > 1e-12) || !(n > 0) || !std::isfinite(n)) return false;
+        for (int k = 0; k < D; ++k) dir[k] = -acc[k] / n;
+        return true;
+    }
+
+    bool rk2(const std::array<double, D>& p, double h, std::array<double, D>& q) const {
+        std::array<double, D> d1, mid, d2;
+        if (!direction(p, d1)) return false;
+        for (int k = 0; k < D; ++k) mid[k] = p[k] + 0.5 * h * d1[k];
+        if (!direction(mid, d2)) d2 = d1;
+        for (int k = 0; k < D; ++k) q[k] = std::clamp(p[k] + h * d2[k], 0.0, static_cast<double>(shape_[k] - 1));
+        return true;
+    }
+
+    // The lowest reached grid point among the corners of p's cell and the 3^D neighbours
+    // of the nearest grid point.
+    bool discrete(const std::array<double, D>& p, std::array<double, D>& q, double& uq) const {
+        uq = std::numeric_limits<double>::infinity();
+        std::array<int64_t, D> best{};
+        bool found = false;
+        auto consider = [&](const std::array<int64_t, D>& c) {
+            if (!inside(c)) return;
+            const double v = in_.u[flat(c)];
+            if (v < uq) {
+                uq = v;
+                best = c;
+                found = true;
+            }
+        };
+        corners(p, [&](const std::array<int64_t, D>& c, double) { consider(c); });
+        std::array<int64_t, D> g;
+        for (int k = 0; k < D; ++k) g[k] = static_cast<int64_t>(std::llround(p[k]));
+        int n3 = 1;
+        for (int k = 0; k < D; ++k) n3 *= 3;
+        for (int m = 0; m < n3; ++m) {
+            std::array<int64_t, D> c;
+            int r = m;
+            for (int k = 0; k < D; ++k) {
+                c[k] = g[k] + (r % 3) - 1;
+                r /= 3;
+            }
+            consider(c);
+        }
+        for (int k = 0; k < D; ++k) q[k] = static_cast<double>(best[k]);
+        return found;
+    }
+};
+
+}  // namespace geodesia

@@ -1,0 +1,95 @@
+// nanobind bindings of the path tools (geodesia._core.backtrack). geodesia.paths validates
+// the arguments; this layer re-checks what the core relies on and releases the GIL.
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/optional.h>
+#include <nanobind/stl/tuple.h>
+
+#include <cmath>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "backtrack.hpp"
+
+namespace nb = nanobind;
+using namespace nb::literals;
+
+namespace {
+
+template <class T>
+using CArray = nb::ndarray<T, nb::c_contig, nb::device::cpu>;
+
+void require(bool ok, const char* msg) {
+    if (!ok) throw std::invalid_argument(msg);
+}
+
+template <int D>
+geodesia::BacktrackResult run(const int64_t* shape, const geodesia::BacktrackInput& in, const double* start) {
+    geodesia::Backtracker<D> b(shape, in);
+    return b.run(start);
+}
+
+// Returns (points (n, d), seed index or -1, number of discrete steps).
+nb::tuple backtrack(CArray<const double> u, CArray<const uint8_t> state, std::optional<CArray<const double>> cost,
+                    std::optional<CArray<const double>> tensors, CArray<const double> spacing,
+                    CArray<const double> seeds, CArray<const double> start, double step, int64_t max_steps) {
+    const int d = static_cast<int>(u.ndim());
+    require(d >= 1 && d <= 3, "distance must be 1-, 2- or 3-dimensional");
+    require(state.ndim() == u.ndim(), "state must have the shape of distance");
+    for (int k = 0; k < d; ++k) require(state.shape(k) == u.shape(k), "state must have the shape of distance");
+    require(cost.has_value() != tensors.has_value(), "give exactly one of cost and tensors");
+    if (cost) {
+        require(cost->ndim() == u.ndim(), "cost must have the shape of distance");
+        for (int k = 0; k < d; ++k) require(cost->shape(k) == u.shape(k), "cost must have the shape of distance");
+    } else {
+        require(d >= 2 && tensors->ndim() == size_t(d + 2), "tensors must have shape (*shape, d, d), d = 2 or 3");
+        for (int k = 0; k < d; ++k) require(tensors->shape(k) == u.shape(k), "tensors must have the shape of distance");
+        require(tensors->shape(d) == size_t(d) && tensors->shape(d + 1) == size_t(d), "tensors must be d x d");
+    }
+    require(spacing.ndim() == 1 && spacing.shape(0) == size_t(d), "spacing must have one value per axis");
+    require(seeds.ndim() == 2 && seeds.shape(1) == size_t(d), "seeds must have shape (n, ndim)");
+    require(start.ndim() == 1 && start.shape(0) == size_t(d), "start must have ndim values");
+    require(std::isfinite(step) && step > 0 && step <= 1, "step must be in (0, 1]");
+    require(max_steps >= 0, "max_steps must be >= 0");
+    int64_t shape[3];
+    for (int k = 0; k < d; ++k) {
+        shape[k] = static_cast<int64_t>(u.shape(k));
+        require(start.data()[k] >= 0 && start.data()[k] <= static_cast<double>(shape[k] - 1),
+                "start must lie inside the grid");
+    }
+    geodesia::BacktrackInput in;
+    in.u = u.data();
+    in.state = state.data();
+    in.cost = cost ? cost->data() : nullptr;
+    in.tensors = tensors ? tensors->data() : nullptr;
+    in.spacing = spacing.data();
+    in.seeds = seeds.data();
+    in.n_seeds = static_cast<int64_t>(seeds.shape(0));
+    in.step = step;
+    in.max_steps = max_steps;
+    geodesia::BacktrackResult r;
+    {
+        nb::gil_scoped_release release;
+        switch (d) {
+            case 1: r = run<1>(shape, in, start.data()); break;
+            case 2: r = run<2>(shape, in, start.data()); break;
+            default: r = run<3>(shape, in, start.data()); break;
+        }
+    }
+    const size_t n = r.points.size() / static_cast<size_t>(d);
+    auto* data = new double[r.points.size()];
+    std::copy(r.points.begin(), r.points.end(), data);
+    nb::capsule owner(data, [](void* q) noexcept { delete[] static_cast<double*>(q); });
+    size_t shp[2] = {n, static_cast<size_t>(d)};
+    return nb::make_tuple(nb::ndarray<nb::numpy, double>(data, 2, shp, owner), r.seed, r.discrete_steps);
+}
+
+}  // namespace
+
+void bind_paths(nb::module_& m) {
+    m.def("backtrack", &backtrack, "distance"_a, "state"_a, "cost"_a.none(), "tensors"_a.none(), "spacing"_a, "seeds"_a,
+          "start"_a, "step"_a, "max_steps"_a,
+          "Descend a distance map along the upwind geodesic flow; see geodesia.paths. "
+          "Returns (points, seed, discrete_steps).");
+}
