@@ -10,9 +10,11 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["sample_path", "load_sample", "synthetic_vessels_2d"]
+from ._synthetic import VesselTree, synthetic_vessel_tree
 
-_SAMPLES = {"vessels2d": "vessels2d.png"}
+__all__ = ["VesselTree", "load_sample", "load_vessel_tree", "sample_path", "synthetic_vessel_tree", "synthetic_vessels_2d"]
+
+_SAMPLES = {"vessels2d": "vessels2d.png", "vessels3d": "vessels3d.npz"}
 
 
 def sample_path(name: str) -> Path:
@@ -35,7 +37,10 @@ def sample_path(name: str) -> Path:
 
 
 def load_sample(name: str = "vessels2d") -> np.ndarray:
-    """Load a bundled sample image as float64 in [0, 1].
+    """Load a bundled sample image or volume as float64 in [0, 1].
+
+    ``"vessels2d"``: a 256 x 256 image of curved tubes; ``"vessels3d"``: the synthetic
+    vessel tree of :func:`load_vessel_tree` (spacing and ground truth there).
 
     Examples
     --------
@@ -45,6 +50,9 @@ def load_sample(name: str = "vessels2d") -> np.ndarray:
     """
     from PIL import Image
 
+    if name == "vessels3d":
+        with np.load(sample_path(name)) as z:
+            return z["image"].astype(np.float64) / 255.0
     with Image.open(sample_path(name)) as im:
         return np.asarray(im.convert("L"), dtype=np.float64) / 255.0
 
@@ -88,3 +96,27 @@ def synthetic_vessels_2d(shape: tuple[int, int] = (256, 256), seed: int = 0) -> 
             img = np.maximum(img, 0.25 + 0.6 * np.exp(-d2 / (2 * w**2)))
     img += rng.normal(0, 0.04, shape)
     return np.clip(img, 0, 1)
+
+
+def load_vessel_tree() -> VesselTree:
+    """The bundled 3D sample: a synthetic vessel tree (64 x 96 x 96 voxels of
+    1.5 x 1 x 1 mm) with its centrelines and radii, made by :func:`synthetic_vessel_tree`
+    (``tools/make_sample_data.py``) and stored as 8-bit.
+
+    Examples
+    --------
+    >>> tree = load_vessel_tree()
+    >>> tree.image.shape, tree.spacing
+    ((64, 96, 96), (1.5, 1.0, 1.0))
+    """
+    with np.load(sample_path("vessels3d")) as z:
+        ends = np.cumsum(z["lengths"])[:-1]
+        parents = [None if p < 0 else (int(p), int(k)) for p, k in z["parents"]]
+        return VesselTree(
+            image=z["image"].astype(np.float32) / 255.0,
+            mask=np.unpackbits(z["mask"])[: z["image"].size].reshape(z["image"].shape).astype(bool),
+            spacing=tuple(float(x) for x in z["spacing"]),
+            centerlines=np.split(z["centerlines"], ends),
+            radii=np.split(z["radii"], ends),
+            parents=parents,
+        )
