@@ -9,5 +9,14 @@ guesses units.
 
 from .isotropic import IsotropicMetric
 from .riemannian import RiemannianMetric, selling_decomposition
+from .vesselness import RADIUS_FACTOR, Vesselness, vesselness, vesselness_filter
 
-__all__ = ["IsotropicMetric", "RiemannianMetric", "selling_decomposition"]
+__all__ = [
+    "RADIUS_FACTOR",
+    "IsotropicMetric",
+    "RiemannianMetric",
+    "Vesselness",
+    "selling_decomposition",
+    "vesselness",
+    "vesselness_filter",
+]

@@ -1,0 +1,161 @@
+"""Spacing-aware Gaussian derivatives and the argument checks of the image metrics (internal).
+
+Every scale (``sigma``) is in physical units and becomes ``sigma / spacing[i]`` samples along
+axis ``i``, so anisotropic voxels are honoured. Derivatives are physical: a first derivative
+along axis ``i`` is divided by ``spacing[i]``. Filtering uses :func:`scipy.ndimage.gaussian_filter`
+with ``mode="reflect"`` (half-sample symmetric, as scikit-image's ``hessian_matrix``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterator, Sequence
+
+import numpy as np
+from scipy import ndimage as ndi
+
+from .._validate import as_spacing
+
+__all__ = [
+    "as_image",
+    "as_positive",
+    "as_scales",
+    "check_progress",
+    "gaussian_gradient",
+    "gaussian_hessian",
+    "gaussian_smooth",
+    "rescale01",
+    "sym_eigvalsh",
+]
+
+_MODE = "reflect"
+_TRUNCATE = 5.0
+
+
+def _first_index(bad: np.ndarray) -> tuple[int, ...]:
+    return tuple(int(i) for i in np.unravel_index(int(np.flatnonzero(bad)[0]), bad.shape))
+
+
+def as_image(
+    image: object, spacing: object, *, name: str = "image", ndims: Sequence[int] = (2, 3), dtype: type = np.float64
+) -> tuple[np.ndarray, tuple[float, ...]]:
+    """A finite real 2-D or 3-D array (booleans become 0/1) and its spacing tuple."""
+    try:
+        arr = np.asarray(image)
+    except (TypeError, ValueError) as exc:  # ragged lists and the like
+        raise TypeError(f"{name}: cannot be converted to an array ({exc})") from None
+    if arr.dtype == bool:
+        arr = arr.astype(dtype)
+    if arr.dtype == object or not (np.issubdtype(arr.dtype, np.integer) or np.issubdtype(arr.dtype, np.floating)):
+        raise TypeError(f"{name}: expected a real numeric array, got dtype {arr.dtype}")
+    if arr.ndim not in ndims:
+        want = " or ".join(f"{d}-D" for d in ndims)
+        raise ValueError(f"{name}: expected a {want} array, got {arr.ndim} dimension(s) (shape {arr.shape})")
+    if arr.size == 0:
+        raise ValueError(f"{name}: the array is empty (shape {arr.shape})")
+    arr = np.ascontiguousarray(arr, dtype=dtype)
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        nan = np.isnan(arr)
+        what, mask = ("NaN", nan) if nan.any() else ("infinite", bad)
+        raise ValueError(f"{name}: contains {int(mask.sum())} {what} value(s), the first at index {_first_index(mask)}")
+    return arr, as_spacing(spacing, arr.ndim)
+
+
+def as_positive(name: str, value: object, *, allow_zero: bool = False) -> float:
+    """A finite float ``> 0`` (or ``>= 0``)."""
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise TypeError(f"{name}: expected a number, got {type(value).__name__}")
+    v = float(value)
+    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
+        raise ValueError(f"{name}: must be finite and {'>= 0' if allow_zero else '> 0'}, got {value!r}")
+    return v
+
+
+def as_scales(name: str, sigmas: object) -> np.ndarray:
+    """Sorted, distinct, finite positive scales (a scalar is one scale)."""
+    try:
+        arr = np.atleast_1d(np.asarray(sigmas, dtype=np.float64))
+    except (TypeError, ValueError):
+        raise TypeError(f"{name}: expected a number or a sequence of numbers, got {type(sigmas).__name__}") from None
+    if arr.ndim != 1 or arr.size == 0:
+        raise ValueError(f"{name}: expected one or more scales, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+        raise ValueError(f"{name}: scales must be finite and > 0 (physical units), got {arr.tolist()}")
+    out = np.unique(arr)
+    if out.size != arr.size:
+        raise ValueError(f"{name}: scales must be distinct, got {arr.tolist()}")
+    return out
+
+
+def check_progress(progress: object) -> Callable[[float], None] | None:
+    if progress is None:
+        return None
+    if not callable(progress):
+        raise TypeError(f"progress: expected a callable taking the fraction done, got {type(progress).__name__}")
+    return progress  # type: ignore[return-value]
+
+
+def rescale01(image: np.ndarray) -> tuple[np.ndarray, float, float]:
+    """``(f - min) / (max - min)`` and ``(min, max)``; a constant image becomes all zeros."""
+    lo, hi = float(image.min()), float(image.max())
+    if hi > lo:
+        return (image - lo) / (hi - lo), lo, hi
+    return np.zeros_like(image), lo, hi
+
+
+def _axis_sigmas(sigma: float, spacing: Sequence[float]) -> list[float]:
+    return [sigma / h for h in spacing]
+
+
+def gaussian_smooth(image: np.ndarray, sigma: float, spacing: Sequence[float], *, dtype: type = np.float64) -> np.ndarray:
+    """``G_sigma * f`` with a physical ``sigma``."""
+    return ndi.gaussian_filter(image, _axis_sigmas(sigma, spacing), mode=_MODE, truncate=_TRUNCATE, output=dtype)
+
+
+def gaussian_gradient(image: np.ndarray, sigma: float, spacing: Sequence[float], *, dtype: type = np.float64) -> list[np.ndarray]:
+    """Physical gradient ``d(G_sigma * f)/dx_i`` per axis (Gaussian derivatives)."""
+    s = _axis_sigmas(sigma, spacing)
+    out = []
+    for i, h in enumerate(spacing):
+        order = [0] * image.ndim
+        order[i] = 1
+        g = ndi.gaussian_filter(image, s, order=order, mode=_MODE, truncate=_TRUNCATE, output=dtype)
+        g /= h
+        out.append(g)
+    return out
+
+
+def gaussian_hessian(image: np.ndarray, sigma: float, spacing: Sequence[float], *, dtype: type = np.float32) -> Iterator[tuple[int, int, np.ndarray]]:
+    """Physical Hessian entries ``(i, j, d^2(G_sigma * f)/dx_i dx_j)`` for ``i <= j``.
+
+    As scikit-image's ``hessian_matrix(..., use_gaussian_derivatives=True)``: two
+    successive first-order Gaussian derivatives at ``sigma / sqrt(2)`` each (the composite
+    is a Gaussian of scale ``sigma``); unlike a sampled second-derivative kernel this
+    annihilates constants exactly. Entries come one at a time to bound memory: one
+    first-derivative volume is held per outer axis.
+    """
+    s = [x / math.sqrt(2.0) for x in _axis_sigmas(sigma, spacing)]
+    nd = image.ndim
+    for i in range(nd):
+        order = [0] * nd
+        order[i] = 1
+        gi = ndi.gaussian_filter(image, s, order=order, mode=_MODE, truncate=_TRUNCATE, output=dtype)
+        for j in range(i, nd):
+            order = [0] * nd
+            order[j] = 1
+            hij = ndi.gaussian_filter(gi, s, order=order, mode=_MODE, truncate=_TRUNCATE, output=dtype)
+            hij /= spacing[i] * spacing[j]
+            yield i, j, hij
+        del gi
+
+
+def sym_eigvalsh(mats: np.ndarray, *, chunk: int = 1 << 18) -> np.ndarray:
+    """Ascending eigenvalues of symmetric matrices ``(..., d, d)``, in slabs of ``chunk``
+    matrices so LAPACK's temporaries stay small."""
+    d = mats.shape[-1]
+    flat = mats.reshape(-1, d, d)
+    out = np.empty(flat.shape[:2], dtype=mats.dtype)
+    for a in range(0, len(flat), chunk):
+        out[a : a + chunk] = np.linalg.eigvalsh(flat[a : a + chunk])
+    return out.reshape(mats.shape[:-1])

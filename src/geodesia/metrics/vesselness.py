@@ -1,0 +1,317 @@
+"""Multiscale Hessian vesselness (Frangi, Sato) as a filter and as a geodesic cost with radii.
+
+The Hessian at scale ``sigma`` (physical units) comes from Gaussian derivatives computed
+spacing-aware with :func:`scipy.ndimage.gaussian_filter` (``sigma / spacing`` samples per
+axis, two first-order passes at ``sigma / sqrt(2)``, as scikit-image's
+``hessian_matrix(use_gaussian_derivatives=True)``), scale-normalised by ``sigma**2``
+(Lindeberg's gamma = 2), so responses at different scales compare and the best scale
+tracks the vessel radius. Work is done one scale at a time in float32, and the
+eigen-decompositions in slabs, so memory stays at a few volumes whatever the number of
+scales.
+
+Radius calibration (``radius = c * sigma_best``): for a solid bar of half-width ``r`` in
+2-D the scale-normalised second derivative across it at the centre is
+``sigma**2 f'' = -2 t phi(t)``, ``t = r / sigma``, maximal at ``sigma = r``: ``c = 1``.
+For a solid cylinder of radius ``r`` in 3-D (disk cross-section), the two cross-section
+eigenvalues at the axis are half the Laplacian of the blurred disk,
+``sigma**2 Delta = -2 u exp(-u)``, ``u = r**2 / (2 sigma**2)``, maximal at
+``sigma = r / sqrt(2)``: ``c = sqrt(2)``. The best scale is refined between the sampled
+scales by a parabola through the three best responses on ``log(sigma)``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from ._filters import as_image, as_positive, as_scales, check_progress, gaussian_hessian
+from .isotropic import IsotropicMetric
+
+__all__ = ["RADIUS_FACTOR", "Vesselness", "vesselness", "vesselness_filter"]
+
+#: ``radius = RADIUS_FACTOR[ndim] * best sigma`` for solid bars (2-D) and cylinders (3-D).
+RADIUS_FACTOR: dict[int, float] = {2: 1.0, 3: math.sqrt(2.0)}
+
+_CHUNK = 1 << 18  # voxels per eigen-decomposition slab
+
+
+@dataclass(frozen=True)
+class Vesselness:
+    """Result of :func:`vesselness_filter`.
+
+    Attributes
+    ----------
+    response : ndarray of float32
+        Best response over the scales (Frangi: in ``[0, 1)``; Sato: scale-normalised
+        eigenvalue magnitude, image units). 0 where no scale responds.
+    scale : ndarray of float64
+        Physical scale ``sigma`` of the best response, refined between sampled scales;
+        0 where the response is 0.
+    radius : ndarray of float64
+        Estimated vessel radius in physical units, ``RADIUS_FACTOR[ndim] * scale``.
+    """
+
+    response: np.ndarray
+    scale: np.ndarray
+    radius: np.ndarray
+
+
+def _hessian_components(image: np.ndarray, sigma: float, spacing: Sequence[float]) -> list[np.ndarray]:
+    """Flattened scale-normalised Hessian entries in the order of ``np.triu_indices``."""
+    comps = []
+    for _i, _j, h in gaussian_hessian(image, sigma, spacing, dtype=np.float32):
+        h *= np.float32(sigma * sigma)
+        comps.append(h.reshape(-1))
+    return comps
+
+
+def _max_norm(comps: list[np.ndarray], nd: int) -> float:
+    """Largest Frobenius norm (``sqrt(sum lambda_i**2)``) over the grid."""
+    iu = np.triu_indices(nd)
+    sq = np.zeros(comps[0].shape, dtype=np.float64)
+    for (i, j), c in zip(zip(*iu, strict=True), comps, strict=True):
+        sq += (1.0 if i == j else 2.0) * np.square(c, dtype=np.float64)
+    return float(np.sqrt(sq.max()))
+
+
+def _response(comps: list[np.ndarray], nd: int, method: str, alpha: float, beta: float, gamma: float) -> np.ndarray:
+    """Per-voxel single-scale response of bright tubes, slab by slab."""
+    n = comps[0].size
+    out = np.empty(n, dtype=np.float32)
+    iu = np.triu_indices(nd)
+    for a in range(0, n, _CHUNK):
+        b = min(a + _CHUNK, n)
+        m = np.empty((b - a, nd, nd), dtype=np.float32)
+        for (i, j), c in zip(zip(*iu, strict=True), comps, strict=True):
+            m[:, i, j] = c[a:b]
+            m[:, j, i] = c[a:b]
+        lam = np.linalg.eigvalsh(m).astype(np.float64)
+        lam = np.take_along_axis(lam, np.argsort(np.abs(lam), axis=1), axis=1)  # |l1| <= ... <= |ld|
+        big = lam[:, 1:]  # the cross-section eigenvalues: negative inside a bright tube
+        ok = np.all(big < 0, axis=1)
+        mag = np.where(ok[:, None], -big, 1.0)
+        if method == "sato":
+            v = np.where(ok, np.prod(mag, axis=1) ** (1.0 / (nd - 1)), 0.0)
+        else:
+            s2 = np.sum(lam * lam, axis=1)
+            if nd == 2:
+                rb2 = (lam[:, 0] / mag[:, 0]) ** 2
+                plate = 1.0
+            else:
+                rb2 = lam[:, 0] ** 2 / (mag[:, 0] * mag[:, 1])
+                plate = 1.0 - np.exp(-((mag[:, 0] / mag[:, 1]) ** 2) / (2 * alpha * alpha))
+            v = plate * np.exp(-rb2 / (2 * beta * beta)) * (1.0 - np.exp(-s2 / (2 * gamma * gamma)))
+            v = np.where(ok, v, 0.0)
+        out[a:b] = v
+    return out
+
+
+def _refine(x: np.ndarray, y0: np.ndarray, y1: np.ndarray, y2: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """Vertex of the parabola through ``(x[k-1], y0), (x[k], y1), (x[k+1], y2)``, clamped to
+    ``[x[k-1], x[k+1]]``; ``x[k]`` where a neighbour is missing (NaN) or the fit is flat."""
+    out = x[k].astype(np.float64)
+    inner = (k > 0) & (k < len(x) - 1) & np.isfinite(y0) & np.isfinite(y2)
+    if not inner.any():
+        return out
+    kk = k[inner]
+    xa, xb, xc = x[kk - 1], x[kk], x[kk + 1]
+    a, b, c = y0[inner].astype(np.float64), y1[inner].astype(np.float64), y2[inner].astype(np.float64)
+    num = (xb - xa) ** 2 * (b - c) - (xb - xc) ** 2 * (b - a)
+    den = (xb - xa) * (b - c) - (xb - xc) * (b - a)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xv = np.where(den > 0, xb - 0.5 * num / den, xb)
+    out[inner] = np.clip(xv, xa, xc)
+    return out
+
+
+def vesselness_filter(
+    image: object,
+    sigmas: object,
+    *,
+    bright: bool = True,
+    spacing: object = None,
+    method: Literal["frangi", "sato"] = "frangi",
+    alpha: float = 0.5,
+    beta: float = 0.5,
+    gamma: float | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> Vesselness:
+    """Multiscale Hessian vesselness of a 2-D image or 3-D volume, with best scale and radius.
+
+    Parameters
+    ----------
+    image : array_like, 2-D or 3-D
+        Image or volume in numpy axis order; NaN or infinite values are errors.
+    sigmas : float or sequence of float
+        Scales (Gaussian standard deviations) in physical units, e.g. ``(1, 2, 4)`` mm.
+        Sampling them geometrically suits the log-scale refinement. Radii between
+        ``RADIUS_FACTOR[ndim] * min(sigmas)`` and ``... * max(sigmas)`` are measured.
+    bright : bool
+        Bright vessels on a dark background (True, e.g. CT angiography) or dark ones (False,
+        e.g. fundus photographs).
+    spacing : float or sequence of float, optional
+        Physical voxel spacing per axis (numpy order), default 1.
+    method : {"frangi", "sato"}
+        Frangi et al. (1998): with ``|l1| <= |l2| (<= |l3|)`` the scale-normalised Hessian
+        eigenvalues, ``Ra = |l2| / |l3|``, ``Rb = |l1| / sqrt(|l2 l3|)`` (2-D:
+        ``|l1| / |l2|``), ``S = sqrt(sum l_i**2)``,
+        ``V = (1 - exp(-Ra**2 / 2 alpha**2)) exp(-Rb**2 / 2 beta**2) (1 - exp(-S**2 / 2 gamma**2))``
+        (no ``Ra`` factor in 2-D), and 0 unless ``l2 (, l3) < 0`` (bright). Sato et al.
+        (1998), as scikit-image: the geometric mean of ``|l2| (, |l3|)``, 0 unless they are
+        negative (bright).
+    alpha, beta : float
+        Frangi's plate (3-D only) and blob sensitivities.
+    gamma : float, optional
+        Frangi's structuredness ``c``. Default: half the largest Hessian norm ``S`` over
+        the grid and all scales (Frangi's advice; it costs one more pass over the scales;
+        pass a value to skip it). Unlike scikit-image, which takes it from the first scale
+        of un-normalised Hessians, this is in scale-normalised units.
+    progress : callable, optional
+        Called with the fraction done after each scale (each pass).
+
+    Returns
+    -------
+    Vesselness
+        ``response`` (float32), ``scale`` and ``radius`` (physical units, float64).
+
+    Notes
+    -----
+    Internally float32, one scale at a time: peak memory is about ``(d (d + 1) / 2 + 8)``
+    float32 volumes. The radius is ``RADIUS_FACTOR[ndim] * scale``, with
+    ``RADIUS_FACTOR = {2: 1, 3: sqrt(2)}`` derived for solid bars (2-D) and solid
+    cylinders (3-D); the test suite checks it within 25 % for radii of 1.5 to 6 voxels,
+    isotropic and anisotropic spacing, sharp and slightly blurred edges. A constant image
+    gives a zero response, ``scale`` and ``radius`` everywhere.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> yy, xx = np.mgrid[:41, :41]
+    >>> img = (np.abs(xx - 20) <= 3).astype(float)          # a bright bar, radius ~3.5 px
+    >>> v = vesselness_filter(img, sigmas=[1, 2, 3, 4, 6])
+    >>> round(float(v.radius[20, 20]), 1)
+    3.5
+    >>> bool(v.response[20, 20] > 10 * v.response[20, 5])
+    True
+    """
+    img, spc = as_image(image, spacing, dtype=np.float32)
+    sig = as_scales("sigmas", sigmas)
+    if method not in ("frangi", "sato"):
+        raise ValueError(f"method: expected 'frangi' or 'sato', got {method!r}")
+    if not isinstance(bright, bool | np.bool_):
+        raise TypeError(f"bright: expected a bool, got {type(bright).__name__}")
+    a = as_positive("alpha", alpha)
+    b = as_positive("beta", beta)
+    report = check_progress(progress)
+    if not bright:
+        img = -img
+    nd = img.ndim
+    auto_gamma = gamma is None and method == "frangi"
+    passes = 2 if auto_gamma else 1
+    steps = passes * len(sig)
+    done = 0
+    if auto_gamma:
+        smax = 0.0
+        for s in sig:
+            smax = max(smax, _max_norm(_hessian_components(img, float(s), spc), nd))
+            done += 1
+            if report:
+                report(done / steps)
+        g = smax / 2 if smax > 0 else 1.0
+    else:
+        g = 1.0 if gamma is None else as_positive("gamma", gamma)
+
+    n = img.size
+    best = np.zeros(n, dtype=np.float32)
+    k_best = np.zeros(n, dtype=np.int32)
+    before = np.full(n, np.nan, dtype=np.float32)
+    after = np.full(n, np.nan, dtype=np.float32)
+    prev: np.ndarray | None = None
+    for k, s in enumerate(sig):
+        v = _response(_hessian_components(img, float(s), spc), nd, method, a, b, g)
+        if prev is not None:
+            just = k_best == k - 1
+            after[just] = v[just]
+        up = v > best
+        best[up] = v[up]
+        k_best[up] = k
+        after[up] = np.nan
+        before[up] = np.nan if prev is None else prev[up]
+        prev = v
+        done += 1
+        if report:
+            report(done / steps)
+    del prev
+    logsig = np.log(sig)
+    scale = np.exp(_refine(logsig, before, best, after, k_best))
+    scale[best <= 0] = 0.0
+    shape = img.shape
+    return Vesselness(best.reshape(shape), scale.reshape(shape), (RADIUS_FACTOR[nd] * scale).reshape(shape))
+
+
+def vesselness(
+    image: object,
+    sigmas: object,
+    *,
+    bright: bool = True,
+    spacing: object = None,
+    origin: object = None,
+    method: Literal["frangi", "sato"] = "frangi",
+    alpha: float = 0.5,
+    beta: float = 0.5,
+    gamma: float | None = None,
+    eps: float = 1e-2,
+    p: float = 1.0,
+    progress: Callable[[float], None] | None = None,
+) -> IsotropicMetric:
+    """Vessel-following cost ``W = 1 / (eps + V)**p`` with the vessel radius attached.
+
+    ``V`` is :func:`vesselness_filter`'s response divided by its maximum (so in
+    ``[0, 1]``): travel is cheapest (``W = 1 / (1 + eps)**p``) on the strongest vessel
+    and costs ``eps**-p`` in the background, a contrast of about ``(1 / eps)**p``.
+
+    Parameters
+    ----------
+    image, sigmas, bright, spacing, method, alpha, beta, gamma, progress
+        As for :func:`vesselness_filter`.
+    origin : sequence of float, optional
+        Physical position of index (0, ..., 0), carried by the metric.
+    eps : float
+        Floor added to ``V`` (> 0); it bounds the cost at ``eps**-p``.
+    p : float
+        Exponent (> 0): larger values make geodesics stick to vessels more tightly.
+
+    Returns
+    -------
+    IsotropicMetric
+        The cost on the image's grid, carrying ``spacing``, ``origin`` and ``radius``
+        (:attr:`~geodesia.metrics.IsotropicMetric.radius`, physical units, 0 where
+        ``V = 0``). A constant image gives the uniform cost ``eps**-p``.
+
+    Examples
+    --------
+    >>> import numpy as np, geodesia
+    >>> yy, xx = np.mgrid[:40, :60]
+    >>> img = np.exp(-((yy - 20 - 0.2 * (xx - 30)) ** 2) / 8.0)     # an oblique bright vessel
+    >>> metric = vesselness(img, sigmas=[1, 2, 4], spacing=0.5)
+    >>> metric.spacing, metric.radius.shape
+    ((0.5, 0.5), (40, 60))
+    >>> front = geodesia.march(metric, [[14, 0]])
+    >>> bool(front.distance[26, 59] < front.distance[6, 59])        # along beats across
+    True
+    """
+    e = as_positive("eps", eps)
+    q = as_positive("p", p)
+    v = vesselness_filter(
+        image, sigmas, bright=bright, spacing=spacing, method=method, alpha=alpha, beta=beta, gamma=gamma, progress=progress
+    )
+    r = v.response.astype(np.float64)
+    vmax = float(r.max())
+    if vmax > 0:
+        r /= vmax
+    cost = (e + r) ** -q
+    return IsotropicMetric(cost, spacing=spacing, origin=origin).with_radius(v.radius)
