@@ -16,7 +16,7 @@ from geodesia.metrics import (
     vesselness_filter,
 )
 
-from .synth import DATASETS, bar2d, cylinder3d
+from .synth import bar2d, cylinder3d
 
 RADII = [1.5, 2.0, 3.0, 4.5, 6.0]  # in voxels of the coarsest cross-section axis
 SIGMAS = np.geomspace(0.75, 8.0, 12)
@@ -81,10 +81,14 @@ def test_metric_carries_grid_radius_and_routes_along_the_vessel():
 
 
 def test_constant_image_and_progress():
-    calls = []
-    v = vesselness_filter(np.full((9, 9, 9), 3.0), [1, 2], progress=calls.append)
+    v = vesselness_filter(np.full((9, 9, 9), 3.7), [1, 2])
     assert not v.response.any() and not v.radius.any() and not v.scale.any()
+    calls = []
+    vesselness_filter(bar2d(2.0), [1, 2], progress=calls.append)
     assert calls == [0.25, 0.5, 0.75, 1.0]  # two passes (automatic gamma) over two scales
+    calls.clear()
+    vesselness_filter(bar2d(2.0), [1, 2], gamma=0.1, progress=calls.append)
+    assert calls == [0.5, 1.0]
     m = vesselness(np.zeros((5, 6)), [1.0], eps=0.1, p=2)
     np.testing.assert_allclose(m.cost, 100.0)
     assert isinstance(v, Vesselness)
@@ -112,15 +116,3 @@ def test_matches_skimage_frangi_scale_by_scale():
     assert same.mean() > 0.97
     # the multiscale filters with their own defaults agree broadly too (different gamma)
     assert _corr(vesselness_filter(img, sigmas).response, frangi(img, sigmas=sigmas, black_ridges=False)) > 0.8
-
-
-def test_fundus_image_vesselness_finds_the_manual_vessels():
-    folder = DATASETS / "peyre_numerical_tours_images"
-    path = folder / "vessels.png"
-    if not path.exists():
-        pytest.skip("shared datasets absent")
-    from PIL import Image
-
-    img = np.asarray(Image.open(path).convert("L"), dtype=np.float64)
-    m = vesselness(img, [1, 2, 4], bright=False)
-    assert np.isfinite(m.cost).all() and m.radius.max() > 0

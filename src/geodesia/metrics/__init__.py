@@ -1,12 +1,19 @@
-"""Metrics: what a front travels through.
+"""Metrics: what a front travels through, and how to build them from images and volumes.
 
 An isotropic metric is a cost ``W > 0`` with ``|grad u| = W`` (travel time is length
 weighted by W; speed is 1/W); infinite cost marks walls. A Riemannian metric is a field of SPD
 tensors ``H`` (step length ``sqrt(v^T H v)``); its stencils come from Selling's
 decomposition. Metric objects carry their :class:`~geodesia.Grid`, so nothing downstream
 guesses units.
+
+Builders (all scales in physical units, numpy axis order, spacing honoured):
+
+* :func:`intensity_cost`, :func:`gradient_cost`, :func:`background_removal_cost` (module
+  ``image``): isotropic costs from values, edges and the course's background removal;
+* :func:`vesselness`, :func:`vesselness_filter`: multiscale Frangi / Sato with radius maps;
 """
 
+from .image import background_removal_cost, gradient_cost, intensity_cost
 from .isotropic import IsotropicMetric
 from .riemannian import RiemannianMetric, selling_decomposition
 from .vesselness import RADIUS_FACTOR, Vesselness, vesselness, vesselness_filter
@@ -16,6 +23,9 @@ __all__ = [
     "IsotropicMetric",
     "RiemannianMetric",
     "Vesselness",
+    "background_removal_cost",
+    "gradient_cost",
+    "intensity_cost",
     "selling_decomposition",
     "vesselness",
     "vesselness_filter",

@@ -207,9 +207,14 @@ def vesselness_filter(
     a = as_positive("alpha", alpha)
     b = as_positive("beta", beta)
     report = check_progress(progress)
+    nd = img.ndim
+    if float(img.min()) == float(img.max()):  # no structure: skip round-off responses
+        zero = np.zeros(img.shape)
+        if report:
+            report(1.0)
+        return Vesselness(np.zeros(img.shape, dtype=np.float32), zero, zero.copy())
     if not bright:
         img = -img
-    nd = img.ndim
     auto_gamma = gamma is None and method == "frangi"
     passes = 2 if auto_gamma else 1
     steps = passes * len(sig)
