@@ -6,7 +6,12 @@ import numpy as np
 import pytest
 
 import geodesia
-from geodesia.metrics import IsotropicMetric, background_removal_cost, gradient_cost, intensity_cost
+from geodesia.metrics import (
+    IsotropicMetric,
+    background_removal_cost,
+    gradient_cost,
+    intensity_cost,
+)
 
 from .synth import bar2d
 

@@ -11,11 +11,13 @@ Builders (all scales in physical units, numpy axis order, spacing honoured):
 * :func:`intensity_cost`, :func:`gradient_cost`, :func:`background_removal_cost` (module
   ``image``): isotropic costs from values, edges and the course's background removal;
 * :func:`vesselness`, :func:`vesselness_filter`: multiscale Frangi / Sato with radius maps;
+* :func:`structure_tensor_metric`: Riemannian metrics along or across local orientation;
 """
 
 from .image import background_removal_cost, gradient_cost, intensity_cost
 from .isotropic import IsotropicMetric
 from .riemannian import RiemannianMetric, selling_decomposition
+from .structure_tensor import structure_tensor, structure_tensor_metric
 from .vesselness import RADIUS_FACTOR, Vesselness, vesselness, vesselness_filter
 
 __all__ = [
@@ -27,6 +29,8 @@ __all__ = [
     "gradient_cost",
     "intensity_cost",
     "selling_decomposition",
+    "structure_tensor",
+    "structure_tensor_metric",
     "vesselness",
     "vesselness_filter",
 ]

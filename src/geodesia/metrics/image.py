@@ -12,7 +12,13 @@ import math
 
 import numpy as np
 
-from ._filters import as_image, as_positive, gaussian_gradient, gaussian_smooth, rescale01
+from ._filters import (
+    as_image,
+    as_positive,
+    gaussian_gradient,
+    gaussian_smooth,
+    rescale01,
+)
 from .isotropic import IsotropicMetric
 
 __all__ = ["background_removal_cost", "gradient_cost", "intensity_cost"]
