@@ -12,12 +12,15 @@ Builders (all scales in physical units, numpy axis order, spacing honoured):
   ``image``): isotropic costs from values, edges and the course's background removal;
 * :func:`vesselness`, :func:`vesselness_filter`: multiscale Frangi / Sato with radius maps;
 * :func:`structure_tensor_metric`: Riemannian metrics along or across local orientation;
+* :func:`first_fundamental_form`, :func:`height_field_metric`: geodesics on parametric
+  surfaces and height maps, marched on their parameter grid;
 """
 
 from .image import background_removal_cost, gradient_cost, intensity_cost
 from .isotropic import IsotropicMetric
 from .riemannian import RiemannianMetric, selling_decomposition
 from .structure_tensor import structure_tensor, structure_tensor_metric
+from .surface import first_fundamental_form, height_field_metric
 from .vesselness import RADIUS_FACTOR, Vesselness, vesselness, vesselness_filter
 
 __all__ = [
@@ -26,7 +29,9 @@ __all__ = [
     "RiemannianMetric",
     "Vesselness",
     "background_removal_cost",
+    "first_fundamental_form",
     "gradient_cost",
+    "height_field_metric",
     "intensity_cost",
     "selling_decomposition",
     "structure_tensor",
