@@ -4,7 +4,7 @@ optional per-point radius estimate (vessel metrics) that minimal paths report.""
 from __future__ import annotations
 
 import copy
-from typing import Self, TypeVar
+from typing import TypeVar
 
 import numpy as np
 
@@ -18,7 +18,7 @@ _M = TypeVar("_M", bound="GridMetric")
 class GridMetric:
     """Base of the metrics defined on a :class:`~geodesia.Grid` (attribute ``grid``)."""
 
-    __slots__ = ("_radius", "grid")
+    __slots__ = ("grid", "_radius")
     grid: Grid
 
     @property
@@ -42,7 +42,7 @@ class GridMetric:
         ``None``. :func:`geodesia.minimal_path` samples it into :attr:`Path.radii`."""
         return getattr(self, "_radius", None)
 
-    def with_radius(self, radius: object) -> Self:
+    def with_radius(self: _M, radius: object) -> _M:
         """A copy of this metric carrying a per-point radius map (physical units).
 
         Examples

@@ -115,7 +115,7 @@ class RiemannianMetric(GridMetric):
     the same metric (several seeds, farthest-point sampling) skip that work.
     """
 
-    __slots__ = ("_stencils", "tensors")
+    __slots__ = ("tensors", "_stencils")
 
     def __init__(self, tensors: object, spacing: object = None, origin: object = None, *, max_anisotropy: float = 1e3) -> None:
         arr = _numeric("tensors", tensors).astype(np.float64)
