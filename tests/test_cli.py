@@ -55,7 +55,7 @@ def test_distance_picture_marks_unreached_black():
 
 
 @pytest.mark.parametrize(
-    "module", ["geodesia.eikonal", "geodesia.front", "geodesia.domains", "geodesia.metrics.isotropic", "geodesia.metrics.riemannian", "geodesia.metrics.vesselness", "geodesia.metrics.image", "geodesia.metrics.structure_tensor", "geodesia.metrics.surface", "geodesia.data", "geodesia.viz", "geodesia.flow"]
+    "module", ["geodesia.eikonal", "geodesia.front", "geodesia.domains", "geodesia.metrics.isotropic", "geodesia.metrics.riemannian", "geodesia.metrics.vesselness", "geodesia.metrics.image", "geodesia.metrics.structure_tensor", "geodesia.metrics.surface", "geodesia.metrics.dti", "geodesia.data", "geodesia.viz", "geodesia.flow"]
 )
 def test_docstring_examples_run(module):
     import doctest

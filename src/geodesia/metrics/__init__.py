@@ -14,8 +14,10 @@ Builders (all scales in physical units, numpy axis order, spacing honoured):
 * :func:`structure_tensor_metric`: Riemannian metrics along or across local orientation;
 * :func:`first_fundamental_form`, :func:`height_field_metric`: geodesics on parametric
   surfaces and height maps, marched on their parameter grid;
+* :func:`dti_metric`: diffusion tensors (dipy's order) to fibre-following metrics.
 """
 
+from .dti import dti_metric, tensor_matrices
 from .image import background_removal_cost, gradient_cost, intensity_cost
 from .isotropic import IsotropicMetric
 from .riemannian import RiemannianMetric, selling_decomposition
@@ -29,6 +31,7 @@ __all__ = [
     "RiemannianMetric",
     "Vesselness",
     "background_removal_cost",
+    "dti_metric",
     "first_fundamental_form",
     "gradient_cost",
     "height_field_metric",
@@ -36,6 +39,7 @@ __all__ = [
     "selling_decomposition",
     "structure_tensor",
     "structure_tensor_metric",
+    "tensor_matrices",
     "vesselness",
     "vesselness_filter",
 ]
