@@ -1,13 +1,45 @@
-"""Metrics: what a front travels through.
+"""Metrics: what a front travels through, and how to build them from images and volumes.
 
 An isotropic metric is a cost ``W > 0`` with ``|grad u| = W`` (travel time is length
 weighted by W; speed is 1/W); infinite cost marks walls. A Riemannian metric is a field of SPD
 tensors ``H`` (step length ``sqrt(v^T H v)``); its stencils come from Selling's
 decomposition. Metric objects carry their :class:`~geodesia.Grid`, so nothing downstream
 guesses units.
+
+Builders (all scales in physical units, numpy axis order, spacing honoured):
+
+* :func:`intensity_cost`, :func:`gradient_cost`, :func:`background_removal_cost` (module
+  ``image``): isotropic costs from values, edges and the course's background removal;
+* :func:`vesselness`, :func:`vesselness_filter`: multiscale Frangi / Sato with radius maps;
+* :func:`structure_tensor_metric`: Riemannian metrics along or across local orientation;
+* :func:`first_fundamental_form`, :func:`height_field_metric`: geodesics on parametric
+  surfaces and height maps, marched on their parameter grid;
+* :func:`dti_metric`: diffusion tensors (dipy's order) to fibre-following metrics.
 """
 
+from .dti import dti_metric, tensor_matrices
+from .image import background_removal_cost, gradient_cost, intensity_cost
 from .isotropic import IsotropicMetric
 from .riemannian import RiemannianMetric, selling_decomposition
+from .structure_tensor import structure_tensor, structure_tensor_metric
+from .surface import first_fundamental_form, height_field_metric
+from .vesselness import RADIUS_FACTOR, Vesselness, vesselness, vesselness_filter
 
-__all__ = ["IsotropicMetric", "RiemannianMetric", "selling_decomposition"]
+__all__ = [
+    "RADIUS_FACTOR",
+    "IsotropicMetric",
+    "RiemannianMetric",
+    "Vesselness",
+    "background_removal_cost",
+    "dti_metric",
+    "first_fundamental_form",
+    "gradient_cost",
+    "height_field_metric",
+    "intensity_cost",
+    "selling_decomposition",
+    "structure_tensor",
+    "structure_tensor_metric",
+    "tensor_matrices",
+    "vesselness",
+    "vesselness_filter",
+]
