@@ -9,6 +9,8 @@ reference being the skeleton path between them; trace with geodesia on the green
 (vesselness cost, dark vessels, cropped to the pair's box plus a margin) and score
 
 * the share of the path's samples (every pixel of length) inside the manual mask, and
+  within 2 px of it (the thin vessels of 01_dr are annotated narrower than the dark band
+  seen in the photograph, and off its centre by a few pixels in places: see the figure);
 * the path length over the reference length. The reference is the 8-connected skeleton
   path, whose staircase overestimates lengths; it is smoothed (moving average over 7
   pixels) before measuring. Both the raw and the smoothed ratios are reported.
@@ -29,6 +31,7 @@ ROOT = Path(__file__).resolve().parents[1]
 HRF = ROOT.parent / "shared" / "datasets" / "hrf_subset"
 IMAGES = ("01_h", "01_dr")
 SIGMAS = (1.5, 3.0, 5.0)
+TOLERANCE = 2.0  # px
 
 
 @dataclass
@@ -36,6 +39,7 @@ class Case:
     image: np.ndarray  # green channel in [0, 1]
     vessels: np.ndarray  # manual mask
     skeleton: np.ndarray
+    gap: np.ndarray  # distance (px) to the manual mask
 
 
 def load(name: str) -> Case:
@@ -47,7 +51,9 @@ def load(name: str) -> Case:
         green = np.asarray(im, dtype=np.float64)[..., 1] / 255.0
     with Image.open(HRF / "manual1" / f"{name}.tif") as im:
         vessels = np.asarray(im.convert("L")) > 127
-    return Case(green, vessels, skeletonize(vessels))
+    from scipy.ndimage import distance_transform_edt
+
+    return Case(green, vessels, skeletonize(vessels), distance_transform_edt(~vessels))
 
 
 def _graph(skeleton: np.ndarray):
@@ -113,20 +119,23 @@ def trace(case: Case, ref: np.ndarray, margin: int = 40):
     pts = path.points + lo
     ij = np.rint(pts).astype(int)
     inside = float(case.vessels[ij[:, 0], ij[:, 1]].mean())
+    near = float((case.gap[ij[:, 0], ij[:, 1]] <= TOLERANCE).mean())
     raw = float(np.linalg.norm(np.diff(ref, axis=0), axis=1).sum())
-    return pts, inside, path.length / raw, path.length / smooth_length(ref)
+    return pts, inside, near, path.length / raw, path.length / smooth_length(ref)
+
+
+def evaluate_image(name: str, n_pairs: int, seed: int = 0) -> np.ndarray:
+    """Per pair: share inside the mask, share within TOLERANCE, length ratios raw and smoothed."""
+    case = load(name)
+    return np.array([trace(case, ref)[1:] for ref in pairs(case, n_pairs, seed)])
 
 
 def evaluate(n_pairs: int, seed: int = 0) -> dict:
     results = {}
     for name in IMAGES:
-        case = load(name)
-        rows = []
         t0 = time.perf_counter()
-        for ref in pairs(case, n_pairs, seed):
-            _, inside, r_raw, r_smooth = trace(case, ref)
-            rows.append((inside, r_raw, r_smooth, len(ref)))
-        results[name] = (np.array(rows), time.perf_counter() - t0)
+        rows = evaluate_image(name, n_pairs, seed)
+        results[name] = (rows, time.perf_counter() - t0)
     return results
 
 
@@ -137,19 +146,22 @@ def figure(out: Path, seed: int = 0) -> None:
     import matplotlib.pyplot as plt
 
     case = load(IMAGES[0])
-    refs = pairs(case, 40, seed)
-    refs = [r for r in refs if np.all(np.abs(r - refs[0][0]) < 450)][:12]  # one neighbourhood
+    refs = pairs(case, 300, seed)
+    starts = np.array([r[0] for r in refs])
+    crowd = [(np.abs(starts - s).max(1) < 350).sum() for s in starts]
+    centre = starts[int(np.argmax(crowd))]
+    refs = [r for r in refs if np.all(np.abs(r - centre) < 400)][:15]  # one neighbourhood
     lo = np.min([r.min(0) for r in refs], axis=0) - 60
     hi = np.max([r.max(0) for r in refs], axis=0) + 60
     fig, ax = plt.subplots(1, 2, figsize=(13, 5))
     ax[0].imshow(case.image, cmap="gray")
     ax[1].imshow(case.vessels, cmap="gray")
     for ref in refs:
-        pts, inside, _, _ = trace(case, ref)
+        pts, inside, _, _, _ = trace(case, ref)
         for a in ax:
             a.plot(pts[:, 1], pts[:, 0], "-", lw=1.5, color="tab:red" if inside < 0.95 else "tab:orange")
             a.plot(pts[[0, -1], 1], pts[[0, -1], 0], "o", ms=3, color="tab:cyan")
-    for a, title in zip(ax, ["HRF 01_h, green channel, geodesia traces", "manual vessel mask"], strict=True):
+    for a, title in zip(ax, ["HRF 01_h, green channel: geodesia traces (orange: >= 95 % in the mask, red: less)", "manual vessel mask"], strict=True):
         a.set_title(title)
         a.set_xlim(lo[1], hi[1])
         a.set_ylim(hi[0], lo[0])
@@ -176,13 +188,14 @@ def main(argv=None) -> int:
         f"of the manual mask, 30-300 px apart along it; vesselness cost (sigmas {SIGMAS} px, dark vessels) on the green "
         "channel, cropped to the pair's box + 40 px.",
         "",
-        "| image | pairs | samples inside the mask: mean (min) | length / skeleton length (8-connected) | length / smoothed skeleton length: mean (min, max) | pairs within 10 % (smoothed) | time |",
-        "|---|---|---|---|---|---|---|",
+        "| image | pairs | samples inside the mask: mean (min) | within 2 px of the mask: mean (min) | length / skeleton length (8-connected) | length / smoothed skeleton length: mean (min, max) | pairs within 10 % (smoothed) | time |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for name, (rows, t) in res.items():
-        ins, raw, sm = rows[:, 0], rows[:, 1], rows[:, 2]
+        ins, near, raw, sm = rows.T
         lines.append(
-            f"| {name} | {len(rows)} | {100 * ins.mean():.1f} % ({100 * ins.min():.1f} %) | {raw.mean():.3f} "
+            f"| {name} | {len(rows)} | {100 * ins.mean():.1f} % ({100 * ins.min():.1f} %) "
+            f"| {100 * near.mean():.1f} % ({100 * near.min():.1f} %) | {raw.mean():.3f} "
             f"| {sm.mean():.3f} ({sm.min():.3f}, {sm.max():.3f}) | {int((np.abs(sm - 1) <= 0.1).sum())}/{len(rows)} | {t:.1f} s |"
         )
     Path(args.out).write_text("\n".join(lines) + "\n")
