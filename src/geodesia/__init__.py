@@ -7,7 +7,7 @@ returns a :class:`Front`; :func:`minimal_path` traces geodesics through points a
 
 from importlib.metadata import PackageNotFoundError, version
 
-from . import metrics
+from . import io, metrics
 from .domains import Grid
 from .eikonal import march
 from .flow import geodesic_flow
@@ -28,6 +28,7 @@ __all__ = [
     "RiemannianMetric",
     "State",
     "backtrack",
+    "io",
     "geodesic_flow",
     "march",
     "metrics",
