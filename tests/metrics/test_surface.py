@@ -98,3 +98,8 @@ def test_singular_and_malformed_parameterisations():
     bad[1, 2, 3] = np.nan
     with pytest.raises(ValueError, match=r"phi: contains 1 NaN value\(s\), the first at index \(2, 3, 1\)"):
         first_fundamental_form(bad)
+
+
+def test_overflowing_surface_is_reported():
+    with pytest.raises(ValueError, match="h: the metric overflows"):
+        height_field_metric(np.eye(5) * 1e300)

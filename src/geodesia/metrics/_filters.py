@@ -21,6 +21,7 @@ __all__ = [
     "as_positive",
     "as_scales",
     "check_progress",
+    "finish_cost",
     "gaussian_gradient",
     "gaussian_hessian",
     "gaussian_smooth",
@@ -53,13 +54,17 @@ def as_image(
         raise ValueError(f"{name}: expected a {want} array, got {arr.ndim} dimension(s) (shape {arr.shape})")
     if arr.size == 0:
         raise ValueError(f"{name}: the array is empty (shape {arr.shape})")
-    arr = np.ascontiguousarray(arr, dtype=dtype)
+    arr = np.ascontiguousarray(arr, dtype=np.float64)
     bad = ~np.isfinite(arr)
     if bad.any():
         nan = np.isnan(arr)
         what, mask = ("NaN", nan) if nan.any() else ("infinite", bad)
         raise ValueError(f"{name}: contains {int(mask.sum())} {what} value(s), the first at index {_first_index(mask)}")
-    return arr, as_spacing(spacing, arr.ndim)
+    if dtype == np.float32 and arr.size and float(np.abs(arr).max()) > 1e30:
+        raise ValueError(
+            f"{name}: values up to {float(np.abs(arr).max()):.3g} exceed the float32 range used internally; rescale the image"
+        )
+    return np.ascontiguousarray(arr, dtype=dtype), as_spacing(spacing, arr.ndim)
 
 
 def as_positive(name: str, value: object, *, allow_zero: bool = False) -> float:
@@ -100,8 +105,28 @@ def rescale01(image: np.ndarray) -> tuple[np.ndarray, float, float]:
     """``(f - min) / (max - min)`` and ``(min, max)``; a constant image becomes all zeros."""
     lo, hi = float(image.min()), float(image.max())
     if hi > lo:
-        return (image - lo) / (hi - lo), lo, hi
+        # halves first: no overflow when the range exceeds the largest float
+        out = (image * 0.5 - lo * 0.5) / (hi * 0.5 - lo * 0.5)
+        return np.clip(out, 0.0, 1.0, out=out), lo, hi
     return np.zeros_like(image), lo, hi
+
+
+def finish_cost(cost: np.ndarray) -> np.ndarray:
+    """Check a computed cost: ``ValueError`` where ``p`` / ``eps`` / the image's range
+    under- or overflowed it to 0 or NaN (``inf`` is a wall and allowed)."""
+    nan = np.isnan(cost)
+    if nan.any():
+        raise ValueError(
+            f"image: the cost is NaN at {int(nan.sum())} point(s), the first at index {_first_index(nan)} "
+            "(values too large for the filters: rescale the image or use normalize=True)"
+        )
+    zero = ~(cost > 0)
+    if zero.any():
+        raise ValueError(
+            f"p: the cost underflows to 0 at {int(zero.sum())} point(s), the first at index {_first_index(zero)}; "
+            "use a smaller |p| or a larger eps"
+        )
+    return cost
 
 
 def _axis_sigmas(sigma: float, spacing: Sequence[float]) -> list[float]:

@@ -15,6 +15,7 @@ import numpy as np
 from ._filters import (
     as_image,
     as_positive,
+    finish_cost,
     gaussian_gradient,
     gaussian_smooth,
     rescale01,
@@ -94,8 +95,9 @@ def intensity_cost(
     if normalize:
         f, lo, hi = rescale01(f)
         c = (c - lo) / (hi - lo) if hi > lo else 0.0
-    cost = e + np.abs(f - c) ** q
-    return IsotropicMetric(cost, spacing=spc, origin=origin)
+    with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+        cost = e + np.abs(f - c) ** q
+    return IsotropicMetric(finish_cost(cost), spacing=spc, origin=origin)
 
 
 def gradient_cost(
@@ -154,14 +156,16 @@ def gradient_cost(
     e = as_positive("eps", eps)
     if normalize:
         f, _, _ = rescale01(f)  # a constant image becomes exactly 0: no round-off gradient
-    g2 = np.zeros_like(f)
-    for g in gaussian_gradient(f, s, spc):
-        g2 += g * g
-    mag = np.sqrt(g2)
-    if normalize:
-        m = float(mag.max())
-        mag = mag / m if m > 0 else np.zeros_like(mag)
-    return IsotropicMetric((e + mag) ** q, spacing=spc, origin=origin)
+    with np.errstate(over="ignore", under="ignore", invalid="ignore", divide="ignore"):
+        g2 = np.zeros_like(f)
+        for g in gaussian_gradient(f, s, spc):
+            g2 += g * g
+        mag = np.sqrt(g2)
+        if normalize:
+            m = float(mag.max())
+            mag = mag / m if m > 0 else np.zeros_like(mag)
+        cost = (e + mag) ** q
+    return IsotropicMetric(finish_cost(cost), spacing=spc, origin=origin)
 
 
 def background_removal_cost(
@@ -223,4 +227,6 @@ def background_removal_cost(
     if normalize:
         m = float(ft.max())
         ft = ft / m if m > 0 else np.zeros_like(ft)
-    return IsotropicMetric((e + ft) ** -q, spacing=spc, origin=origin)
+    with np.errstate(over="ignore", under="ignore", invalid="ignore", divide="ignore"):
+        cost = (e + ft) ** -q
+    return IsotropicMetric(finish_cost(cost), spacing=spc, origin=origin)

@@ -27,8 +27,16 @@ def _derivatives(a: np.ndarray, spacing: tuple[float, ...], name: str) -> list[n
 
 
 def _metric(h: np.ndarray, spacing: tuple[float, ...], origin: object, max_anisotropy: float, name: str) -> RiemannianMetric:
-    det = h[..., 0, 0] * h[..., 1, 1] - h[..., 0, 1] ** 2
-    tr = h[..., 0, 0] + h[..., 1, 1]
+    with np.errstate(over="ignore", invalid="ignore"):
+        det = h[..., 0, 0] * h[..., 1, 1] - h[..., 0, 1] ** 2
+        tr = h[..., 0, 0] + h[..., 1, 1]
+        big = ~np.isfinite(det * tr * tr)
+    if big.any():
+        first = tuple(int(i) for i in np.unravel_index(int(np.flatnonzero(big)[0]), big.shape))
+        raise ValueError(
+            f"{name}: the metric overflows at {int(big.sum())} point(s), the first at index {first}; "
+            "rescale the coordinates (or heights) and the spacing together"
+        )
     singular = ~(det > 1e-12 * tr * tr)
     if singular.any():
         first = tuple(int(i) for i in np.unravel_index(int(np.flatnonzero(singular)[0]), singular.shape))
@@ -91,11 +99,12 @@ def first_fundamental_form(
     coords, _ = as_image(np.moveaxis(arr, 0, -1), None, name="phi", ndims=(3,))
     spc = as_spacing(spacing, 2)
     as_positive("max_anisotropy", max_anisotropy)
-    d0, d1 = _derivatives(coords, spc, "phi")
-    h = np.empty((*coords.shape[:2], 2, 2))
-    h[..., 0, 0] = np.einsum("...c,...c->...", d0, d0)
-    h[..., 1, 1] = np.einsum("...c,...c->...", d1, d1)
-    h[..., 0, 1] = h[..., 1, 0] = np.einsum("...c,...c->...", d0, d1)
+    with np.errstate(over="ignore", invalid="ignore"):
+        d0, d1 = _derivatives(coords, spc, "phi")
+        h = np.empty((*coords.shape[:2], 2, 2))
+        h[..., 0, 0] = np.einsum("...c,...c->...", d0, d0)
+        h[..., 1, 1] = np.einsum("...c,...c->...", d1, d1)
+        h[..., 0, 1] = h[..., 1, 0] = np.einsum("...c,...c->...", d0, d1)
     return _metric(h, spc, origin, max_anisotropy, "phi")
 
 
@@ -135,9 +144,10 @@ def height_field_metric(
     """
     z, spc = as_image(h, spacing, name="h", ndims=(2,))
     as_positive("max_anisotropy", max_anisotropy)
-    g0, g1 = _derivatives(z, spc, "h")
-    t = np.empty((*z.shape, 2, 2))
-    t[..., 0, 0] = 1.0 + g0 * g0
-    t[..., 1, 1] = 1.0 + g1 * g1
-    t[..., 0, 1] = t[..., 1, 0] = g0 * g1
+    with np.errstate(over="ignore", invalid="ignore"):
+        g0, g1 = _derivatives(z, spc, "h")
+        t = np.empty((*z.shape, 2, 2))
+        t[..., 0, 0] = 1.0 + g0 * g0
+        t[..., 1, 1] = 1.0 + g1 * g1
+        t[..., 0, 1] = t[..., 1, 0] = g0 * g1
     return _metric(t, spc, origin, max_anisotropy, "h")

@@ -28,7 +28,14 @@ from typing import Literal
 
 import numpy as np
 
-from ._filters import as_image, as_positive, as_scales, check_progress, gaussian_hessian
+from ._filters import (
+    as_image,
+    as_positive,
+    as_scales,
+    check_progress,
+    finish_cost,
+    gaussian_hessian,
+)
 from .isotropic import IsotropicMetric
 
 __all__ = ["RADIUS_FACTOR", "Vesselness", "vesselness", "vesselness_filter"]
@@ -318,5 +325,6 @@ def vesselness(
     vmax = float(r.max())
     if vmax > 0:
         r /= vmax
-    cost = (e + r) ** -q
+    with np.errstate(over="ignore", under="ignore"):
+        cost = finish_cost((e + r) ** -q)
     return IsotropicMetric(cost, spacing=spacing, origin=origin).with_radius(v.radius)
