@@ -53,3 +53,31 @@ def test_fundus_background_removal_ranks_the_manual_vessels(fundus):
     m = background_removal_cost(green, 4.0, bright=False)
     a = auc(-m.cost[fov], vessels[fov])
     assert a > 0.88, a  # measured 0.908
+
+
+def test_cta_volume_vesselness_and_march():
+    path = DATASETS / "peyre_volumes_3d" / "vessels.bin"
+    if not path.exists():
+        pytest.skip("shared datasets absent")
+    import geodesia
+    from geodesia.metrics import vesselness
+
+    raw = path.read_bytes()
+    n = np.frombuffer(raw[:6], "<u2")
+    vol = np.frombuffer(raw[6:], np.uint8).reshape(tuple(int(k) for k in n), order="F").astype(np.float32)
+    crop = vol[32:96, 32:96, 32:96]
+    calls = []
+    m = vesselness(crop, [1.0, 2.0, 3.0], bright=True, spacing=(1.0, 1.0, 1.0), progress=calls.append)
+    assert calls[-1] == 1.0 and len(calls) == 6
+    assert m.shape == crop.shape and np.isfinite(m.cost).all() and m.radius.max() > 0
+    # the strongest responses sit on voxels brighter than their surroundings (no ground
+    # truth comes with this volume)
+    from scipy import ndimage as ndi
+
+    v = 1 / m.cost - 1e-2
+    top = v > np.quantile(v, 0.999)
+    contrast = crop - ndi.gaussian_filter(crop, 4.0)
+    assert (contrast[top] > 0).mean() > 0.9
+    seed = np.unravel_index(int(np.argmax(v)), v.shape)
+    d = geodesia.march(m, [seed], max_distance=50.0).distance
+    assert np.isfinite(d).sum() > 100
