@@ -116,3 +116,19 @@ def test_matches_skimage_frangi_scale_by_scale():
     assert same.mean() > 0.97
     # the multiscale filters with their own defaults agree broadly too (different gamma)
     assert _corr(vesselness_filter(img, sigmas).response, frangi(img, sigmas=sigmas, black_ridges=False)) > 0.8
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_closed_form_eigenvalues_match_lapack(d):
+    from geodesia.metrics._filters import sym_eigvals
+
+    rng = np.random.default_rng(d)
+    a = rng.normal(size=(4000, d, d)) * np.exp(rng.uniform(-5, 5, (4000, 1, 1)))
+    a = a + np.swapaxes(a, 1, 2)
+    a[:10] = np.eye(d) * 3.0  # degenerate: one triple eigenvalue
+    a[10:20] = np.diag([1.0, 1.0, -2.0][:d])  # a double one
+    iu = np.triu_indices(d)
+    lam = sym_eigvals([a[:, i, j] for i, j in zip(*iu, strict=True)])
+    ref = np.linalg.eigvalsh(a)
+    scale = np.abs(ref).max(axis=1, keepdims=True)
+    assert (np.abs(lam - ref) / scale).max() < 1e-9

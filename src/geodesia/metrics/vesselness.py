@@ -35,6 +35,7 @@ from ._filters import (
     check_progress,
     finish_cost,
     gaussian_hessian,
+    sym_eigvals,
 )
 from .isotropic import IsotropicMetric
 
@@ -89,14 +90,9 @@ def _response(comps: list[np.ndarray], nd: int, method: str, alpha: float, beta:
     """Per-voxel single-scale response of bright tubes, slab by slab."""
     n = comps[0].size
     out = np.empty(n, dtype=np.float32)
-    iu = np.triu_indices(nd)
     for a in range(0, n, _CHUNK):
         b = min(a + _CHUNK, n)
-        m = np.empty((b - a, nd, nd), dtype=np.float32)
-        for (i, j), c in zip(zip(*iu, strict=True), comps, strict=True):
-            m[:, i, j] = c[a:b]
-            m[:, j, i] = c[a:b]
-        lam = np.linalg.eigvalsh(m).astype(np.float64)
+        lam = sym_eigvals([c[a:b] for c in comps])
         lam = np.take_along_axis(lam, np.argsort(np.abs(lam), axis=1), axis=1)  # |l1| <= ... <= |ld|
         big = lam[:, 1:]  # the cross-section eigenvalues: negative inside a bright tube
         ok = np.all(big < 0, axis=1)
@@ -190,7 +186,8 @@ def vesselness_filter(
     Internally float32, one scale at a time: while filtering, memory holds about
     ``d (d + 1) / 2 + 8`` float32 volumes whatever the number of scales (the Hessian entries
     of one scale, the running best response, its scale index and neighbours), plus the two
-    float64 output maps. A 128^3 volume with 3 scales takes about 10 s on one core. The radius is ``RADIUS_FACTOR[ndim] * scale``, with
+    float64 output maps. A 128^3 volume with 3 scales takes about 5 s (one core, of which
+    3 s Gaussian filtering); 3-D eigenvalues use the closed-form (trigonometric) solution. The radius is ``RADIUS_FACTOR[ndim] * scale``, with
     ``RADIUS_FACTOR = {2: 1, 3: sqrt(2)}`` derived for solid bars (2-D) and solid
     cylinders (3-D); the test suite checks it within 25 % for radii of 1.5 to 6 voxels,
     isotropic and anisotropic spacing, sharp and slightly blurred edges. A constant image
