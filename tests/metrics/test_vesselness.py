@@ -132,3 +132,13 @@ def test_closed_form_eigenvalues_match_lapack(d):
     ref = np.linalg.eigvalsh(a)
     scale = np.abs(ref).max(axis=1, keepdims=True)
     assert (np.abs(lam - ref) / scale).max() < 1e-9
+
+
+def test_radius_between_voxels():
+    # centreline half a voxel off the grid: the nearest voxel reads a little high
+    worst = {}
+    for r in RADII:
+        v2 = vesselness_filter(bar2d(r, offset=0.5), SIGMAS)
+        v3 = vesselness_filter(cylinder3d(r, offset=0.5), SIGMAS)
+        worst[r] = max(abs(v2.radius[7, 30:32].mean() / r - 1), abs(v3.radius[3, 20:22, 20:22].mean() / r - 1))
+    assert all(e < 0.25 for r, e in worst.items() if r >= 2) and worst[1.5] < 0.3, worst

@@ -186,12 +186,16 @@ def vesselness_filter(
     Internally float32, one scale at a time: while filtering, memory holds about
     ``d (d + 1) / 2 + 8`` float32 volumes whatever the number of scales (the Hessian entries
     of one scale, the running best response, its scale index and neighbours), plus the two
-    float64 output maps. A 128^3 volume with 3 scales takes about 5 s (one core, of which
-    3 s Gaussian filtering); 3-D eigenvalues use the closed-form (trigonometric) solution. The radius is ``RADIUS_FACTOR[ndim] * scale``, with
-    ``RADIUS_FACTOR = {2: 1, 3: sqrt(2)}`` derived for solid bars (2-D) and solid
-    cylinders (3-D); the test suite checks it within 25 % for radii of 1.5 to 6 voxels,
-    isotropic and anisotropic spacing, sharp and slightly blurred edges. A constant image
-    gives a zero response, ``scale`` and ``radius`` everywhere.
+    float64 output maps. Eigenvalues use the closed-form (trigonometric) solution. A 128^3
+    volume with 3 scales takes about 5 s on one core, 3 s of it Gaussian filtering.
+
+    The radius is ``RADIUS_FACTOR[ndim] * scale``, with ``RADIUS_FACTOR = {2: 1, 3: sqrt(2)}``
+    derived for solid bars (2-D) and solid cylinders (3-D) (see the module notes). Measured
+    on partial-volume bars and cylinders centred on a voxel, radii 1.5 to 6 voxels,
+    isotropic and anisotropic spacing, sharp or blurred by half a voxel, the error is at
+    most 7 % (1 to 3 % from 3 voxels up); a bar centred between two voxels reads up to
+    26 % high at radius 1.5 (9 % at radius 2). A constant image gives a zero response, ``scale`` and
+    ``radius`` everywhere.
 
     Examples
     --------
