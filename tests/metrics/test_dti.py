@@ -97,6 +97,8 @@ def test_dipy_fit_of_small_dwi_gives_a_marchable_metric():
     bvecs = np.loadtxt(folder / "small_64D.bvec")
     gtab = gradients.gradient_table(bvals, bvecs=bvecs.T if bvecs.shape[0] == 3 else bvecs)
     fit = dti.TensorModel(gtab).fit(data)
+    # dipy's lower-triangular order is the one documented (Dxx, Dxy, Dyy, Dxz, Dyz, Dzz)
+    np.testing.assert_allclose(tensor_matrices(fit.lower_triangular()), fit.quadratic_form, rtol=1e-12, atol=1e-18)
     mask = data[..., 0] > 0
     m = dti_metric(fit.lower_triangular(), spacing=img.header.get_zooms()[:3], mask=mask)
     assert m.shape == data.shape[:3] and m.spacing == pytest.approx(img.header.get_zooms()[:3])

@@ -135,3 +135,23 @@ def test_random_tensors_and_surfaces_work_or_raise(arr):
             continue
         ev = np.linalg.eigvalsh(m.tensors)
         assert np.all(ev > 0)
+
+
+finite_images = hnp.arrays(
+    np.float64, hnp.array_shapes(min_dims=2, max_dims=3, min_side=3, max_side=9), elements=st.floats(-100, 100)
+)
+
+
+@settings(max_examples=30, deadline=None)
+@given(img=finite_images, eps=st.floats(1e-3, 1.0), p=st.floats(0.25, 3.0), alpha=st.floats(1.0, 30.0))
+def test_valid_images_keep_the_documented_bounds(img, eps, p, alpha):
+    m = intensity_cost(img, eps=eps, p=p)
+    assert np.all(m.cost >= eps) and np.all(m.cost <= eps + 1 + 1e-12)
+    v = vesselness(img, [0.7, 1.4], eps=eps, p=p)
+    assert np.all(v.cost >= (1 + eps) ** -p * (1 - 1e-12)) and np.all(v.cost <= eps**-p * (1 + 1e-12))
+    r = v.radius
+    c = 1.0 if img.ndim == 2 else np.sqrt(2.0)
+    assert np.all((r == 0) | ((r >= c * 0.7 * (1 - 1e-9)) & (r <= c * 1.4 * (1 + 1e-9))))
+    st_m = structure_tensor_metric(img, 1.0, 1.0, alpha=alpha)
+    ev = np.linalg.eigvalsh(st_m.tensors)
+    assert np.all(ev > 0) and np.all(np.sqrt(ev[..., -1] / ev[..., 0]) <= alpha * (1 + 1e-9))
