@@ -68,7 +68,8 @@ def intensity_cost(
     Returns
     -------
     IsotropicMetric
-        A constant image gives the uniform cost ``eps`` (when ``c`` is its value).
+        With ``normalize``, a constant image (nothing to rescale) gives the uniform cost
+        ``eps``, whatever ``c``.
 
     Examples
     --------

@@ -167,7 +167,8 @@ def vesselness_filter(
         (1998), as scikit-image: the geometric mean of ``|l2| (, |l3|)``, 0 unless they are
         negative (bright).
     alpha, beta : float
-        Frangi's plate (3-D only) and blob sensitivities.
+        Frangi's plate (3-D only) and blob sensitivities (Frangi only; Sato ignores
+        ``alpha``, ``beta`` and ``gamma``).
     gamma : float, optional
         Frangi's structuredness ``c``. Default: half the largest Hessian norm ``S`` over
         the grid and all scales (Frangi's advice; it costs one more pass over the scales;
