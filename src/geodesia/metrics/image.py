@@ -15,6 +15,7 @@ import numpy as np
 from ._filters import (
     as_image,
     as_positive,
+    finish_cost,
     gaussian_gradient,
     gaussian_smooth,
     rescale01,
@@ -67,7 +68,8 @@ def intensity_cost(
     Returns
     -------
     IsotropicMetric
-        A constant image gives the uniform cost ``eps`` (when ``c`` is its value).
+        With ``normalize``, a constant image (nothing to rescale) gives the uniform cost
+        ``eps``, whatever ``c``.
 
     Examples
     --------
@@ -94,8 +96,9 @@ def intensity_cost(
     if normalize:
         f, lo, hi = rescale01(f)
         c = (c - lo) / (hi - lo) if hi > lo else 0.0
-    cost = e + np.abs(f - c) ** q
-    return IsotropicMetric(cost, spacing=spc, origin=origin)
+    with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+        cost = e + np.abs(f - c) ** q
+    return IsotropicMetric(finish_cost(cost), spacing=spc, origin=origin)
 
 
 def gradient_cost(
@@ -154,14 +157,16 @@ def gradient_cost(
     e = as_positive("eps", eps)
     if normalize:
         f, _, _ = rescale01(f)  # a constant image becomes exactly 0: no round-off gradient
-    g2 = np.zeros_like(f)
-    for g in gaussian_gradient(f, s, spc):
-        g2 += g * g
-    mag = np.sqrt(g2)
-    if normalize:
-        m = float(mag.max())
-        mag = mag / m if m > 0 else np.zeros_like(mag)
-    return IsotropicMetric((e + mag) ** q, spacing=spc, origin=origin)
+    with np.errstate(over="ignore", under="ignore", invalid="ignore", divide="ignore"):
+        g2 = np.zeros_like(f)
+        for g in gaussian_gradient(f, s, spc):
+            g2 += g * g
+        mag = np.sqrt(g2)
+        if normalize:
+            m = float(mag.max())
+            mag = mag / m if m > 0 else np.zeros_like(mag)
+        cost = (e + mag) ** q
+    return IsotropicMetric(finish_cost(cost), spacing=spc, origin=origin)
 
 
 def background_removal_cost(
@@ -223,4 +228,6 @@ def background_removal_cost(
     if normalize:
         m = float(ft.max())
         ft = ft / m if m > 0 else np.zeros_like(ft)
-    return IsotropicMetric((e + ft) ** -q, spacing=spc, origin=origin)
+    with np.errstate(over="ignore", under="ignore", invalid="ignore", divide="ignore"):
+        cost = (e + ft) ** -q
+    return IsotropicMetric(finish_cost(cost), spacing=spc, origin=origin)
