@@ -31,7 +31,7 @@
 namespace geodesia {
 
 constexpr double kSeedRadius = 2.0;  // cells
-constexpr uint8_t kWall = 3;         // geodesia.State.WALL
+constexpr uint8_t kWallState = 3;         // geodesia.State.WALL
 
 struct BacktrackInput {
     const double* u = nullptr;       // distance, C order, inf where not reached
@@ -196,7 +196,7 @@ class Backtracker {
         corners(p, [&](const std::array<int64_t, D>& c, double w) {
             if (!(w > 0)) return;
             const int64_t i = flat(c);
-            if (in_.state[i] == kWall) return;
+            if (in_.state[i] == kWallState) return;
             const double v = in_.u[i];
             if (!std::isfinite(v)) open = true;
             s += w * v;

@@ -9,7 +9,9 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
+#include "astar.hpp"
 #include "backtrack.hpp"
 
 namespace nb = nanobind;
@@ -85,6 +87,54 @@ nb::tuple backtrack(CArray<const double> u, CArray<const uint8_t> state, std::op
     return nb::make_tuple(nb::ndarray<nb::numpy, double>(data, 2, shp, owner), r.seed, r.discrete_steps);
 }
 
+// Goal-directed march for a leg; returns (distance, state, accepted, reached).
+nb::tuple march_astar(CArray<const double> cost, CArray<const double> spacing, std::optional<CArray<const uint8_t>> mask,
+                      CArray<const double> seeds, CArray<const double> seed_values, CArray<const double> goal,
+                      CArray<const int64_t> targets, double weight, int order) {
+    const int d = static_cast<int>(cost.ndim());
+    require(d >= 1 && d <= 3, "cost must be 1-, 2- or 3-dimensional");
+    require(spacing.ndim() == 1 && spacing.shape(0) == size_t(d), "spacing must have one value per axis");
+    require(seeds.ndim() == 2 && seeds.shape(1) == size_t(d) && seeds.shape(0) > 0, "seeds must have shape (n, ndim)");
+    require(seed_values.ndim() == 1 && seed_values.shape(0) == seeds.shape(0), "one seed value per seed");
+    require(goal.ndim() == 1 && goal.shape(0) == size_t(d), "goal must have ndim values");
+    require(targets.ndim() == 1, "targets must be flat indices");
+    require(std::isfinite(weight) && weight >= 0 && weight <= 1, "weight must be in [0, 1]");
+    require(order == 1 || order == 2, "order must be 1 or 2");
+    if (mask) {
+        require(mask->ndim() == cost.ndim(), "mask must have the shape of cost");
+        for (int k = 0; k < d; ++k) require(mask->shape(k) == cost.shape(k), "mask must have the shape of cost");
+    }
+    int64_t shape[3];
+    for (int k = 0; k < d; ++k) shape[k] = static_cast<int64_t>(cost.shape(k));
+    const int64_t n = static_cast<int64_t>(cost.size());
+    for (size_t t = 0; t < targets.shape(0); ++t)
+        require(targets.data()[t] >= 0 && targets.data()[t] < n, "targets index out of range");
+    geodesia::AStarInput in;
+    in.cost = cost.data();
+    in.mask = mask ? mask->data() : nullptr;
+    in.seeds = seeds.data();
+    in.seed_values = seed_values.data();
+    in.n_seeds = static_cast<int64_t>(seeds.shape(0));
+    in.goal = goal.data();
+    in.targets = targets.data();
+    in.n_targets = static_cast<int64_t>(targets.shape(0));
+    in.weight = weight;
+    in.order = order;
+    auto* dist = new double[static_cast<size_t>(n)];
+    auto* state = new uint8_t[static_cast<size_t>(n)];
+    nb::capsule own_d(dist, [](void* q) noexcept { delete[] static_cast<double*>(q); });
+    nb::capsule own_s(state, [](void* q) noexcept { delete[] static_cast<uint8_t*>(q); });
+    geodesia::AStarResult r;
+    {
+        nb::gil_scoped_release release;
+        r = geodesia::march_astar(d, shape, spacing.data(), in, dist, state);
+    }
+    std::vector<size_t> shp(static_cast<size_t>(d));
+    for (int k = 0; k < d; ++k) shp[k] = cost.shape(k);
+    return nb::make_tuple(nb::ndarray<nb::numpy, double>(dist, d, shp.data(), own_d),
+                          nb::ndarray<nb::numpy, uint8_t>(state, d, shp.data(), own_s), r.accepted, r.reached);
+}
+
 }  // namespace
 
 void bind_paths(nb::module_& m) {
@@ -92,4 +142,7 @@ void bind_paths(nb::module_& m) {
           "start"_a, "step"_a, "max_steps"_a,
           "Descend a distance map along the upwind geodesic flow; see geodesia.paths. "
           "Returns (points, seed, discrete_steps).");
+    m.def("march_astar", &march_astar, "cost"_a, "spacing"_a, "mask"_a.none(), "seeds"_a, "seed_values"_a, "goal"_a,
+          "targets"_a, "weight"_a, "order"_a,
+          "Goal-directed fast marching for a leg; see geodesia.paths. Returns (distance, state, accepted, reached).");
 }

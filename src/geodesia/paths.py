@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core
-from ._validate import as_points, cell_corners
+from ._validate import as_mask, as_points, cell_corners
 from .domains import Grid
 from .eikonal import _as_metric, march
 from .front import Front
@@ -177,6 +177,7 @@ def minimal_path(
     roi: float | str | None = None,
     snap: float = 0.0,
     step: float = 0.25,
+    heuristic: float = 0.0,
 ) -> Path:
     """The minimal path through ``points`` (start, waypoints, end) for a metric.
 
@@ -208,6 +209,13 @@ def minimal_path(
         first; 0 disables. See :func:`snap_points`.
     step : float
         Backtracking step in grid cells.
+    heuristic : float
+        Goal-directed marching for isotropic costs (A*, as in Peyre's Toolbox Fast
+        Marching): points are accepted in increasing ``u + heuristic * W_min * |x - end|``,
+        so the front grows toward the leg's end. 0 (default) is the exact fast marching;
+        values up to 1 visit fewer points at the price of distances that are only upper
+        bounds away from the optimal path (``benchmarks/RESULTS_astar.md`` measures time,
+        visited points and path deviation).
 
     Returns
     -------
@@ -237,6 +245,7 @@ def minimal_path(
     if len(pts) < 2:
         raise ValueError(f"points: a path needs at least 2 points, got {len(pts)}")
     step = _check_step(step)
+    heuristic = _check_heuristic(heuristic, m)
     if snap:
         pts = snap_points(m, pts, snap, mask=mask)
     pieces: list[np.ndarray] = []
@@ -244,7 +253,7 @@ def minimal_path(
     total = 0.0
     nd = 0
     for i in range(len(pts) - 1):
-        leg, length, steps = _leg(m, pts[i], pts[i + 1], i, order=order, mask=mask, roi=roi, step=step)
+        leg, length, steps = _leg(m, pts[i], pts[i + 1], i, order=order, mask=mask, roi=roi, step=step, heuristic=heuristic)
         pieces.append(leg if i == 0 else leg[1:])
         way.append(way[-1] + len(leg) - 1)
         total += length
@@ -304,7 +313,38 @@ def _check_step(step: object) -> float:
     return s
 
 
-def _leg(m: Metric, a: np.ndarray, b: np.ndarray, i: int, *, order, mask, roi, step) -> tuple[np.ndarray, float, int]:
+def _check_heuristic(heuristic: object, m: Metric) -> float:
+    try:
+        w = float(heuristic)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise TypeError(f"heuristic: expected a number in [0, 1], got {type(heuristic).__name__}") from None
+    if not (0 <= w <= 1):
+        raise ValueError(f"heuristic: expected a weight in [0, 1], got {heuristic!r}")
+    if w > 0 and not isinstance(m, IsotropicMetric):
+        raise ValueError("heuristic: goal-directed marching is available for isotropic costs only")
+    return w
+
+
+def _astar_front(m: IsotropicMetric, seed: np.ndarray, goal: np.ndarray, targets: np.ndarray, order: int, mask, weight: float) -> Front:
+    """Goal-directed march (C++ astar.hpp) from ``seed`` until ``targets`` are accepted."""
+    shape = m.shape
+    idx = np.ravel_multi_index(tuple(np.asarray(targets, dtype=np.int64).T), shape)
+    mask8 = as_mask(mask, shape)
+    dist, state, accepted, _ = _core.march_astar(
+        m.cost,
+        np.asarray(m.spacing, dtype=np.float64),
+        mask8,
+        np.ascontiguousarray(seed[None], dtype=np.float64),
+        np.zeros(1),
+        np.ascontiguousarray(goal, dtype=np.float64),
+        np.ascontiguousarray(idx, dtype=np.int64),
+        weight,
+        int(order),
+    )
+    return Front(dist, None, state, m, seed[None].copy(), np.zeros(1), int(order), "astar", "targets", int(accepted))
+
+
+def _leg(m: Metric, a: np.ndarray, b: np.ndarray, i: int, *, order, mask, roi, step, heuristic=0.0) -> tuple[np.ndarray, float, int]:
     """Path from a to b (index coordinates of m), its geodesic length and discrete steps."""
     shape = np.asarray(m.shape)
     if roi is None:
@@ -330,7 +370,16 @@ def _leg(m: Metric, a: np.ndarray, b: np.ndarray, i: int, *, order, mask, roi, s
         submask = None if mask is None else np.asarray(mask)[sl]
         # stop once the cells around the start are final, so the descent starts on
         # accepted values only
-        front = march(sub, [b - lo], targets=_around(a - lo, hi - lo), order=order, mask=submask)
+        around = _around(a - lo, hi - lo)
+        try:
+            if heuristic > 0:
+                front = _astar_front(sub, b - lo, a - lo, around, order, submask, heuristic)
+            else:
+                front = march(sub, [b - lo], targets=around, order=order, mask=submask)
+        except ValueError as exc:
+            if "wall" not in str(exc):
+                raise
+            raise ValueError(f"points: point {i + 1} {b.tolist()} lies in a wall (infinite cost or outside the mask)") from None
         if not math.isfinite(float(front.distance_at([a - lo])[0])):
             if full:
                 raise ValueError(
