@@ -7,6 +7,7 @@ not lower the distance, and an exact end at the seed (C++ core, ``backtrack.hpp`
 :func:`minimal_path` strings legs together: each leg is a march from the next point,
 stopped as soon as the previous point is reached, optionally cropped to a box around the
 two points (grown and redone if the path touches the box).
+Speed-ups for point-to-point work are measured in ``benchmarks/RESULTS_astar.md``.
 """
 
 from __future__ import annotations
@@ -202,8 +203,10 @@ def minimal_path(
     roi : float, "auto" or None
         Crop each leg's march to the bounding box of its two points grown by this many
         grid cells (``"auto"``: half the box's largest side, at least 16). If the path
-        touches the crop where it is not the grid's border, the margin doubles and the
-        leg is redone, so cropping never changes the result silently. ``None``: whole grid.
+        touches the crop where it is not the grid's border (the box constrained it), the
+        margin doubles and the leg is redone. A better path that leaves the box and comes
+        back far from it is not detected: use ``roi`` where the structure joins the points
+        without long detours (vessel segments between clicks). ``None``: whole grid.
     snap : float
         Move each point to the lowest-cost grid point within this radius (grid cells)
         first; 0 disables. See :func:`snap_points`.
