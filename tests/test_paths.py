@@ -190,3 +190,17 @@ def test_paths_always_end_at_the_target_and_descend(seed, roughness, order, riem
     f = geodesia.march(metric, [pts[1]], order=order)
     u = f.distance_at(p.points[:-1])  # (interpolating at the seed itself is meaningless)
     assert np.all(u[1:] <= u[0] * (1 + 1e-9))
+
+
+def test_backtrack_next_to_unreached_points_and_walls_ends_at_the_seed():
+    """ITK's path filter stalls where the gradient vanishes next to unreached values (its
+    issue #61): here the front stops at max_distance and paths start on its edge."""
+    rng = np.random.default_rng(4)
+    cost = np.exp(rng.standard_normal((60, 60)))
+    cost[20:40, 30] = np.inf
+    f = geodesia.march(cost, [[30.0, 10.0]], max_distance=40.0)
+    edge = np.argwhere(np.isfinite(f.distance) & (f.distance > 0.9 * np.nanmax(np.where(np.isfinite(f.distance), f.distance, 0))))
+    for start in edge[:: max(len(edge) // 25, 1)]:
+        p = f.geodesic(start)
+        assert p.points[-1].tolist() == [30.0, 10.0]
+        assert len(p) < 2000
