@@ -1,0 +1,311 @@
+"""Images and volumes with their physical geometry: PNG/JPEG, TIFF (ImageJ and OME
+spacing), NIfTI, NRRD, MetaImage and DICOM series.
+
+Everything is in numpy axis order: ``array[z, y, x]``, and ``spacing``, ``origin`` and
+the ``direction`` matrix in the same order. A voxel at index ``i`` lies at the physical
+point ``origin + direction @ (i * spacing)``. SimpleITK stores (x, y, z) and this module
+converts once, here. Physical space is ITK's (LPS for medical volumes: NIfTI files, which
+are RAS, are converted by ITK on reading and back on writing).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..domains import Grid
+from ._atomic import atomic_path
+
+__all__ = ["Image", "read_image", "write_image"]
+
+_ITK_SUFFIXES = (".nii", ".nii.gz", ".nrrd", ".nhdr", ".mha", ".mhd", ".dcm")
+_PIL_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".gif", ".pgm", ".ppm")
+_TIFF_SUFFIXES = (".tif", ".tiff")
+
+
+@dataclass(frozen=True, eq=False)
+class Image:
+    """An array with its physical geometry (numpy axis order).
+
+    Attributes
+    ----------
+    array : ndarray
+        Samples, ``(y, x)`` or ``(z, y, x)``; colour images keep a trailing channel axis.
+    spacing, origin : tuple of float
+        Per spatial axis.
+    direction : ndarray, shape (ndim, ndim)
+        Columns: the physical direction of each index axis (identity for plain images).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> im = Image(np.zeros((4, 5)), spacing=(2.0, 0.5))
+    >>> im.to_physical([[1, 2]]).tolist()
+    [[2.0, 1.0]]
+    """
+
+    array: np.ndarray
+    spacing: tuple[float, ...] = ()
+    origin: tuple[float, ...] = ()
+    direction: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+
+    def __post_init__(self) -> None:
+        arr = np.asarray(self.array)
+        nd = _spatial_ndim(arr)
+        spacing = tuple(float(s) for s in (self.spacing or (1.0,) * nd))
+        origin = tuple(float(o) for o in (self.origin or (0.0,) * nd))
+        direction = np.eye(nd) if np.size(self.direction) == 0 else np.asarray(self.direction, dtype=float)
+        if len(spacing) != nd or not all(np.isfinite(s) and s > 0 for s in spacing):
+            raise ValueError(f"spacing: expected {nd} positive values, got {self.spacing!r}")
+        if len(origin) != nd or not all(np.isfinite(origin)):
+            raise ValueError(f"origin: expected {nd} finite values, got {self.origin!r}")
+        if direction.shape != (nd, nd) or not np.all(np.isfinite(direction)):
+            raise ValueError(f"direction: expected a finite {nd} x {nd} matrix, got shape {direction.shape}")
+        object.__setattr__(self, "array", arr)
+        object.__setattr__(self, "spacing", spacing)
+        object.__setattr__(self, "origin", origin)
+        object.__setattr__(self, "direction", direction)
+
+    @property
+    def ndim(self) -> int:
+        """Number of spatial axes."""
+        return len(self.spacing)
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Spatial shape."""
+        return self.array.shape[: self.ndim]
+
+    @property
+    def grid(self) -> Grid:
+        """The :class:`~geodesia.Grid` (shape, spacing, origin; direction not included)."""
+        return Grid(self.shape, self.spacing, self.origin)
+
+    def to_physical(self, points: object) -> np.ndarray:
+        """Index coordinates (n, ndim) -> physical points, direction included."""
+        p = np.atleast_2d(np.asarray(points, dtype=np.float64))
+        return np.asarray(self.origin) + (p * np.asarray(self.spacing)) @ self.direction.T
+
+    def to_index(self, points: object) -> np.ndarray:
+        """Physical points (n, ndim) -> index coordinates."""
+        p = np.atleast_2d(np.asarray(points, dtype=np.float64))
+        return np.linalg.solve(self.direction, (p - np.asarray(self.origin)).T).T / np.asarray(self.spacing)
+
+
+def _spatial_ndim(arr: np.ndarray) -> int:
+    if arr.ndim == 3 and arr.shape[-1] in (3, 4) and arr.dtype == np.uint8:
+        return 2  # an RGB(A) picture
+    if arr.ndim in (2, 3):
+        return arr.ndim
+    raise ValueError(f"image: expected a 2D image or a 3D volume, got an array of shape {arr.shape}")
+
+
+def _suffix(path: Path) -> str:
+    name = path.name.lower()
+    return ".nii.gz" if name.endswith(".nii.gz") else path.suffix.lower()
+
+
+def read_image(path: str | os.PathLike[str]) -> Image:
+    """Read an image or volume with its spacing, origin and direction.
+
+    Parameters
+    ----------
+    path : path-like
+        A file (``.png``, ``.jpg``, ``.tif``/``.tiff`` (ImageJ or OME spacing), ``.nii``,
+        ``.nii.gz``, ``.nrrd``, ``.mha``, ``.mhd``, ``.dcm``) or a folder holding one
+        DICOM series.
+
+    Returns
+    -------
+    Image
+
+    Raises
+    ------
+    FileNotFoundError
+        The path does not exist.
+    ValueError
+        Unknown format, a corrupt or unreadable file (the message names it), or data that
+        is neither 2D nor 3D (for example a 4D time series).
+
+    Examples
+    --------
+    >>> import numpy as np, tempfile, os
+    >>> f = os.path.join(tempfile.mkdtemp(), "v.nii.gz")
+    >>> write_image(f, np.zeros((4, 5, 6), np.float32), spacing=(3.0, 1.0, 0.5))
+    >>> read_image(f).spacing
+    (3.0, 1.0, 0.5)
+    """
+    p = Path(path)
+    if not p.exists():
+        raise FileNotFoundError(f"{p}: no such file or folder")
+    try:
+        if p.is_dir():
+            return _read_dicom_series(p)
+        suffix = _suffix(p)
+        if suffix in _TIFF_SUFFIXES:
+            return _read_tiff(p)
+        if suffix in _PIL_SUFFIXES:
+            return _read_pil(p)
+        if suffix in _ITK_SUFFIXES:
+            return _read_itk(p)
+    except (ValueError, FileNotFoundError):
+        raise
+    except Exception as exc:  # noqa: BLE001 - readers raise many types for corrupt files
+        raise ValueError(f"{p}: cannot read ({type(exc).__name__}: {str(exc).strip().splitlines()[0] if str(exc).strip() else 'corrupt file'})") from None
+    raise ValueError(f"{p}: unknown image format {suffix!r} (known: {', '.join(_PIL_SUFFIXES + _TIFF_SUFFIXES + _ITK_SUFFIXES)}, or a DICOM folder)")
+
+
+def _from_sitk(img) -> Image:
+    import SimpleITK as sitk
+
+    arr = sitk.GetArrayFromImage(img)
+    nd = img.GetDimension()
+    if nd not in (2, 3):
+        raise ValueError(f"image has {nd} dimensions; geodesia works on 2D images and 3D volumes")
+    if img.GetNumberOfComponentsPerPixel() > 1 and nd == 3:
+        raise ValueError("image: multi-component (vector) volumes are not supported")
+    d = np.asarray(img.GetDirection(), dtype=float).reshape(nd, nd)[::-1, ::-1]
+    return Image(arr, tuple(img.GetSpacing())[::-1], tuple(img.GetOrigin())[::-1], d)
+
+
+def _read_itk(p: Path) -> Image:
+    import SimpleITK as sitk
+
+    reader = sitk.ImageFileReader()
+    reader.SetFileName(str(p))
+    reader.ReadImageInformation()
+    nd = reader.GetDimension()
+    size = reader.GetSize()
+    if nd == 4 and size[3] == 1:
+        img = sitk.ReadImage(str(p))[:, :, :, 0]
+    elif nd not in (2, 3):
+        raise ValueError(f"{p}: the image has {nd} dimensions {size}; geodesia needs a 2D image or a 3D volume")
+    else:
+        img = reader.Execute()
+    return _from_sitk(img)
+
+
+def _read_dicom_series(p: Path) -> Image:
+    import SimpleITK as sitk
+
+    ids = sitk.ImageSeriesReader.GetGDCMSeriesIDs(str(p))
+    if not ids:
+        raise ValueError(f"{p}: a folder, but no DICOM series in it")
+    if len(ids) > 1:
+        raise ValueError(f"{p}: {len(ids)} DICOM series in the folder; give a folder with one")
+    reader = sitk.ImageSeriesReader()
+    reader.SetFileNames(sitk.ImageSeriesReader.GetGDCMSeriesFileNames(str(p), ids[0]))
+    return _from_sitk(reader.Execute())
+
+
+def _read_pil(p: Path) -> Image:
+    from PIL import Image as PILImage
+
+    with PILImage.open(p) as im:
+        im.load()
+        arr = np.asarray(im.convert("L") if im.mode in ("P", "LA", "I;16") else im)
+    return Image(arr)
+
+
+def _read_tiff(p: Path) -> Image:
+    import tifffile
+
+    with tifffile.TiffFile(p) as tf:
+        arr = tf.asarray()
+        spacing = _tiff_spacing(tf, arr)
+    arr = np.squeeze(arr)
+    nd = _spatial_ndim(arr)
+    if len(spacing) != nd:
+        spacing = spacing[-nd:] if len(spacing) > nd else (1.0,) * (nd - len(spacing)) + spacing
+    return Image(arr, spacing)
+
+
+def _tiff_spacing(tf, arr: np.ndarray) -> tuple[float, ...]:
+    """(z, y, x) or (y, x) spacing from OME-XML or ImageJ metadata and the resolution tags."""
+    if tf.is_ome and tf.ome_metadata:
+        got = {}
+        for axis in "XYZ":
+            m = re.search(rf'PhysicalSize{axis}="([0-9.eE+-]+)"', tf.ome_metadata)
+            if m:
+                got[axis] = float(m.group(1))
+        if got:
+            out = (got.get("Y", 1.0), got.get("X", 1.0))
+            return (got.get("Z", 1.0), *out) if np.squeeze(arr).ndim == 3 else out
+    page = tf.pages[0]
+    yx = [1.0, 1.0]
+    for k, tag in enumerate(("YResolution", "XResolution")):
+        t = page.tags.get(tag)
+        if t is not None:
+            num, den = t.value
+            if num > 0:
+                yx[k] = den / num
+    ij = tf.imagej_metadata or {}
+    if np.squeeze(arr).ndim == 3 and not (arr.ndim == 3 and arr.shape[-1] in (3, 4) and arr.dtype == np.uint8):
+        return (float(ij.get("spacing", 1.0)), yx[0], yx[1])
+    return (yx[0], yx[1])
+
+
+def write_image(
+    path: str | os.PathLike[str],
+    data: Image | np.ndarray,
+    *,
+    spacing: object = None,
+    origin: object = None,
+    direction: object = None,
+) -> None:
+    """Write an image or volume with its geometry, atomically.
+
+    ``data`` is an :class:`Image` or an array (then ``spacing``, ``origin``,
+    ``direction`` in numpy order, default identity geometry). The format follows the
+    suffix: NIfTI, NRRD, MetaImage (SimpleITK), TIFF (ImageJ hyperstack metadata: z spacing
+    and x/y resolution) or PNG (8- or 16-bit, geometry not stored).
+
+    Examples
+    --------
+    >>> import numpy as np, tempfile, os
+    >>> f = os.path.join(tempfile.mkdtemp(), "v.tif")
+    >>> write_image(f, np.zeros((3, 4, 5), np.uint16), spacing=(2.0, 0.5, 0.5))
+    >>> read_image(f).spacing
+    (2.0, 0.5, 0.5)
+    """
+    im = data if isinstance(data, Image) else Image(np.asarray(data), spacing or (), origin or (), np.zeros((0, 0)) if direction is None else direction)
+    if isinstance(data, Image) and any(v is not None for v in (spacing, origin, direction)):
+        raise ValueError("spacing/origin/direction: given with an Image, which has its own; pass one or the other")
+    p = Path(path)
+    suffix = _suffix(p)
+    if suffix in _ITK_SUFFIXES and suffix != ".dcm":
+        import SimpleITK as sitk
+
+        arr = im.array
+        if arr.dtype == bool:
+            arr = arr.astype(np.uint8)
+        img = sitk.GetImageFromArray(arr, isVector=arr.ndim > im.ndim)
+        img.SetSpacing(im.spacing[::-1])
+        img.SetOrigin(im.origin[::-1])
+        img.SetDirection(tuple(im.direction[::-1, ::-1].ravel()))
+        with atomic_path(p, suffix) as tmp:
+            sitk.WriteImage(img, str(tmp), True)
+    elif suffix in _TIFF_SUFFIXES:
+        import tifffile
+
+        arr = im.array.astype(np.uint8) if im.array.dtype == bool else im.array
+        if arr.dtype == np.float64:
+            arr = arr.astype(np.float32)  # ImageJ reads float32
+        res = (1.0 / im.spacing[-1], 1.0 / im.spacing[-2])
+        meta = {"spacing": im.spacing[0], "axes": "ZYX"} if im.ndim == 3 else {"axes": "YX"}
+        with atomic_path(p, suffix) as tmp:
+            tifffile.imwrite(tmp, arr, imagej=True, resolution=res, metadata=meta)
+    elif suffix in (".png",):
+        from PIL import Image as PILImage
+
+        arr = im.array.astype(np.uint8) * 255 if im.array.dtype == bool else im.array
+        if arr.dtype not in (np.uint8, np.uint16):
+            raise ValueError(f"{p}: PNG holds 8- or 16-bit integers, got {arr.dtype}; use .tif or .nii.gz for other data")
+        with atomic_path(p, suffix) as tmp:
+            PILImage.fromarray(arr).save(tmp, format="PNG")
+    else:
+        raise ValueError(f"{p}: cannot write format {suffix!r} (use .nii.gz, .nrrd, .mha, .tif or .png)")
