@@ -1,8 +1,9 @@
 """Domains on which metrics live.
 
 A :class:`Grid` is a Cartesian grid in numpy axis order (z, y, x): its ``shape``, the
-physical ``spacing`` between samples along each axis and the physical ``origin`` of
-index (0, ..., 0). Points are in index coordinates unless a function says *physical*.
+physical ``spacing`` between samples along each axis, the physical ``origin`` of index
+(0, ..., 0) and the ``direction`` cosines of the axes (identity unless a medical volume
+says otherwise). Points are in index coordinates unless a function says *physical*.
 """
 
 from __future__ import annotations
@@ -28,6 +29,9 @@ class Grid:
         Physical distance between neighbouring samples per axis (default 1).
     origin : sequence of float, optional
         Physical position of index (0, ..., 0) (default 0).
+    direction : (ndim, ndim) array_like, optional
+        Column k is the physical direction of index axis k (default identity): a point
+        ``i`` lies at ``origin + direction @ (i * spacing)``.
 
     Examples
     --------
@@ -41,6 +45,7 @@ class Grid:
     shape: tuple[int, ...]
     spacing: tuple[float, ...] | None = None
     origin: tuple[float, ...] | None = None
+    direction: tuple[tuple[float, ...], ...] | None = None
 
     def __post_init__(self) -> None:
         shape = tuple(int(n) for n in np.atleast_1d(self.shape))
@@ -55,6 +60,11 @@ class Grid:
             if len(origin) != len(shape) or not np.all(np.isfinite(origin)):
                 raise ValueError(f"origin: expected {len(shape)} finite values, got {self.origin!r}")
         object.__setattr__(self, "origin", origin)
+        nd = len(shape)
+        d = np.eye(nd) if self.direction is None else np.asarray(self.direction, dtype=float)
+        if d.shape != (nd, nd) or not np.all(np.isfinite(d)) or abs(np.linalg.det(d)) < 1e-12:
+            raise ValueError(f"direction: expected an invertible {nd} x {nd} matrix, got {self.direction!r}")
+        object.__setattr__(self, "direction", tuple(tuple(float(x) for x in row) for row in d))
 
     @property
     def ndim(self) -> int:
@@ -64,9 +74,10 @@ class Grid:
     def to_physical(self, points: object) -> np.ndarray:
         """Index coordinates (n, ndim) -> physical coordinates."""
         p = np.asarray(points, dtype=np.float64)
-        return np.asarray(self.origin) + p * np.asarray(self.spacing)
+        return np.asarray(self.origin) + (p * np.asarray(self.spacing)) @ np.asarray(self.direction).T
 
     def to_index(self, points: object) -> np.ndarray:
         """Physical coordinates (n, ndim) -> index coordinates."""
         p = np.asarray(points, dtype=np.float64)
-        return (p - np.asarray(self.origin)) / np.asarray(self.spacing)
+        q = (p - np.asarray(self.origin)) @ np.linalg.inv(np.asarray(self.direction)).T
+        return q / np.asarray(self.spacing)

@@ -124,6 +124,10 @@ def _isolated_point_sources(pts: np.ndarray, values: np.ndarray) -> bool:
         return False
     if len(pts) == 1:
         return True
+    if len(pts) <= 256:  # pairwise, sparing the import of scipy.spatial (~0.15 s)
+        d2 = np.sum((pts[:, None, :] - pts[None, :, :]) ** 2, axis=-1)
+        np.fill_diagonal(d2, np.inf)
+        return bool(d2.min() >= 16.0)
     from scipy.spatial import cKDTree
 
     nearest, _ = cKDTree(pts).query(pts, k=2)

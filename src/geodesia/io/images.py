@@ -55,7 +55,7 @@ class Image:
 
     def __post_init__(self) -> None:
         arr = np.asarray(self.array)
-        nd = _spatial_ndim(arr)
+        nd = len(self.spacing) if self.spacing and arr.ndim in (len(self.spacing), len(self.spacing) + 1) else _spatial_ndim(arr)
         spacing = tuple(float(s) for s in (self.spacing or (1.0,) * nd))
         origin = tuple(float(o) for o in (self.origin or (0.0,) * nd))
         direction = np.eye(nd) if np.size(self.direction) == 0 else np.asarray(self.direction, dtype=float)
@@ -82,18 +82,16 @@ class Image:
 
     @property
     def grid(self) -> Grid:
-        """The :class:`~geodesia.Grid` (shape, spacing, origin; direction not included)."""
-        return Grid(self.shape, self.spacing, self.origin)
+        """The :class:`~geodesia.Grid`: shape, spacing, origin and direction."""
+        return Grid(self.shape, self.spacing, self.origin, self.direction)
 
     def to_physical(self, points: object) -> np.ndarray:
         """Index coordinates (n, ndim) -> physical points, direction included."""
-        p = np.atleast_2d(np.asarray(points, dtype=np.float64))
-        return np.asarray(self.origin) + (p * np.asarray(self.spacing)) @ self.direction.T
+        return self.grid.to_physical(np.atleast_2d(np.asarray(points, dtype=np.float64)))
 
     def to_index(self, points: object) -> np.ndarray:
         """Physical points (n, ndim) -> index coordinates."""
-        p = np.atleast_2d(np.asarray(points, dtype=np.float64))
-        return np.linalg.solve(self.direction, (p - np.asarray(self.origin)).T).T / np.asarray(self.spacing)
+        return self.grid.to_index(np.atleast_2d(np.asarray(points, dtype=np.float64)))
 
 
 def _spatial_ndim(arr: np.ndarray) -> int:

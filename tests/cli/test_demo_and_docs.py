@@ -14,6 +14,8 @@ from geodesia import cli, data
 
 def test_demo_writes_results(tmp_path, capsys):
     assert cli.main(["demo", "-o", str(tmp_path / "out")]) == 0
+    rows = geodesia.io.read_swc(tmp_path / "out" / "trace.swc")
+    assert (rows[:, 6] == -1).sum() == 1 and len(rows) > 200  # one tree: the trunk and its branches
     d = np.load(tmp_path / "out" / "distance.npy")
     labels = np.load(tmp_path / "out" / "labels.npy")
     assert d.shape == (256, 256) and np.isfinite(d).all()
@@ -57,7 +59,7 @@ def test_distance_picture_marks_unreached_black():
 def _modules() -> list[str]:
     import pkgutil
 
-    return sorted(m.name for m in pkgutil.walk_packages(geodesia.__path__, "geodesia.") if not m.name.endswith("_core"))
+    return sorted(m.name for m in pkgutil.walk_packages(geodesia.__path__, "geodesia.") if not m.name.endswith(("_core", "__main__")))
 
 
 @pytest.mark.parametrize("module", _modules())

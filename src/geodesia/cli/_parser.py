@@ -1,0 +1,114 @@
+"""Argument parsing of the ``geodesia`` command (one sub-parser per command)."""
+
+from __future__ import annotations
+
+import argparse
+
+METRICS = ("vesselness", "intensity", "gradient", "background", "structure-tensor", "image")
+
+
+class UsageError(ValueError):
+    """Bad command-line usage (exit code 2)."""
+
+
+def _metric_options(p: argparse.ArgumentParser, default: str) -> None:
+    g = p.add_argument_group("metric")
+    g.add_argument("--metric", "--kind", dest="kind", choices=METRICS, default=default,
+                   help="how the image becomes a metric (default: %(default)s); 'image' uses the values as the cost")
+    g.add_argument("--sigmas", default="1,2,4", help="vesselness scales, physical units (default: %(default)s)")
+    g.add_argument("--sigma", type=float, default=1.0, help="gradient / background / structure-tensor scale (physical)")
+    g.add_argument("--rho", type=float, default=3.0, help="structure-tensor integration scale (physical)")
+    g.add_argument("--alpha", type=float, default=10.0, help="structure-tensor anisotropy (default: %(default)s)")
+    g.add_argument("--dark", action="store_true", help="vessels darker than the background (default: bright)")
+    g.add_argument("--target", default=None, help="intensity metric: target intensity or 'max'/'min'")
+    g.add_argument("-p", "--power", type=float, default=1.0, help="exponent p of the cost (default: %(default)s)")
+    g.add_argument("--eps", type=float, default=None, help="regularisation eps of the cost")
+
+
+def _points_options(p: argparse.ArgumentParser, name: str, what: str) -> None:
+    g = p.add_argument_group(name)
+    g.add_argument(f"--{name}", nargs="+", default=None, metavar="C0,C1[,C2]",
+                   help=f"{what}, numpy axis order (z,y,x) unless --xyz")
+    g.add_argument(f"--{name}-file", default=None, metavar="FILE",
+                   help=f"{what} from a CSV (header x,y[,z] or z,y,x, optional label) or JSON file "
+                        '({"points": [...], "space": "index"|"physical", "spacing": [...]})')
+    g.add_argument("--physical", action="store_true", help="coordinates are physical (spacing, origin, direction)")
+    g.add_argument("--xyz", action="store_true", help="command-line coordinates are in x,y,z order")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from . import batch, commands, demo
+
+    fmt = argparse.RawDescriptionHelpFormatter
+    p = argparse.ArgumentParser(
+        prog="geodesia",
+        formatter_class=fmt,
+        description="Geodesic distances, paths and segmentations of images and volumes.",
+        epilog="examples:\n"
+        "  geodesia demo\n"
+        "  geodesia trace cta.nii.gz --points 12,40,33 30,88,41 --metric vesselness --sigmas 1,2,3 -o trace.swc\n"
+        "  geodesia segment mri.nii.gz --seeds-file seeds.csv -o labels.nii.gz --max-distance 40\n"
+        "  geodesia batch 'scans/*.nii.gz' --task trace --points-from seeds/ -o out/ --workers 4",
+    )
+    p.add_argument("--debug", action="store_true", help="show tracebacks on errors")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    d = sub.add_parser("demo", help="run the main job on the bundled sample data",
+                       description="Trace vessels in the bundled 3D sample volume and segment the 2D sample image.")
+    d.add_argument("-o", "--output", default="geodesia-demo", help="output folder (default: %(default)s)")
+    d.set_defaults(run=demo.run)
+
+    m = sub.add_parser("metric", help="compute a metric (cost image) from an image", formatter_class=fmt,
+                       epilog="example:\n  geodesia metric cta.nii.gz -o cost.nii.gz --kind vesselness --sigmas 1,2,4")
+    m.add_argument("input", help="image file or DICOM folder")
+    m.add_argument("-o", "--output", required=True, help="output image (same geometry); tensors as a vector image")
+    _metric_options(m, "vesselness")
+    m.set_defaults(run=commands.metric)
+
+    dist = sub.add_parser("distance", help="geodesic distance map from seeds", formatter_class=fmt,
+                          epilog="example:\n  geodesia distance img.tif --seeds 10,20 40,80 -o distance.tif --labels labels.tif")
+    dist.add_argument("input")
+    dist.add_argument("-o", "--output", required=True, help="distance image (unreached: --unreached)")
+    dist.add_argument("--labels", default=None, help="also write geodesic Voronoi labels here")
+    dist.add_argument("--max-distance", type=float, default=None, help="stop the front at this distance")
+    dist.add_argument("--unreached", type=float, default=-1.0, help="value of unreached voxels (default: %(default)s)")
+    _points_options(dist, "seeds", "seed points")
+    _metric_options(dist, "intensity")
+    dist.set_defaults(run=commands.distance)
+
+    t = sub.add_parser("trace", help="minimal path through points", formatter_class=fmt,
+                       epilog="example:\n  geodesia trace cta.nii.gz --points 12,40,33 30,88,41 -o trace.swc")
+    t.add_argument("input")
+    t.add_argument("-o", "--output", required=True, help="trace file: .swc, .csv or .vtp")
+    t.add_argument("--roi", default="auto", help="crop margin in voxels, 'auto' or 'none' (default: %(default)s)")
+    t.add_argument("--snap", type=float, default=0.0, help="snap points to the cheapest voxel within this radius (voxels)")
+    _points_options(t, "points", "start, waypoints and end")
+    _metric_options(t, "vesselness")
+    t.set_defaults(run=commands.trace)
+
+    s = sub.add_parser("segment", help="geodesic Voronoi segmentation from labelled seeds", formatter_class=fmt,
+                       epilog="example:\n  geodesia segment mri.nii.gz --seeds-file seeds.csv -o labels.nii.gz")
+    s.add_argument("input")
+    s.add_argument("-o", "--output", required=True, help="label image (0: background / unreached)")
+    s.add_argument("--distance", default=None, help="also write the distance map here")
+    s.add_argument("--max-distance", type=float, default=None, help="voxels farther from every seed stay 0")
+    _points_options(s, "seeds", "seed points (a 'label' column sets their labels)")
+    _metric_options(s, "gradient")
+    s.set_defaults(run=commands.segment)
+
+    b = sub.add_parser("batch", help="run a task on many files in parallel (dask.distributed)", formatter_class=fmt,
+                       epilog="example:\n  geodesia batch 'scans/*.nii.gz' --task trace --points-from seeds/ -o out/ --workers 2")
+    b.add_argument("pattern", help="glob pattern of input files (quote it)")
+    b.add_argument("--task", required=True, choices=("metric", "distance", "trace", "segment"))
+    b.add_argument("-o", "--output", required=True, help="output folder (with manifest.csv and manifest.json)")
+    b.add_argument("--points-from", default=None,
+                   help="points/seeds: one file for all inputs, or a folder with <input stem>.csv/.json per input")
+    b.add_argument("--suffix", default=None, help="output suffix (default: .swc for trace, else the input's)")
+    b.add_argument("--workers", type=int, default=2, help="local workers (default: %(default)s)")
+    b.add_argument("--scheduler", default=None, help="address of an existing dask scheduler")
+    b.add_argument("--max-distance", type=float, default=None)
+    b.add_argument("--physical", action="store_true", help="points files hold physical coordinates")
+    _metric_options(b, "vesselness")
+    b.set_defaults(run=batch.run)
+    return p

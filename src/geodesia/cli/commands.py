@@ -1,0 +1,52 @@
+"""Single-file commands: argparse namespaces to :mod:`.tasks` calls, with progress bars."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ._progress import progress_bars
+from .tasks import distance_task, metric_task, segment_task, trace_task
+
+METRIC_KEYS = ("kind", "sigmas", "sigma", "rho", "alpha", "dark", "target", "power", "eps")
+
+
+def metric_options(args: argparse.Namespace) -> dict:
+    return {k: getattr(args, k) for k in METRIC_KEYS if hasattr(args, k)}
+
+
+def _spec(args: argparse.Namespace, name: str) -> dict:
+    return {"points": getattr(args, name), "file": getattr(args, f"{name}_file"), "physical": args.physical, "xyz": args.xyz}
+
+
+def _report(args: argparse.Namespace, result: dict) -> int:
+    for f in result["outputs"]:
+        print(f"geodesia {args.command}: wrote {f}")
+    return 0
+
+
+def metric(args: argparse.Namespace) -> int:
+    with progress_bars(args.quiet) as bar:
+        return _report(args, metric_task(Path(args.input), Path(args.output), metric_options(args), bar))
+
+
+def distance(args: argparse.Namespace) -> int:
+    opts = metric_options(args) | {"max_distance": args.max_distance, "unreached": args.unreached}
+    labels = None if args.labels is None else Path(args.labels)
+    with progress_bars(args.quiet) as bar:
+        return _report(args, distance_task(Path(args.input), Path(args.output), opts, _spec(args, "seeds"), labels, bar))
+
+
+def segment(args: argparse.Namespace) -> int:
+    opts = metric_options(args) | {"max_distance": args.max_distance}
+    dist = None if args.distance is None else Path(args.distance)
+    with progress_bars(args.quiet) as bar:
+        return _report(args, segment_task(Path(args.input), Path(args.output), opts, _spec(args, "seeds"), dist, bar))
+
+
+def trace(args: argparse.Namespace) -> int:
+    opts = metric_options(args) | {"roi": args.roi, "snap": args.snap}
+    with progress_bars(args.quiet) as bar:
+        r = trace_task(Path(args.input), Path(args.output), opts, _spec(args, "points"), bar)
+    print(f"geodesia trace: {r['vertices']} vertices, length {r['length']:.6g} (physical units)")
+    return _report(args, r)

@@ -1,0 +1,156 @@
+"""Inputs of the commands: images, metrics built from them, and point lists."""
+
+from __future__ import annotations
+
+import csv
+import json
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from ..io import Image, read_image
+from ._parser import UsageError
+
+__all__ = ["build_metric", "load_image", "parse_points", "read_points_file", "to_index"]
+
+
+def load_image(path: str | Path) -> Image:
+    """A 2D image or 3D volume as float64 (colour pictures averaged to grey)."""
+    im = read_image(path)
+    arr = np.asarray(im.array)
+    if arr.ndim == im.ndim + 1:
+        if arr.shape[-1] in (3, 4) and im.ndim == 2:
+            arr = arr[..., :3].mean(axis=-1)
+        else:
+            raise ValueError(f"{path}: {arr.shape[-1]}-component image; geodesia needs one value per voxel")
+    arr = arr.astype(np.float64)
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        first = tuple(int(i) for i in np.argwhere(bad)[0])
+        raise ValueError(f"{path}: {int(bad.sum())} non-finite voxel value(s), the first at {first}")
+    return Image(arr, im.spacing, im.origin, im.direction)
+
+
+def build_metric(image: Image, opts: dict, progress: Callable[[float], None] | None = None):
+    """The metric of ``opts["kind"]`` on ``image`` (its spacing and origin kept)."""
+    from .. import IsotropicMetric, metrics
+
+    kind = opts.get("kind", "vesselness")
+    a, sp, org = image.array, image.spacing, image.origin
+    eps = opts.get("eps")
+    extra = {} if eps is None else {"eps": eps}
+    p = opts.get("power", 1.0)
+    if kind == "vesselness":
+        sigmas = _floats(opts.get("sigmas", "1,2,4"), "--sigmas")
+        return metrics.vesselness(a, sigmas, bright=not opts.get("dark"), spacing=sp, origin=org, p=p, progress=progress, **extra)
+    if kind == "intensity":
+        target = opts.get("target")
+        if target not in (None, "max", "min"):
+            try:
+                target = float(target)
+            except ValueError:
+                raise UsageError(f"--target: expected a number, 'max' or 'min', got {target!r}") from None
+        if target is None:
+            target = "min" if opts.get("dark") else "max"
+        return metrics.intensity_cost(a, target, p=p, spacing=sp, origin=org, **extra)
+    if kind == "gradient":
+        return metrics.gradient_cost(a, opts.get("sigma", 1.0), p=p, spacing=sp, origin=org, **extra)
+    if kind == "background":
+        return metrics.background_removal_cost(a, opts.get("sigma", 1.0), bright=not opts.get("dark"), p=p, spacing=sp, origin=org, **extra)
+    if kind == "structure-tensor":
+        return metrics.structure_tensor_metric(a, opts.get("sigma", 1.0), opts.get("rho", 3.0), alpha=opts.get("alpha", 10.0), spacing=sp, origin=org)
+    if kind == "image":
+        return IsotropicMetric(a, sp, org)
+    raise UsageError(f"--metric: unknown kind {kind!r}")
+
+
+def _floats(text: str, name: str) -> list[float]:
+    try:
+        vals = [float(x) for x in str(text).replace(" ", "").split(",") if x]
+    except ValueError:
+        raise UsageError(f"{name}: expected comma-separated numbers, got {text!r}") from None
+    if not vals:
+        raise UsageError(f"{name}: expected at least one number")
+    return vals
+
+
+def parse_points(items: list[str], ndim: int, xyz: bool = False) -> np.ndarray:
+    """``["12,40,33", ...]`` -> (n, ndim) array in numpy order."""
+    rows = []
+    for s in items:
+        vals = _floats(s, "points")
+        if len(vals) != ndim:
+            raise UsageError(f"points: {s!r} has {len(vals)} coordinate(s); this image needs {ndim}")
+        rows.append(vals[::-1] if xyz else vals)
+    return np.asarray(rows, dtype=np.float64)
+
+
+def read_points_file(path: str | Path, ndim: int) -> tuple[np.ndarray, np.ndarray | None, dict]:
+    """Points (numpy order), optional labels and metadata ({"space", "spacing"}) of a CSV
+    or JSON points file."""
+    p = Path(path)
+    if not p.is_file():
+        raise FileNotFoundError(f"{p}: no such points file")
+    if p.suffix.lower() == ".json":
+        try:
+            doc = json.loads(p.read_text())
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"{p}: not valid JSON ({exc.msg}, line {exc.lineno})") from None
+        if isinstance(doc, list):
+            doc = {"points": doc}
+        if not isinstance(doc, dict) or "points" not in doc:
+            raise ValueError(f'{p}: expected {{"points": [[...], ...]}} or a list of points')
+        pts = np.asarray(doc["points"], dtype=np.float64)
+        if pts.ndim != 2 or pts.shape[1] != ndim:
+            raise ValueError(f"{p}: points must be a list of {ndim}-coordinate points, got shape {pts.shape}")
+        if doc.get("order") == "xyz":
+            pts = pts[:, ::-1]
+        labels = np.asarray(doc["labels"], dtype=np.int64) if "labels" in doc else None
+        meta = {k: doc[k] for k in ("space", "spacing") if k in doc}
+        return pts, labels, meta
+    with open(p, newline="", encoding="utf-8") as fh:
+        rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
+    if not rows:
+        raise ValueError(f"{p}: no points")
+    header = [h.strip().lower() for h in rows[0]]
+    axes = ["z", "y", "x"][-ndim:]
+    if set(axes) <= set(header):
+        cols = [header.index(a) for a in axes]
+        lab = header.index("label") if "label" in header else None
+        body = rows[1:]
+    else:
+        try:
+            [float(x) for x in rows[0]]
+        except ValueError:
+            raise ValueError(f"{p}: the header {rows[0]} names no {','.join(axes)} columns") from None
+        cols, lab, body = list(range(ndim)), (ndim if len(rows[0]) > ndim else None), rows
+    try:
+        pts = np.array([[float(r[c]) for c in cols] for r in body], dtype=np.float64)
+        labels = None if lab is None else np.array([int(float(r[lab])) for r in body], dtype=np.int64)
+    except (ValueError, IndexError) as exc:
+        raise ValueError(f"{p}: malformed row ({exc})") from None
+    if len(pts) == 0:
+        raise ValueError(f"{p}: no points")
+    return pts, labels, {}
+
+
+def to_index(points: np.ndarray, image: Image, physical: bool, source: str, meta: dict | None = None) -> np.ndarray:
+    """Points in index coordinates of ``image``, checked to lie inside it."""
+    meta = meta or {}
+    if "spacing" in meta:
+        sp = np.asarray(meta["spacing"], dtype=float)
+        if sp.shape != (image.ndim,) or not np.allclose(sp, image.spacing, rtol=1e-4):
+            raise ValueError(f"{source}: made for spacing {sp.tolist()}, but the image has spacing {list(image.spacing)}")
+    if meta.get("space") == "physical":
+        physical = True
+    idx = image.to_index(points) if physical else np.asarray(points, dtype=np.float64)
+    hi = np.asarray(image.shape) - 1
+    out = ~np.all((idx >= -1e-9) & (idx <= hi + 1e-9), axis=1)
+    if out.any():
+        k = int(np.flatnonzero(out)[0])
+        raise ValueError(
+            f"{source}: {int(out.sum())} point(s) outside the image of shape {image.shape}, the first "
+            f"{points[k].tolist()} ({'physical' if physical else 'index'} coordinates)"
+        )
+    return np.clip(idx, 0, hi)
