@@ -68,7 +68,7 @@ def test_cta_volume_vesselness_and_march():
     crop = vol[32:96, 32:96, 32:96]
     calls = []
     m = vesselness(crop, [1.0, 2.0, 3.0], bright=True, spacing=(1.0, 1.0, 1.0), progress=calls.append)
-    assert calls[-1] == 1.0 and len(calls) == 6
+    assert calls[-1] == 1.0 and len(calls) == 3
     assert m.shape == crop.shape and np.isfinite(m.cost).all() and m.radius.max() > 0
     # the strongest responses sit on voxels brighter than their surroundings (no ground
     # truth comes with this volume)

@@ -85,7 +85,7 @@ def test_constant_image_and_progress():
     assert not v.response.any() and not v.radius.any() and not v.scale.any()
     calls = []
     vesselness_filter(bar2d(2.0), [1, 2], progress=calls.append)
-    assert calls == [0.25, 0.5, 0.75, 1.0]  # two passes (automatic gamma) over two scales
+    assert calls == [0.5, 1.0]  # one Hessian pass per scale (automatic gamma from the kept terms)
     calls.clear()
     vesselness_filter(bar2d(2.0), [1, 2], gamma=0.1, progress=calls.append)
     assert calls == [0.5, 1.0]

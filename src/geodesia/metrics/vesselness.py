@@ -45,6 +45,7 @@ __all__ = ["RADIUS_FACTOR", "Vesselness", "vesselness", "vesselness_filter"]
 RADIUS_FACTOR: dict[int, float] = {2: 1.0, 3: math.sqrt(2.0)}
 
 _CHUNK = 1 << 18  # voxels per eigen-decomposition slab
+_KEEP_BYTES = 1 << 30  # per-scale terms kept to spare a second Hessian pass (auto gamma)
 
 
 @dataclass(frozen=True)
@@ -86,10 +87,13 @@ def _max_norm(comps: list[np.ndarray], nd: int) -> float:
     return float(np.sqrt(sq.max()))
 
 
-def _response(comps: list[np.ndarray], nd: int, method: str, alpha: float, beta: float, gamma: float) -> np.ndarray:
-    """Per-voxel single-scale response of bright tubes, slab by slab."""
+def _terms(comps: list[np.ndarray], nd: int, method: str, alpha: float, beta: float) -> tuple[np.ndarray, np.ndarray | None]:
+    """Per-voxel single-scale terms of bright tubes, slab by slab: Sato's response and
+    None, or Frangi's gamma-free factor ``A`` (0 off tubes) and ``S**2``, so that
+    ``V = A (1 - exp(-S**2 / 2 gamma**2))``."""
     n = comps[0].size
-    out = np.empty(n, dtype=np.float32)
+    first = np.empty(n, dtype=np.float32)
+    s2_out = None if method == "sato" else np.empty(n, dtype=np.float32)
     for a in range(0, n, _CHUNK):
         b = min(a + _CHUNK, n)
         lam = sym_eigvals([c[a:b] for c in comps])
@@ -98,19 +102,28 @@ def _response(comps: list[np.ndarray], nd: int, method: str, alpha: float, beta:
         ok = np.all(big < 0, axis=1)
         mag = np.where(ok[:, None], -big, 1.0)
         if method == "sato":
-            v = np.where(ok, np.prod(mag, axis=1) ** (1.0 / (nd - 1)), 0.0)
+            first[a:b] = np.where(ok, np.prod(mag, axis=1) ** (1.0 / (nd - 1)), 0.0)
+            continue
+        if nd == 2:
+            rb2 = (lam[:, 0] / mag[:, 0]) ** 2
+            plate = 1.0
         else:
-            s2 = np.sum(lam * lam, axis=1)
-            if nd == 2:
-                rb2 = (lam[:, 0] / mag[:, 0]) ** 2
-                plate = 1.0
-            else:
-                rb2 = lam[:, 0] ** 2 / (mag[:, 0] * mag[:, 1])
-                plate = 1.0 - np.exp(-((mag[:, 0] / mag[:, 1]) ** 2) / (2 * alpha * alpha))
-            v = plate * np.exp(-rb2 / (2 * beta * beta)) * (1.0 - np.exp(-s2 / (2 * gamma * gamma)))
-            v = np.where(ok, v, 0.0)
-        out[a:b] = v
-    return out
+            rb2 = lam[:, 0] ** 2 / (mag[:, 0] * mag[:, 1])
+            plate = 1.0 - np.exp(-((mag[:, 0] / mag[:, 1]) ** 2) / (2 * alpha * alpha))
+        first[a:b] = np.where(ok, plate * np.exp(-rb2 / (2 * beta * beta)), 0.0)
+        s2_out[a:b] = np.sum(lam * lam, axis=1)
+    return first, s2_out
+
+
+def _combine(first: np.ndarray, s2: np.ndarray | None, gamma: float) -> np.ndarray:
+    if s2 is None:
+        return first
+    return first * (1.0 - np.exp(-s2 / np.float32(2 * gamma * gamma)))
+
+
+def _response(comps: list[np.ndarray], nd: int, method: str, alpha: float, beta: float, gamma: float) -> np.ndarray:
+    """Per-voxel single-scale response of bright tubes."""
+    return _combine(*_terms(comps, nd, method, alpha, beta), gamma)
 
 
 def _refine(x: np.ndarray, y0: np.ndarray, y1: np.ndarray, y2: np.ndarray, k: np.ndarray) -> np.ndarray:
@@ -171,8 +184,9 @@ def vesselness_filter(
         ``alpha``, ``beta`` and ``gamma``).
     gamma : float, optional
         Frangi's structuredness ``c``. Default: half the largest Hessian norm ``S`` over
-        the grid and all scales (Frangi's advice; it costs one more pass over the scales;
-        pass a value to skip it). Unlike scikit-image, which takes it from the first scale
+        the grid and all scales (Frangi's advice). The gamma-free terms of every scale are
+        kept meanwhile (8 bytes per voxel and scale, up to 1 GiB); beyond that a second
+        pass over the scales recomputes the Hessians (pass a value to skip it). Unlike scikit-image, which takes it from the first scale
         of un-normalised Hessians, this is in scale-normalised units.
     progress : callable, optional
         Called with the fraction done after each scale (each pass).
@@ -227,19 +241,30 @@ def vesselness_filter(
     if not bright:
         img = -img
     auto_gamma = gamma is None and method == "frangi"
-    passes = 2 if auto_gamma else 1
+    # Frangi's automatic gamma needs the largest Hessian norm over all scales first. The
+    # gamma-free terms of every scale are kept (2 float32 volumes per scale) when that
+    # fits in _KEEP_BYTES, so the Hessians are computed once; otherwise a first pass over
+    # the scales finds gamma and a second one computes the responses.
+    keep = auto_gamma and 2 * 4 * img.size * len(sig) <= _KEEP_BYTES
+    passes = 2 if auto_gamma and not keep else 1
     steps = passes * len(sig)
     done = 0
+    kept: list[tuple[np.ndarray, np.ndarray | None]] = []
+    g = 1.0 if gamma is None or method == "sato" else as_positive("gamma", gamma)
     if auto_gamma:
         smax = 0.0
         for s in sig:
-            smax = max(smax, _max_norm(_hessian_components(img, float(s), spc), nd))
+            comps = _hessian_components(img, float(s), spc)
+            if keep:
+                kept.append(_terms(comps, nd, method, a, b))
+                smax = max(smax, float(np.sqrt(kept[-1][1].max())))
+            else:
+                smax = max(smax, _max_norm(comps, nd))
+            del comps
             done += 1
             if report:
                 report(done / steps)
         g = smax / 2 if smax > 0 else 1.0
-    else:
-        g = 1.0 if gamma is None else as_positive("gamma", gamma)
 
     n = img.size
     best = np.zeros(n, dtype=np.float32)
@@ -248,7 +273,11 @@ def vesselness_filter(
     after = np.full(n, np.nan, dtype=np.float32)
     prev: np.ndarray | None = None
     for k, s in enumerate(sig):
-        v = _response(_hessian_components(img, float(s), spc), nd, method, a, b, g)
+        if keep:
+            v = _combine(*kept[k], g)
+            kept[k] = (np.empty(0, np.float32), None)  # free as we go
+        else:
+            v = _response(_hessian_components(img, float(s), spc), nd, method, a, b, g)
         if prev is not None:
             just = k_best == k - 1
             after[just] = v[just]
@@ -258,9 +287,10 @@ def vesselness_filter(
         after[up] = np.nan
         before[up] = np.nan if prev is None else prev[up]
         prev = v
-        done += 1
-        if report:
-            report(done / steps)
+        if not keep:
+            done += 1
+            if report:
+                report(done / steps)
     del prev
     logsig = np.log(sig)
     scale = np.exp(_refine(logsig, before, best, after, k_best))
