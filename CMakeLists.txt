@@ -10,7 +10,7 @@ endif()
 find_package(Python 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(nanobind CONFIG REQUIRED)
 
-nanobind_add_module(_core NB_STATIC src/cpp/bindings.cpp)
+nanobind_add_module(_core NB_STATIC src/cpp/bindings.cpp src/cpp/bindings_mesh.cpp)
 target_include_directories(_core PRIVATE src/cpp)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   # -O3 without -ffast-math: the solvers rely on IEEE inf/NaN semantics.

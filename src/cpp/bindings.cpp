@@ -254,7 +254,10 @@ nb::tuple march_riemann(const Stencils& st, CArray<const double> tensors, CArray
 
 }  // namespace
 
+void bind_mesh(nb::module_& m);  // bindings_mesh.cpp
+
 NB_MODULE(_core, m) {
+    bind_mesh(m);
     m.doc() = "geodesia native core (fast marching and iterative eikonal solvers)";
     nb::class_<geodesia::Progress>(m, "Progress",
                                    "Progress of a solve running in another thread, and a way to stop it.")

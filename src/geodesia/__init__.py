@@ -7,10 +7,11 @@ returns a :class:`Front`; metrics live in :mod:`geodesia.metrics`.
 from importlib.metadata import PackageNotFoundError, version
 
 from . import metrics
-from .domains import Grid
+from .domains import Grid, TriMesh
 from .eikonal import march
 from .flow import geodesic_flow
 from .front import Front, State
+from .mesh_march import MeshFront, MeshMetric
 from .metrics import IsotropicMetric, RiemannianMetric
 
 try:
@@ -18,4 +19,4 @@ try:
 except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0+unknown"
 
-__all__ = ["Front", "Grid", "IsotropicMetric", "RiemannianMetric", "State", "geodesic_flow", "march", "metrics", "__version__"]
+__all__ = ["Front", "Grid", "IsotropicMetric", "MeshFront", "MeshMetric", "TriMesh", "RiemannianMetric", "State", "geodesic_flow", "march", "metrics", "__version__"]

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._validate import as_spacing
+from .trimesh import TriMesh  # noqa: F401  (re-exported: the mesh domain)
 
 __all__ = ["Grid"]
 

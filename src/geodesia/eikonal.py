@@ -14,7 +14,9 @@ import numpy as np
 from . import _core
 from ._validate import as_cost, as_mask, as_points, as_spacing, as_values, cell_corners
 from .front import Front
+from .mesh_march import MeshMetric, march_mesh
 from .metrics import IsotropicMetric, RiemannianMetric
+from .trimesh import TriMesh
 
 __all__ = ["march"]
 
@@ -140,7 +142,7 @@ def _target_indices(targets: object, shape: tuple[int, ...]) -> np.ndarray:
 
 
 def march(
-    metric: np.ndarray | IsotropicMetric | RiemannianMetric,
+    metric: np.ndarray | IsotropicMetric | RiemannianMetric | TriMesh | MeshMetric,
     seeds: object,
     *,
     spacing: object = None,
@@ -233,6 +235,10 @@ def march(
     >>> bool(abs(d - np.hypot(0.25, 19.75)) < 1e-9)
     True
     """
+    if isinstance(metric, TriMesh | MeshMetric):  # triangle meshes: see geodesia.mesh_march
+        return march_mesh(metric, seeds, spacing=spacing, order=order, seed_values=seed_values, labels=labels, targets=targets,
+                          max_distance=max_distance, mask=mask, factoring=factoring, method=method, tol=tol,
+                          max_sweeps=max_sweeps, bucket_width=bucket_width, progress=progress)  # fmt: skip
     m = _as_metric(metric, spacing)
     shape = m.shape
     if isinstance(m, RiemannianMetric):

@@ -1,0 +1,115 @@
+// nanobind bindings of the triangle-mesh solvers (geodesia.mesh_march validates the
+// arguments; this layer re-checks what the core relies on and releases the GIL).
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/optional.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/tuple.h>
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "mesh_march.hpp"
+
+namespace nb = nanobind;
+using namespace nb::literals;
+
+namespace {
+
+template <class T>
+using CArr = nb::ndarray<T, nb::c_contig, nb::device::cpu>;
+
+void need(bool ok, const std::string& msg) {
+    if (!ok) throw std::invalid_argument(msg);
+}
+
+geodesia::MeshTopology* build_topology(CArr<const int32_t> faces, int64_t n_vertices) {
+    need(faces.ndim() == 2 && faces.shape(1) == 3, "faces must have shape (m, 3)");
+    nb::gil_scoped_release release;
+    return new geodesia::MeshTopology(faces.data(), static_cast<int64_t>(faces.shape(0)), n_vertices);
+}
+
+// Holds a reference to its topology (keep_alive in the binding).
+geodesia::MeshGeometry* build_geometry(const geodesia::MeshTopology& topo, CArr<const double> lengths, bool unfolding) {
+    need(lengths.ndim() == 2 && lengths.shape(1) == 3 && lengths.shape(0) == static_cast<size_t>(topo.nf),
+         "lengths must have shape (m, 3), one row per face");
+    nb::gil_scoped_release release;
+    return new geodesia::MeshGeometry(topo, lengths.data(), unfolding);
+}
+
+nb::dict march_mesh(const geodesia::MeshGeometry& geo, CArr<const int32_t> seeds, CArr<const double> seed_values,
+                    CArr<const int32_t> seed_labels, CArr<const int32_t> targets, CArr<double> distance,
+                    std::optional<CArr<int32_t>> labels, CArr<uint8_t> state, double max_distance, bool factoring,
+                    double factor_offset, bool bounded, bool iterative, double tol, int64_t max_sweeps,
+                    std::optional<CArr<const double>> sweep_keys, geodesia::Progress* progress) {
+    const auto nv = static_cast<size_t>(geo.topo.nv);
+    need(distance.ndim() == 1 && distance.shape(0) == nv, "distance must have one value per vertex");
+    need(state.ndim() == 1 && state.shape(0) == nv, "state must have one value per vertex");
+    if (labels) need(labels->ndim() == 1 && labels->shape(0) == nv, "labels must have one value per vertex");
+    need(seeds.ndim() == 1 && seeds.shape(0) >= 1, "seeds must be a non-empty vertex index array");
+    need(seed_values.ndim() == 1 && seed_values.shape(0) == seeds.shape(0), "seed_values must have one value per seed");
+    need(seed_labels.ndim() == 1 && seed_labels.shape(0) == seeds.shape(0), "seed_labels must have one value per seed");
+    for (size_t s = 0; s < seeds.shape(0); ++s)
+        need(seeds.data()[s] >= 0 && static_cast<size_t>(seeds.data()[s]) < nv, "seeds index out of range");
+    need(targets.ndim() == 1, "targets must be a flat vertex index array");
+    for (size_t s = 0; s < targets.shape(0); ++s)
+        need(targets.data()[s] >= 0 && static_cast<size_t>(targets.data()[s]) < nv, "targets index out of range");
+    need(max_sweeps > 0, "max_sweeps must be > 0");
+    if (sweep_keys) need(sweep_keys->ndim() == 2 && sweep_keys->shape(0) == nv && sweep_keys->shape(1) == 8,
+                         "sweep_keys must have shape (n, 8)");
+    geodesia::MeshOptions opt;
+    opt.max_distance = max_distance;
+    opt.factoring = factoring;
+    opt.bounded = bounded;
+    opt.iterative = iterative;
+    opt.tol = tol;
+    opt.max_sweeps = max_sweeps;
+    opt.sweep_keys = sweep_keys ? sweep_keys->data() : nullptr;
+    opt.progress = progress;
+    geodesia::MeshInfo info;
+    {
+        nb::gil_scoped_release release;
+        geodesia::MeshSolver solver(geo, distance.data(), labels ? labels->data() : nullptr, state.data(), opt);
+        info = solver.run(seeds.data(), seed_values.data(), seed_labels.data(), static_cast<int64_t>(seeds.shape(0)),
+                          targets.data(), static_cast<int64_t>(targets.shape(0)), factor_offset);
+    }
+    static const char* stops[] = {"complete", "targets", "max_distance", "max_sweeps"};
+    nb::dict r;
+    r["accepted"] = info.accepted;
+    r["sweeps"] = info.sweeps;
+    r["residual"] = info.residual;
+    r["queue_peak"] = info.queue_peak;
+    r["stop"] = stops[info.stop];
+    return r;
+}
+
+}  // namespace
+
+void bind_mesh(nb::module_& m) {
+    nb::class_<geodesia::MeshTopology>(m, "MeshTopology", "Corner and edge adjacency of a triangle mesh")
+        .def_ro("n_vertices", &geodesia::MeshTopology::nv)
+        .def_ro("n_faces", &geodesia::MeshTopology::nf)
+        .def_prop_ro("nbytes", &geodesia::MeshTopology::bytes, "memory held, in bytes")
+        .def_prop_ro("opposite", [](const geodesia::MeshTopology& t) {
+            auto* buf = new int32_t[t.opp.size()];
+            std::copy(t.opp.begin(), t.opp.end(), buf);
+            nb::capsule owner(buf, [](void* p) noexcept { delete[] static_cast<int32_t*>(p); });
+            size_t shape[2] = {static_cast<size_t>(t.nf), 3};
+            return nb::ndarray<nb::numpy, int32_t>(buf, 2, shape, owner);
+        }, "corner across the edge opposite each corner (3 f + k), -1 on boundary and non-manifold edges");
+    nb::class_<geodesia::MeshGeometry>(m, "MeshGeometry", "Edge lengths of a metric on a mesh, and its obtuse-corner splits")
+        .def_prop_ro("nbytes", &geodesia::MeshGeometry::bytes, "memory held, in bytes")
+        .def_ro("n_obtuse", &geodesia::MeshGeometry::n_obtuse, "obtuse corners")
+        .def_ro("n_unsplit", &geodesia::MeshGeometry::n_unsplit, "obtuse corners left to edge updates (no split vertex)");
+    m.def("mesh_topology", &build_topology, "faces"_a, "n_vertices"_a, nb::rv_policy::take_ownership,
+          "Adjacency of a triangle mesh (faces: (m, 3) int32).");
+    m.def("mesh_geometry", &build_geometry, "topology"_a, "lengths"_a, "unfolding"_a, nb::rv_policy::take_ownership,
+          nb::keep_alive<0, 1>(), "Metric edge lengths (m, 3) and the unfolding splits of obtuse corners.");
+    m.def("march_mesh", &march_mesh, "geometry"_a, "seeds"_a, "seed_values"_a, "seed_labels"_a, "targets"_a,
+          "distance"_a, "labels"_a.none(), "state"_a, "max_distance"_a, "factoring"_a, "factor_offset"_a,
+          "bounded"_a, "iterative"_a, "tol"_a, "max_sweeps"_a, "sweep_keys"_a.none(), "progress"_a.none() = nb::none(),
+          "Eikonal solve on a triangle mesh, in place on distance/labels/state; see geodesia.march.");
+}

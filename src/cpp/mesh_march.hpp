@@ -1,0 +1,605 @@
+// Eikonal equation on triangle meshes: fast marching and the iterative (Gauss-Seidel)
+// scheme, with obtuse angles split by unfolding.
+//
+// Metric. Every face carries its own metric through its three edge lengths, measured in
+// that metric: L[3f + k] is the length of the edge opposite corner k. A face with a
+// constant inner product (an isotropic weight W, or a tensor M restricted to the face's
+// plane) is isometric to the Euclidean triangle with those side lengths, so one intrinsic
+// scheme serves unit, weighted and anisotropic surfaces. A face with an infinite length
+// is a wall.
+//
+// Local update (Peyre's course; Kimmel and Sethian 1998). At corner x of a face with
+// neighbours a, b, write e_a = a - x, e_b = b - x and G their Gram matrix. With u linear on
+// the face, u(a) - u(x) = <g, e_a> and so on, and |g| = 1 gives the quadratic
+//     (u_x 1 - U)^T G^-1 (u_x 1 - U) = 1,     U = (u_a, u_b),
+// whose larger root, with t = u_x - u_a and delta = u_b - u_a, is
+//     t = (delta (G_aa - G_ab) + sqrt(det G (|ab|^2 - delta^2))) / |ab|^2.
+// It is admissible when the characteristic comes from inside the face:
+// G^-1 (u_x 1 - U) >= 0 componentwise. Otherwise the update is the best edge update
+// min(u_a + |e_a|, u_b + |e_b|).
+//
+// Causality. The admissible update is >= max(u_a, u_b) only when the angle at x is not
+// obtuse. An obtuse corner is split (at set-up, once per metric): faces beyond the
+// opposite edge are unfolded into the plane of the corner, walking along the corner's
+// bisector, until a vertex d lands in the sub-cone where both angles (a, x, d) and
+// (d, x, b) are at most 90 degrees; the corner then updates from the two virtual acute
+// triangles (x; a, d) and (x; d, b). Vertex d is usually not a neighbour of x, so a
+// reverse list tells the march which corners to update when d is accepted. Where no such
+// vertex exists within kMaxUnfold faces (a boundary, a wall), the corner uses edge updates
+// only, which stay causal.
+//
+// Virtual sources ("factoring"). For a point source, u is locally the distance to a
+// point s of the unfolded plane, not a linear function. The factored update places s at
+// the intersection of the circles of radii u_a - v0 and u_b - v0 around a and b (on the
+// far side of ab, v0 the seed value), and returns v0 + |x - s| when the segment from s to
+// x crosses the edge ab (Novotni and Klein 2002); otherwise the linear update above. It is
+// exact on flat unfolded strips, and takes only values that share a label.
+#pragma once
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "heap.hpp"
+#include "isotropic.hpp"  // Progress, Cancelled
+#include "upwind.hpp"
+
+namespace geodesia {
+
+enum MeshState : uint8_t { kMeshFar = 0, kMeshTrial = 1, kMeshAccepted = 2, kMeshWall = 3 };
+
+// Connectivity of a triangle mesh: the corners around each vertex and, for each corner,
+// the corner across the opposite edge (-1 on a boundary or non-manifold edge).
+struct MeshTopology {
+    int32_t nv = 0, nf = 0;
+    std::vector<int32_t> F;        // 3 nf vertex indices
+    std::vector<int32_t> vstart;   // nv + 1: CSR offsets into vcorner
+    std::vector<int32_t> vcorner;  // corners 3 f + k around each vertex
+    std::vector<int32_t> opp;      // 3 nf: corner across the edge opposite each corner
+
+    MeshTopology(const int32_t* faces, int64_t n_faces, int64_t n_vertices) {
+        if (n_vertices < 1 || n_vertices >= (int64_t(1) << 31) || n_faces < 1 || 3 * n_faces >= (int64_t(1) << 31))
+            throw std::invalid_argument("mesh: 1 <= vertices < 2^31 and 1 <= faces < 2^31 / 3 are required");
+        nv = static_cast<int32_t>(n_vertices);
+        nf = static_cast<int32_t>(n_faces);
+        const int32_t nc = 3 * nf;
+        F.assign(faces, faces + nc);
+        for (int32_t c = 0; c < nc; ++c)
+            if (F[c] < 0 || F[c] >= nv)
+                throw std::invalid_argument("faces: index out of range at face " + std::to_string(c / 3));
+        vstart.assign(static_cast<size_t>(nv) + 1, 0);
+        for (int32_t c = 0; c < nc; ++c) ++vstart[F[c] + 1];
+        for (int32_t v = 0; v < nv; ++v) vstart[v + 1] += vstart[v];
+        vcorner.resize(static_cast<size_t>(nc));
+        std::vector<int32_t> fill(vstart.begin(), vstart.end() - 1);
+        for (int32_t c = 0; c < nc; ++c) vcorner[fill[F[c]]++] = c;
+        // edges keyed by (min, max) vertex; a key seen exactly twice links two corners
+        std::vector<std::pair<uint64_t, int32_t>> edges(static_cast<size_t>(nc));
+        for (int32_t c = 0; c < nc; ++c) {
+            const int32_t f = c / 3, k = c % 3;
+            const uint32_t p = static_cast<uint32_t>(F[3 * f + (k + 1) % 3]), q = static_cast<uint32_t>(F[3 * f + (k + 2) % 3]);
+            edges[c] = {(uint64_t(std::min(p, q)) << 32) | std::max(p, q), c};
+        }
+        std::sort(edges.begin(), edges.end());
+        opp.assign(static_cast<size_t>(nc), -1);
+        for (size_t i = 0; i < edges.size();) {
+            size_t j = i + 1;
+            while (j < edges.size() && edges[j].first == edges[i].first) ++j;
+            if (j - i == 2) {
+                opp[edges[i].second] = edges[i + 1].second;
+                opp[edges[i + 1].second] = edges[i].second;
+            }
+            i = j;
+        }
+    }
+    size_t bytes() const { return 4 * (F.size() + vstart.size() + vcorner.size() + opp.size()); }
+};
+
+// The metric part: edge lengths per corner, and the split of obtuse corners.
+struct MeshGeometry {
+    static constexpr int kMaxUnfold = 24;
+    struct Split {
+        int32_t d;             // virtual vertex
+        double gdd, gad, gbd;  // |xd|^2, <xa, xd>, <xb, xd> in the corner's plane
+    };
+    const MeshTopology& topo;
+    std::vector<double> L;         // 3 nf lengths (edge opposite each corner), inf: wall face
+    std::vector<int32_t> split;    // per corner: index into splits, -1 not obtuse, -2 obtuse and unsplit
+    std::vector<Split> splits;
+    std::vector<int32_t> rstart;   // nv + 1: CSR of the corners split by each vertex
+    std::vector<int32_t> rcorner;
+    std::vector<double> K;         // nv: Gaussian curvature (angle defect / (area / 3)), 0 on boundaries
+    bool unfold = true;
+    int64_t n_obtuse = 0, n_unsplit = 0;
+
+    MeshGeometry(const MeshTopology& t, const double* lengths, bool unfolding) : topo(t), unfold(unfolding) {
+        const int32_t nc = 3 * t.nf;
+        L.assign(lengths, lengths + nc);
+        for (int32_t f = 0; f < t.nf; ++f) {
+            const double l0 = L[3 * f], l1 = L[3 * f + 1], l2 = L[3 * f + 2];
+            if (std::isnan(l0) || std::isnan(l1) || std::isnan(l2) || l0 < 0 || l1 < 0 || l2 < 0)
+                throw std::invalid_argument("lengths: NaN or negative edge length at face " + std::to_string(f));
+            if (wall(f)) continue;
+            if (!(l0 < l1 + l2 && l1 < l0 + l2 && l2 < l0 + l1))
+                throw std::invalid_argument("lengths: face " + std::to_string(f) +
+                                            " is degenerate (its edge lengths violate the strict triangle inequality)");
+        }
+        curvature();
+        split.assign(static_cast<size_t>(nc), -1);
+        for (int32_t c = 0; c < nc; ++c) {
+            if (wall(c / 3)) continue;
+            double gaa, gbb, gab;
+            gram(c, gaa, gbb, gab);
+            if (gab >= 0) continue;
+            ++n_obtuse;
+            split[c] = -2;
+            if (!unfold) continue;
+            Split s;
+            if (find_split(c, gaa, gbb, gab, s)) {
+                split[c] = static_cast<int32_t>(splits.size());
+                splits.push_back(s);
+            } else {
+                ++n_unsplit;
+            }
+        }
+        rstart.assign(static_cast<size_t>(t.nv) + 1, 0);
+        for (int32_t c = 0; c < nc; ++c)
+            if (split[c] >= 0) ++rstart[splits[split[c]].d + 1];
+        for (int32_t v = 0; v < t.nv; ++v) rstart[v + 1] += rstart[v];
+        rcorner.resize(static_cast<size_t>(rstart[t.nv]));
+        std::vector<int32_t> fill(rstart.begin(), rstart.end() - 1);
+        for (int32_t c = 0; c < nc; ++c)
+            if (split[c] >= 0) rcorner[fill[splits[split[c]].d]++] = c;
+    }
+
+    bool wall(int32_t f) const { return !(L[3 * f] < kInf && L[3 * f + 1] < kInf && L[3 * f + 2] < kInf); }
+
+    // Gram matrix of e_a = a - x, e_b = b - x at corner c (a, b: the next corners).
+    void gram(int32_t c, double& gaa, double& gbb, double& gab) const {
+        const int32_t f = c / 3, k = c % 3;
+        const double la = L[3 * f + (k + 2) % 3], lb = L[3 * f + (k + 1) % 3], lab = L[c];
+        gaa = la * la;
+        gbb = lb * lb;
+        gab = 0.5 * (gaa + gbb - lab * lab);
+    }
+    size_t bytes() const {
+        return 8 * (L.size() + K.size()) + 4 * (split.size() + rstart.size() + rcorner.size()) + sizeof(Split) * splits.size();
+    }
+
+private:
+    void curvature() {
+        const MeshTopology& t = topo;
+        std::vector<double> angle(static_cast<size_t>(t.nv), 0.0), area(static_cast<size_t>(t.nv), 0.0);
+        std::vector<uint8_t> border(static_cast<size_t>(t.nv), 0);
+        for (int32_t c = 0; c < 3 * t.nf; ++c) {
+            const int32_t f = c / 3, k = c % 3, x = t.F[c];
+            if (t.opp[3 * f + (k + 1) % 3] < 0 || t.opp[3 * f + (k + 2) % 3] < 0 || wall(f)) border[x] = 1;
+            if (wall(f)) continue;
+            double gaa, gbb, gab;
+            gram(c, gaa, gbb, gab);
+            const double det = std::max(0.0, gaa * gbb - gab * gab);
+            angle[x] += std::atan2(std::sqrt(det), gab);
+            area[x] += std::sqrt(det) / 6;  // a third of the face's area
+        }
+        K.assign(static_cast<size_t>(t.nv), 0.0);
+        for (int32_t v = 0; v < t.nv; ++v)
+            if (!border[v] && area[v] > 0) K[v] = (2 * 3.141592653589793 - angle[v]) / area[v];
+    }
+
+    static double cross(const double* p, const double* q) { return p[0] * q[1] - p[1] * q[0]; }
+    static double dot(const double* p, const double* q) { return p[0] * q[0] + p[1] * q[1]; }
+
+    // Walk along the bisector of the obtuse corner c through unfolded faces.
+    bool find_split(int32_t c, double gaa, double gbb, double gab, Split& out) const {
+        const int32_t x = topo.F[c];
+        const double la = std::sqrt(gaa);
+        const double A[2] = {la, 0.0};
+        const double B[2] = {gab / la, std::sqrt(std::max(0.0, gbb - gab * gab / gaa))};
+        const double lb = std::sqrt(gbb);
+        const double r[2] = {A[0] / la + B[0] / lb, A[1] / la + B[1] / lb};  // bisector
+        const double side_a = cross(r, A);
+        int32_t f = c / 3, k = c % 3;
+        int32_t p = topo.F[3 * f + (k + 1) % 3], q = topo.F[3 * f + (k + 2) % 3];  // P on A's side
+        double P[2] = {A[0], A[1]}, Q[2] = {B[0], B[1]};
+        double lpq = L[c];  // length of edge pq in the current face's metric
+        int32_t across = topo.opp[c];
+        for (int depth = 0; depth < kMaxUnfold; ++depth) {
+            if (across < 0) return false;
+            const int32_t g = across / 3, j = across % 3;
+            if (wall(g)) return false;
+            const int32_t d = topo.F[across];
+            if (d == x) return false;
+            // lengths in face g, scaled so that the shared edge keeps its length
+            const int32_t g1 = topo.F[3 * g + (j + 1) % 3];
+            const double s = lpq / L[across];
+            double dp = L[3 * g + (j + 2) % 3] * s, dq = L[3 * g + (j + 1) % 3] * s;  // |d g1|, |d g2|
+            if (g1 != p) std::swap(dp, dq);
+            const double e[2] = {Q[0] - P[0], Q[1] - P[1]};
+            const double l = std::sqrt(dot(e, e));
+            const double t = (dp * dp - dq * dq + l * l) / (2 * l);
+            const double h = std::sqrt(std::max(0.0, dp * dp - t * t));
+            double n[2] = {-e[1] / l, e[0] / l};
+            if (dot(n, P) < 0) n[0] = -n[0], n[1] = -n[1];  // away from x (at the origin)
+            const double D[2] = {P[0] + t * e[0] / l + h * n[0], P[1] + t * e[1] / l + h * n[1]};
+            if (dot(D, A) >= 0 && dot(D, B) >= 0) {
+                out.d = d;
+                out.gdd = dot(D, D);
+                out.gad = dot(D, A);
+                out.gbd = dot(D, B);
+                return out.gdd > 0;
+            }
+            // the bisector leaves face g through edge (d, q) or (p, d)
+            const bool on_a_side = (cross(r, D) > 0) == (side_a > 0);
+            int32_t keep;  // the vertex of g that is not on the next edge
+            if (on_a_side) {
+                keep = p;
+                lpq = dq;
+                p = d;
+                P[0] = D[0], P[1] = D[1];
+            } else {
+                keep = q;
+                lpq = dp;
+                q = d;
+                Q[0] = D[0], Q[1] = D[1];
+            }
+            int32_t kk = 0;
+            while (topo.F[3 * g + kk] != keep) ++kk;
+            across = topo.opp[3 * g + kk];  // lpq: the next edge's length in this layout
+        }
+        return false;
+    }
+};
+
+struct MeshOptions {
+    double max_distance = kInf;
+    bool factoring = false;
+    bool iterative = false;
+    bool bounded = false;  // u holds a previous map: keep trial values (upper bounds) at a stop
+    double tol = 1e-12;
+    int64_t max_sweeps = 1000;
+    const double* sweep_keys = nullptr;  // (nv, 8) sort keys of the sweep orders (iterative)
+    Progress* progress = nullptr;
+};
+
+struct MeshInfo {
+    int64_t accepted = 0, sweeps = 0, queue_peak = 0;
+    double residual = 0;
+    int stop = 0;  // 0 complete, 1 targets, 2 max_distance, 3 max_sweeps
+};
+
+// One march. u (nv) holds on entry an upper bound (inf, or a previous distance map that
+// this march only lowers: farthest-point sampling), labels likewise (or null).
+class MeshSolver {
+public:
+    MeshSolver(const MeshGeometry& geo, double* u, int32_t* labels, uint8_t* state, const MeshOptions& opt)
+        : g_(geo), t_(geo.topo), u_(u), state_(state), opt_(opt) {
+        if (labels) {
+            lab_ = labels;
+        } else if (opt_.factoring) {
+            own_lab_.assign(static_cast<size_t>(t_.nv), -1);
+            lab_ = own_lab_.data();
+        }
+        if (opt_.factoring) kap_.assign(static_cast<size_t>(t_.nv), kInf);
+        for (int32_t v = 0; v < t_.nv; ++v) {
+            bool open = false;
+            for (int32_t i = t_.vstart[v]; i < t_.vstart[v + 1] && !open; ++i) open = !g_.wall(t_.vcorner[i] / 3);
+            state_[v] = open ? kMeshFar : kMeshWall;
+        }
+    }
+
+    // seeds: vertex indices, values and labels; targets: vertex indices.
+    MeshInfo run(const int32_t* seeds, const double* values, const int32_t* seed_labels, int64_t n_seeds,
+                 const int32_t* targets, int64_t n_targets, double v0) {
+        v0_ = v0;
+        if (opt_.factoring)  // a previous map (bounded march): circles around its seeds
+            for (int32_t v = 0; v < t_.nv; ++v)
+                if (u_[v] < kInf && u_[v] > v0_) kap_[v] = 1.0 / (u_[v] - v0_);
+        std::vector<int32_t> frozen;
+        for (int64_t s = 0; s < n_seeds; ++s) {
+            const int32_t v = seeds[s];
+            if (state_[v] == kMeshWall)
+                throw std::invalid_argument("seeds[" + std::to_string(s) + "] = " + std::to_string(v) +
+                                            " is in no open face (unreferenced, or on faces of infinite cost only)");
+            if (values[s] <= u_[v]) {
+                u_[v] = values[s];
+                if (lab_) lab_[v] = seed_labels[s];
+                if (opt_.factoring) kap_[v] = kInf;
+            }
+            frozen.push_back(v);
+        }
+        fixed_.assign(static_cast<size_t>(t_.nv), 0);
+        for (int32_t v : frozen) fixed_[v] = 1;
+        MeshInfo info = opt_.iterative ? sweep_all() : fast_march(frozen, targets, n_targets);
+        return info;
+    }
+
+private:
+    const MeshGeometry& g_;
+    const MeshTopology& t_;
+    double* u_;
+    int32_t* lab_ = nullptr;
+    std::vector<int32_t> own_lab_;
+    uint8_t* state_;
+    MeshOptions opt_;
+    std::vector<uint8_t> fixed_;
+    double v0_ = 0;
+
+    std::vector<double> kap_;  // factoring: geodesic curvature of the front at each vertex
+
+    struct Val {
+        double u = kInf;
+        int32_t lab = -1;
+        double kap = 0;
+    };
+
+    // Geodesic curvature of a front after travelling d through Gaussian curvature K:
+    // the Riccati equation k' = -k^2 - K solved exactly (k = inf at a point source).
+    static double riccati(double k0, double K, double d) {
+        constexpr double kFocal = -1e300;  // past a focal point: a cusp
+        if (!(d > 0)) return k0;
+        if (K > 0) {
+            const double q = std::sqrt(K);
+            const double th = std::atan2(q, k0) + q * d;  // k = q cot(th)
+            return th < 3.141592653589793 - 1e-9 ? q / std::tan(th) : kFocal;
+        }
+        if (K < 0) {
+            const double q = std::sqrt(-K), t = std::tanh(q * d);
+            if (!(k0 < kInf)) return q / t;
+            const double den = q + k0 * t;
+            return den > 0 ? q * (k0 + q * t) / den : kFocal;
+        }
+        if (!(k0 < kInf)) return 1.0 / d;
+        const double den = 1 + k0 * d;
+        return den > 0 ? k0 / den : kFocal;
+    }
+
+    // Best value at x from the triangle (x; a, b) with Gram matrix (gaa, gbb, gab), from
+    // the known values ua, ub (inf: unknown), their labels and front curvatures; K is the
+    // Gaussian curvature around the triangle.
+    inline Val tri(double ua, double ub, int32_t la, int32_t lb, double ka, double kb, double gaa, double gbb,
+                   double gab, double K) const {
+        const bool fact = opt_.factoring;
+        Val r;
+        if (!(ua < kInf) && !(ub < kInf)) return r;
+        if (!(ub < kInf) || !(ua < kInf)) {
+            const bool use_a = ua < kInf;
+            const double len = std::sqrt(use_a ? gaa : gbb);
+            r.u = (use_a ? ua : ub) + len;
+            r.lab = use_a ? la : lb;
+            if (fact) r.kap = riccati(use_a ? ka : kb, K, len);
+            return r;
+        }
+        const double lab2 = gaa + gbb - 2 * gab, det = gaa * gbb - gab * gab;
+        const double um = 0.5 * (ua + ub);
+        double kbar = 0;
+        if (fact) {
+            kbar = (ka > 0 && kb > 0) ? 2.0 / (1.0 / ka + 1.0 / kb) : 0.5 * (ka + kb);
+            if (std::isnan(kbar)) kbar = 0;
+        }
+        if (fact && la == lb && det > 0) {
+            // x at the origin, a = (ax, 0), b = (bx, by) with by > 0
+            const double ax = std::sqrt(gaa), bx = gab / ax, by = std::sqrt(det) / ax;
+            const double ex = bx - ax, ey = by, l = std::sqrt(lab2);
+            const bool diverging = kbar * l > 1e-7;
+            if (diverging || kbar * l < -1e-7) {
+                // the front is a circle of radius R around s: u = c + |p - s| (diverging) or
+                // c - |p - s| (converging, s on x's side)
+                const double R = std::fabs(1.0 / kbar), sg = diverging ? 1.0 : -1.0;
+                const double ra = R + sg * (ua - um), rb = R + sg * (ub - um);
+                const double tt = ((ra - rb) * (ra + rb) + lab2) / (2 * l);
+                const double h2 = (ra - tt) * (ra + tt);
+                if (ra > 0 && rb > 0 && h2 >= 0) {
+                    const double h = std::sqrt(h2);
+                    double nx = -ey / l, ny = ex / l;
+                    if ((nx * ax < 0) == diverging) nx = -nx, ny = -ny;  // far side, or x's side
+                    const double sx = ax + tt * ex / l + h * nx, sy = tt * ey / l + h * ny;
+                    bool ok;
+                    if (diverging) {  // s in the cone at x spanned by a and b
+                        ok = ax * sy >= 0 && sx * by - sy * bx >= 0;
+                    } else {  // x in the cone at s spanned by a - s and b - s
+                        const double pax = ax - sx, pay = -sy, pbx = bx - sx, pby = by - sy;
+                        const double c0 = pax * pby - pay * pbx;
+                        const double c1 = pax * (-sy) - pay * (-sx), c2 = (-sx) * pby - (-sy) * pbx;
+                        ok = c0 != 0 && (c1 >= 0) == (c0 > 0) && (c2 >= 0) == (c0 > 0) && c1 != 0 && c2 != 0;
+                    }
+                    if (ok) {
+                        const double dist = std::sqrt(sx * sx + sy * sy);
+                        r.u = diverging ? um - R + dist : um + R - dist;
+                        r.lab = la;
+                        r.kap = riccati(kbar, K, r.u - um);
+                        return r;
+                    }
+                }
+            }
+        }
+        const double delta = ub - ua;
+        if (delta * delta < lab2 && det > 0) {
+            const double t = (delta * (gaa - gab) + std::sqrt(det * (lab2 - delta * delta))) / lab2;
+            if (gbb * t - gab * (t - delta) >= 0 && gaa * (t - delta) - gab * t >= 0) {
+                r.u = ua + t;
+                r.lab = ua <= ub ? la : lb;
+                if (fact) r.kap = riccati(kbar, K, r.u - um);
+                return r;
+            }
+        }
+        const double va = ua + std::sqrt(gaa), vb = ub + std::sqrt(gbb);
+        const bool use_a = va <= vb;
+        r.u = use_a ? va : vb;
+        r.lab = use_a ? la : lb;
+        if (fact) r.kap = riccati(use_a ? ka : kb, K, std::sqrt(use_a ? gaa : gbb));
+        return r;
+    }
+
+    double known(int32_t v, double lim) const { return u_[v] <= lim ? u_[v] : kInf; }
+    int32_t lab(int32_t v) const { return lab_ ? lab_[v] : 0; }
+    double kap(int32_t v) const { return opt_.factoring ? kap_[v] : 0.0; }
+
+    // Update at corner c from the neighbours whose value is <= lim.
+    inline Val corner(int32_t c, double lim) const {
+        const int32_t f = c / 3, k = c % 3;
+        if (g_.wall(f)) return Val{};
+        const int32_t x = t_.F[c], a = t_.F[3 * f + (k + 1) % 3], b = t_.F[3 * f + (k + 2) % 3];
+        const double ua = known(a, lim), ub = known(b, lim);
+        if (!(ua < kInf) && !(ub < kInf)) return Val{};
+        double gaa, gbb, gab;
+        g_.gram(c, gaa, gbb, gab);
+        const int32_t sp = g_.split[c];
+        if (sp == -1 || (sp == -2 && !g_.unfold))  // acute, or the naive scheme
+            return tri(ua, ub, lab(a), lab(b), kap(a), kap(b), gaa, gbb, gab, (g_.K[x] + g_.K[a] + g_.K[b]) / 3);
+        if (sp == -2) {  // obtuse, no split vertex: edges only (causal)
+            const Val ra = tri(ua, kInf, lab(a), 0, kap(a), 0, gaa, gbb, gab, g_.K[x]);
+            const Val rb = tri(kInf, ub, 0, lab(b), 0, kap(b), gaa, gbb, gab, g_.K[x]);
+            return ra.u <= rb.u ? ra : rb;
+        }
+        const MeshGeometry::Split& s = g_.splits[sp];
+        const double ud = known(s.d, lim);
+        const double K = (g_.K[x] + g_.K[a] + g_.K[b] + g_.K[s.d]) / 4;
+        const Val r1 = tri(ua, ud, lab(a), lab(s.d), kap(a), kap(s.d), gaa, s.gdd, s.gad, K);
+        const Val r2 = tri(ud, ub, lab(s.d), lab(b), kap(s.d), kap(b), s.gdd, gbb, s.gbd, K);
+        return r1.u <= r2.u ? r1 : r2;
+    }
+
+    Val vertex_update(int32_t x, double lim) const {
+        Val best;
+        for (int32_t i = t_.vstart[x]; i < t_.vstart[x + 1]; ++i) {
+            const Val r = corner(t_.vcorner[i], lim);
+            if (r.u < best.u) best = r;
+        }
+        return best;
+    }
+
+    void store(int32_t x, const Val& r) {
+        u_[x] = r.u;
+        if (lab_) lab_[x] = r.lab;
+        if (opt_.factoring) kap_[x] = r.kap;
+    }
+
+    template <class Heap>
+    void relax(Heap& heap, int32_t c, double lim) {
+        const int32_t x = t_.F[c];
+        if (state_[x] == kMeshAccepted || state_[x] == kMeshWall || fixed_[x]) return;
+        const Val r = corner(c, lim);
+        if (r.u < u_[x]) {
+            store(x, r);
+            state_[x] = kMeshTrial;
+            heap.push(r.u, x, x);
+        }
+    }
+
+    MeshInfo fast_march(const std::vector<int32_t>& seeds, const int32_t* targets, int64_t n_targets) {
+        MeshInfo info;
+        RadixHeap<int32_t> heap;
+        for (int32_t v : seeds) {
+            if (state_[v] == kMeshTrial) continue;
+            state_[v] = kMeshTrial;
+            heap.push(u_[v], v, v);
+        }
+        std::vector<uint8_t> is_target;
+        int64_t left = 0;
+        if (n_targets) {
+            is_target.assign(static_cast<size_t>(t_.nv), 0);
+            for (int64_t i = 0; i < n_targets; ++i)
+                if (!is_target[targets[i]] && state_[targets[i]] != kMeshWall) is_target[targets[i]] = 1, ++left;
+        }
+        if (opt_.progress) opt_.progress->total.store(t_.nv);
+        int64_t count = 0;
+        while (!heap.empty()) {
+            const auto e = heap.pop();
+            const int32_t v = e.i;
+            if (state_[v] == kMeshAccepted || e.key != u_[v]) continue;
+            if (e.key > opt_.max_distance) {
+                info.stop = 2;
+                break;
+            }
+            state_[v] = kMeshAccepted;
+            ++count;
+            const double lim = e.key;
+            if ((count & 4095) == 0 && opt_.progress) {
+                opt_.progress->done.store(count);
+                if (opt_.progress->cancel.load()) throw Cancelled();
+            }
+            for (int32_t i = t_.vstart[v]; i < t_.vstart[v + 1]; ++i) {
+                const int32_t c = t_.vcorner[i], f = c / 3, k = c % 3;
+                relax(heap, 3 * f + (k + 1) % 3, lim);
+                relax(heap, 3 * f + (k + 2) % 3, lim);
+            }
+            for (int32_t i = g_.rstart[v]; i < g_.rstart[v + 1]; ++i) relax(heap, g_.rcorner[i], lim);
+            if (left && is_target[v] && --left == 0) {
+                info.stop = 1;
+                break;
+            }
+        }
+        info.accepted = count;
+        info.queue_peak = static_cast<int64_t>(heap.peak());
+        // trial values past a stopping rule are not final: they read inf
+        if (!opt_.bounded)
+            for (int32_t v = 0; v < t_.nv; ++v)
+                if (state_[v] == kMeshTrial) {
+                    u_[v] = kInf;
+                    if (lab_) lab_[v] = -1;
+                }
+        if (opt_.progress) opt_.progress->done.store(count);
+        return info;
+    }
+
+    // Gauss-Seidel sweeps in 8 vertex orders (by the keys sweep_keys[:, dir]), the
+    // unstructured fast sweeping of Qian, Zhang and Zhao (2007).
+    MeshInfo sweep_all() {
+        std::vector<std::vector<int32_t>> orders(8);
+        for (int dir = 0; dir < 8; ++dir) {
+            auto& o = orders[dir];
+            o.resize(static_cast<size_t>(t_.nv));
+            std::iota(o.begin(), o.end(), 0);
+            if (opt_.sweep_keys) {
+                const double* key = opt_.sweep_keys;
+                std::sort(o.begin(), o.end(), [&](int32_t p, int32_t q) { return key[8 * p + dir] < key[8 * q + dir]; });
+            } else if (dir & 1) {
+                std::reverse(o.begin(), o.end());
+            }
+        }
+        auto sweep = [&](int dir) {
+            double change = 0;
+            for (int32_t x : orders[dir]) {
+                if (fixed_[x] || state_[x] == kMeshWall) continue;
+                Val best;
+                int32_t unused = 0;
+                const double old = u_[x];
+                gauss_seidel_update(
+                    u_[x], [&](double lim, int32_t*) { return (best = vertex_update(x, lim)).u; }, &unused, &change);
+                if (u_[x] != old) store(x, best);
+            }
+            return change;
+        };
+        auto after = [&](int64_t sweeps) {
+            if (opt_.progress) {
+                opt_.progress->done.store(sweeps);
+                if (opt_.progress->cancel.load()) throw Cancelled();
+            }
+        };
+        SweepResult r = gauss_seidel<3>(opt_.tol, opt_.max_sweeps, sweep, after);
+        MeshInfo info;
+        info.sweeps = r.sweeps;
+        info.residual = r.residual;
+        info.stop = r.converged ? 0 : 3;
+        for (int32_t v = 0; v < t_.nv; ++v) {
+            if (state_[v] == kMeshWall) continue;
+            if (u_[v] > opt_.max_distance) {
+                u_[v] = kInf;
+                if (lab_) lab_[v] = -1;
+            }
+            if (u_[v] < kInf) {
+                state_[v] = kMeshAccepted;
+                ++info.accepted;
+            }
+        }
+        return info;
+    }
+};
+
+}  // namespace geodesia

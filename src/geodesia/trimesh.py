@@ -1,0 +1,439 @@
+"""Triangle meshes: :class:`TriMesh`, checked once, with the geometry the solvers need.
+
+A mesh is ``vertices`` (n, 3) float64 and ``faces`` (m, 3) integer indices, as in
+potpourri3d and libigl. A :class:`TriMesh` is checked when it is made: indices in range,
+no degenerate face (a repeated index or zero area), no duplicate face, every edge in at
+most two faces and every vertex's faces forming one fan (a manifold, possibly with
+boundary). ``repair=True`` drops degenerate and duplicate faces instead of raising;
+non-manifold meshes always raise, with the count and the first offending edge or vertex.
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+
+import numpy as np
+
+__all__ = ["TriMesh"]
+
+
+def _as_vertices(vertices: object) -> np.ndarray:
+    try:
+        v = np.asarray(vertices)
+    except Exception as exc:  # ragged lists and the like
+        raise TypeError(f"vertices: cannot be converted to an array ({exc})") from None
+    if v.dtype == object or v.dtype == bool or not (np.issubdtype(v.dtype, np.floating) or np.issubdtype(v.dtype, np.integer)):
+        raise TypeError(f"vertices: expected a real numeric array, got dtype {v.dtype}")
+    if v.ndim != 2 or v.shape[1] != 3 or v.shape[0] < 3:
+        raise ValueError(f"vertices: expected shape (n, 3) with n >= 3, got {v.shape}")
+    v = np.ascontiguousarray(v, dtype=np.float64)
+    bad = ~np.isfinite(v).all(axis=1)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(f"vertices: {int(bad.sum())} vertex(es) are not finite, the first is vertices[{i}] = {v[i].tolist()}")
+    return v
+
+
+def _as_faces(faces: object, n: int) -> np.ndarray:
+    try:
+        f = np.asarray(faces)
+    except Exception as exc:
+        raise TypeError(f"faces: cannot be converted to an array ({exc})") from None
+    if f.dtype == bool or not np.issubdtype(f.dtype, np.integer):
+        raise TypeError(f"faces: expected an integer array of vertex indices, got dtype {f.dtype}")
+    if f.ndim != 2 or f.shape[1] != 3 or f.shape[0] < 1:
+        raise ValueError(f"faces: expected shape (m, 3) with m >= 1 (triangles), got {f.shape}")
+    f = f.astype(np.int64)
+    bad = ((f < 0) | (f >= n)).any(axis=1)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(
+            f"faces: {int(bad.sum())} face(s) index vertices out of range [0, {n}), the first is faces[{i}] = {f[i].tolist()}"
+        )
+    if n >= 2**31 - 1 or len(f) >= 2**29:
+        raise ValueError(f"faces: meshes up to 2**31 - 2 vertices and 2**29 faces are supported, got {n} and {len(f)}")
+    return f
+
+
+def _first(mask: np.ndarray) -> int:
+    return int(np.flatnonzero(mask)[0])
+
+
+class TriMesh:
+    """A manifold triangle mesh (with or without boundary).
+
+    Parameters
+    ----------
+    vertices : array_like, shape (n, 3)
+        Vertex positions (physical units), finite.
+    faces : array_like of int, shape (m, 3)
+        Vertex indices of each triangle. The orientation is kept as given (it matters
+        for normals and for :meth:`to_pyvista`, not for distances).
+    repair : bool
+        Drop degenerate faces (a repeated index, or an area below ``1e-14`` times the
+        squared bounding-box diagonal) and duplicate faces instead of raising. The
+        dropped faces are listed in :attr:`dropped_faces`. Non-manifold edges and
+        vertices are not repaired: they always raise.
+
+    Raises
+    ------
+    TypeError
+        Non-numeric vertices, non-integer faces.
+    ValueError
+        Bad shapes, NaN or infinite vertices, indices out of range, degenerate or
+        duplicate faces (without ``repair``), non-manifold edges or vertices. The message
+        gives the count and the first offender.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesia import TriMesh
+    >>> square = TriMesh([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], [[0, 1, 2], [0, 2, 3]])
+    >>> square.n_vertices, square.n_faces, float(square.face_areas.sum())
+    (4, 2, 1.0)
+    >>> [loop.tolist() for loop in square.boundary_loops]
+    [[0, 1, 2, 3]]
+    >>> TriMesh([[0, 0, 0], [1, 0, 0], [2, 0, 0]], [[0, 1, 2]])
+    Traceback (most recent call last):
+    ...
+    ValueError: faces: 1 degenerate face(s) (zero area or a repeated vertex), the first is faces[0] = [0, 1, 2]; pass repair=True to drop them
+    """
+
+    def __init__(self, vertices: object, faces: object, *, repair: bool = False) -> None:
+        v = _as_vertices(vertices)
+        f = _as_faces(faces, len(v))
+        dropped = np.zeros(len(f), dtype=bool)
+        diag2 = float(np.sum((v.max(axis=0) - v.min(axis=0)) ** 2))
+        cross = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+        area2 = np.einsum("ij,ij->i", cross, cross)
+        degenerate = (f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | (f[:, 0] == f[:, 2]) | (area2 <= (1e-14 * diag2) ** 2 * 4)
+        if degenerate.any():
+            if not repair:
+                i = _first(degenerate)
+                raise ValueError(
+                    f"faces: {int(degenerate.sum())} degenerate face(s) (zero area or a repeated vertex), "
+                    f"the first is faces[{i}] = {f[i].tolist()}; pass repair=True to drop them"
+                )
+            dropped |= degenerate
+        key = np.sort(f, axis=1)
+        _, first, counts = np.unique(key, axis=0, return_index=True, return_counts=True)
+        if (counts > 1).any():
+            keep = np.zeros(len(f), dtype=bool)
+            keep[first] = True
+            dup = ~keep & ~dropped
+            if dup.any():
+                if not repair:
+                    i = _first(dup)
+                    raise ValueError(
+                        f"faces: {int(dup.sum())} duplicate face(s), the first is faces[{i}] = {f[i].tolist()}; "
+                        "pass repair=True to drop them"
+                    )
+                dropped |= dup
+        if dropped.all():
+            raise ValueError("faces: no valid face left after dropping degenerate and duplicate faces")
+        f = f[~dropped]
+        self._vertices = v
+        self._faces = np.ascontiguousarray(f)
+        self._vertices.setflags(write=False)
+        self._faces.setflags(write=False)
+        self.dropped_faces: np.ndarray = np.flatnonzero(dropped)
+        self._check_manifold()
+
+    # ---- checks -------------------------------------------------------------------------
+    def _check_manifold(self) -> None:
+        f = self._faces
+        he = self._half_edges  # (3m, 2): edge opposite each corner, in face order
+        und = np.sort(he, axis=1)
+        _, inv, counts = np.unique(und, axis=0, return_inverse=True, return_counts=True)
+        bad = counts[inv] > 2
+        if bad.any():
+            c = _first(bad)
+            n_bad = int((counts > 2).sum())
+            raise ValueError(
+                f"faces: {n_bad} non-manifold edge(s) (in more than two faces), the first is edge {und[c].tolist()} "
+                f"of faces[{c // 3}] = {f[c // 3].tolist()}; geodesia needs a manifold mesh (split such edges first)"
+            )
+        # a vertex is manifold when its corners form one fan: link corners at v through
+        # the edges (v, w) they share, and count the connected groups per vertex
+        from scipy.sparse import coo_matrix
+        from scipy.sparse.csgraph import connected_components
+
+        nc = 3 * len(f)
+        corner_v = f.reshape(-1)
+        k = np.arange(nc) % 3
+        base = np.arange(nc) - k
+        nxt = f.reshape(-1)[base + (k + 1) % 3]
+        prv = f.reshape(-1)[base + (k + 2) % 3]
+        n = np.int64(len(self._vertices))
+        keys = np.concatenate([corner_v * n + nxt, corner_v * n + prv])
+        owner = np.concatenate([np.arange(nc), np.arange(nc)])
+        order = np.argsort(keys, kind="stable")
+        ks, os_ = keys[order], owner[order]
+        same = ks[1:] == ks[:-1]
+        graph = coo_matrix((np.ones(int(same.sum())), (os_[:-1][same], os_[1:][same])), shape=(nc, nc))
+        _, comp = connected_components(graph, directed=False)
+        pairs = np.unique(np.stack([corner_v, comp], axis=1), axis=0)
+        fans = np.bincount(pairs[:, 0], minlength=len(self._vertices))
+        bad_v = fans > 1
+        if bad_v.any():
+            i = _first(bad_v)
+            raise ValueError(
+                f"faces: {int(bad_v.sum())} non-manifold vertex(es) (faces meeting at the vertex only, in "
+                f"{int(fans[i])} separate fans), the first is vertex {i}; geodesia needs a manifold mesh"
+            )
+
+    # ---- data -------------------------------------------------------------------------
+    @property
+    def vertices(self) -> np.ndarray:
+        """Vertex positions (n, 3), float64, read-only."""
+        return self._vertices
+
+    @property
+    def faces(self) -> np.ndarray:
+        """Triangles (m, 3), int64 vertex indices, read-only."""
+        return self._faces
+
+    @property
+    def n_vertices(self) -> int:
+        """Number of vertices."""
+        return len(self._vertices)
+
+    @property
+    def n_faces(self) -> int:
+        """Number of faces."""
+        return len(self._faces)
+
+    def __repr__(self) -> str:
+        return f"TriMesh(n_vertices={self.n_vertices}, n_faces={self.n_faces})"
+
+    @cached_property
+    def _half_edges(self) -> np.ndarray:
+        """(3m, 2): the edge opposite corner k of face f, row 3 f + k, in face order."""
+        f = self._faces
+        return np.stack([f[:, [1, 2, 0]].reshape(-1), f[:, [2, 0, 1]].reshape(-1)], axis=1)
+
+    @cached_property
+    def _faces32(self) -> np.ndarray:
+        return np.ascontiguousarray(self._faces, dtype=np.int32)
+
+    @cached_property
+    def _topology(self):  # noqa: ANN202 - the core's opaque object
+        from . import _core
+
+        return _core.mesh_topology(self._faces32, self.n_vertices)
+
+    @cached_property
+    def corner_lengths(self) -> np.ndarray:
+        """Euclidean length of the edge opposite each corner, shape (m, 3)."""
+        v, f = self._vertices, self._faces
+        e = v[f[:, [2, 0, 1]]] - v[f[:, [1, 2, 0]]]
+        return np.sqrt(np.einsum("fkd,fkd->fk", e, e))
+
+    @cached_property
+    def edges(self) -> np.ndarray:
+        """Unique edges (e, 2), sorted vertex pairs."""
+        return np.unique(np.sort(self._half_edges, axis=1), axis=0)
+
+    @property
+    def edge_lengths(self) -> np.ndarray:
+        """Length of each edge of :attr:`edges`."""
+        e = self.edges
+        return np.linalg.norm(self._vertices[e[:, 1]] - self._vertices[e[:, 0]], axis=1)
+
+    @cached_property
+    def face_normals(self) -> np.ndarray:
+        """Unit normals (m, 3), oriented by the face order (right-hand rule)."""
+        v, f = self._vertices, self._faces
+        n = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+        return n / np.linalg.norm(n, axis=1, keepdims=True)
+
+    @cached_property
+    def face_areas(self) -> np.ndarray:
+        """Area of each face."""
+        v, f = self._vertices, self._faces
+        return 0.5 * np.linalg.norm(np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]]), axis=1)
+
+    @cached_property
+    def angles(self) -> np.ndarray:
+        """Corner angles (m, 3) in radians; row f sums to pi."""
+        L = self.corner_lengths
+        la, lb, lc = L[:, [1, 2, 0]], L[:, [2, 0, 1]], L  # sides next to each corner, and opposite
+        cos = np.clip((la**2 + lb**2 - lc**2) / (2 * la * lb), -1.0, 1.0)
+        return np.arccos(cos)
+
+    @cached_property
+    def vertex_normals(self) -> np.ndarray:
+        """Area-weighted vertex normals (n, 3), unit length (zero for unreferenced vertices)."""
+        n = np.zeros_like(self._vertices)
+        w = self.face_normals * self.face_areas[:, None]
+        for k in range(3):
+            np.add.at(n, self._faces[:, k], w)
+        norm = np.linalg.norm(n, axis=1, keepdims=True)
+        return np.divide(n, norm, out=np.zeros_like(n), where=norm > 0)
+
+    @cached_property
+    def boundary_loops(self) -> list[np.ndarray]:
+        """Boundary loops, each an array of vertex indices in the faces' order."""
+        he = self._half_edges
+        und = np.sort(he, axis=1)
+        _, inv, counts = np.unique(und, axis=0, return_inverse=True, return_counts=True)
+        border = he[counts[inv] == 1]
+        nxt = dict(zip(border[:, 0].tolist(), border[:, 1].tolist(), strict=True))
+        loops, seen = [], set()
+        for start in sorted(nxt):
+            if start in seen:
+                continue
+            loop, v = [], start
+            while v not in seen:
+                seen.add(v)
+                loop.append(v)
+                v = nxt[v]
+            loops.append(np.asarray(loop, dtype=np.int64))
+        return loops
+
+    @property
+    def is_closed(self) -> bool:
+        """True when the mesh has no boundary."""
+        return not self.boundary_loops
+
+    @cached_property
+    def components(self) -> np.ndarray:
+        """Connected component of each vertex (via edges); unreferenced vertices get their own."""
+        from scipy.sparse import coo_matrix
+        from scipy.sparse.csgraph import connected_components
+
+        e = self.edges
+        g = coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(self.n_vertices,) * 2)
+        return connected_components(g, directed=False)[1]
+
+    @property
+    def euler_characteristic(self) -> int:
+        """V - E + F over the referenced vertices."""
+        return len(np.unique(self._faces)) - len(self.edges) + self.n_faces
+
+    @property
+    def signed_volume(self) -> float:
+        """Volume enclosed (positive for a closed mesh with outward normals)."""
+        v, f = self._vertices, self._faces
+        return float(np.einsum("ij,ij->i", v[f[:, 0]], np.cross(v[f[:, 1]], v[f[:, 2]])).sum() / 6)
+
+    # ---- conversions --------------------------------------------------------------------
+    @classmethod
+    def from_pyvista(cls, polydata: object, *, repair: bool = False) -> TriMesh:
+        """From a ``pyvista.PolyData`` (polygons are triangulated)."""
+        import pyvista as pv
+
+        if not isinstance(polydata, pv.PolyData):
+            raise TypeError(f"polydata: expected a pyvista.PolyData, got {type(polydata).__name__}")
+        tri = polydata if polydata.is_all_triangles else polydata.triangulate()
+        faces = np.asarray(tri.faces).reshape(-1, 4)
+        if faces.size and not (faces[:, 0] == 3).all():
+            raise ValueError("polydata: could not triangulate every cell")
+        return cls(np.asarray(tri.points, dtype=np.float64), faces[:, 1:], repair=repair)
+
+    def to_pyvista(self) -> object:
+        """As a ``pyvista.PolyData``."""
+        import pyvista as pv
+
+        cells = np.hstack([np.full((self.n_faces, 1), 3, dtype=np.int64), self._faces]).reshape(-1)
+        return pv.PolyData(self._vertices.copy(), cells)
+
+    @classmethod
+    def from_marching_cubes(
+        cls, verts: object, faces: object, normals: object = None, *, spacing: object = None, repair: bool = True
+    ) -> TriMesh:
+        """From the output of ``skimage.measure.marching_cubes``.
+
+        Parameters
+        ----------
+        verts, faces, normals
+            As returned by ``marching_cubes`` (numpy axis order, like the volume).
+        spacing : float or sequence of 3 floats, optional
+            Voxel spacing to apply, when ``marching_cubes`` ran without it (the vertices
+            are then in index units).
+        repair : bool
+            Drop the degenerate faces marching cubes makes where the surface passes
+            through a voxel corner (default True).
+
+        The faces are oriented so that their normals point outwards: along the
+        ``normals`` given (marching cubes' gradient normals point out of the object),
+        else so that a closed surface has a positive volume.
+        """
+        v = _as_vertices(verts)
+        if spacing is not None:
+            from ._validate import as_spacing
+
+            v = v * np.asarray(as_spacing(spacing, 3))
+        mesh = cls(v, faces, repair=repair)
+        f = mesh.faces
+        if normals is not None:
+            nrm = _as_vertices(normals) if np.ndim(normals) == 2 else None
+            if nrm is None or nrm.shape != (len(v), 3):
+                raise ValueError(f"normals: expected shape ({len(v)}, 3), got {np.shape(normals)}")
+            vote = np.einsum("ij,ij->i", mesh.face_normals, nrm[f].sum(axis=1))
+            flip = vote.sum() < 0
+        else:
+            flip = mesh.is_closed and mesh.signed_volume < 0
+        if flip:
+            mesh = cls(v, f[:, [0, 2, 1]])
+        return mesh
+
+    @classmethod
+    def from_volume(cls, volume: object, level: float | None = None, *, spacing: object = None) -> TriMesh:
+        """Iso-surface of a 3-D array by marching cubes (scikit-image), outward normals.
+
+        ``volume`` may be boolean (a mask, surface at 0.5). Vertices are in physical
+        units, numpy axis order (z, y, x).
+        """
+        from skimage.measure import marching_cubes
+
+        vol = np.asarray(volume)
+        if vol.ndim != 3:
+            raise ValueError(f"volume: expected a 3-D array, got {vol.ndim} dimensions")
+        if vol.dtype == bool:
+            vol = vol.astype(np.float32)
+            level = 0.5 if level is None else level
+        from ._validate import as_spacing
+
+        sp = as_spacing(spacing, 3)
+        verts, faces, normals, _ = marching_cubes(vol, level=level, spacing=sp)
+        return cls.from_marching_cubes(verts, faces, normals)
+
+    @classmethod
+    def icosphere(cls, subdivisions: int = 3, radius: float = 1.0) -> TriMesh:
+        """Icosahedron subdivided ``subdivisions`` times, projected on a sphere.
+
+        It has ``10 * 4**subdivisions + 2`` vertices (40,962 at 6, 163,842 at 7).
+
+        Examples
+        --------
+        >>> from geodesia import TriMesh
+        >>> TriMesh.icosphere(2).n_vertices
+        162
+        """
+        if isinstance(subdivisions, bool) or not isinstance(subdivisions, int | np.integer) or not 0 <= subdivisions <= 9:
+            raise ValueError(f"subdivisions: expected an integer in [0, 9], got {subdivisions!r}")
+        t = (1 + 5**0.5) / 2
+        v = np.array(
+            [[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t],
+             [0, -1, -t], [0, 1, -t], [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]], dtype=np.float64
+        )
+        f = np.array(
+            [[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4], [11, 10, 2],
+             [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9], [4, 9, 5],
+             [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1]], dtype=np.int64
+        )
+        v /= np.linalg.norm(v, axis=1, keepdims=True)
+        for _ in range(int(subdivisions)):
+            e = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
+            edges, inv = np.unique(e, axis=0, return_inverse=True)
+            mid = v[edges[:, 0]] + v[edges[:, 1]]
+            mid /= np.linalg.norm(mid, axis=1, keepdims=True)
+            m = len(f)
+            ab, bc, ca = (inv[:m] + len(v)), (inv[m : 2 * m] + len(v)), (inv[2 * m :] + len(v))
+            v = np.vstack([v, mid])
+            f = np.concatenate(
+                [np.stack([f[:, 0], ab, ca], 1), np.stack([f[:, 1], bc, ab], 1),
+                 np.stack([f[:, 2], ca, bc], 1), np.stack([ab, bc, ca], 1)]
+            )
+        return cls(v * float(radius), f)
