@@ -99,10 +99,32 @@ void bind_mesh(nb::module_& m) {
             nb::capsule owner(buf, [](void* p) noexcept { delete[] static_cast<int32_t*>(p); });
             size_t shape[2] = {static_cast<size_t>(t.nf), 3};
             return nb::ndarray<nb::numpy, int32_t>(buf, 2, shape, owner);
-        }, "corner across the edge opposite each corner (3 f + k), -1 on boundary and non-manifold edges");
+        }, nb::rv_policy::automatic, "corner across the edge opposite each corner (3 f + k), -1 on boundary and non-manifold edges");
     nb::class_<geodesia::MeshGeometry>(m, "MeshGeometry", "Edge lengths of a metric on a mesh, and its obtuse-corner splits")
         .def_prop_ro("nbytes", &geodesia::MeshGeometry::bytes, "memory held, in bytes")
         .def_ro("n_obtuse", &geodesia::MeshGeometry::n_obtuse, "obtuse corners")
+        .def("splits", [](const geodesia::MeshGeometry& g) {
+            // (corner, split vertex, |xd|^2, <xa, xd>, <xb, xd>) of every split obtuse corner
+            const size_t k = g.splits.size();
+            auto* corner = new int32_t[k];
+            auto* vert = new int32_t[k];
+            auto* gram = new double[3 * k];
+            for (size_t c = 0; c < g.split.size(); ++c) {
+                const int32_t sp = g.split[c];
+                if (sp < 0) continue;
+                corner[sp] = static_cast<int32_t>(c);
+                vert[sp] = g.splits[sp].d;
+                gram[3 * sp] = g.splits[sp].gdd;
+                gram[3 * sp + 1] = g.splits[sp].gad;
+                gram[3 * sp + 2] = g.splits[sp].gbd;
+            }
+            auto own_i = [](int32_t* p) { return nb::capsule(p, [](void* q) noexcept { delete[] static_cast<int32_t*>(q); }); };
+            nb::capsule own_g(gram, [](void* q) noexcept { delete[] static_cast<double*>(q); });
+            size_t s1[1] = {k}, s2[2] = {k, 3};
+            return nb::make_tuple(nb::ndarray<nb::numpy, int32_t>(corner, 1, s1, own_i(corner)),
+                                  nb::ndarray<nb::numpy, int32_t>(vert, 1, s1, own_i(vert)),
+                                  nb::ndarray<nb::numpy, double>(gram, 2, s2, own_g));
+        }, "split obtuse corners: (corner, split vertex, Gram entries |xd|^2, <xa, xd>, <xb, xd>)")
         .def_ro("n_unsplit", &geodesia::MeshGeometry::n_unsplit, "obtuse corners left to edge updates (no split vertex)");
     m.def("mesh_topology", &build_topology, "faces"_a, "n_vertices"_a, nb::rv_policy::take_ownership,
           "Adjacency of a triangle mesh (faces: (m, 3) int32).");

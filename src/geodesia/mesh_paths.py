@@ -1,0 +1,368 @@
+"""Geodesic paths on triangle meshes: descent across faces from a point to its seed.
+
+The path follows the characteristics of the distance map of a
+:class:`~geodesia.MeshFront`, face by face, each step a straight segment inside one face
+(in the face's intrinsic layout from its metric edge lengths, so unit, weighted and
+tensor metrics are treated alike). In a face, the characteristic is the straight line
+towards the face's *virtual source*: the point at distances ``u_a - v0`` and
+``u_b - v0`` from the face's two lowest vertices (v0 the seed value), on the far side of
+their edge, the same model as the march's update; for a point source on a flat strip it
+is exact, so paths are straight there, whatever the triangles' shape. Where there is no
+virtual source (circles that do not meet), the path follows ``-G^-1 grad u`` of the linear
+interpolant. Where two faces flow into their shared edge (a valley) the path runs along
+the edge; at a vertex it leaves through the face whose flow points into it, through the
+virtual acute triangle of an unfolded obtuse corner, or else along the steepest edge. Once
+the path is in a face that holds its seed, it goes straight to the seed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["MeshPath", "as_surface_points", "trace_mesh_path"]
+
+_EPS = 1e-12
+
+
+@dataclass(frozen=True, eq=False)
+class MeshPath:
+    """A polyline on a triangle mesh, from a start point down to a seed.
+
+    Attributes
+    ----------
+    faces : ndarray (k,) of int64
+        Face holding each point (a point on an edge or a vertex lies in several: one is
+        given).
+    barycentric : ndarray (k, 3)
+        Barycentric coordinates of each point in its face.
+    points : ndarray (k, 3)
+        3-D positions.
+    seed : int
+        The seed vertex the path ends at (-1 when it could not get there).
+    distance : float
+        Geodesic distance of the start point (the march's value there).
+    """
+
+    faces: np.ndarray
+    barycentric: np.ndarray
+    points: np.ndarray
+    seed: int
+    distance: float
+
+    @property
+    def length(self) -> float:
+        """Euclidean length of the polyline."""
+        return float(np.linalg.norm(np.diff(self.points, axis=0), axis=1).sum())
+
+    @property
+    def complete(self) -> bool:
+        """True when the path reached its seed."""
+        return self.seed >= 0
+
+    def __len__(self) -> int:
+        return len(self.points)
+
+
+def as_surface_points(mesh: object, faces: object, barycentric: object) -> tuple[np.ndarray, np.ndarray]:
+    """Validate surface points: face indices (k,) and barycentric coordinates (k, 3)."""
+    f = np.atleast_1d(np.asarray(faces))
+    if f.dtype == bool or not np.issubdtype(f.dtype, np.integer):
+        raise TypeError(f"faces: expected face indices (integers), got dtype {f.dtype}")
+    f = f.astype(np.int64)
+    if f.ndim != 1:
+        raise ValueError(f"faces: expected a 1-D array of face indices, got shape {f.shape}")
+    bad = (f < 0) | (f >= mesh.n_faces)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(f"faces: {int(bad.sum())} index(es) out of range [0, {mesh.n_faces}), the first is faces[{i}] = {int(f[i])}")
+    try:
+        b = np.asarray(barycentric, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TypeError("barycentric: expected real numbers") from None
+    b = np.atleast_2d(b)
+    if b.shape != (len(f), 3):
+        raise ValueError(f"barycentric: expected shape ({len(f)}, 3), one row per face, got {b.shape}")
+    bad = ~np.isfinite(b).all(axis=1) | (b < -1e-9).any(axis=1) | (np.abs(b.sum(axis=1) - 1) > 1e-6)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(
+            f"barycentric: {int(bad.sum())} row(s) are not barycentric coordinates (finite, >= 0, sum 1), "
+            f"the first is barycentric[{i}] = {b[i].tolist()}"
+        )
+    b = np.clip(b, 0.0, None)
+    return f, b / b.sum(axis=1, keepdims=True)
+
+
+def _layout(front: object) -> np.ndarray:
+    """Each face in its own plane, from its metric edge lengths: (m, 3, 2) corner positions."""
+    metric = front.metric
+    lay = metric.__dict__.get("_layout")
+    if lay is None:
+        L = metric.lengths
+        x2 = (L[:, 1] ** 2 + L[:, 2] ** 2 - L[:, 0] ** 2) / (2 * L[:, 2])
+        y2 = np.sqrt(np.maximum(L[:, 1] ** 2 - x2**2, 0.0))
+        lay = np.zeros((len(L), 3, 2))
+        lay[:, 1, 0] = L[:, 2]
+        lay[:, 2, 0], lay[:, 2, 1] = x2, y2
+        metric.__dict__["_layout"] = lay
+    return lay
+
+
+def _splits(metric: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    splits = metric.__dict__.get("_splits")
+    if splits is None:
+        corner, vert, gram = metric.precompute()._geometry.splits()
+        lookup = np.full(3 * metric.mesh.n_faces, -1, dtype=np.int64)
+        lookup[corner] = np.arange(len(corner))
+        splits = metric.__dict__["_splits"] = (lookup, vert, gram)
+    return splits
+
+
+def _face_flows(front: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per face: the virtual source (m, 2) in the face layout (NaN: none), and the flow
+    -G^-1 grad u of the linear interpolant in the basis (p1 - p0, p2 - p0) (m, 2)."""
+    metric = front.metric
+    mesh = metric.mesh
+    lay = _layout(front)
+    u = front.distance[mesh.faces]
+    if front.labels is not None:
+        lab = front.labels[mesh.faces]
+        v0 = np.where(lab >= 0, front.seed_values[np.maximum(lab, 0)], np.nan)
+        same = (lab == lab[:, :1]).all(axis=1)
+    else:
+        v0 = np.broadcast_to(front.seed_values[0], u.shape)
+        same = np.full(len(u), bool(np.all(front.seed_values == front.seed_values[0])))
+    r = u - v0
+    order = np.argsort(np.where(np.isfinite(u), u, np.inf), axis=1)
+    rows = np.arange(len(u))
+    ia, ib, ic = order[:, 0], order[:, 1], order[:, 2]
+    A, B, C = lay[rows, ia], lay[rows, ib], lay[rows, ic]
+    ra, rb, rc = r[rows, ia], r[rows, ib], r[rows, ic]
+    e = B - A
+    ell = np.linalg.norm(e, axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = ((ra - rb) * (ra + rb) + ell**2) / (2 * ell)
+        h = np.sqrt(np.maximum((ra - t) * (ra + t), 0.0))
+        h[(ra - t) * (ra + t) < -1e-12 * ra**2] = np.nan  # the circles do not meet
+        n = np.stack([-e[:, 1], e[:, 0]], axis=1) / ell[:, None]
+        foot = A + t[:, None] * e / ell[:, None]
+        S1, S2 = foot + h[:, None] * n, foot - h[:, None] * n
+        # of the two intersections, the one whose distance to the third vertex fits best
+        m1 = np.abs(np.linalg.norm(C - S1, axis=1) - rc)
+        m2 = np.abs(np.linalg.norm(C - S2, axis=1) - rc)
+        S = np.where((m1 <= m2)[:, None], S1, S2)
+    ok = same & np.isfinite(S).all(axis=1) & (ra >= 0) & (rb >= 0) & np.isfinite(u).all(axis=1)
+    S[~ok] = np.nan
+    L = metric.lengths
+    g11, g22 = L[:, 2] ** 2, L[:, 1] ** 2
+    g12 = 0.5 * (g11 + g22 - L[:, 0] ** 2)
+    det = g11 * g22 - g12 * g12
+    with np.errstate(invalid="ignore"):
+        d1, d2 = u[:, 1] - u[:, 0], u[:, 2] - u[:, 0]
+        grad = np.stack([-(g22 * d1 - g12 * d2) / det, -(-g12 * d1 + g11 * d2) / det], axis=1)
+    return S, grad, lay
+
+
+def _direction(g: int, b: np.ndarray, S: np.ndarray, grad: np.ndarray, lay: np.ndarray) -> np.ndarray:
+    """Flow at the point b of face g, as a barycentric direction (sums to 0)."""
+    if np.isfinite(S[g]).all():
+        P = b @ lay[g]
+        w = S[g] - P
+        E = np.stack([lay[g, 1] - lay[g, 0], lay[g, 2] - lay[g, 0]], axis=1)
+        a = np.linalg.solve(E, w)
+    else:
+        a = grad[g]
+    return np.array([-(a[0] + a[1]), a[0], a[1]])
+
+
+def _vertex_corners(mesh: object) -> tuple[np.ndarray, np.ndarray]:
+    cached = mesh.__dict__.get("_vertex_corners")
+    if cached is None:
+        corners = np.argsort(mesh.faces.reshape(-1), kind="stable")
+        start = np.searchsorted(mesh.faces.reshape(-1)[corners], np.arange(mesh.n_vertices + 1))
+        cached = mesh.__dict__["_vertex_corners"] = (start, corners)
+    return cached
+
+
+def trace_mesh_path(front: object, start: object, barycentric: object = None, *, max_steps: int | None = None) -> MeshPath:
+    """Geodesic path from a vertex or a surface point down to its seed.
+
+    Parameters
+    ----------
+    front : MeshFront
+        A solved map (with ``labels=True`` the path ends at the labelled seed; otherwise
+        at the first seed vertex it reaches).
+    start : int
+        A vertex index, or, with ``barycentric``, a face index.
+    barycentric : array_like, shape (3,), optional
+        Barycentric coordinates of the start point in face ``start``.
+    max_steps : int, optional
+        Give up after this many steps (default: 4 times the number of faces); the path
+        is then returned with ``seed = -1``.
+
+    Returns
+    -------
+    MeshPath
+
+    Examples
+    --------
+    >>> import numpy as np, geodesia
+    >>> sphere = geodesia.TriMesh.icosphere(4)
+    >>> front = geodesia.march(sphere, 0)
+    >>> far = int(np.argmin(sphere.vertices @ sphere.vertices[0]))
+    >>> path = front.geodesic(far)
+    >>> path.complete, bool(abs(path.length - np.pi) < 0.02)
+    (True, True)
+    """
+    mesh = front.mesh
+    F = mesh.faces
+    u = front.distance
+    vstart, vcorners = _vertex_corners(mesh)
+    if barycentric is None:
+        if isinstance(start, bool) or not isinstance(start, int | np.integer):
+            raise TypeError(f"start: expected a vertex index (int), got {type(start).__name__}")
+        if not 0 <= int(start) < mesh.n_vertices:
+            raise ValueError(f"start: vertex {int(start)} is out of range [0, {mesh.n_vertices})")
+        v = int(start)
+        if vstart[v] == vstart[v + 1]:
+            raise ValueError(f"start: vertex {v} is in no face")
+        c = int(vcorners[vstart[v]])
+        face, bary = c // 3, np.eye(3)[c % 3]
+    else:
+        if isinstance(start, bool) or not isinstance(start, int | np.integer):
+            raise TypeError(f"start: expected a face index (int) with barycentric, got {type(start).__name__}")
+        fi, b = as_surface_points(mesh, [start], [barycentric])
+        face, bary = int(fi[0]), b[0]
+    d0 = float(np.where(bary > 0, u[F[face]], 0.0) @ bary)
+    if not np.isfinite(d0):
+        raise ValueError("start: the front did not reach this point (its distance is inf)")
+    seeds = set(front.seeds.tolist())
+    if front.labels is not None:
+        lab = int(front.labels[F[face]][np.argmax(bary)])
+        seeds = {int(front.seeds[lab])} if lab >= 0 else seeds
+    flows = front.__dict__.get("_flows")  # per front, for many paths
+    if flows is None:
+        flows = front.__dict__["_flows"] = _face_flows(front)
+    S, grad, lay = flows
+    opposite = mesh._topology.opposite.reshape(-1)
+    lookup, svert, sgram = _splits(front.metric)
+    out_f, out_b = [face], [bary.copy()]
+    max_steps = 4 * mesh.n_faces if max_steps is None else int(max_steps)
+    reached = -1
+    forced = None  # a direction imposed for the next step (leaving a vertex)
+
+    def push(f: int, b: np.ndarray) -> None:
+        out_f.append(f)
+        out_b.append(b.copy())
+
+    def seed_in(f: int) -> int:
+        for k in range(3):
+            if int(F[f, k]) in seeds:
+                return k
+        return -1
+
+    for _ in range(max_steps):
+        k = seed_in(face)
+        if k >= 0:
+            if bary[k] < 1 - 1e-12:
+                push(face, np.eye(3)[k])
+            reached = int(F[face, k])
+            break
+        nz = np.flatnonzero(bary > 1e-12)
+        if len(nz) == 1 and forced is None:  # at a vertex: choose the face to leave through
+            v = int(F[face, nz[0]])
+            star = [(int(c) // 3, int(c) % 3) for c in vcorners[vstart[v] : vstart[v + 1]]]
+            hit = next(((g, j) for g, j in star if seed_in(g) >= 0), None)
+            if hit is not None:
+                face, bary = hit[0], np.eye(3)[hit[1]]
+                continue
+            best, best_rate = None, 0.0
+            for g, j in star:
+                dr = _direction(g, np.eye(3)[j], S, grad, lay)
+                if not np.isfinite(dr).all():
+                    continue
+                o1, o2 = (j + 1) % 3, (j + 2) % 3
+                if dr[j] < 0 and dr[o1] >= -1e-12 * abs(dr[j]) and dr[o2] >= -1e-12 * abs(dr[j]):
+                    # rate: decrease of u per unit metric length along the direction
+                    w = dr @ lay[g]
+                    rate = -(dr @ u[F[g]]) / max(np.hypot(*w), 1e-300)
+                    if rate > best_rate:
+                        best, best_rate = (g, j, np.clip(dr, [-np.inf] * 3, None)), rate
+            if best is None:
+                best = _virtual_exit(v, star, lookup, svert, sgram, lay, u)
+            if best is None:  # steepest edge down
+                cand = [(float((u[v] - u[F[g, o]]) / np.hypot(*(lay[g, o] - lay[g, j]))), g, o)
+                        for g, j in star for o in ((j + 1) % 3, (j + 2) % 3)]
+                slope, g, o = max(cand)
+                if not slope > 0:
+                    break  # a local minimum that is not a seed
+                face, bary = g, np.eye(3)[o]
+                push(face, bary)
+                continue
+            g, j, forced = best
+            face, bary = g, np.eye(3)[j]
+        dr = forced if forced is not None else _direction(face, bary, S, grad, lay)
+        forced = None
+        if not np.isfinite(dr).all() or not np.abs(dr).max() > 0:
+            break
+        tiny = (np.abs(dr) < 1e-9 * np.abs(dr).max()) & (bary <= 1e-12)
+        if tiny.any():  # along an edge: rounding must not leave it through a zero coordinate
+            dr = np.where(tiny, 0.0, dr)
+            m = int(np.argmin(dr))
+            dr[m] -= dr.sum()
+        neg = dr < -1e-15 * np.abs(dr).max()
+        if not neg.any():
+            break
+        t = np.where(neg, -bary / np.where(neg, dr, -1.0), np.inf)
+        i = int(np.argmin(t))
+        nb = np.clip(bary + t[i] * dr, 0.0, None)
+        nb[i] = 0.0
+        nb /= nb.sum()
+        if t[i] > 0:
+            push(face, nb)
+        bary = nb
+        if (nb > 1e-12).sum() == 1:
+            continue  # arrived at a vertex
+        c = opposite[3 * face + i]
+        p, q = (i + 1) % 3, (i + 2) % 3
+        if c >= 0:
+            g, j = int(c) // 3, int(c) % 3
+            gb = np.zeros(3)
+            for kk in (p, q):
+                gb[int(np.flatnonzero(F[g] == F[face, kk])[0])] = nb[kk]
+            if seed_in(g) >= 0 or _direction(g, gb, S, grad, lay)[j] > 0:
+                face, bary = g, gb
+                continue
+        # a boundary edge, or a valley (both faces flow into the edge): along it, down
+        end = p if u[F[face, p]] <= u[F[face, q]] else q
+        bary = np.eye(3)[end]
+        push(face, bary)
+    fa = np.asarray(out_f, dtype=np.int64)
+    ba = np.asarray(out_b)
+    pts = np.einsum("kj,kjd->kd", ba, mesh.vertices[F[fa]])
+    return MeshPath(faces=fa, barycentric=ba, points=pts, seed=reached, distance=d0)
+
+
+def _virtual_exit(v: int, star: list, lookup: np.ndarray, svert: np.ndarray, sgram: np.ndarray, lay: np.ndarray,
+                  u: np.ndarray) -> tuple | None:
+    """Leave vertex v along the virtual edge to the split vertex of one of its obtuse
+    corners (straight across the obtuse face), when that vertex is lower."""
+    best, best_val = None, u[v] + 1e-12 * (1 + abs(u[v]))
+    for g, j in star:
+        sp = lookup[3 * g + j]
+        if sp < 0:
+            continue
+        d = int(svert[sp])
+        val = u[d] + np.sqrt(sgram[sp, 0])
+        if not (u[d] < u[v] and val <= best_val):
+            continue
+        A, B = lay[g, (j + 1) % 3] - lay[g, j], lay[g, (j + 2) % 3] - lay[g, j]
+        G = np.array([[A @ A, A @ B], [A @ B, B @ B]])
+        cd = np.linalg.solve(G, sgram[sp, 1:])  # x -> d in the basis (x -> a, x -> b)
+        dr = np.zeros(3)
+        dr[(j + 1) % 3], dr[(j + 2) % 3] = np.clip(cd, 0.0, None)
+        dr[j] = -dr.sum()
+        best, best_val = (g, j, dr), val
+    return best

@@ -1,0 +1,89 @@
+"""Geodesic paths on meshes: straight on flat meshes (obtuse ones too), great circles on
+the sphere, surface-point starts, labels, bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import geodesia
+from geodesia import TriMesh
+
+from .cases import flat_grid, great_circle, needle_lattice
+
+
+def off_line(path, a, b):
+    d = (b - a) / np.linalg.norm(b - a)
+    rel = path.points - a
+    return np.linalg.norm(rel - np.outer(rel @ d, d), axis=1).max()
+
+
+@pytest.mark.parametrize("make", [lambda: flat_grid(41, 2.0), needle_lattice])
+def test_straight_lines_on_flat_meshes(make):
+    mesh = make()
+    source = mesh.n_vertices // 2
+    front = geodesia.march(mesh, source)
+    rng = np.random.default_rng(0)
+    for v in rng.integers(0, mesh.n_vertices, 25):
+        path = front.geodesic(int(v))
+        exact = np.linalg.norm(mesh.vertices[v] - mesh.vertices[source])
+        assert path.complete and path.seed == source
+        np.testing.assert_allclose(path.points[[0, -1]], mesh.vertices[[v, source]], atol=1e-12)
+        assert abs(path.length - exact) < 5e-3 * max(exact, 1) and path.length >= exact - 1e-12
+        if exact > 0:
+            assert off_line(path, mesh.vertices[v], mesh.vertices[source]) < 0.06
+
+
+def test_great_circles_on_the_sphere():
+    mesh = TriMesh.icosphere(5)
+    front = geodesia.march(mesh, 0)
+    gc = great_circle(mesh, 0)
+    rng = np.random.default_rng(1)
+    for v in rng.integers(0, mesh.n_vertices, 20):
+        path = front.geodesic(int(v))
+        assert path.complete and abs(path.length - gc[v]) < 2e-3
+        assert (np.diff(front.distance_at(path.faces, path.barycentric)) <= 1e-9).all()  # descends
+        if gc[v] < 2.8:  # away from the antipode every great circle is the geodesic
+            n = np.cross(mesh.vertices[0], mesh.vertices[v])
+            assert np.abs(path.points @ (n / np.linalg.norm(n))).max() < 0.02
+        on_surface = np.linalg.norm(path.points, axis=1)
+        assert on_surface.min() > 0.99 and on_surface.max() <= 1 + 1e-12
+
+
+def test_surface_point_start_and_labels():
+    mesh = TriMesh.icosphere(4)
+    top, bottom = int(np.argmax(mesh.vertices[:, 2])), int(np.argmin(mesh.vertices[:, 2]))
+    front = geodesia.march(mesh, [top, bottom], labels=True)
+    f = int(np.argmin(mesh.vertices[mesh.faces].mean(axis=1)[:, 2]))  # a face near the bottom
+    path = front.geodesic(f, [0.2, 0.3, 0.5])
+    assert path.complete and path.seed == bottom
+    assert path.distance == pytest.approx(front.distance_at([f], [[0.2, 0.3, 0.5]])[0])
+    far = geodesia.march(mesh, [top, bottom]).geodesic(int(np.argmin(np.abs(mesh.vertices[:, 2] - 0.5))))
+    assert far.seed == top
+
+
+def test_weighted_metric_path_avoids_the_slow_band():
+    mesh = flat_grid(41, 2.0)
+    c = mesh.vertices[mesh.faces].mean(axis=1)
+    cost = np.where((np.abs(c[:, 0]) < 0.3) & (c[:, 1] < 0.6), 20.0, 1.0)  # a slow wall, open at the top
+    front = geodesia.march(geodesia.MeshMetric(mesh, cost=cost), 20 * 41 + 2)  # left
+    path = front.geodesic(20 * 41 + 38)  # right
+    assert path.complete and path.points[:, 1].max() > 0.55  # goes round
+
+
+def test_bad_path_arguments():
+    mesh = TriMesh.icosphere(2)
+    front = geodesia.march(mesh, 0)
+    with pytest.raises(ValueError, match="start: vertex 999 is out of range"):
+        front.geodesic(999)
+    with pytest.raises(TypeError, match="start"):
+        front.geodesic(1.5)
+    with pytest.raises(ValueError, match=r"faces: 1 index\(es\) out of range"):
+        front.geodesic(10_000, [1, 0, 0])
+    with pytest.raises(ValueError, match="barycentric"):
+        front.geodesic(3, [0.5, 0.6, 0.2])
+    with pytest.raises(ValueError, match="barycentric: expected shape"):
+        front.geodesic(3, [0.5, 0.5])
+    stopped = geodesia.march(mesh, 0, max_distance=0.5)
+    with pytest.raises(ValueError, match="did not reach"):
+        stopped.geodesic(int(np.argmin(mesh.vertices @ mesh.vertices[0])))
