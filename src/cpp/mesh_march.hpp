@@ -377,6 +377,8 @@ private:
         }
         const double lab2 = gaa + gbb - 2 * gab, det = gaa * gbb - gab * gab;
         const double um = 0.5 * (ua + ub);
+        // the edge updates bound every update (the minimum over the segment ab includes its ends)
+        const double va = ua + std::sqrt(gaa), vb = ub + std::sqrt(gbb), vmin = va <= vb ? va : vb;
         double kbar = 0;
         if (fact) {
             kbar = (ka > 0 && kb > 0) ? 2.0 / (1.0 / ka + 1.0 / kb) : 0.5 * (ka + kb);
@@ -413,7 +415,7 @@ private:
                         r.u = diverging ? um - R + dist : um + R - dist;
                         r.lab = la;
                         r.kap = riccati(kbar, K, r.u - um);
-                        return r;
+                        if (r.u <= vmin) return r;
                     }
                 }
             }
@@ -425,10 +427,9 @@ private:
                 r.u = ua + t;
                 r.lab = ua <= ub ? la : lb;
                 if (fact) r.kap = riccati(kbar, K, r.u - um);
-                return r;
+                if (r.u <= vmin) return r;
             }
         }
-        const double va = ua + std::sqrt(gaa), vb = ub + std::sqrt(gbb);
         const bool use_a = va <= vb;
         r.u = use_a ? va : vb;
         r.lab = use_a ? la : lb;
@@ -446,10 +447,10 @@ private:
         if (g_.wall(f)) return Val{};
         const int32_t x = t_.F[c], a = t_.F[3 * f + (k + 1) % 3], b = t_.F[3 * f + (k + 2) % 3];
         const double ua = known(a, lim), ub = known(b, lim);
-        if (!(ua < kInf) && !(ub < kInf)) return Val{};
+        const int32_t sp = g_.split[c];
+        if (!(ua < kInf) && !(ub < kInf) && sp < 0) return Val{};
         double gaa, gbb, gab;
         g_.gram(c, gaa, gbb, gab);
-        const int32_t sp = g_.split[c];
         if (sp == -1 || (sp == -2 && !g_.unfold))  // acute, or the naive scheme
             return tri(ua, ub, lab(a), lab(b), kap(a), kap(b), gaa, gbb, gab, (g_.K[x] + g_.K[a] + g_.K[b]) / 3);
         if (sp == -2) {  // obtuse, no split vertex: edges only (causal)

@@ -19,4 +19,4 @@ try:
 except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0+unknown"
 
-__all__ = ["Front", "Grid", "IsotropicMetric", "MeshFront", "MeshMetric", "TriMesh", "RiemannianMetric", "State", "geodesic_flow", "march", "metrics", "__version__"]
+__all__ = ["Front", "Grid", "IsotropicMetric", "MeshFront", "MeshMetric", "RiemannianMetric", "State", "TriMesh", "__version__", "geodesic_flow", "march", "metrics"]

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+
 import numpy as np
 
 from . import _core
@@ -214,7 +215,7 @@ class MeshFront:
 def _vertex_indices(name: str, a: object, n: int, *, allow_mask: bool) -> np.ndarray:
     try:
         arr = np.asarray(a)
-    except Exception as exc:
+    except (TypeError, ValueError) as exc:
         raise TypeError(f"{name}: cannot be converted to an array ({exc})") from None
     if arr.dtype == bool and allow_mask:
         if arr.shape != (n,):

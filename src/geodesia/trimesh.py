@@ -20,7 +20,7 @@ __all__ = ["TriMesh"]
 def _as_vertices(vertices: object) -> np.ndarray:
     try:
         v = np.asarray(vertices)
-    except Exception as exc:  # ragged lists and the like
+    except (TypeError, ValueError) as exc:  # ragged lists and the like
         raise TypeError(f"vertices: cannot be converted to an array ({exc})") from None
     if v.dtype == object or v.dtype == bool or not (np.issubdtype(v.dtype, np.floating) or np.issubdtype(v.dtype, np.integer)):
         raise TypeError(f"vertices: expected a real numeric array, got dtype {v.dtype}")
@@ -37,7 +37,7 @@ def _as_vertices(vertices: object) -> np.ndarray:
 def _as_faces(faces: object, n: int) -> np.ndarray:
     try:
         f = np.asarray(faces)
-    except Exception as exc:
+    except (TypeError, ValueError) as exc:
         raise TypeError(f"faces: cannot be converted to an array ({exc})") from None
     if f.dtype == bool or not np.issubdtype(f.dtype, np.integer):
         raise TypeError(f"faces: expected an integer array of vertex indices, got dtype {f.dtype}")
@@ -217,7 +217,7 @@ class TriMesh:
         return np.ascontiguousarray(self._faces, dtype=np.int32)
 
     @cached_property
-    def _topology(self):  # noqa: ANN202 - the core's opaque object
+    def _topology(self):
         from . import _core
 
         return _core.mesh_topology(self._faces32, self.n_vertices)

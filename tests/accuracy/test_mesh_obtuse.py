@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from mesh.cases import great_circle, needle_lattice, perturbed_sphere
 
 import geodesia
-from mesh.cases import great_circle, needle_lattice, perturbed_sphere
 
 
 @pytest.fixture(scope="module")

@@ -15,10 +15,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from mesh.cases import dataset_mesh, great_circle
 
 import geodesia
 from geodesia import TriMesh
-from mesh.cases import dataset_mesh, great_circle
 
 gdist = pytest.importorskip("gdist", reason="gdist (exact polyhedral distances) is not installed")
 
