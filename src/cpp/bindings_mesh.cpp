@@ -93,6 +93,27 @@ void bind_mesh(nb::module_& m) {
         .def_ro("n_vertices", &geodesia::MeshTopology::nv)
         .def_ro("n_faces", &geodesia::MeshTopology::nf)
         .def_prop_ro("nbytes", &geodesia::MeshTopology::bytes, "memory held, in bytes")
+        .def("check", [](const geodesia::MeshTopology& t) {
+            geodesia::MeshTopology::Report r;
+            {
+                nb::gil_scoped_release release;
+                r = t.check();
+            }
+            auto* dup = new uint8_t[r.duplicate.size()];
+            std::copy(r.duplicate.begin(), r.duplicate.end(), dup);
+            nb::capsule owner(dup, [](void* p) noexcept { delete[] static_cast<uint8_t*>(p); });
+            size_t shape[1] = {r.duplicate.size()};
+            nb::dict d;
+            d["bad_edges"] = r.bad_edges;
+            d["bad_edge"] = nb::make_tuple(r.bad_edge[0], r.bad_edge[1]);
+            d["bad_edge_face"] = r.first_bad_edge_face;
+            d["duplicates"] = r.duplicates;
+            d["duplicate"] = nb::ndarray<nb::numpy, uint8_t>(dup, 1, shape, owner);
+            d["bad_vertices"] = r.bad_vertices;
+            d["bad_vertex"] = r.first_bad_vertex;
+            d["fans"] = r.fans;
+            return d;
+        }, "manifold checks: edges in > 2 faces, duplicate faces, vertices in several fans")
         .def_prop_ro("opposite", [](const geodesia::MeshTopology& t) {
             auto* buf = new int32_t[t.opp.size()];
             std::copy(t.opp.begin(), t.opp.end(), buf);

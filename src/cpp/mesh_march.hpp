@@ -37,6 +37,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -99,6 +100,84 @@ struct MeshTopology {
         }
     }
     size_t bytes() const { return 4 * (F.size() + vstart.size() + vcorner.size() + opp.size()); }
+
+    // Checks of a manifold mesh (the constructor only links what it can).
+    struct Report {
+        int64_t bad_edges = 0, first_bad_edge_face = -1;  // edges in more than two faces
+        int32_t bad_edge[2] = {-1, -1};
+        int64_t duplicates = 0;                           // faces repeating an earlier one
+        int64_t bad_vertices = 0, first_bad_vertex = -1, fans = 0;  // vertices in several fans
+        std::vector<uint8_t> duplicate;                   // nf: 1 for the later copies
+    };
+    Report check() const {
+        Report r;
+        const int32_t nc = 3 * nf;
+        // duplicate faces: sort the sorted triples
+        std::vector<std::array<int32_t, 4>> keys(static_cast<size_t>(nf));
+        for (int32_t f = 0; f < nf; ++f) {
+            std::array<int32_t, 3> t = {F[3 * f], F[3 * f + 1], F[3 * f + 2]};
+            std::sort(t.begin(), t.end());
+            keys[f] = {t[0], t[1], t[2], f};
+        }
+        std::sort(keys.begin(), keys.end());
+        r.duplicate.assign(static_cast<size_t>(nf), 0);
+        for (size_t i = 1; i < keys.size(); ++i)
+            if (keys[i][0] == keys[i - 1][0] && keys[i][1] == keys[i - 1][1] && keys[i][2] == keys[i - 1][2]) {
+                r.duplicate[keys[i][3]] = 1;
+                ++r.duplicates;
+            }
+        // edges in more than two faces
+        std::vector<std::pair<uint64_t, int32_t>> edges(static_cast<size_t>(nc));
+        for (int32_t c = 0; c < nc; ++c) {
+            const int32_t f = c / 3, k = c % 3;
+            const uint32_t p = static_cast<uint32_t>(F[3 * f + (k + 1) % 3]), q = static_cast<uint32_t>(F[3 * f + (k + 2) % 3]);
+            edges[c] = {(uint64_t(std::min(p, q)) << 32) | std::max(p, q), f};
+        }
+        std::sort(edges.begin(), edges.end());
+        for (size_t i = 0; i < edges.size();) {
+            size_t j = i + 1;
+            while (j < edges.size() && edges[j].first == edges[i].first) ++j;
+            if (j - i > 2) {
+                if (r.bad_edges++ == 0 || edges[i].second < r.first_bad_edge_face) {
+                    r.first_bad_edge_face = edges[i].second;
+                    r.bad_edge[0] = static_cast<int32_t>(edges[i].first >> 32);
+                    r.bad_edge[1] = static_cast<int32_t>(edges[i].first & 0xffffffffu);
+                }
+            }
+            i = j;
+        }
+        if (r.bad_edges) return r;  // fans are only defined on manifold edges
+        // fans: corners at a vertex linked across the edges at that vertex (union-find)
+        std::vector<int32_t> parent(static_cast<size_t>(nc));
+        std::iota(parent.begin(), parent.end(), 0);
+        auto find = [&](int32_t x) {
+            while (parent[x] != x) x = parent[x] = parent[parent[x]];
+            return x;
+        };
+        for (int32_t c = 0; c < nc; ++c) {
+            const int32_t f = c / 3, k = c % 3, v = F[c];
+            for (int e = 1; e <= 2; ++e) {
+                const int32_t o = opp[3 * f + (k + e) % 3];
+                if (o < 0) continue;
+                const int32_t g = o / 3;
+                for (int kk = 0; kk < 3; ++kk)
+                    if (F[3 * g + kk] == v) {
+                        const int32_t a = find(c), b = find(3 * g + kk);
+                        if (a != b) parent[a] = b;
+                    }
+            }
+        }
+        for (int32_t v = 0; v < nv; ++v) {
+            int64_t roots = 0;
+            for (int32_t i = vstart[v]; i < vstart[v + 1]; ++i)
+                if (find(vcorner[i]) == vcorner[i]) ++roots;
+            if (roots > 1 && r.bad_vertices++ == 0) {
+                r.first_bad_vertex = v;
+                r.fans = roots;
+            }
+        }
+        return r;
+    }
 };
 
 // The metric part: edge lengths per corner, and the split of obtuse corners.

@@ -14,6 +14,8 @@ from functools import cached_property
 
 import numpy as np
 
+from . import _core
+
 __all__ = ["TriMesh"]
 
 
@@ -115,72 +117,43 @@ class TriMesh:
                     f"the first is faces[{i}] = {f[i].tolist()}; pass repair=True to drop them"
                 )
             dropped |= degenerate
-        key = np.sort(f, axis=1)
-        _, first, counts = np.unique(key, axis=0, return_index=True, return_counts=True)
-        if (counts > 1).any():
-            keep = np.zeros(len(f), dtype=bool)
-            keep[first] = True
-            dup = ~keep & ~dropped
-            if dup.any():
-                if not repair:
-                    i = _first(dup)
-                    raise ValueError(
-                        f"faces: {int(dup.sum())} duplicate face(s), the first is faces[{i}] = {f[i].tolist()}; "
-                        "pass repair=True to drop them"
-                    )
-                dropped |= dup
         if dropped.all():
-            raise ValueError("faces: no valid face left after dropping degenerate and duplicate faces")
+            raise ValueError("faces: no valid face left after dropping degenerate faces")
         f = f[~dropped]
+        kept = np.flatnonzero(~dropped)
+        topology = _core.mesh_topology(np.ascontiguousarray(f, dtype=np.int32), len(v))
+        report = topology.check()
+        dup = report["duplicate"].astype(bool)
+        if dup.any():
+            if not repair:
+                i = int(kept[_first(dup)])
+                raise ValueError(
+                    f"faces: {int(dup.sum())} duplicate face(s), the first is faces[{i}] = {f[_first(dup)].tolist()}; "
+                    "pass repair=True to drop them"
+                )
+            dropped[kept[dup]] = True
+            f = f[~dup]
+            kept = kept[~dup]
+            topology = _core.mesh_topology(np.ascontiguousarray(f, dtype=np.int32), len(v))
+            report = topology.check()
+        if report["bad_edges"]:
+            fi = report["bad_edge_face"]
+            raise ValueError(
+                f"faces: {report['bad_edges']} non-manifold edge(s) (in more than two faces), the first is edge "
+                f"{list(report['bad_edge'])} of faces[{int(kept[fi])}] = {f[fi].tolist()}; "
+                "geodesia needs a manifold mesh (split such edges first)"
+            )
+        if report["bad_vertices"]:
+            raise ValueError(
+                f"faces: {report['bad_vertices']} non-manifold vertex(es) (faces meeting at the vertex only, in "
+                f"{report['fans']} separate fans), the first is vertex {report['bad_vertex']}; geodesia needs a manifold mesh"
+            )
         self._vertices = v
         self._faces = np.ascontiguousarray(f)
         self._vertices.setflags(write=False)
         self._faces.setflags(write=False)
         self.dropped_faces: np.ndarray = np.flatnonzero(dropped)
-        self._check_manifold()
-
-    # ---- checks -------------------------------------------------------------------------
-    def _check_manifold(self) -> None:
-        f = self._faces
-        he = self._half_edges  # (3m, 2): edge opposite each corner, in face order
-        und = np.sort(he, axis=1)
-        _, inv, counts = np.unique(und, axis=0, return_inverse=True, return_counts=True)
-        bad = counts[inv] > 2
-        if bad.any():
-            c = _first(bad)
-            n_bad = int((counts > 2).sum())
-            raise ValueError(
-                f"faces: {n_bad} non-manifold edge(s) (in more than two faces), the first is edge {und[c].tolist()} "
-                f"of faces[{c // 3}] = {f[c // 3].tolist()}; geodesia needs a manifold mesh (split such edges first)"
-            )
-        # a vertex is manifold when its corners form one fan: link corners at v through
-        # the edges (v, w) they share, and count the connected groups per vertex
-        from scipy.sparse import coo_matrix
-        from scipy.sparse.csgraph import connected_components
-
-        nc = 3 * len(f)
-        corner_v = f.reshape(-1)
-        k = np.arange(nc) % 3
-        base = np.arange(nc) - k
-        nxt = f.reshape(-1)[base + (k + 1) % 3]
-        prv = f.reshape(-1)[base + (k + 2) % 3]
-        n = np.int64(len(self._vertices))
-        keys = np.concatenate([corner_v * n + nxt, corner_v * n + prv])
-        owner = np.concatenate([np.arange(nc), np.arange(nc)])
-        order = np.argsort(keys, kind="stable")
-        ks, os_ = keys[order], owner[order]
-        same = ks[1:] == ks[:-1]
-        graph = coo_matrix((np.ones(int(same.sum())), (os_[:-1][same], os_[1:][same])), shape=(nc, nc))
-        _, comp = connected_components(graph, directed=False)
-        pairs = np.unique(np.stack([corner_v, comp], axis=1), axis=0)
-        fans = np.bincount(pairs[:, 0], minlength=len(self._vertices))
-        bad_v = fans > 1
-        if bad_v.any():
-            i = _first(bad_v)
-            raise ValueError(
-                f"faces: {int(bad_v.sum())} non-manifold vertex(es) (faces meeting at the vertex only, in "
-                f"{int(fans[i])} separate fans), the first is vertex {i}; geodesia needs a manifold mesh"
-            )
+        self._topology = topology
 
     # ---- data -------------------------------------------------------------------------
     @property
@@ -213,16 +186,6 @@ class TriMesh:
         return np.stack([f[:, [1, 2, 0]].reshape(-1), f[:, [2, 0, 1]].reshape(-1)], axis=1)
 
     @cached_property
-    def _faces32(self) -> np.ndarray:
-        return np.ascontiguousarray(self._faces, dtype=np.int32)
-
-    @cached_property
-    def _topology(self):
-        from . import _core
-
-        return _core.mesh_topology(self._faces32, self.n_vertices)
-
-    @cached_property
     def corner_lengths(self) -> np.ndarray:
         """Euclidean length of the edge opposite each corner, shape (m, 3)."""
         v, f = self._vertices, self._faces
@@ -230,9 +193,17 @@ class TriMesh:
         return np.sqrt(np.einsum("fkd,fkd->fk", e, e))
 
     @cached_property
+    def _edge_keys(self) -> np.ndarray:
+        """Per half-edge (3m,): the key min * n + max of its edge."""
+        he = self._half_edges
+        return np.minimum(he[:, 0], he[:, 1]) * np.int64(self.n_vertices) + np.maximum(he[:, 0], he[:, 1])
+
+    @cached_property
     def edges(self) -> np.ndarray:
         """Unique edges (e, 2), sorted vertex pairs."""
-        return np.unique(np.sort(self._half_edges, axis=1), axis=0)
+        keys = np.unique(self._edge_keys)
+        n = np.int64(self.n_vertices)
+        return np.stack([keys // n, keys % n], axis=1)
 
     @property
     def edge_lengths(self) -> np.ndarray:
@@ -275,8 +246,7 @@ class TriMesh:
     def boundary_loops(self) -> list[np.ndarray]:
         """Boundary loops, each an array of vertex indices in the faces' order."""
         he = self._half_edges
-        und = np.sort(he, axis=1)
-        _, inv, counts = np.unique(und, axis=0, return_inverse=True, return_counts=True)
+        _, inv, counts = np.unique(self._edge_keys, return_inverse=True, return_counts=True)
         border = he[counts[inv] == 1]
         nxt = dict(zip(border[:, 0].tolist(), border[:, 1].tolist(), strict=True))
         loops, seen = [], set()
