@@ -229,13 +229,17 @@ def main(argv=None):
     text = [
         "# Triangle-mesh geodesic distances: geodesia vs peers",
         "",
-        f"Run {_dt.datetime.now(_dt.timezone.utc):%Y-%m-%d %H:%M} UTC on {platform.node() or '?'} "
-        f"({platform.machine()}, Python {platform.python_version()}), one thread, median of {args.repeat} runs "
-        "(gdist: 1). " + ", ".join(vers) + ".",
+        (
+            f"Run {_dt.datetime.now(_dt.UTC):%Y-%m-%d %H:%M} UTC on {platform.node() or '?'} "
+            f"({platform.machine()}, Python {platform.python_version()}), one thread, median of {args.repeat} runs "
+            "(gdist: 1). " + ", ".join(vers) + "."
+        ),
         "",
-        "Source: vertex 0. Ratios are peer time / geodesia time in this run (> 1: geodesia is faster). "
-        "The machine is shared and noisy: compare ratios from one run only. Errors are absolute "
-        "(unit sphere; data sets in their own units, the gdist column's scale is the largest distance).",
+        (
+            "Source: vertex 0. Ratios are peer time / geodesia time in this run (> 1: geodesia is faster). "
+            "The machine is shared and noisy: compare ratios from one run only. Errors are absolute "
+            "(unit sphere; data sets in their own units)."
+        ),
         "",
         "Command: `python benchmarks/bench_mesh.py" + (" --quick" if args.quick else "") + "`",
         "",
