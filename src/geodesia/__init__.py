@@ -12,11 +12,17 @@ from .eikonal import march
 from .flow import geodesic_flow
 from .front import Front, State
 from .mesh_march import MeshFront, MeshMetric
+from .mesh_paths import MeshPath
 from .metrics import IsotropicMetric, RiemannianMetric
+from .sampling import Sampling, farthest_point_sampling, geodesic_delaunay, geodesic_lloyd, geodesic_remesh, hausdorff_distance
 
 try:
     __version__ = version("geodesia")
 except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0+unknown"
 
-__all__ = ["Front", "Grid", "IsotropicMetric", "MeshFront", "MeshMetric", "RiemannianMetric", "State", "TriMesh", "__version__", "geodesic_flow", "march", "metrics"]
+__all__ = [
+    "Front", "Grid", "IsotropicMetric", "MeshFront", "MeshMetric", "MeshPath", "RiemannianMetric", "Sampling", "State",
+    "TriMesh", "__version__", "farthest_point_sampling", "geodesic_delaunay", "geodesic_flow", "geodesic_lloyd", "geodesic_remesh",
+    "hausdorff_distance", "march", "metrics",
+]

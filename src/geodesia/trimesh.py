@@ -248,18 +248,30 @@ class TriMesh:
         he = self._half_edges
         _, inv, counts = np.unique(self._edge_keys, return_inverse=True, return_counts=True)
         border = he[counts[inv] == 1]
-        nxt = dict(zip(border[:, 0].tolist(), border[:, 1].tolist(), strict=True))
+        nxt: dict[int, list[int]] = {}
+        for a, b in border.tolist():  # the face order first, then the other way
+            nxt.setdefault(a, []).insert(0, b)
+            nxt.setdefault(b, []).append(a)
         loops, seen = [], set()
         for start in sorted(nxt):
             if start in seen:
                 continue
-            loop, v = [], start
+            loop, prev, v = [], -1, start
             while v not in seen:
                 seen.add(v)
                 loop.append(v)
-                v = nxt[v]
+                step = [w for w in nxt[v] if w != prev and w not in seen]
+                prev, v = v, (step[0] if step else start)
             loops.append(np.asarray(loop, dtype=np.int64))
         return loops
+
+    @cached_property
+    def is_oriented(self) -> bool:
+        """True when neighbouring faces agree on the orientation (each edge is traversed once
+        in each direction by its two faces)."""
+        he = self._half_edges
+        directed = he[:, 0] * np.int64(self.n_vertices) + he[:, 1]
+        return len(np.unique(directed)) == len(directed)
 
     @property
     def is_closed(self) -> bool:
@@ -369,6 +381,18 @@ class TriMesh:
         verts, faces, normals, _ = marching_cubes(vol, level=level, spacing=sp)
         return cls.from_marching_cubes(verts, faces, normals)
 
+    def subdivide(self, levels: int = 1) -> TriMesh:
+        """Split every face into four at its edge midpoints (flat: the surface is unchanged).
+
+        The first ``n_vertices`` vertices stay where they were, with their indices.
+        """
+        if isinstance(levels, bool) or not isinstance(levels, int | np.integer) or levels < 0:
+            raise ValueError(f"levels: expected an integer >= 0, got {levels!r}")
+        v, f = self._vertices, self._faces
+        for _ in range(int(levels)):
+            v, f = _split_faces(v, f)
+        return TriMesh(v, f)
+
     @classmethod
     def icosphere(cls, subdivisions: int = 3, radius: float = 1.0) -> TriMesh:
         """Icosahedron subdivided ``subdivisions`` times, projected on a sphere.
@@ -395,15 +419,21 @@ class TriMesh:
         )
         v /= np.linalg.norm(v, axis=1, keepdims=True)
         for _ in range(int(subdivisions)):
-            e = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
-            edges, inv = np.unique(e, axis=0, return_inverse=True)
-            mid = v[edges[:, 0]] + v[edges[:, 1]]
-            mid /= np.linalg.norm(mid, axis=1, keepdims=True)
-            m = len(f)
-            ab, bc, ca = (inv[:m] + len(v)), (inv[m : 2 * m] + len(v)), (inv[2 * m :] + len(v))
-            v = np.vstack([v, mid])
-            f = np.concatenate(
-                [np.stack([f[:, 0], ab, ca], 1), np.stack([f[:, 1], bc, ab], 1),
-                 np.stack([f[:, 2], ca, bc], 1), np.stack([ab, bc, ca], 1)]
-            )
+            v, f = _split_faces(v, f)
+            v /= np.linalg.norm(v, axis=1, keepdims=True)
         return cls(v * float(radius), f)
+
+
+def _split_faces(v: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """One 1-to-4 midpoint subdivision: new vertices at the edge midpoints, after the old ones."""
+    n, m = np.int64(len(v)), len(f)
+    e = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
+    key = np.minimum(e[:, 0], e[:, 1]) * n + np.maximum(e[:, 0], e[:, 1])
+    keys, inv = np.unique(key, return_inverse=True)
+    mid = 0.5 * (v[keys // n] + v[keys % n])
+    ab, bc, ca = inv[:m] + n, inv[m : 2 * m] + n, inv[2 * m :] + n
+    faces = np.concatenate(
+        [np.stack([f[:, 0], ab, ca], 1), np.stack([f[:, 1], bc, ab], 1),
+         np.stack([f[:, 2], ca, bc], 1), np.stack([ab, bc, ca], 1)]
+    )
+    return np.vstack([v, mid]), faces
