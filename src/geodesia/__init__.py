@@ -14,7 +14,14 @@ from .front import Front, State
 from .mesh_march import MeshFront, MeshMetric
 from .mesh_paths import MeshPath
 from .metrics import IsotropicMetric, RiemannianMetric
-from .sampling import Sampling, farthest_point_sampling, geodesic_delaunay, geodesic_lloyd, geodesic_remesh, hausdorff_distance
+from .sampling import (
+    Sampling,
+    farthest_point_sampling,
+    geodesic_delaunay,
+    geodesic_lloyd,
+    geodesic_remesh,
+    hausdorff_distance,
+)
 
 try:
     __version__ = version("geodesia")

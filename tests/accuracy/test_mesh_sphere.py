@@ -20,7 +20,10 @@ from mesh.cases import dataset_mesh, great_circle
 import geodesia
 from geodesia import TriMesh
 
-gdist = pytest.importorskip("gdist", reason="gdist (exact polyhedral distances) is not installed")
+@pytest.fixture(scope="module")
+def gdist():
+    """gdist (exact polyhedral distances, MMP): ``pip install --no-binary gdist gdist``."""
+    return pytest.importorskip("gdist", reason="gdist is not installed")
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +64,7 @@ def test_icosphere_other_sources_and_seed_value(spheres):
 
 
 @pytest.mark.parametrize("level", [3, 4])
-def test_icosphere_against_gdist(spheres, level):
+def test_icosphere_against_gdist(spheres, level, gdist):
     mesh = spheres[level]
     exact = gdist.compute_gdist(mesh.vertices, mesh.faces.astype(np.int32), np.array([0], dtype=np.int32))
     d = geodesia.march(mesh, 0).distance
@@ -71,7 +74,7 @@ def test_icosphere_against_gdist(spheres, level):
 
 
 @pytest.mark.parametrize(("name", "max_rel", "mean_rel"), [("bunny", 0.02, 0.003), ("fertility", 0.012, 0.002)])
-def test_scanned_meshes_against_gdist(name, max_rel, mean_rel):
+def test_scanned_meshes_against_gdist(name, max_rel, mean_rel, gdist):
     mesh = dataset_mesh(name)
     if mesh is None:
         pytest.skip("../shared/datasets is absent")

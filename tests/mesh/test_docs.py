@@ -1,0 +1,14 @@
+"""The docstring examples of the mesh modules run (as tests/test_cli.py does for the others)."""
+
+from __future__ import annotations
+
+import doctest
+import importlib
+
+import pytest
+
+
+@pytest.mark.parametrize("module", ["geodesia.trimesh", "geodesia.mesh_march", "geodesia.mesh_paths", "geodesia.sampling"])
+def test_docstring_examples_run(module):
+    result = doctest.testmod(importlib.import_module(module), optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert result.failed == 0 and result.attempted > 0
