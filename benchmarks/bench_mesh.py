@@ -190,11 +190,72 @@ def table(name, nv, rows):
     return "\n".join(lines)
 
 
+def toth_bound(n):
+    """Fejes Toth's lower bound of the optimal covering radius of n points on the unit sphere."""
+    return float(np.arccos(1 / np.tan(n * np.pi / (6 * (n - 2))) / np.sqrt(3)))
+
+
+def sampling_section(quick, log):
+    import geodesia
+
+    sphere = geodesia.TriMesh.icosphere(5 if quick else 6)
+    lines = [
+        f"### Farthest-point sampling on the unit icosphere ({sphere.n_vertices:,} vertices)",
+        "",
+        (
+            "Covering radius (largest geodesic distance to the samples) against Fejes Toth's lower bound "
+            "of the optimum, cos r <= cot(n pi / (6 (n - 2))) / sqrt(3) (exact for n = 12: the icosahedron)."
+        ),
+        "",
+        "| n | FPS covering radius | ratio to the bound | FPS time s | + 10 geodesic Lloyd iterations | ratio | Lloyd time s |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for n in (12, 32, 100, 500):
+        t0 = time.perf_counter()
+        s = geodesia.farthest_point_sampling(sphere, n)
+        t1 = time.perf_counter()
+        r = geodesia.geodesic_lloyd(s, 10)
+        t2 = time.perf_counter()
+        b = toth_bound(n)
+        lines.append(f"| {n} | {s.covering_radius:.4f} | {s.covering_radius / b:.3f} | {t1 - t0:.3f} | "
+                     f"{r.covering_radius:.4f} | {r.covering_radius / b:.3f} | {t2 - t1:.3f} |")
+        log(f"  FPS n={n}: {s.covering_radius:.4f} ({s.covering_radius / b:.3f} x bound), Lloyd {r.covering_radius / b:.3f}")
+    lines += [
+        "",
+        "### Geodesic remeshing (farthest points + 3 Lloyd iterations, geodesic Delaunay faces)",
+        "",
+        "| input | n | output faces | closed, Euler characteristic (input) | Hausdorff distance | % of the bounding-box diagonal | time s |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    cases = [("unit icosphere", geodesia.TriMesh.icosphere(5), (200, 500))]
+    for stem, ns in (("bunny", (500,)), ("fertility", (1000,)), ("elephant-50kv", (2000,))):
+        path = next((p for p in (DATASETS / "libigl_tutorial_meshes" / f"{stem}.off", DATASETS / "peyre_meshes" / f"{stem}.off")
+                     if p.exists()), None)
+        if path is not None and not (quick and stem != "bunny"):
+            cases.append((stem, geodesia.TriMesh(*read_off(path), repair=True), ns))
+    for name, mesh, ns in cases:
+        diag = float(np.linalg.norm(np.ptp(mesh.vertices, axis=0)))
+        for n in ns:
+            t0 = time.perf_counter()
+            try:
+                out = geodesia.geodesic_remesh(mesh, n)
+            except ValueError as exc:
+                lines.append(f"| {name} ({mesh.n_vertices:,} v) | {n} | - | failed: {str(exc)[:80]} | - | - | - |")
+                continue
+            t = time.perf_counter() - t0
+            h = geodesia.hausdorff_distance(out, mesh)
+            lines.append(f"| {name} ({mesh.n_vertices:,} v) | {n} | {out.n_faces} | {out.is_closed}, {out.euler_characteristic} "
+                         f"({mesh.euler_characteristic}) | {h:.4g} | {100 * h / diag:.2f} | {t:.2f} |")
+            log(f"  remesh {name} n={n}: Hausdorff {h:.4g}")
+    return "\n".join(lines)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="smaller cases (10,242 and 40,962 vertices, bunny)")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--out", default=str(HERE / "RESULTS_mesh.md"))
+    ap.add_argument("--no-distances", action="store_true", help="only the sampling and remeshing tables")
     args = ap.parse_args(argv)
     cases = [("unit icosphere", 5 if args.quick else 6), ("unit icosphere", 6 if args.quick else 7)]
     data = ["bunny"] if args.quick else ["bunny", "fertility", "elephant-50kv"]
@@ -203,11 +264,11 @@ def main(argv=None):
         print(msg, file=sys.stderr, flush=True)
 
     sections = []
-    for name, level in cases:
+    for name, level in [] if args.no_distances else cases:
         V, F = icosphere(level)
         log(f"{name}, level {level}: {len(V)} vertices")
         sections.append(table(f"{name}, {level} subdivisions", len(V), run_case(name, V, F, True, args.repeat, log)))
-    for stem in data:
+    for stem in [] if args.no_distances else data:
         path = next((p for p in (DATASETS / "libigl_tutorial_meshes" / f"{stem}.off", DATASETS / "peyre_meshes" / f"{stem}.off") if p.exists()), None)
         if path is None:
             log(f"{stem}: not found under {DATASETS}, skipped")
@@ -218,6 +279,7 @@ def main(argv=None):
         V, F = np.array(mesh.vertices), np.array(mesh.faces)
         log(f"{stem}: {len(V)} vertices")
         sections.append(table(f"{stem} ({path.parent.name})", len(V), run_case(stem, V, F, False, args.repeat, log)))
+    sections.append(sampling_section(args.quick, log))
     from importlib import metadata
 
     vers = []
@@ -244,7 +306,7 @@ def main(argv=None):
         "Command: `python benchmarks/bench_mesh.py" + (" --quick" if args.quick else "") + "`",
         "",
     ]
-    Path(args.out).write_text("\n".join(text) + "\n\n".join(sections) + "\n")
+    Path(args.out).write_text("\n".join(text) + "\n" + "\n\n".join(sections) + "\n")
     log(f"wrote {args.out}")
 
 

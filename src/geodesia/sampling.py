@@ -351,6 +351,40 @@ def _manifold_repair(tri: np.ndarray, n: int) -> np.ndarray:
                     fill.extend([loop[0], loop[i], loop[i + 1]] for i in range(1, len(loop) - 1))
             if fill:
                 tri = np.vstack([tri, np.asarray(fill, dtype=np.int64)])
+    return _orient(tri)
+
+
+def _orient(tri: np.ndarray) -> np.ndarray:
+    """Make neighbouring triangles agree on their orientation (breadth-first over edges);
+    each connected piece keeps the orientation of the majority of its triangles."""
+    tri = tri.copy()
+    edges: dict[tuple[int, int], list[int]] = {}
+    for i, (a, b, c) in enumerate(tri.tolist()):
+        for p, q in ((a, b), (b, c), (c, a)):
+            edges.setdefault((min(p, q), max(p, q)), []).append(i)
+    done = np.zeros(len(tri), dtype=bool)
+    flipped = np.zeros(len(tri), dtype=bool)
+    for root in range(len(tri)):
+        if done[root]:
+            continue
+        piece, queue = [root], [root]
+        done[root] = True
+        while queue:
+            i = queue.pop()
+            a, b, c = tri[i].tolist()
+            for p, q in ((a, b), (b, c), (c, a)):
+                for j in edges[(min(p, q), max(p, q))]:
+                    if done[j]:
+                        continue
+                    x, y, z = tri[j].tolist()
+                    if (p, q) in ((x, y), (y, z), (z, x)):  # same direction: flip j
+                        tri[j] = tri[j][[0, 2, 1]]
+                        flipped[j] = True
+                    done[j] = True
+                    piece.append(j)
+                    queue.append(j)
+        if flipped[piece].sum() * 2 > len(piece):
+            tri[piece] = tri[piece][:, [0, 2, 1]]
     return tri
 
 

@@ -20,6 +20,7 @@ from mesh.cases import dataset_mesh, great_circle
 import geodesia
 from geodesia import TriMesh
 
+
 @pytest.fixture(scope="module")
 def gdist():
     """gdist (exact polyhedral distances, MMP): ``pip install --no-binary gdist gdist``."""
