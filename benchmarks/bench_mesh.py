@@ -207,19 +207,25 @@ def sampling_section(quick, log):
             "of the optimum, cos r <= cot(n pi / (6 (n - 2))) / sqrt(3) (exact for n = 12: the icosahedron)."
         ),
         "",
-        "| n | FPS covering radius | ratio to the bound | FPS time s | + 10 geodesic Lloyd iterations | ratio | Lloyd time s |",
-        "|---|---|---|---|---|---|---|",
+        (
+            "| n | FPS covering radius | ratio to the bound | FPS time s | + 10 Lloyd (centroid) | ratio | "
+            "+ 10 minimax relaxations | ratio | relaxation time s |"
+        ),
+        "|---|---|---|---|---|---|---|---|---|",
     ]
-    for n in (12, 32, 100, 500):
+    for n in (12, 32, 100, 500, 1000):
         t0 = time.perf_counter()
         s = geodesia.farthest_point_sampling(sphere, n)
         t1 = time.perf_counter()
         r = geodesia.geodesic_lloyd(s, 10)
         t2 = time.perf_counter()
+        mm = geodesia.geodesic_lloyd(s, 10, centre="minimax")
+        t3 = time.perf_counter()
         b = toth_bound(n)
         lines.append(f"| {n} | {s.covering_radius:.4f} | {s.covering_radius / b:.3f} | {t1 - t0:.3f} | "
-                     f"{r.covering_radius:.4f} | {r.covering_radius / b:.3f} | {t2 - t1:.3f} |")
-        log(f"  FPS n={n}: {s.covering_radius:.4f} ({s.covering_radius / b:.3f} x bound), Lloyd {r.covering_radius / b:.3f}")
+                     f"{r.covering_radius:.4f} | {r.covering_radius / b:.3f} | {mm.covering_radius:.4f} | "
+                     f"{mm.covering_radius / b:.3f} | {t3 - t2:.2f} |")
+        log(f"  FPS n={n}: {s.covering_radius / b:.3f} x bound, Lloyd {r.covering_radius / b:.3f}, minimax {mm.covering_radius / b:.3f}")
     lines += [
         "",
         "### Geodesic remeshing (farthest points + 3 Lloyd iterations, geodesic Delaunay faces)",

@@ -40,6 +40,10 @@ def test_fps_on_the_sphere_covering_radius(sphere):
         assert d.min() > s.separation - 0.02
         relaxed = geodesia.geodesic_lloyd(s, 10)
         assert relaxed.covering_radius < 1.22 * toth_bound(n)  # measured 1.14 and 1.21
+        minimax = geodesia.geodesic_lloyd(s, 10, centre="minimax")
+        assert minimax.covering_radius < 1.2 * toth_bound(n)  # measured 1.12 and 1.16 (icosphere 5)
+        true = np.stack([great_circle(sphere, p) for p in minimax.points]).min(axis=0).max()
+        assert true == pytest.approx(minimax.covering_radius, abs=0.01)
 
 
 def test_fps_12_points_relax_to_the_icosahedron():
@@ -107,6 +111,8 @@ def test_bad_sampling_arguments(sphere):
         geodesia.farthest_point_sampling(np.ones((8, 8)), 3, start=(9, 0))
     with pytest.raises(ValueError, match="labels: set by farthest_point_sampling"):
         geodesia.farthest_point_sampling(np.ones((8, 8)), 3, labels=True)
+    with pytest.raises(ValueError, match="centre"):
+        geodesia.geodesic_lloyd(geodesia.farthest_point_sampling(sphere, 3), 1, centre="median")
     with pytest.raises(ValueError, match="iterations"):
         geodesia.geodesic_lloyd(geodesia.farthest_point_sampling(sphere, 3), -1)
     with pytest.raises(TypeError, match="mesh"):
