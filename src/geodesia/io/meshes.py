@@ -49,7 +49,9 @@ def read_mesh(path: str | os.PathLike[str], *, repair: bool = False) -> TriMesh:
                 import pyvista as pv
             except ImportError:
                 raise ImportError(f"{p}: reading {suffix} needs pyvista (pip install pyvista)") from None
-            return TriMesh.from_pyvista(pv.read(str(p)).extract_surface(), repair=repair)
+            data = pv.read(str(p))
+            surface = data if isinstance(data, pv.PolyData) else data.extract_surface(algorithm="dataset_surface")
+            return TriMesh.from_pyvista(surface, repair=repair)
         else:
             raise ValueError(f"{p}: unknown mesh format {suffix!r} (.off, .obj, {', '.join(_PYVISTA)})")
     except (ValueError, IndexError) as exc:
