@@ -185,7 +185,7 @@ struct MeshGeometry {
             if (wall(c / 3)) continue;
             double gaa, gbb, gab;
             gram(c, gaa, gbb, gab);
-            if (gab >= 0) continue;
+            if (gab >= -1e-10 * (gaa + gbb)) continue;  // right angles up to round-off are not split
             ++n_obtuse;
             split[c] = -2;
             if (!unfold) continue;
