@@ -174,3 +174,11 @@ def test_tensor_metric_equals_the_lifted_surface():
     b = geodesia.march(lifted, s).distance
     assert np.abs(a - b).max() < 1e-9 * b.max()
     assert b.max() > 1.2 * np.linalg.norm(flat.vertices - flat.vertices[s], axis=1).max()  # the bumps lengthen paths
+
+
+def test_progress_reports(sphere):
+    seen = []
+    front = geodesia.march(sphere, 0, progress=seen.append)
+    assert front.stop == "complete" and seen[-1] == 1.0
+    with pytest.raises(TypeError, match="progress"):
+        geodesia.march(sphere, 0, progress="yes")
