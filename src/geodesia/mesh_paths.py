@@ -186,7 +186,9 @@ def _vertex_corners(mesh: object) -> tuple[np.ndarray, np.ndarray]:
     return cached
 
 
-def trace_mesh_path(front: object, start: object, barycentric: object = None, *, max_steps: int | None = None) -> MeshPath:
+def trace_mesh_path(
+    front: object, start: object, barycentric: object = None, *, max_steps: int | None = None, straighten: bool = True
+) -> MeshPath:
     """Geodesic path from a vertex or a surface point down to its seed.
 
     Parameters
@@ -201,6 +203,12 @@ def trace_mesh_path(front: object, start: object, barycentric: object = None, *,
     max_steps : int, optional
         Give up after this many steps (default: 4 times the number of faces); the path
         is then returned with ``seed = -1``.
+    straighten : bool
+        Then pull the path taut inside the strip of faces it crosses: each point on an
+        edge between two consecutive faces of the path slides along its edge to the
+        point where the two segments meeting there unfold into a straight line (the
+        shortest path in the strip, by Gauss-Seidel sweeps). Unit metric only; other
+        metrics keep the traced path.
 
     Returns
     -------
@@ -341,8 +349,66 @@ def trace_mesh_path(front: object, start: object, barycentric: object = None, *,
         push(face, bary)
     fa = np.asarray(out_f, dtype=np.int64)
     ba = np.asarray(out_b)
+    metric = front.metric
+    if straighten and metric.cost is None and metric.tensors is None and len(fa) > 2:
+        ba = _straighten(mesh, fa, ba)
     pts = np.einsum("kj,kjd->kd", ba, mesh.vertices[F[fa]])
     return MeshPath(faces=fa, barycentric=ba, points=pts, seed=reached, distance=d0)
+
+
+def _straighten(mesh: object, fa: np.ndarray, ba: np.ndarray, sweeps: int = 200) -> np.ndarray:
+    """Slide the path's edge points along their edges until the path is taut in its strip.
+
+    Point i (on edge pq of face fa[i]) joins segment i-1 -> i (in fa[i]) and i -> i+1 (in
+    fa[i+1], across pq). With A = point i-1 and B = point i+1, the shortest A-X-B with X on
+    pq is where the unfolded segment AB crosses pq: in along-edge coordinates s and
+    distances h to the line, s* = s_A + (s_B - s_A) h_A / (h_A + h_B), clipped to the edge.
+    """
+    F, V = mesh.faces, mesh.vertices
+    k = len(fa)
+    ba = ba.copy()
+    inner = np.arange(1, k - 1)
+    on_edge = ((ba[inner] <= 1e-12).sum(axis=1) == 1) & (fa[inner + 1] != fa[inner])
+    idx = inner[on_edge]
+    if len(idx) == 0:
+        return ba
+    zero = np.argmin(ba[idx], axis=1)
+    pi, qi = (zero + 1) % 3, (zero + 2) % 3
+    P, Q = V[F[fa[idx], pi]], V[F[fa[idx], qi]]
+    # the edge must be shared by the next face (the path crossed it there)
+    nxt = F[fa[idx + 1]]
+    shared = ((nxt == F[fa[idx], pi][:, None]).any(axis=1)) & ((nxt == F[fa[idx], qi][:, None]).any(axis=1))
+    idx, pi, qi, P, Q = idx[shared], pi[shared], qi[shared], P[shared], Q[shared]
+    if len(idx) == 0:
+        return ba
+    E = Q - P
+    L = np.linalg.norm(E, axis=1)
+    T = E / L[:, None]
+    pts = np.einsum("kj,kjd->kd", ba, V[F[fa]])
+    order = [np.array([j for j, i in enumerate(idx) if i % 2 == r], dtype=np.int64) for r in (0, 1)]
+    for _ in range(sweeps):
+        moved = 0.0
+        for part in order:  # red-black Gauss-Seidel: neighbours of a part are fixed
+            if len(part) == 0:
+                continue
+            i = idx[part]
+            A, B = pts[i - 1] - P[part], pts[i + 1] - P[part]
+            sa, sb = np.einsum("ij,ij->i", A, T[part]), np.einsum("ij,ij->i", B, T[part])
+            ha = np.linalg.norm(A - sa[:, None] * T[part], axis=1)
+            hb = np.linalg.norm(B - sb[:, None] * T[part], axis=1)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                s_new = np.where(ha + hb > 0, sa + (sb - sa) * ha / (ha + hb), 0.5 * (sa + sb))
+            s_new = np.clip(s_new, 0.0, L[part])
+            new = P[part] + s_new[:, None] * T[part]
+            moved = max(moved, float(np.abs(new - pts[i]).max()))
+            pts[i] = new
+        if moved < 1e-13 * (1 + L.max()):
+            break
+    t = np.clip(np.einsum("ij,ij->i", pts[idx] - P, T) / L, 0.0, 1.0)
+    ba[idx] = 0.0
+    ba[idx, pi] = 1 - t
+    ba[idx, qi] = t
+    return ba
 
 
 def _virtual_exit(v: int, star: list, lookup: np.ndarray, svert: np.ndarray, sgram: np.ndarray, lay: np.ndarray,

@@ -87,3 +87,27 @@ def test_bad_path_arguments():
     stopped = geodesia.march(mesh, 0, max_distance=0.5)
     with pytest.raises(ValueError, match="did not reach"):
         stopped.geodesic(int(np.argmin(mesh.vertices @ mesh.vertices[0])))
+
+
+def test_paths_against_exact_polyhedral_geodesics():
+    """Path lengths against gdist (exact polyhedral distances) on the bunny, with and
+    without pulling the path taut. Measured over 60 paths: mean excess 2.2e-3 traced,
+    5.8e-4 straightened (max 1.5e-2 / 9.8e-3)."""
+    gdist = pytest.importorskip("gdist")
+    from .cases import dataset_mesh
+
+    mesh = dataset_mesh("bunny")
+    if mesh is None:
+        pytest.skip("../shared/datasets is absent")
+    exact = gdist.compute_gdist(mesh.vertices, mesh.faces.astype(np.int32), np.array([0], dtype=np.int32))
+    front = geodesia.march(mesh, 0)
+    rng = np.random.default_rng(0)
+    excess = {False: [], True: []}
+    for v in rng.integers(1, mesh.n_vertices, 30):
+        for straighten in (False, True):
+            path = front.geodesic(int(v), straighten=straighten)
+            assert path.complete
+            excess[straighten].append(path.length / exact[v] - 1)
+    taut, traced = np.array(excess[True]), np.array(excess[False])
+    assert taut.min() > -1e-9 and taut.mean() < 1.5e-3 and taut.max() < 2e-2
+    assert taut.mean() < traced.mean()
