@@ -73,6 +73,7 @@ class MeshMetric:
         self.cost = None if cost is None else _face_cost(cost, mesh.n_faces)
         self.tensors = None if tensors is None else _face_tensors(tensors, mesh)
         self.lengths = _lengths(mesh, self.cost, self.tensors)
+        _check_lengths(self.lengths, self.cost, "tensors" if tensors is not None else ("cost" if cost is not None else "vertices"))
         self._geometry = None
 
     def __repr__(self) -> str:
@@ -136,6 +137,20 @@ def _face_tensors(tensors: object, mesh: TriMesh) -> np.ndarray:
             f"tensors: {int(notpd.sum())} tensor(s) are not positive definite on their face's plane, the first is tensors[{i}]"
         )
     return np.ascontiguousarray(t)
+
+
+def _check_lengths(lengths: np.ndarray, cost: np.ndarray | None, name: str) -> None:
+    """Faces whose metric edge lengths under- or overflow, or collapse, are errors."""
+    open_faces = np.ones(len(lengths), dtype=bool) if cost is None else np.isfinite(cost)
+    L = lengths[open_faces]
+    a, b, c = L[:, 0], L[:, 1], L[:, 2]
+    bad = ~(np.isfinite(L).all(axis=1) & (a < b + c) & (b < a + c) & (c < a + b) & (L.min(axis=1) > 1e-150))
+    if bad.any():
+        i = int(np.flatnonzero(open_faces)[np.flatnonzero(bad)[0]])
+        raise ValueError(
+            f"{name}: {int(bad.sum())} face(s) get edge lengths that overflow, underflow or collapse in the metric "
+            f"(rescale it), the first is face {i} with lengths {lengths[i].tolist()}"
+        )
 
 
 def _lengths(mesh: TriMesh, cost: np.ndarray | None, tensors: np.ndarray | None) -> np.ndarray:
