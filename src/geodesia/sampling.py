@@ -441,7 +441,15 @@ def geodesic_remesh(
     The vertices are ``n`` farthest-point samples (in the metric, when ``mesh`` is a
     :class:`MeshMetric`: a finer mesh where the cost is high), moved by ``relax``
     iterations of :func:`geodesic_lloyd`; the faces are the geodesic Delaunay triangles.
-    too few samples for the surface's shape (cells that are not discs) it raises a
+    Discrete Voronoi cells of a few vertices are ragged, and their dual is then not a
+    manifold: a unit-metric mesh with fewer than ``min_cell`` vertices per sample is first
+    subdivided (flat 1-to-4 splits, up to three times; the surface does not change).
+
+    The result is checked as any :class:`TriMesh` (a manifold), for a consistent
+    orientation and, on a closed surface, for no holes and the input's Euler
+    characteristic. When a sampling fails these checks, two others are tried (without
+    relaxation, and from another first sample); when all fail (too few samples for the
+    surface's features: cells that are not discs, around thin handles) it raises a
     ``ValueError`` that says so.
 
     Examples
@@ -453,27 +461,37 @@ def geodesic_remesh(
     """
     if not isinstance(mesh, TriMesh | MeshMetric):
         raise TypeError(f"mesh: expected a TriMesh or a MeshMetric, got {type(mesh).__name__}")
+    n = _count(n)
     if isinstance(mesh, TriMesh):
         levels = 0
-        while mesh.n_vertices * 4**levels < min_cell * _count(n) and levels < 3:
+        while mesh.n_vertices * 4**levels < min_cell * n and levels < 3:
             levels += 1
         mesh = mesh.subdivide(levels) if levels else mesh
-    s = farthest_point_sampling(mesh, n, start=start)
-    if relax:
-        s = geodesic_lloyd(s, relax)
-    tri = geodesic_delaunay(s)
     base = mesh.mesh if isinstance(mesh, MeshMetric) else mesh
+    first = farthest_point_sampling(mesh, n, start=start)
+    attempts = [(first, relax), (first, 0), (farthest_point_sampling(mesh, n, start=int(first.points[1])), relax)]
+    problem = ""
+    for s, iterations in attempts:
+        if iterations:
+            s = geodesic_lloyd(s, iterations)
+        problem = _remesh_problem(base, s)
+        if isinstance(problem, TriMesh):
+            return problem
+    raise ValueError(f"n: the geodesic Delaunay triangulation of {n} samples {problem}; use more samples")
+
+
+def _remesh_problem(base: TriMesh, s: Sampling) -> TriMesh | str:
+    """The remeshed surface, or what is wrong with it."""
     try:
-        out = TriMesh(base.vertices[s.points], tri)
+        out = TriMesh(base.vertices[s.points], geodesic_delaunay(s))
     except ValueError as exc:
-        raise ValueError(
-            f"n: the geodesic Delaunay triangulation of {n} samples is not a valid manifold mesh ({exc}); "
-            "use more samples"
-        ) from None
+        return f"is not a valid manifold mesh ({exc})"
     if not out.is_oriented:
-        raise ValueError(f"n: the triangulation of {n} samples is not consistently oriented; use more samples")
+        return "is not consistently oriented"
     if base.is_closed and not out.is_closed:
-        raise ValueError(f"n: the triangulation of {n} samples has holes (cells that are not discs); use more samples")
+        return "has holes (cells that are not discs)"
+    if base.is_closed and len(np.unique(base.components[base.faces])) == 1 and out.euler_characteristic != base.euler_characteristic:
+        return f"has Euler characteristic {out.euler_characteristic}, not the surface's {base.euler_characteristic}"
     return out
 
 
