@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "bindings_common.hpp"
 #include "isotropic.hpp"
 #include "riemann.hpp"
 #include "selling.hpp"
@@ -25,12 +26,8 @@ using namespace nb::literals;
 
 namespace {
 
-template <class T>
-using CArray = nb::ndarray<T, nb::c_contig, nb::device::cpu>;
-
-void require(bool ok, const std::string& msg) {
-    if (!ok) throw std::invalid_argument(msg);
-}
+using geodesia::bind::CArray;
+using geodesia::bind::require;
 
 template <class A>
 void same_shape(const A& a, const CArray<const double>& ref, const char* name) {

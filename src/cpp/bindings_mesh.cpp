@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "bindings_common.hpp"
 #include "mesh_march.hpp"
 
 namespace nb = nanobind;
@@ -19,46 +20,42 @@ using namespace nb::literals;
 
 namespace {
 
-template <class T>
-using CArr = nb::ndarray<T, nb::c_contig, nb::device::cpu>;
+using geodesia::bind::CArray;
+using geodesia::bind::require;
 
-void need(bool ok, const std::string& msg) {
-    if (!ok) throw std::invalid_argument(msg);
-}
-
-geodesia::MeshTopology* build_topology(CArr<const int32_t> faces, int64_t n_vertices) {
-    need(faces.ndim() == 2 && faces.shape(1) == 3, "faces must have shape (m, 3)");
+geodesia::MeshTopology* build_topology(CArray<const int32_t> faces, int64_t n_vertices) {
+    require(faces.ndim() == 2 && faces.shape(1) == 3, "faces must have shape (m, 3)");
     nb::gil_scoped_release release;
     return new geodesia::MeshTopology(faces.data(), static_cast<int64_t>(faces.shape(0)), n_vertices);
 }
 
 // Holds a reference to its topology (keep_alive in the binding).
-geodesia::MeshGeometry* build_geometry(const geodesia::MeshTopology& topo, CArr<const double> lengths, bool unfolding) {
-    need(lengths.ndim() == 2 && lengths.shape(1) == 3 && lengths.shape(0) == static_cast<size_t>(topo.nf),
+geodesia::MeshGeometry* build_geometry(const geodesia::MeshTopology& topo, CArray<const double> lengths, bool unfolding) {
+    require(lengths.ndim() == 2 && lengths.shape(1) == 3 && lengths.shape(0) == static_cast<size_t>(topo.nf),
          "lengths must have shape (m, 3), one row per face");
     nb::gil_scoped_release release;
     return new geodesia::MeshGeometry(topo, lengths.data(), unfolding);
 }
 
-nb::dict march_mesh(const geodesia::MeshGeometry& geo, CArr<const int32_t> seeds, CArr<const double> seed_values,
-                    CArr<const int32_t> seed_labels, CArr<const int32_t> targets, CArr<double> distance,
-                    std::optional<CArr<int32_t>> labels, CArr<uint8_t> state, double max_distance, bool factoring,
+nb::dict march_mesh(const geodesia::MeshGeometry& geo, CArray<const int32_t> seeds, CArray<const double> seed_values,
+                    CArray<const int32_t> seed_labels, CArray<const int32_t> targets, CArray<double> distance,
+                    std::optional<CArray<int32_t>> labels, CArray<uint8_t> state, double max_distance, bool factoring,
                     double factor_offset, bool bounded, bool iterative, double tol, int64_t max_sweeps,
-                    std::optional<CArr<const double>> sweep_keys, geodesia::Progress* progress) {
+                    std::optional<CArray<const double>> sweep_keys, geodesia::Progress* progress) {
     const auto nv = static_cast<size_t>(geo.topo.nv);
-    need(distance.ndim() == 1 && distance.shape(0) == nv, "distance must have one value per vertex");
-    need(state.ndim() == 1 && state.shape(0) == nv, "state must have one value per vertex");
-    if (labels) need(labels->ndim() == 1 && labels->shape(0) == nv, "labels must have one value per vertex");
-    need(seeds.ndim() == 1 && seeds.shape(0) >= 1, "seeds must be a non-empty vertex index array");
-    need(seed_values.ndim() == 1 && seed_values.shape(0) == seeds.shape(0), "seed_values must have one value per seed");
-    need(seed_labels.ndim() == 1 && seed_labels.shape(0) == seeds.shape(0), "seed_labels must have one value per seed");
+    require(distance.ndim() == 1 && distance.shape(0) == nv, "distance must have one value per vertex");
+    require(state.ndim() == 1 && state.shape(0) == nv, "state must have one value per vertex");
+    if (labels) require(labels->ndim() == 1 && labels->shape(0) == nv, "labels must have one value per vertex");
+    require(seeds.ndim() == 1 && seeds.shape(0) >= 1, "seeds must be a non-empty vertex index array");
+    require(seed_values.ndim() == 1 && seed_values.shape(0) == seeds.shape(0), "seed_values must have one value per seed");
+    require(seed_labels.ndim() == 1 && seed_labels.shape(0) == seeds.shape(0), "seed_labels must have one value per seed");
     for (size_t s = 0; s < seeds.shape(0); ++s)
-        need(seeds.data()[s] >= 0 && static_cast<size_t>(seeds.data()[s]) < nv, "seeds index out of range");
-    need(targets.ndim() == 1, "targets must be a flat vertex index array");
+        require(seeds.data()[s] >= 0 && static_cast<size_t>(seeds.data()[s]) < nv, "seeds index out of range");
+    require(targets.ndim() == 1, "targets must be a flat vertex index array");
     for (size_t s = 0; s < targets.shape(0); ++s)
-        need(targets.data()[s] >= 0 && static_cast<size_t>(targets.data()[s]) < nv, "targets index out of range");
-    need(max_sweeps > 0, "max_sweeps must be > 0");
-    if (sweep_keys) need(sweep_keys->ndim() == 2 && sweep_keys->shape(0) == nv && sweep_keys->shape(1) == 8,
+        require(targets.data()[s] >= 0 && static_cast<size_t>(targets.data()[s]) < nv, "targets index out of range");
+    require(max_sweeps > 0, "max_sweeps must be > 0");
+    if (sweep_keys) require(sweep_keys->ndim() == 2 && sweep_keys->shape(0) == nv && sweep_keys->shape(1) == 8,
                          "sweep_keys must have shape (n, 8)");
     geodesia::MeshOptions opt;
     opt.max_distance = max_distance;

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "bindings_common.hpp"
 #include "astar.hpp"
 #include "backtrack.hpp"
 
@@ -19,12 +20,8 @@ using namespace nb::literals;
 
 namespace {
 
-template <class T>
-using CArray = nb::ndarray<T, nb::c_contig, nb::device::cpu>;
-
-void require(bool ok, const char* msg) {
-    if (!ok) throw std::invalid_argument(msg);
-}
+using geodesia::bind::CArray;
+using geodesia::bind::require;
 
 template <int D>
 geodesia::BacktrackResult run(const int64_t* shape, const geodesia::BacktrackInput& in, const double* start) {
