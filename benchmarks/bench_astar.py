@@ -72,7 +72,7 @@ def main(argv=None) -> int:
     lines = [
         "# Point-to-point speed-ups: target stop, roi, A* heuristic",
         "",
-        f"Run {dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M} UTC on {platform.node()} ({os.cpu_count()} cores), "
+        f"Run {dt.datetime.now(dt.UTC):%Y-%m-%d %H:%M} UTC on {platform.node()} ({os.cpu_count()} cores), "
         "`python benchmarks/bench_astar.py`. Deviation: largest distance (grid cells) from the path's samples to "
         "the exact path (whole grid, no heuristic); length: relative change of the geodesic length.",
         "",

@@ -20,7 +20,6 @@ import tempfile
 import time
 from pathlib import Path
 
-
 HERE = Path(__file__).resolve().parent
 
 
@@ -50,7 +49,7 @@ def main(argv=None) -> int:
                    "--points-from", str(pts), "-o", str(out), "--workers", str(workers), "--metric", args.metric,
                    "--sigmas", "1.5,3"]
             t0 = time.perf_counter()
-            r = subprocess.run(cmd, capture_output=True, text=True)
+            r = subprocess.run(cmd, capture_output=True, text=True, check=False)
             wall = time.perf_counter() - t0
             done = len(list(out.glob("*.swc")))
             rows.append((workers, wall, done, r.returncode))
@@ -59,7 +58,7 @@ def main(argv=None) -> int:
     lines = [
         f"# Batch throughput: {args.files} volumes of {args.size}^3, task trace ({args.metric} cost, 2 scales)",
         "",
-        f"Run {dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M} UTC on {platform.node()} ({os.cpu_count()} cores), "
+        f"Run {dt.datetime.now(dt.UTC):%Y-%m-%d %H:%M} UTC on {platform.node()} ({os.cpu_count()} cores), "
         f"`python benchmarks/bench_batch.py --files {args.files} --size {args.size} --metric {args.metric}`; "
         "wall time of the whole command, LocalCluster start-up included.",
         "",

@@ -182,7 +182,7 @@ def main(argv=None) -> int:
     lines = [
         f"# 3D trace on a {args.size}^3 vessel tree",
         "",
-        f"Run {dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M} UTC on {platform.node()} "
+        f"Run {dt.datetime.now(dt.UTC):%Y-%m-%d %H:%M} UTC on {platform.node()} "
         f"({os.cpu_count()} cores, one thread per tracer), `python benchmarks/bench_trace3d.py --size {args.size}`.",
         f"Endpoints {prep['ends']} (index coordinates) on the trunk, true centreline length "
         f"{prep['true_length']:.1f} voxels. Metric (geodesia vesselness, 3 scales, not in the times "

@@ -9,8 +9,8 @@ README = Path(__file__).resolve().parents[1] / "README.md"
 
 def test_readme_examples_run(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    blocks = re.findall(r"```python\n(.*?)```", README.read_text(encoding="utf-8"), flags=re.S)
+    blocks = re.findall(r"```python\n(.*?)```", README.read_text(encoding="utf-8"), flags=re.DOTALL)
     assert blocks
     namespace: dict = {}
     for k, code in enumerate(blocks):
-        exec(compile(code, f"README.md python block {k}", "exec"), namespace)
+        exec(compile(code, f"README.md python block {k}", "exec"), namespace)  # noqa: S102 - the point of the test

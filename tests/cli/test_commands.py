@@ -5,11 +5,11 @@ import json
 
 import numpy as np
 import pytest
+from fileio.dicom import write_dicom_series
 
 import geodesia
 from geodesia.io import read_image, read_swc, write_image
 
-from fileio.dicom import write_dicom_series
 from .conftest import DIRECTION, ORIGIN, SPACING, run_cli
 
 FORMATS = [".nii.gz", ".nrrd", ".mha", ".tif", "dicom"]

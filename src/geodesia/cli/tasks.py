@@ -105,7 +105,7 @@ def segment_task(inp: Path, out: Path, opts: dict, seeds: dict, distance_out: Pa
         dist = np.where(np.isfinite(front.distance), front.distance, -1.0).astype(np.float32)
         write_image(distance_out, Image(dist, image.spacing, image.origin, image.direction))
         outputs.append(str(distance_out))
-    return {"outputs": outputs, "labels": int(len(np.unique(labels)))}
+    return {"outputs": outputs, "labels": len(np.unique(labels))}
 
 
 def trace_task(inp: Path, out: Path, opts: dict, points: dict, progress: Progress = None) -> dict:
