@@ -275,6 +275,54 @@ private:
         return std::sqrt(std::max(0.0, q));
     }
 
+    // Multilinear interpolation of the index-space metric S H S over the corners of the
+    // seed's cell (walls excluded): the metric frozen at the seed itself, not at a grid
+    // point half a cell away.
+    void seed_metric(const double* x, const std::array<int64_t, D>& base, double* out) const {
+        double wsum = 0;
+        std::fill(out, out + D * D, 0.0);
+        for (int corner = 0; corner < (1 << D); ++corner) {
+            std::array<int64_t, D> c{};
+            double w = 1;
+            bool ok = true;
+            for (int r = 0; r < D; ++r) {
+                c[r] = base[r] + ((corner >> r) & 1);
+                if (c[r] >= g_.n[r]) {
+                    ok = false;
+                    break;
+                }
+                w *= 1.0 - std::fabs(x[r] - static_cast<double>(c[r]));
+            }
+            if (!ok || !(w > 0)) continue;
+            const int64_t i = g_.index(c.data());
+            if (wall_[i]) continue;
+            const double* H = in_.tensors + i * D * D;
+            for (int r = 0; r < D * D; ++r) out[r] += w * H[r];
+            wsum += w;
+        }
+        if (!(wsum > 0)) {  // every corner with weight is a wall: the nearest grid point
+            std::array<int64_t, D> near{};
+            for (int r = 0; r < D; ++r) near[r] = std::min<int64_t>(std::lround(x[r]), g_.n[r] - 1);
+            const double* H = in_.tensors + g_.index(near.data()) * D * D;
+            std::copy(H, H + D * D, out);
+            wsum = 1;
+        }
+        for (int r = 0; r < D; ++r)
+            for (int c = 0; c < D; ++c) out[r * D + c] *= g_.h[r] * g_.h[c] / wsum;
+    }
+
+    // Seeds: the grid points of the seed's cell get the distance of the metric around the
+    // seed, and at order 2 with source factoring (point sources) so does every grid point
+    // within kSeedRadius grid units of the seed (HFM's seedRadius); they are never updated. Near
+    // the source the wide Selling stencils reach points that are not yet accepted when a
+    // point is (|x - s| is comparable to the offsets, and the factored scheme is not causal
+    // there), so fast marching misses terms and makes an O(h) error that the whole front
+    // carries, even for a constant metric (at order 1 that is the scheme's own order; at
+    // order 2 it would dominate the L1 error). Over the disc the length of the segment from the
+    // seed (Simpson's rule, midpoint metric interpolated) is within O(|x - s|^3) of the
+    // distance for a smooth metric (walls in the disc: the cell's corners only).
+    static constexpr double kSeedRadius = 4.0;
+
     void seed() {
         const int64_t n = g_.size;
         std::fill(u_, u_ + n, kInf);
@@ -282,33 +330,74 @@ private:
         frozen_flag_.assign(n, 0);
         spos_.assign(in_.seeds, in_.seeds + in_.n_seeds * D);
         shidx_.resize(in_.n_seeds * D * D);
+        const auto place = [&](int64_t s, const double* x, const int64_t* c) {
+            const int64_t i = g_.index(c);
+            double cx[D];
+            for (int r = 0; r < D; ++r) cx[r] = static_cast<double>(c[r]);
+            // Simpson's rule for the length of the segment s -> c, with the metric at the
+            // midpoint interpolated: O(|c - s|^3) from the distance for a smooth metric
+            // (the geodesic's deviation from the segment), where u0 is O(|c - s|^2)
+            double mid[D], Hm[D * D], Hc[D * D];
+            std::array<int64_t, D> mb{};
+            for (int r = 0; r < D; ++r) mid[r] = 0.5 * (x[r] + cx[r]);
+            g_.cell_base(mid, mb);
+            seed_metric(mid, mb, Hm);
+            for (int r = 0; r < D; ++r)
+                for (int k = 0; k < D; ++k) Hc[r * D + k] = in_.tensors[i * D * D + r * D + k] * g_.h[r] * g_.h[k];
+            const auto norm = [&](const double* A) {
+                double q = 0;
+                for (int r = 0; r < D; ++r)
+                    for (int k = 0; k < D; ++k) q += (cx[r] - x[r]) * A[r * D + k] * (cx[k] - x[k]);
+                return std::sqrt(std::max(0.0, q));
+            };
+            const double len = (norm(shidx_.data() + s * D * D) + 4.0 * norm(Hm) + norm(Hc)) * (1.0 / 6.0);
+            const double v = (in_.seed_values ? in_.seed_values[s] : 0.0) + len;
+            if (v < u_[i]) {
+                if (!frozen_flag_[i]) frozen_.push_back(i);
+                frozen_flag_[i] = 1;
+                u_[i] = v;
+                if (lab_) lab_[i] = static_cast<int32_t>(s);
+            }
+        };
         for (int64_t s = 0; s < in_.n_seeds; ++s) {
             const double* x = in_.seeds + s * D;
-            std::array<int64_t, D> base{}, near{};
+            std::array<int64_t, D> base{};
             if (!g_.cell_base(x, base))
                 throw std::invalid_argument("seeds[" + std::to_string(s) + "] lies outside the grid");
-            for (int r = 0; r < D; ++r) near[r] = std::min<int64_t>(std::lround(x[r]), g_.n[r] - 1);
-            // the metric at the nearest grid point, in index coordinates: S H S
-            const double* H = in_.tensors + g_.index(near.data()) * D * D;
-            for (int r = 0; r < D; ++r)
-                for (int c = 0; c < D; ++c) shidx_[s * D * D + r * D + c] = H[r * D + c] * g_.h[r] * g_.h[c];
+            seed_metric(x, base, shidx_.data() + s * D * D);
             int placed = 0;
             g_.for_each_cell_corner(x, base, [&](const int64_t* c) {
-                const int64_t i = g_.index(c);
-                if (wall_[i]) return;
-                double cx[D];
-                for (int r = 0; r < D; ++r) cx[r] = static_cast<double>(c[r]);
-                const double v = (in_.seed_values ? in_.seed_values[s] : 0.0) + u0(s, cx);
+                if (wall_[g_.index(c)]) return;
                 ++placed;
-                if (v < u_[i]) {
-                    if (!frozen_flag_[i]) frozen_.push_back(i);
-                    frozen_flag_[i] = 1;
-                    u_[i] = v;
-                    if (lab_) lab_[i] = static_cast<int32_t>(s);
-                }
+                place(s, x, c);
             });
             if (!placed)
                 throw std::invalid_argument("seeds[" + std::to_string(s) + "] lies in a wall (outside the mask)");
+            if (!in_.factoring || in_.order != 2) continue;
+            // the disc, only where it holds no wall (a wall would make u0 wrong behind it)
+            const int R = static_cast<int>(kSeedRadius) + 1;
+            std::array<int64_t, D> lo{}, c{};
+            bool clear = true;
+            for (int r = 0; r < D; ++r) lo[r] = base[r] - R + 1;
+            std::vector<std::array<int64_t, D>> disc;
+            const int side = 2 * R, count = D == 2 ? side * side : side * side * side;
+            for (int t = 0; t < count; ++t) {
+                int q = t;
+                double d2 = 0;
+                bool in = true;
+                for (int r = 0; r < D; ++r) {
+                    c[r] = lo[r] + q % side;
+                    q /= side;
+                    const double dr = static_cast<double>(c[r]) - x[r];
+                    d2 += dr * dr;
+                    if (c[r] < 0 || c[r] >= g_.n[r]) in = false;
+                }
+                if (!in || d2 > kSeedRadius * kSeedRadius) continue;
+                if (wall_[g_.index(c.data())]) clear = false;
+                disc.push_back(c);
+            }
+            if (clear)
+                for (const auto& p : disc) place(s, x, p.data());
         }
     }
 
@@ -360,7 +449,7 @@ private:
                     for (int r = 0; r < D; ++r) cz[r] = ci[r] + 2 * sg * st_.vcoord[(x * M + k) * D + r];
                     if (g_.inside(cz.data())) {
                         const int64_t z = x + 2 * sg * o;
-                        if (!wall_[z] && u_[z] <= uy) {
+                        if (!wall_[z] && (u_[z] <= uy)) {
                             uz = u_[z];
                             alpha = 1.5;
                             v = (4.0 * uy - uz) * (1.0 / 3.0);

@@ -120,19 +120,32 @@ def diffeomorphism_case(nx=200, ny=100):
     return M, seed, h, exact, np.abs(X - Y) < 1
 
 
+def diffeomorphism_errors(nx, order):
+    M, seed, h, exact, valid = diffeomorphism_case(nx, nx // 2)
+    e = np.abs(geodesia.march(RiemannianMetric(M, spacing=h), [seed], order=order).distance - exact)[valid]
+    return e.max(), e.mean()
+
+
 def test_diffeomorphism_metric_200x100():
     """Published (HFM): order 1 L-inf 2.9e-2 / L1 9.8e-3; order 2 + factoring 1.6e-3 / 1.2e-4.
 
-    This solver beats the first-order figures (2.2e-2 / 7.3e-3) and is close in L-inf at
-    order 2 (1.8e-3), but its L1 error at order 2 (4.9e-4) is about 4x the published one:
-    a regression guard, not a win yet.
+    Measured: order 1 2.16e-2 / 7.32e-3; order 2 1.66e-3 / 1.25e-4 (the seed disc of
+    kSeedRadius = 4 grid points; without it 1.76e-3 / 4.9e-4). The largest error sits on
+    the first and last rows, where the Selling offsets of this metric all leave the grid
+    on one side (a boundary layer, first order); the L1 error converges at order 2.
     """
-    M, seed, h, exact, valid = diffeomorphism_case()
-    metric = RiemannianMetric(M, spacing=h)
-    e1 = np.abs(geodesia.march(metric, [seed], order=1).distance - exact)[valid]
-    e2 = np.abs(geodesia.march(metric, [seed], order=2).distance - exact)[valid]
-    assert e1.max() < 2.9e-2 and e1.mean() < 9.8e-3
-    assert e2.max() < 2.5e-3 and e2.mean() < 7e-4
+    l_inf1, l1_1 = diffeomorphism_errors(200, 1)
+    l_inf2, l1_2 = diffeomorphism_errors(200, 2)
+    assert l_inf1 < 2.2e-2 and l1_1 < 7.4e-3
+    assert l_inf2 < 1.7e-3 and l1_2 < 1.3e-4
+
+
+def test_diffeomorphism_metric_l1_converges_at_order_two():
+    """L1 at 100 x 50, 200 x 100, 400 x 200: 4.80e-4, 1.25e-4, 3.26e-5 (orders 1.94, 1.94);
+    800 x 400: 8.8e-6 (1.89). L-inf (the boundary rows) converges at order 1."""
+    l1 = np.array([diffeomorphism_errors(nx, 2)[1] for nx in (100, 200, 400)])
+    rates = np.log2(l1[:-1] / l1[1:])
+    assert np.all(rates > 1.85), rates
 
 
 @pytest.mark.parametrize("order", [1, 2])
@@ -168,15 +181,17 @@ def conformal_case(n):
     return M, np.full(3, (n - 1) / 2), 1.0 / (n - 1), exact
 
 
-@pytest.mark.parametrize("order, l1_order, l1_at_33", [(1, 0.9, 3e-3), (2, 1.7, 5e-4)])
-def test_conformal_map_metric_3d_converges(order, l1_order, l1_at_33):
-    """Measured L-inf / L1: order 1 1.1e-2 / 2.4e-3, order 2 2.5e-3 / 4.1e-4 at n = 33;
-    order 2 at n = 65: 1.2e-3 / 1.1e-4 (L1 order about 1.9)."""
+@pytest.mark.parametrize("order, sizes, l1_order, l1_max", [(1, (17, 33), 0.9, 3e-3), (2, (33, 65), 1.6, 6e-5)])
+def test_conformal_map_metric_3d_converges(order, sizes, l1_order, l1_max):
+    """Measured L-inf / L1: order 1 1.1e-2 / 2.4e-3 at n = 33; order 2 2.0e-3 / 1.6e-4 at
+    n = 33, 1.05e-3 / 5.0e-5 at n = 65, 5.4e-4 / 1.5e-5 at n = 129 (L1 orders 1.66, 1.74:
+    the seed disc of 4 grid points is a large part of the coarse grids). Before the seed
+    disc: order 2 4.1e-4 at n = 33 and 1.1e-4 at n = 65."""
     errs = []
-    for n in (17, 33):
+    for n in sizes:
         M, seed, h, exact = conformal_case(n)
         front = geodesia.march(RiemannianMetric(M, spacing=h), [seed], order=order)
         e = np.abs(front.distance - exact)
         errs.append((e.max(), e.mean()))
     assert np.log2(errs[0][1] / errs[1][1]) > l1_order and errs[1][0] < errs[0][0]
-    assert errs[1][1] < l1_at_33
+    assert errs[1][1] < l1_max
