@@ -46,15 +46,20 @@ struct RiemannInput {
 };
 
 // Selling stencils of a tensor field and their reverse lists, built once per metric and
-// reused by every march on it (walls are applied per march).
+// reused by every march on it (walls are applied per march). One record per grid point
+// holds everything a local update reads (weights, offsets, which of x -+ v, x -+ 2 v lie
+// in the grid), so that an update touches one or two cache lines of stencil data.
 template <int D>
 struct RiemannStencils {
     static constexpr int kDim = D;
     static constexpr int M = D * (D + 1) / 2;
+    struct Rec {
+        double rho[M];
+        int16_t v[M][D];  // the integer offsets
+        uint8_t bits[M];  // 1: x - v inside, 2: x + v inside, 4: x - 2 v inside, 8: x + 2 v (rho > 0)
+    };
     Grid<D> g;
-    std::vector<double> rho;      // (size, M)
-    std::vector<uint8_t> side;    // (size, M): bit 0: x - v_i inside, bit 1: x + v_i inside
-    std::vector<int16_t> vcoord;  // (size, M, D): the integer offsets
+    std::vector<Rec> rec;         // (size)
     std::vector<int64_t> rstart;  // reverse stencils (CSR): starts
     std::vector<uint32_t> rev;    // and dependent points (grids < 2^32 points)
 
@@ -63,22 +68,19 @@ struct RiemannStencils {
         build_reverse();
     }
 
-    int64_t offset(int64_t x, int k) const {  // linear index offset of v_k(x)
+    int64_t offset(const Rec& r, int k) const {  // linear index offset of v_k
         int64_t o = 0;
-        for (int r = 0; r < D; ++r) o += vcoord[(x * M + k) * D + r] * g.stride[r];
+        for (int q = 0; q < D; ++q) o += r.v[k][q] * g.stride[q];
         return o;
     }
     size_t bytes() const {
-        return rho.size() * sizeof(double) + side.size() + vcoord.size() * sizeof(int16_t) +
-               rstart.size() * sizeof(int64_t) + rev.size() * sizeof(uint32_t);
+        return rec.size() * sizeof(Rec) + rstart.size() * sizeof(int64_t) + rev.size() * sizeof(uint32_t);
     }
 
 private:
     void build(const double* tensors) {
         const int64_t n = g.size;
-        rho.resize(n * M);
-        side.resize(n * M);
-        vcoord.resize(n * M * D);
+        rec.resize(static_cast<size_t>(n));
         std::array<int64_t, D> c{};
         for (int64_t i = 0; i < n; ++i) {
             g.coords(i, c.data());
@@ -92,23 +94,24 @@ private:
             if (selling<D>(Dm, st) < 0)
                 throw std::invalid_argument("tensors: Selling's algorithm did not settle at point " +
                                             format_index<D>(c.data()));
+            Rec& R = rec[i];
             for (int k = 0; k < M; ++k) {
-                rho[i * M + k] = st.rho[k];
-                uint8_t sides = 0;
-                std::array<int64_t, D> a{}, b{};
+                R.rho[k] = st.rho[k];
+                uint8_t bits = 0;
                 for (int r = 0; r < D; ++r) {
                     if (std::abs(st.v[k][r]) > 32767)
                         throw std::invalid_argument("tensors: stencil offsets exceed 32767 at point " +
                                                     format_index<D>(c.data()) + " (anisotropy too large)");
-                    vcoord[(i * M + k) * D + r] = static_cast<int16_t>(st.v[k][r]);
-                    a[r] = c[r] - st.v[k][r];
-                    b[r] = c[r] + st.v[k][r];
+                    R.v[k][r] = static_cast<int16_t>(st.v[k][r]);
                 }
-                if (st.rho[k] > 0) {
-                    if (g.inside(a.data())) sides |= 1;
-                    if (g.inside(b.data())) sides |= 2;
-                }
-                side[i * M + k] = sides;
+                if (st.rho[k] > 0)
+                    for (int m = 1; m <= 2; ++m)
+                        for (int sg = -1; sg <= 1; sg += 2) {
+                            std::array<int64_t, D> y{};
+                            for (int r = 0; r < D; ++r) y[r] = c[r] + sg * m * st.v[k][r];
+                            if (g.inside(y.data())) bits |= static_cast<uint8_t>((sg < 0 ? 1 : 2) << (2 * (m - 1)));
+                        }
+                R.bits[k] = bits;
             }
         }
     }
@@ -138,10 +141,10 @@ private:
         rstart.assign(n + 1, 0);
         auto each = [&](auto&& f) {
             for (int64_t x = 0; x < n; ++x) {
+                const Rec& R = rec[x];
                 for (int k = 0; k < M; ++k) {
-                    const uint8_t s = side[x * M + k];
-                    if (s & 1) f(x, x - offset(x, k));
-                    if (s & 2) f(x, x + offset(x, k));
+                    if (R.bits[k] & 1) f(x, x - offset(R, k));
+                    if (R.bits[k] & 2) f(x, x + offset(R, k));
                 }
             }
         };
@@ -151,7 +154,6 @@ private:
         std::vector<int64_t> fill(rstart.begin(), rstart.end() - 1);
         each([&](int64_t x, int64_t y) { rev[fill[y]++] = static_cast<uint32_t>(x); });
     }
-
 };
 
 template <int D>
@@ -162,9 +164,16 @@ public:
 
     RiemannSolver(const RiemannStencils<D>& st, const RiemannInput& in, double* u, int32_t* labels, uint8_t* state)
         : st_(st), g_(st.g), in_(in), u_(u), lab_(labels), state_(state) {
+        // the factoring centre at x is the seed that labels x: keep labels when asked or
+        // when several seeds are factored
+        if (!lab_ && in_.factoring && in_.n_seeds > 1) {
+            own_labels_.resize(static_cast<size_t>(g_.size));
+            lab_ = own_labels_.data();
+        }
         wall_.assign(static_cast<size_t>(g_.size), 0);
         if (in_.mask)
             for (int64_t i = 0; i < g_.size; ++i) wall_[i] = !in_.mask[i];
+        for (int r = 0; r < D; ++r) inv_stride_[r] = 1.0 / static_cast<double>(g_.stride[r]);
         seed();
     }
 
@@ -174,7 +183,9 @@ public:
         if (in_.iterative) return iterate();
         RadixHeap<uint32_t> queue;
         for (int64_t i : frozen_) queue.push(u_[i], 0, static_cast<uint32_t>(i));
-        std::vector<uint8_t> done(static_cast<size_t>(g_.size), 0);
+        // skip[x]: wall, frozen or accepted (one byte array for the inner loop)
+        std::vector<uint8_t> skip(static_cast<size_t>(g_.size));
+        for (int64_t i = 0; i < g_.size; ++i) skip[i] = (wall_[i] ? 1 : 0) | (frozen_flag_[i] ? 2 : 0);
         std::vector<int64_t> targets(in_.targets, in_.targets + in_.n_targets);
         std::sort(targets.begin(), targets.end());
         targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
@@ -185,21 +196,32 @@ public:
         while (!queue.empty()) {
             const Entry<uint32_t> e = queue.pop();
             const int64_t p = e.i;
-            if (done[p] || e.key != u_[p]) continue;
+            // stale entry (every decrease pushes a new one; the keys of one point are
+            // distinct, so the entry holding its current value is the only live one)
+            if (e.key != u_[p]) continue;
             if (e.key > in_.max_distance) {
                 stop_ = 2;
                 break;
             }
-            done[p] = 1;
+            skip[p] |= 4;
             front = std::max(front, e.key);
             ++accepted;
             if (left && std::binary_search(targets.begin(), targets.end(), p) && --left == 0) {
                 stop_ = 1;
                 break;
             }
-            for (int64_t r = st_.rstart[p]; r < st_.rstart[p + 1]; ++r) {
-                const int64_t x = st_.rev[r];
-                if (done[x] || wall_[x] || is_frozen(x)) continue;
+            const uint32_t* rv = st_.rev.data();
+            const int64_t beg = st_.rstart[p], end = st_.rstart[p + 1];
+            // the dependents are scattered over the grid: start all their loads at once
+            for (int64_t r = beg; r < end; ++r) {
+                const char* rec = reinterpret_cast<const char*>(&st_.rec[rv[r]]);
+                __builtin_prefetch(rec);
+                __builtin_prefetch(rec + sizeof(typename RiemannStencils<D>::Rec) - 1);
+                __builtin_prefetch(&skip[rv[r]]);
+            }
+            for (int64_t r = beg; r < end; ++r) {
+                const int64_t x = rv[r];
+                if (skip[x]) continue;
                 int32_t lbl;
                 const double nv = std::max(front, local(x, front, &lbl));
                 if (nv < u_[x]) {
@@ -210,7 +232,7 @@ public:
             }
         }
         for (int64_t i = 0; i < g_.size; ++i) {
-            uint8_t s = wall_[i] ? kWall : (done[i] ? kAccepted : (u_[i] < kInf ? kTrial : kFar));
+            uint8_t s = wall_[i] ? kWall : ((skip[i] & 4) ? kAccepted : (u_[i] < kInf ? kTrial : kFar));
             if (s != kAccepted) {
                 u_[i] = kInf;
                 if (lab_) lab_[i] = -1;
@@ -262,6 +284,8 @@ private:
     std::vector<uint8_t> wall_;
     std::vector<int64_t> frozen_;
     std::vector<uint8_t> frozen_flag_;
+    std::vector<int32_t> own_labels_;
+    double inv_stride_[D];
     std::vector<double> spos_, shidx_;   // per seed: index position, index-space H (D x D)
 
     bool is_frozen(int64_t i) const { return frozen_flag_[i]; }
@@ -401,82 +425,115 @@ private:
         }
     }
 
-    // Local update of x from its known stencil neighbours (value <= lim).
-    double local(int64_t x, double lim, int32_t* label) const {
-        // label and factoring centre: the seed of the smallest known stencil neighbour
-        double best = kInf;
-        int32_t lbl = 0;
-        for (int k = 0; k < M; ++k) {
-            const uint8_t s = st_.side[x * M + k];
-            const int64_t o = st_.offset(x, k);
-            if ((s & 1) && !wall_[x - o] && u_[x - o] <= lim && u_[x - o] < best) best = u_[x - o], lbl = lab_ ? lab_[x - o] : 0;
-            if ((s & 2) && !wall_[x + o] && u_[x + o] <= lim && u_[x + o] < best) best = u_[x + o], lbl = lab_ ? lab_[x + o] : 0;
+    // Coordinates of x without integer divisions (a double reciprocal, then exact
+    // correction): the local update is the solver's inner loop.
+    void coords(int64_t x, double* cx) const {
+        for (int r = 0; r < D - 1; ++r) {
+            const int64_t st = g_.stride[r];
+            int64_t c = static_cast<int64_t>(static_cast<double>(x) * inv_stride_[r]);
+            if (c * st > x) --c;
+            else if ((c + 1) * st <= x) ++c;
+            x -= c * st;
+            cx[r] = static_cast<double>(c);
         }
+        cx[D - 1] = static_cast<double>(x);
+    }
+
+    // Local update of x from its known stencil neighbours (value <= lim). Walls are never
+    // known: their value stays inf.
+    double local(int64_t x, double lim, int32_t* label) const {
+        using Rec = typename RiemannStencils<D>::Rec;
+        const Rec& R = st_.rec[x];
+        // the known neighbour values, read once; label and factoring centre: the seed of
+        // the smallest
+        int64_t off[M];
+        double un[M][2];
+        double best = kInf;
+        int64_t arg = -1;
+        for (int k = 0; k < M; ++k) {
+            off[k] = st_.offset(R, k);
+            for (int t = 0; t < 2; ++t) {
+                un[k][t] = kInf;
+                if (!(R.bits[k] & (1 << t))) continue;
+                const int64_t y = t ? x + off[k] : x - off[k];
+                const double uy = u_[y];
+                if (!(uy <= lim)) continue;
+                un[k][t] = uy;
+                if (uy < best) best = uy, arg = y;
+            }
+        }
+        if (arg < 0) {
+            *label = 0;
+            return kInf;
+        }
+        const int32_t lbl = lab_ ? lab_[arg] : 0;
         *label = lbl;
-        if (best == kInf) return kInf;
-        std::array<int64_t, D> ci{};
-        g_.coords(x, ci.data());
-        double cx[D];
-        for (int r = 0; r < D; ++r) cx[r] = static_cast<double>(ci[r]);
         const bool fact = in_.factoring && lbl >= 0;
-        double u0x = 0, grad[D] = {};
+        // factoring: u0 = |x - s|_A with A the seed's index-space metric; along an offset,
+        // |x + t v - s|_A^2 = q + 2 t <A d, v> + t^2 <v, A v> with d = x - s, q = <d, A d>
+        double q = 0, u0x = 0, Ad[D] = {};
+        const double* A = nullptr;
         if (fact) {
-            u0x = u0(lbl, cx);
-            if (u0x > 0)
-                for (int r = 0; r < D; ++r) {
-                    double g = 0;
-                    for (int c = 0; c < D; ++c) g += shidx_[lbl * D * D + r * D + c] * (cx[c] - spos_[lbl * D + c]);
-                    grad[r] = g / u0x;
-                }
+            double cx[D], d[D];
+            coords(x, cx);
+            A = shidx_.data() + lbl * D * D;
+            for (int r = 0; r < D; ++r) d[r] = cx[r] - spos_[lbl * D + r];
+            for (int r = 0; r < D; ++r) {
+                double g = 0;
+                for (int c = 0; c < D; ++c) g += A[r * D + c] * d[c];
+                Ad[r] = g;
+                q += d[r] * g;
+            }
+            q = std::max(0.0, q);
+            u0x = std::sqrt(q);
         }
         std::array<double, M> w{}, a{}, wp{}, up{}, af{}, ap{};
         for (int k = 0; k < M; ++k) {
             w[k] = wp[k] = kInf;
             af[k] = ap[k] = 1.0;
             up[k] = 0;
-            const uint8_t s = st_.side[x * M + k];
-            const int64_t o = st_.offset(x, k);
-            for (int sg = -1; sg <= 1; sg += 2) {
-                if (!(s & (sg < 0 ? 1 : 2))) continue;
-                const int64_t y = x + sg * o;
-                const double uy = u_[y];
-                if (wall_[y] || !(uy <= lim)) continue;
+            if (un[k][0] == kInf && un[k][1] == kInf) continue;
+            double dv = 0, vav = 0;
+            if (fact) {
+                for (int r = 0; r < D; ++r) {
+                    double av = 0;
+                    for (int c = 0; c < D; ++c) av += A[r * D + c] * R.v[k][c];
+                    vav += R.v[k][r] * av;
+                    dv += Ad[r] * R.v[k][r];
+                }
+            }
+            for (int t = 0; t < 2; ++t) {
+                const double uy = un[k][t];
+                if (uy == kInf) continue;
+                const double sg = t ? 1.0 : -1.0;
                 // second order along the offset where x + 2 sg v is inside, known and the
                 // values are monotone: alpha (u - v) with alpha = 3/2, v = (4 u(y) - u(z)) / 3
-                double alpha = 1.0, v = uy, uz = kInf;
-                std::array<int64_t, D> cz{};
-                if (in_.order == 2) {
-                    for (int r = 0; r < D; ++r) cz[r] = ci[r] + 2 * sg * st_.vcoord[(x * M + k) * D + r];
-                    if (g_.inside(cz.data())) {
-                        const int64_t z = x + 2 * sg * o;
-                        if (!wall_[z] && (u_[z] <= uy)) {
-                            uz = u_[z];
-                            alpha = 1.5;
-                            v = (4.0 * uy - uz) * (1.0 / 3.0);
-                        }
+                double alpha = 1.0, v = uy;
+                if (in_.order == 2 && (R.bits[k] & (4 << t))) {
+                    const double uz = u_[t ? x + 2 * off[k] : x - 2 * off[k]];
+                    if (uz <= uy) {
+                        alpha = 1.5;
+                        v = (4.0 * uy - uz) * (1.0 / 3.0);
                     }
                 }
                 if (v < wp[k]) wp[k] = v, ap[k] = alpha;
                 if (fact) {
-                    double cy[D], czd[D], gv = 0;
-                    for (int r = 0; r < D; ++r) {
-                        const double vr = st_.vcoord[(x * M + k) * D + r];
-                        cy[r] = cx[r] + sg * vr;
-                        czd[r] = cx[r] + 2 * sg * vr;
-                        gv += grad[r] * vr;
-                    }
-                    const double v0 = alpha == 1.0 ? u0(lbl, cy) : (4.0 * u0(lbl, cy) - u0(lbl, czd)) * (1.0 / 3.0);
+                    // difference tau = u - u0, plus the exact derivative of u0 along the offset
+                    const double u0y = std::sqrt(std::max(0.0, q + 2 * sg * dv + vav));
+                    const double v0 =
+                        alpha == 1.0 ? u0y : (4.0 * u0y - std::sqrt(std::max(0.0, q + 4 * sg * dv + 4 * vav))) * (1.0 / 3.0);
+                    const double gv = u0x > 0 ? dv / u0x : 0.0;
                     v += (u0x - v0) + sg * gv / alpha;
                 }
                 if (v < w[k]) w[k] = v, up[k] = uy, af[k] = alpha;
             }
         }
         double umax;
-        for (int k = 0; k < M; ++k) a[k] = st_.rho[x * M + k] * af[k] * af[k];
+        for (int k = 0; k < M; ++k) a[k] = R.rho[k] * af[k] * af[k];
         const double r = solve(a, w, up, &umax);
         if (!fact || r >= umax) return r;
         std::array<double, M> u2{};
-        for (int k = 0; k < M; ++k) a[k] = st_.rho[x * M + k] * ap[k] * ap[k];
+        for (int k = 0; k < M; ++k) a[k] = R.rho[k] * ap[k] * ap[k];
         return solve(a, wp, u2, &umax);
     }
 
