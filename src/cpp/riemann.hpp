@@ -20,6 +20,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "grid.hpp"
@@ -45,40 +46,61 @@ struct RiemannInput {
     int64_t max_sweeps = 1000;
 };
 
+// One grid point's stencil: everything a local update reads (weights, offsets, which of
+// x -+ v, x -+ 2 v lie in the grid), in one record so that an update touches one or two
+// cache lines of stencil data. Offsets are int8 when the whole field allows it (2D: 32
+// bytes, two records per cache line), else int16.
+template <int D, class Off>
+struct StencilRec {
+    static constexpr int M = D * (D + 1) / 2;
+    double rho[M];
+    Off v[M][D];               // the integer offsets
+    uint8_t bits4[(M + 1) / 2];  // 4 bits per offset: 1 x - v inside, 2 x + v, 4 x - 2 v, 8 x + 2 v (rho > 0)
+    unsigned bits(int k) const { return (bits4[k >> 1] >> ((k & 1) * 4)) & 15u; }
+};
+template <int D, class Off>
+struct alignas(sizeof(StencilRec<D, Off>) == 32 ? 32 : alignof(StencilRec<D, Off>)) AlignedRec : StencilRec<D, Off> {};
+
 // Selling stencils of a tensor field and their reverse lists, built once per metric and
-// reused by every march on it (walls are applied per march). One record per grid point
-// holds everything a local update reads (weights, offsets, which of x -+ v, x -+ 2 v lie
-// in the grid), so that an update touches one or two cache lines of stencil data.
+// reused by every march on it (walls are applied per march).
 template <int D>
 struct RiemannStencils {
     static constexpr int kDim = D;
     static constexpr int M = D * (D + 1) / 2;
-    struct Rec {
-        double rho[M];
-        int16_t v[M][D];  // the integer offsets
-        uint8_t bits[M];  // 1: x - v inside, 2: x + v inside, 4: x - 2 v inside, 8: x + 2 v (rho > 0)
-    };
+    using Rec8 = AlignedRec<D, int8_t>;
+    using Rec16 = AlignedRec<D, int16_t>;
     Grid<D> g;
-    std::vector<Rec> rec;         // (size)
+    bool compact = true;       // int8 offsets (rec8), else int16 (rec16)
+    std::vector<Rec8> rec8;    // (size)
+    std::vector<Rec16> rec16;  // (size)
     std::vector<int64_t> rstart;  // reverse stencils (CSR): starts
     std::vector<uint32_t> rev;    // and dependent points (grids < 2^32 points)
 
     RiemannStencils(const int64_t* shape, const double* spacing, const double* tensors) : g(shape, spacing) {
-        build(tensors);
-        build_reverse();
+        compact = fill(tensors, rec8);  // int8 unless an offset does not fit (then redone)
+        if (!compact) {
+            std::vector<Rec8>().swap(rec8);
+            fill(tensors, rec16);
+        }
     }
 
+    template <class Rec>
     int64_t offset(const Rec& r, int k) const {  // linear index offset of v_k
         int64_t o = 0;
         for (int q = 0; q < D; ++q) o += r.v[k][q] * g.stride[q];
         return o;
     }
     size_t bytes() const {
-        return rec.size() * sizeof(Rec) + rstart.size() * sizeof(int64_t) + rev.size() * sizeof(uint32_t);
+        return rec8.size() * sizeof(Rec8) + rec16.size() * sizeof(Rec16) + rstart.size() * sizeof(int64_t) +
+               rev.size() * sizeof(uint32_t);
     }
 
 private:
-    void build(const double* tensors) {
+    // Selling's decomposition of the index-space dual at every point, into records;
+    // false (and stop) when an offset does not fit the record's type.
+    template <class Rec>
+    bool fill(const double* tensors, std::vector<Rec>& rec) {
+        using Off = std::remove_reference_t<decltype(rec[0].v[0][0])>;
         const int64_t n = g.size;
         rec.resize(static_cast<size_t>(n));
         std::array<int64_t, D> c{};
@@ -95,25 +117,29 @@ private:
                 throw std::invalid_argument("tensors: Selling's algorithm did not settle at point " +
                                             format_index<D>(c.data()));
             Rec& R = rec[i];
+            std::fill(R.bits4, R.bits4 + (M + 1) / 2, uint8_t(0));
             for (int k = 0; k < M; ++k) {
                 R.rho[k] = st.rho[k];
-                uint8_t bits = 0;
                 for (int r = 0; r < D; ++r) {
                     if (std::abs(st.v[k][r]) > 32767)
                         throw std::invalid_argument("tensors: stencil offsets exceed 32767 at point " +
                                                     format_index<D>(c.data()) + " (anisotropy too large)");
-                    R.v[k][r] = static_cast<int16_t>(st.v[k][r]);
+                    if (std::abs(st.v[k][r]) > std::numeric_limits<Off>::max()) return false;
+                    R.v[k][r] = static_cast<Off>(st.v[k][r]);
                 }
+                unsigned bits = 0;
                 if (st.rho[k] > 0)
                     for (int m = 1; m <= 2; ++m)
                         for (int sg = -1; sg <= 1; sg += 2) {
                             std::array<int64_t, D> y{};
                             for (int r = 0; r < D; ++r) y[r] = c[r] + sg * m * st.v[k][r];
-                            if (g.inside(y.data())) bits |= static_cast<uint8_t>((sg < 0 ? 1 : 2) << (2 * (m - 1)));
+                            if (g.inside(y.data())) bits |= (sg < 0 ? 1u : 2u) << (2 * (m - 1));
                         }
-                R.bits[k] = bits;
+                R.bits4[k >> 1] |= static_cast<uint8_t>(bits << ((k & 1) * 4));
             }
         }
+        build_reverse(rec);
+        return true;
     }
 
     static void invert(const double* a, double* inv) {
@@ -136,15 +162,16 @@ private:
         }
     }
 
-    void build_reverse() {
+    template <class Rec>
+    void build_reverse(const std::vector<Rec>& rec) {
         const int64_t n = g.size;
         rstart.assign(n + 1, 0);
         auto each = [&](auto&& f) {
             for (int64_t x = 0; x < n; ++x) {
                 const Rec& R = rec[x];
                 for (int k = 0; k < M; ++k) {
-                    if (R.bits[k] & 1) f(x, x - offset(R, k));
-                    if (R.bits[k] & 2) f(x, x + offset(R, k));
+                    if (R.bits(k) & 1) f(x, x - offset(R, k));
+                    if (R.bits(k) & 2) f(x, x + offset(R, k));
                 }
             }
         };
@@ -180,10 +207,18 @@ public:
     int64_t sweeps_ = 0;
 
     int64_t run() {
-        if (in_.iterative) return iterate();
+        if (st_.compact) return in_.iterative ? iterate(st_.rec8.data()) : march(st_.rec8.data());
+        return in_.iterative ? iterate(st_.rec16.data()) : march(st_.rec16.data());
+    }
+
+private:
+    template <class Rec>
+    int64_t march(const Rec* recs) {
         RadixHeap<uint32_t> queue;
         for (int64_t i : frozen_) queue.push(u_[i], 0, static_cast<uint32_t>(i));
-        // skip[x]: wall, frozen or accepted (one byte array for the inner loop)
+        // skip[x]: bits 0-2 wall, frozen, accepted (one byte array for the inner loop);
+        // bits 3-7 count the entries pushed for x (mod 32), and each entry carries the count
+        // at its push: a stale entry is told without reading the distance array
         std::vector<uint8_t> skip(static_cast<size_t>(g_.size));
         for (int64_t i = 0; i < g_.size; ++i) skip[i] = (wall_[i] ? 1 : 0) | (frozen_flag_[i] ? 2 : 0);
         std::vector<int64_t> targets(in_.targets, in_.targets + in_.n_targets);
@@ -196,9 +231,9 @@ public:
         while (!queue.empty()) {
             const Entry<uint32_t> e = queue.pop();
             const int64_t p = e.i;
-            // stale entry (every decrease pushes a new one; the keys of one point are
-            // distinct, so the entry holding its current value is the only live one)
-            if (e.key != u_[p]) continue;
+            // stale entry: every decrease pushes a new one; the live one has the latest push
+            // count (and, against the count wrapping, the current value)
+            if ((skip[p] >> 3) != e.p || e.key != u_[p]) continue;
             if (e.key > in_.max_distance) {
                 stop_ = 2;
                 break;
@@ -214,20 +249,21 @@ public:
             const int64_t beg = st_.rstart[p], end = st_.rstart[p + 1];
             // the dependents are scattered over the grid: start all their loads at once
             for (int64_t r = beg; r < end; ++r) {
-                const char* rec = reinterpret_cast<const char*>(&st_.rec[rv[r]]);
+                const char* rec = reinterpret_cast<const char*>(recs + rv[r]);
                 __builtin_prefetch(rec);
-                __builtin_prefetch(rec + sizeof(typename RiemannStencils<D>::Rec) - 1);
+                if (sizeof(Rec) > 32) __builtin_prefetch(rec + sizeof(Rec) - 1);
                 __builtin_prefetch(&skip[rv[r]]);
             }
             for (int64_t r = beg; r < end; ++r) {
                 const int64_t x = rv[r];
-                if (skip[x]) continue;
+                if (skip[x] & 7) continue;
                 int32_t lbl;
-                const double nv = std::max(front, local(x, front, &lbl));
+                const double nv = std::max(front, local(recs, x, front, &lbl));
                 if (nv < u_[x]) {
                     u_[x] = nv;
                     if (lab_) lab_[x] = lbl;
-                    queue.push(nv, 0, static_cast<uint32_t>(x));
+                    skip[x] = static_cast<uint8_t>(skip[x] + 8);
+                    queue.push(nv, static_cast<uint32_t>(skip[x] >> 3), static_cast<uint32_t>(x));
                 }
             }
         }
@@ -242,10 +278,10 @@ public:
         return accepted;
     }
 
-private:
     // Sweeps in the 2^D axis orders; "known" neighbours are those not above the point's
     // current value, as for the isotropic iterative scheme.
-    int64_t iterate() {
+    template <class Rec>
+    int64_t iterate(const Rec* recs) {
         const SweepResult r = gauss_seidel<D>(
             in_.tol, in_.max_sweeps,
             [&](int dir) {
@@ -254,7 +290,7 @@ private:
                     const int64_t x = g_.index(c);
                     if (wall_[x] || is_frozen(x)) return;
                     int32_t lbl;
-                    const auto solve = [&](double lim, int32_t* l) { return local(x, lim, l); };
+                    const auto solve = [&](double lim, int32_t* l) { return local(recs, x, lim, l); };
                     if (gauss_seidel_update(u_[x], solve, &lbl, &change) && lab_) lab_[x] = lbl;
                 });
                 return change;
@@ -441,9 +477,9 @@ private:
 
     // Local update of x from its known stencil neighbours (value <= lim). Walls are never
     // known: their value stays inf.
-    double local(int64_t x, double lim, int32_t* label) const {
-        using Rec = typename RiemannStencils<D>::Rec;
-        const Rec& R = st_.rec[x];
+    template <class Rec>
+    double local(const Rec* recs, int64_t x, double lim, int32_t* label) const {
+        const Rec& R = recs[x];
         // the known neighbour values, read once; label and factoring centre: the seed of
         // the smallest
         int64_t off[M];
@@ -454,7 +490,7 @@ private:
             off[k] = st_.offset(R, k);
             for (int t = 0; t < 2; ++t) {
                 un[k][t] = kInf;
-                if (!(R.bits[k] & (1 << t))) continue;
+                if (!(R.bits(k) & (1u << t))) continue;
                 const int64_t y = t ? x + off[k] : x - off[k];
                 const double uy = u_[y];
                 if (!(uy <= lim)) continue;
@@ -509,7 +545,7 @@ private:
                 // second order along the offset where x + 2 sg v is inside, known and the
                 // values are monotone: alpha (u - v) with alpha = 3/2, v = (4 u(y) - u(z)) / 3
                 double alpha = 1.0, v = uy;
-                if (in_.order == 2 && (R.bits[k] & (4 << t))) {
+                if (in_.order == 2 && (R.bits(k) & (4u << t))) {
                     const double uz = u_[t ? x + 2 * off[k] : x - 2 * off[k]];
                     if (uz <= uy) {
                         alpha = 1.5;
