@@ -196,7 +196,8 @@ nb::tuple march_riemann(const Stencils& st, CArray<const double> tensors, CArray
                         CArray<const double> seed_values, CArray<const int64_t> targets,
                         std::optional<CArray<const uint8_t>> mask, CArray<double> distance,
                         std::optional<CArray<int32_t>> labels, CArray<uint8_t> state, double max_distance,
-                        bool factoring, int order, bool iterative, double tol, int64_t max_sweeps) {
+                        bool factoring, int order, bool iterative, double tol, int64_t max_sweeps,
+                        geodesia::Progress* progress) {
     const int d = st.d;
     require(static_cast<int>(distance.ndim()) == d && tensors.ndim() == static_cast<size_t>(d + 2),
             "distance and tensors must match the stencils");
@@ -233,6 +234,7 @@ nb::tuple march_riemann(const Stencils& st, CArray<const double> tensors, CArray
     in.iterative = iterative;
     in.tol = tol;
     in.max_sweeps = max_sweeps;
+    in.progress = progress;
     int64_t accepted = 0, sweeps = 0;
     int stop = 0;
     {
@@ -273,8 +275,8 @@ NB_MODULE(_core, m) {
     m.def("march_riemann", &march_riemann, "stencils"_a, "tensors"_a, "seeds"_a, "seed_values"_a, "targets"_a,
           "mask"_a.none(), "distance"_a,
           "labels"_a.none(), "state"_a, "max_distance"_a, "factoring"_a, "order"_a = 1, "iterative"_a = false,
-          "tol"_a = 1e-12, "max_sweeps"_a = 1000,
-          "Riemannian fast marching (in place); returns (accepted points, stop reason).");
+          "tol"_a = 1e-12, "max_sweeps"_a = 1000, "progress"_a.none() = nb::none(),
+          "Riemannian fast marching (in place); returns (accepted points, stop reason, sweeps).");
     m.def("selling_decomposition", &selling_decomposition, "tensors"_a, "rho"_a, "offsets"_a,
           "Selling's decomposition D = sum rho_i v_i v_i^T of each SPD tensor (in place).");
     m.def("march_isotropic", &march_isotropic, "cost"_a, "spacing"_a, "seeds"_a, "seed_values"_a,

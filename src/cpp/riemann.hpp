@@ -25,6 +25,7 @@
 
 #include "grid.hpp"
 #include "heap.hpp"
+#include "isotropic.hpp"  // Progress, Cancelled
 #include "selling.hpp"
 #include "upwind.hpp"
 
@@ -44,6 +45,7 @@ struct RiemannInput {
     bool iterative = false;  // Gauss-Seidel sweeps of U = Gamma(U) instead of fast marching
     double tol = 1e-12;
     int64_t max_sweeps = 1000;
+    Progress* progress = nullptr;  // optional: progress to report, request to stop (Cancelled)
 };
 
 // One grid point's stencil: everything a local update reads (weights, offsets, which of
@@ -228,6 +230,11 @@ private:
         int64_t accepted = 0;
         double front = -kInf;
         stop_ = 0;
+        if (in_.progress) {
+            int64_t open = 0;
+            for (int64_t i = 0; i < g_.size; ++i) open += !wall_[i];
+            in_.progress->total.store(open, std::memory_order_relaxed);
+        }
         while (!queue.empty()) {
             const Entry<uint32_t> e = queue.pop();
             const int64_t p = e.i;
@@ -240,7 +247,10 @@ private:
             }
             skip[p] |= 4;
             front = std::max(front, e.key);
-            ++accepted;
+            if ((++accepted & 0x3fff) == 0 && in_.progress) {
+                in_.progress->done.store(accepted, std::memory_order_relaxed);
+                if (in_.progress->cancel.load(std::memory_order_relaxed)) throw Cancelled();
+            }
             if (left && std::binary_search(targets.begin(), targets.end(), p) && --left == 0) {
                 stop_ = 1;
                 break;
@@ -295,7 +305,11 @@ private:
                 });
                 return change;
             },
-            [](int64_t) {});
+            [&](int64_t sweeps) {
+                if (!in_.progress) return;
+                in_.progress->done.store(sweeps, std::memory_order_relaxed);
+                if (in_.progress->cancel.load(std::memory_order_relaxed)) throw Cancelled();
+            });
         sweeps_ = r.sweeps;
         stop_ = r.converged ? 0 : 3;
         int64_t reached = 0;

@@ -165,7 +165,7 @@ def march(
         Cost ``W > 0`` per grid point (travel time per unit length; speed is ``1/W``).
         ``inf`` marks walls. NaN, zero or negative values are errors. A
         :class:`RiemannianMetric` (a tensor field) is marched with Selling's adaptive
-        stencils (no ``bucket_width`` or ``progress`` there yet).
+        stencils (no ``bucket_width`` there).
     seeds : array_like, shape (n, ndim) or (ndim,), or boolean array of the grid shape
         Seed positions in index coordinates (numpy axis order), anywhere in the domain,
         sub-voxel positions included: the grid points of the cell around a seed get the
@@ -236,10 +236,9 @@ def march(
     m = _as_metric(metric, spacing)
     shape = m.shape
     if isinstance(m, RiemannianMetric):
-        if progress not in (None, False):
-            raise ValueError("progress: not available for a RiemannianMetric yet")
         return _march_riemann(
-            m, seeds, order, seed_values, labels, targets, max_distance, mask, factoring, method, bucket_width, tol, max_sweeps
+            m, seeds, order, seed_values, labels, targets, max_distance, mask, factoring, method, bucket_width, tol,
+            max_sweeps, progress,
         )
     order = 2 if order is None else order
     if order not in (1, 2) or isinstance(order, bool):
@@ -312,8 +311,13 @@ def _march_riemann(
     bucket_width: float | None,
     tol: float,
     max_sweeps: int,
+    progress: object = None,
 ) -> Front:
-    """Fast marching or sweeps with Selling stencils: the Riemannian solver."""
+    """Fast marching or sweeps with Selling stencils: the Riemannian solver.
+
+    Large grids and solves with ``progress`` run in a worker thread, as for the isotropic
+    solver (Ctrl-C stops them); the stencils are built there on the first march.
+    """
     unsupported = {
         "order": order not in (None, 1, 2) or isinstance(order, bool),
         "method": method not in _METHODS,
@@ -329,11 +333,17 @@ def _march_riemann(
     distance = np.empty(m.shape)
     state = np.empty(m.shape, dtype=np.uint8)
     lab = np.empty(m.shape, dtype=np.int32) if labels else None
-    accepted, stop, sweeps = _core.march_riemann(
-        m.precompute()._stencils, m.tensors, pts, values, _target_indices(targets, m.shape), as_mask(mask, m.shape),
+
+    def solve(*args: object) -> tuple:
+        accepted, stop, sweeps = _core.march_riemann(m.precompute()._stencils, *args)
+        return accepted, stop, {"sweeps": sweeps}  # the shape _run reports from
+
+    accepted, stop, info = _run(
+        progress, method, solve, m.tensors, pts, values, _target_indices(targets, m.shape), as_mask(mask, m.shape),
         distance, lab, state, max_distance, bool(factoring), 2 if order is None else int(order),
-        method == "iterative", float(tol), int(max_sweeps),
+        method == "iterative", float(tol), int(max_sweeps), big=distance.size >= _THREAD_MIN_SIZE,
     )
+    sweeps = info["sweeps"]
     return Front(
         distance=distance, labels=lab, state=state, metric=m, seeds=pts, seed_values=values,
         order=2 if order is None else int(order), method=method, stop=stop, accepted=int(accepted), sweeps=int(sweeps),

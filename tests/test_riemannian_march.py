@@ -1,0 +1,90 @@
+"""Riemannian marches: progress, cancellation, wide offsets, several factored seeds."""
+
+from __future__ import annotations
+
+import _thread
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import geodesia
+from geodesia import RiemannianMetric, _core
+
+
+def rotating_field(n: int, kappa: float, d: int = 2) -> np.ndarray:
+    g = np.indices((n,) * d, dtype=float) / (n - 1)
+    th = 2 * np.pi * g[0] + np.pi * g[1]
+    if d == 2:
+        v = np.stack([np.cos(th), np.sin(th)], -1)
+    else:
+        ph = np.pi * g[2] + 0.3
+        v = np.stack([np.cos(th) * np.sin(ph), np.sin(th) * np.sin(ph), np.cos(ph)], -1)
+    return (kappa**2 - 1) * v[..., :, None] * v[..., None, :] + np.eye(d)
+
+
+def test_progress_callable_reaches_one():
+    seen = []
+    metric = RiemannianMetric(rotating_field(200, 5.0), spacing=1 / 199)
+    front = geodesia.march(metric, [[100, 100]], progress=seen.append)
+    assert seen and seen[-1] == 1.0 and all(0 <= v <= 1 for v in seen)
+    np.testing.assert_array_equal(front.distance, geodesia.march(metric, [[100, 100]]).distance)
+
+
+def test_progress_iterative_counts_sweeps():
+    seen = []
+    metric = RiemannianMetric(rotating_field(30, 3.0), spacing=1 / 29)
+    front = geodesia.march(metric, [[15, 15]], method="iterative", factoring=False, progress=seen.append)
+    assert seen[-1] == front.sweeps > 0
+
+
+def test_cancel_stops_the_core():
+    handle = _core.Progress()
+    handle.cancel()
+    n = 300  # > 16384 accepted points: the core looks at the flag
+    metric = RiemannianMetric(rotating_field(n, 4.0), spacing=1 / (n - 1)).precompute()
+    with pytest.raises(_core.Cancelled):
+        _core.march_riemann(
+            metric._stencils, metric.tensors, np.array([[150.0, 150.0]]), np.zeros(1), np.empty(0, np.int64), None,
+            np.empty((n, n)), None, np.empty((n, n), np.uint8), np.inf, True, 2, False, 1e-12, 10, handle,
+        )
+
+
+def test_ctrl_c_interrupts_a_long_tensor_march():
+    metric = RiemannianMetric(rotating_field(1100, 10.0), spacing=1 / 1099, max_anisotropy=11).precompute()
+    timer = threading.Timer(0.05, _thread.interrupt_main)
+    t0 = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        for _ in range(50):  # tens of seconds of work unless interrupted
+            geodesia.march(metric, [[550, 550]])
+    assert time.perf_counter() - t0 < 2.0
+
+
+def test_wide_offsets_take_the_int16_stencils():
+    """Anisotropy 600 at 45 degrees: Selling offsets up to 151, beyond the int8 records;
+    fast marching agrees with the sweeps of the same scheme, as with narrow stencils."""
+    theta, kappa, n = 0.7836, 600.0, 303
+    q = np.array([[np.cos(theta), -np.sin(theta)], [np.sin(theta), np.cos(theta)]])
+    M = q @ np.diag([kappa**2, 1.0]) @ q.T / kappa
+    wide = RiemannianMetric(np.broadcast_to(M, (n, n, 2, 2)), max_anisotropy=1e3)
+    _, off = wide.stencils()
+    assert np.abs(off).max() > 127
+    for order in (1, 2):
+        fm = geodesia.march(wide, [[n // 2, n // 2]], order=order, factoring=False)
+        it = geodesia.march(wide, [[n // 2, n // 2]], order=order, factoring=False, method="iterative")
+        assert it.stop == "complete" and np.isfinite(fm.distance).mean() > 0.5
+        np.testing.assert_allclose(it.distance, fm.distance, rtol=1e-12, atol=1e-14)
+    narrow = RiemannianMetric(np.broadcast_to(np.diag([4.0, 1.0]), (n, n, 2, 2))).precompute()
+    assert wide.stencil_bytes > narrow.stencil_bytes
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_several_factored_seeds_do_not_need_labels(order):
+    """The factoring centre at a point is its own seed, whether labels are asked or not."""
+    metric = RiemannianMetric(rotating_field(60, 4.0), spacing=1 / 59)
+    seeds = [[10.5, 12.25], [45, 40]]
+    a = geodesia.march(metric, seeds, order=order, factoring=True)
+    b = geodesia.march(metric, seeds, order=order, factoring=True, labels=True)
+    np.testing.assert_array_equal(a.distance, b.distance)
