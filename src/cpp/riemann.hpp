@@ -106,6 +106,7 @@ private:
         const int64_t n = g.size;
         rec.resize(static_cast<size_t>(n));
         std::array<int64_t, D> c{};
+        Superbase<D> sb = canonical_superbase<D>();  // warm start from the previous point
         for (int64_t i = 0; i < n; ++i) {
             g.coords(i, c.data());
             // dual in index coordinates: S^-1 H^-1 S^-1
@@ -115,7 +116,7 @@ private:
             for (int r = 0; r < D; ++r)
                 for (int q = 0; q < D; ++q) Dm[r * D + q] /= g.h[r] * g.h[q];
             SellingStencil<D> st;
-            if (selling<D>(Dm, st) < 0)
+            if (selling<D>(Dm, st, sb) < 0)
                 throw std::invalid_argument("tensors: Selling's algorithm did not settle at point " +
                                             format_index<D>(c.data()));
             Rec& R = rec[i];

@@ -35,14 +35,24 @@ inline double dot_d(const double* m, const std::array<int64_t, D>& a, const std:
 // b_i . D b_j > tol with tol a tiny multiple of trace(D) keeps rounding from cycling;
 // weights in [-tol, 0] are set to 0.
 template <int D>
-int selling(const double* m, SellingStencil<D>& out, int max_flips = 10000) {
-    static_assert(D == 2 || D == 3, "Selling's decomposition is implemented for d = 2, 3");
-    constexpr int B = D + 1;
-    std::array<std::array<int64_t, D>, B> b{};
+using Superbase = std::array<std::array<int64_t, D>, D + 1>;
+
+template <int D>
+Superbase<D> canonical_superbase() {  // (e_1, ..., e_d, -sum e_k)
+    Superbase<D> b{};
     for (int k = 0; k < D; ++k) {
         b[k][k] = 1;
         b[D][k] = -1;
     }
+    return b;
+}
+
+// From the superbase b (any superbase: a field's neighbouring tensors are close, so the
+// superbase found for one point is a good start for the next), which ends D-obtuse.
+template <int D>
+int selling(const double* m, SellingStencil<D>& out, Superbase<D>& b, int max_flips = 10000) {
+    static_assert(D == 2 || D == 3, "Selling's decomposition is implemented for d = 2, 3");
+    constexpr int B = D + 1;
     double trace = 0;
     for (int k = 0; k < D; ++k) trace += m[k * D + k];
     const double tol = 1e-13 * trace;
@@ -90,6 +100,12 @@ int selling(const double* m, SellingStencil<D>& out, int max_flips = 10000) {
             }
         }
     return flips;
+}
+
+template <int D>
+int selling(const double* m, SellingStencil<D>& out, int max_flips = 10000) {
+    Superbase<D> b = canonical_superbase<D>();
+    return selling<D>(m, out, b, max_flips);
 }
 
 }  // namespace geodesia
