@@ -1,7 +1,11 @@
 #!/usr/bin/env python
 """Riemannian fast marching timings (Selling stencils included) on Mirebeau's sizes.
 
-    python benchmarks/bench_riemann.py [--repeat 3] [--out benchmarks/RESULTS_riemann.md]
+    python benchmarks/bench_riemann.py [--repeat 5] [--baseline PYTHON] [--out benchmarks/RESULTS_riemann.md]
+
+With --baseline (the interpreter of another geodesia build, e.g. main's), every case runs
+alternately under both, one march per subprocess, and each column is a median: on a shared
+machine only ratios measured in one run mean anything.
 
 HFM has no CPU build on PyPI, so its published CPU figures (hardware not stated) are the
 reference: Riemann2 1001^2, anisotropy 10: 1.76 s with stencils; Riemann3 101^3: 6.09 s.
@@ -15,6 +19,7 @@ import argparse
 import datetime as dt
 import json
 import os
+import statistics
 import subprocess
 import sys
 from pathlib import Path
@@ -53,33 +58,65 @@ print(json.dumps({"time": sorted(times)[len(times) // 2], "reuse": sorted(reuse)
 """
 
 
+def _case(python: str, n: int, d: int, order: int, repeat: int) -> dict:
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    out = subprocess.run([python, "-c", WORKER, str(n), str(d), str(order), str(repeat)],
+                         capture_output=True, text=True, env=env, check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def _median(runs: list[dict]) -> dict:
+    r = dict(runs[0])
+    for key in ("time", "reuse", "extra_mb"):
+        r[key] = statistics.median(x[key] for x in runs)
+    return r
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--baseline", help="python of a baseline geodesia build, timed alternately")
     ap.add_argument("--out", default=str(HERE / "RESULTS_riemann.md"))
     args = ap.parse_args()
-    env = dict(os.environ, OMP_NUM_THREADS="1")
     rows = []
     for name, n, d, hfm in CASES:
         for order in (1, 2):
-            out = subprocess.run([sys.executable, "-c", WORKER, str(n), str(d), str(order), str(args.repeat)],
-                                 capture_output=True, text=True, env=env, check=True)
-            r = json.loads(out.stdout.strip().splitlines()[-1])
-            rows.append((name, n, d, order, r, hfm))
-            print(f"{name} {n}^{d} order {order}: {r['time']:.2f} s, {r['extra_mb']:.0f} MB extra")
+            if args.baseline:
+                runs, base = [], []
+                for _ in range(args.repeat):
+                    base.append(_case(args.baseline, n, d, order, 1))
+                    runs.append(_case(sys.executable, n, d, order, 1))
+                r, b = _median(runs), _median(base)
+            else:
+                r, b = _case(sys.executable, n, d, order, args.repeat), None
+            rows.append((name, n, d, order, r, b, hfm))
+            extra = f", baseline {b['time']:.2f} s" if b else ""
+            print(f"{name} {n}^{d} order {order}: {r['time']:.2f} s{extra}, {r['extra_mb']:.0f} MB extra")
     lines = [
         "# Riemannian fast marching (Selling stencils included in the time)",
-        f"- {dt.date.today()}, {os.cpu_count()} cores, one thread, median of {args.repeat}; "
-        "field: anisotropy 10 along a rotating direction, point source at the centre.",
+        (
+            f"- {dt.date.today()}, {os.cpu_count()} cores, one thread, median of {args.repeat}; "
+            "field: anisotropy 10 along a rotating direction, point source at the centre."
+        ),
         "- HFM: Mirebeau's published CPU figures (hardware not stated), not run here.",
         "- Peak RSS increase covers the whole loop: metric validation, outputs of two marches, stencils.",
-        "",
-        "| case | order | geodesia s | HFM s (published) | HFM / geodesia | geodesia s, stencils reused | stencil bytes per point | peak RSS increase MB | reached |",
-        "|---|---|---|---|---|---|---|---|---|",
     ]
-    for name, n, d, order, r, hfm in rows:
-        lines.append(f"| {name} {n}^{d} | {order} | {r['time']:.2f} | {hfm} | {hfm / r['time']:.2f} | {r['reuse']:.2f} | "
-                     f"{r['stencil_bytes'] / r['points']:.0f} | {r['extra_mb']:.0f} | {r['reached']:.3f} |")
+    if args.baseline:
+        lines.append(f"- Baseline: `{args.baseline}`, run alternately with this build (same machine, same load).")
+    head = "| case | order | geodesia s | HFM s (published) | HFM / geodesia |"
+    rule = "|---|---|---|---|---|"
+    if args.baseline:
+        head += " baseline s | baseline / geodesia |"
+        rule += "---|---|"
+    head += " geodesia s, stencils reused | stencil bytes per point | peak RSS increase MB | reached |"
+    rule += "---|---|---|---|"
+    lines += ["", head, rule]
+    for name, n, d, order, r, b, hfm in rows:
+        row = f"| {name} {n}^{d} | {order} | {r['time']:.2f} | {hfm} | {hfm / r['time']:.2f} |"
+        if b:
+            row += f" {b['time']:.2f} | {b['time'] / r['time']:.2f} |"
+        row += f" {r['reuse']:.2f} | {r['stencil_bytes'] / r['points']:.0f} | {r['extra_mb']:.0f} | {r['reached']:.3f} |"
+        lines.append(row)
     Path(args.out).write_text("\n".join(lines) + "\n")
     print(f"wrote {args.out}")
 

@@ -88,3 +88,15 @@ def test_several_factored_seeds_do_not_need_labels(order):
     a = geodesia.march(metric, seeds, order=order, factoring=True)
     b = geodesia.march(metric, seeds, order=order, factoring=True, labels=True)
     np.testing.assert_array_equal(a.distance, b.distance)
+
+
+def test_close_seeds_in_an_anisotropic_metric_get_no_wrong_seed_disc():
+    """Order 2 freezes the points within 4 grid units of a point source; a disc point that
+    is nearer another seed (anisotropy 10, seeds 11 grid units apart) must not be frozen."""
+    n = 60
+    H = np.broadcast_to(np.diag([100.0, 1.0]), (n, n, 2, 2))  # steps along axis 0 cost 10x
+    metric = RiemannianMetric(H, spacing=1 / (n - 1))
+    seeds = [[30, 27], [24, 18]]
+    both = geodesia.march(metric, seeds, order=2, factoring=True).distance
+    one = [geodesia.march(metric, [s], order=2, factoring=True).distance for s in seeds]
+    assert np.abs(both - np.minimum(*one)).max() < 1e-3

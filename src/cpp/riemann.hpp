@@ -6,10 +6,13 @@
 // which is monotone and causal for any anisotropy, so fast marching applies. A point x
 // depends on the points x +- v_i(x) of its own stencil, so accepting p must update the
 // points whose stencils contain p: the reverse stencils, built once (CSR).
-// Source factoring as in the isotropic solver, with u0(x) = |x - s|_{H(s)}.
+// Source factoring as in the isotropic solver, with u0(x) = |x - s|_{H(s)} (H interpolated
+// at the seed); at order 2 the grid points within 4 grid units of a point source are given
+// the distance up front (see seed()).
 // Order 1 and 2 (one-sided second differences along each offset), fast marching, point
-// seeds with initial values, walls (mask), targets, max_distance; and the iterative
-// (Gauss-Seidel) scheme with the same local update, as a cross-check.
+// seeds with initial values, walls (mask), targets, max_distance, progress and
+// cancellation; and the iterative (Gauss-Seidel) scheme with the same local update, as a
+// cross-check.
 #pragma once
 
 #include <algorithm>
@@ -398,6 +401,33 @@ private:
     // distance for a smooth metric (walls in the disc: the cell's corners only).
     static constexpr double kSeedRadius = 4.0;
 
+    // With several seeds, a disc point must not be nearer another seed: each other seed t
+    // must be farther, by bounds from the seed's metric (eigenvalues from its trace and
+    // determinant), than twice the disc's reach. Checked for up to 64 seeds (beyond that,
+    // no discs: order 2 then has the O(h) source error).
+    bool disc_is_own(int64_t s) const {
+        if (in_.n_seeds == 1) return true;
+        if (in_.n_seeds > 64) return false;
+        const double* A = shidx_.data() + s * D * D;
+        double tr = 0, det;
+        for (int r = 0; r < D; ++r) tr += A[r * D + r];
+        if constexpr (D == 2) det = A[0] * A[3] - A[1] * A[2];
+        else
+            det = A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) +
+                  A[2] * (A[3] * A[7] - A[4] * A[6]);
+        const double lmax = tr, lmin = D == 2 ? det / tr : det / (0.25 * tr * tr);
+        if (!(lmin > 0)) return false;
+        const double sv = in_.seed_values ? in_.seed_values[s] : 0.0;
+        for (int64_t t = 0; t < in_.n_seeds; ++t) {
+            if (t == s) continue;
+            double d2 = 0;
+            for (int r = 0; r < D; ++r) d2 += (spos_[t * D + r] - spos_[s * D + r]) * (spos_[t * D + r] - spos_[s * D + r]);
+            const double st = in_.seed_values ? in_.seed_values[t] : 0.0;
+            if (!(st - sv + std::sqrt(lmin) * (std::sqrt(d2) - kSeedRadius) >= 2 * std::sqrt(lmax) * kSeedRadius)) return false;
+        }
+        return true;
+    }
+
     void seed() {
         const int64_t n = g_.size;
         std::fill(u_, u_ + n, kInf);
@@ -448,7 +478,7 @@ private:
             });
             if (!placed)
                 throw std::invalid_argument("seeds[" + std::to_string(s) + "] lies in a wall (outside the mask)");
-            if (!in_.factoring || in_.order != 2) continue;
+            if (!in_.factoring || in_.order != 2 || !disc_is_own(s)) continue;
             // the disc, only where it holds no wall (a wall would make u0 wrong behind it)
             const int R = static_cast<int>(kSeedRadius) + 1;
             std::array<int64_t, D> lo{}, c{};
