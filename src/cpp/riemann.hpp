@@ -6,10 +6,13 @@
 // which is monotone and causal for any anisotropy, so fast marching applies. A point x
 // depends on the points x +- v_i(x) of its own stencil, so accepting p must update the
 // points whose stencils contain p: the reverse stencils, built once (CSR).
-// Source factoring as in the isotropic solver, with u0(x) = |x - s|_{H(s)}.
+// Source factoring as in the isotropic solver, with u0(x) = |x - s|_{H(s)} (H interpolated
+// at the seed); at order 2 the grid points within 4 grid units of a point source are given
+// the distance up front (see seed()).
 // Order 1 and 2 (one-sided second differences along each offset), fast marching, point
-// seeds with initial values, walls (mask), targets, max_distance; and the iterative
-// (Gauss-Seidel) scheme with the same local update, as a cross-check.
+// seeds with initial values, walls (mask), targets, max_distance, progress and
+// cancellation; and the iterative (Gauss-Seidel) scheme with the same local update, as a
+// cross-check.
 #pragma once
 
 #include <algorithm>
@@ -20,10 +23,12 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "grid.hpp"
 #include "heap.hpp"
+#include "isotropic.hpp"  // Progress, Cancelled
 #include "selling.hpp"
 #include "upwind.hpp"
 
@@ -43,7 +48,23 @@ struct RiemannInput {
     bool iterative = false;  // Gauss-Seidel sweeps of U = Gamma(U) instead of fast marching
     double tol = 1e-12;
     int64_t max_sweeps = 1000;
+    Progress* progress = nullptr;  // optional: progress to report, request to stop (Cancelled)
 };
+
+// One grid point's stencil: everything a local update reads (weights, offsets, which of
+// x -+ v, x -+ 2 v lie in the grid), in one record so that an update touches one or two
+// cache lines of stencil data. Offsets are int8 when the whole field allows it (2D: 32
+// bytes, two records per cache line), else int16.
+template <int D, class Off>
+struct StencilRec {
+    static constexpr int M = D * (D + 1) / 2;
+    double rho[M];
+    Off v[M][D];               // the integer offsets
+    uint8_t bits4[(M + 1) / 2];  // 4 bits per offset: 1 x - v inside, 2 x + v, 4 x - 2 v, 8 x + 2 v (rho > 0)
+    unsigned bits(int k) const { return (bits4[k >> 1] >> ((k & 1) * 4)) & 15u; }
+};
+template <int D, class Off>
+struct alignas(sizeof(StencilRec<D, Off>) == 32 ? 32 : alignof(StencilRec<D, Off>)) AlignedRec : StencilRec<D, Off> {};
 
 // Selling stencils of a tensor field and their reverse lists, built once per metric and
 // reused by every march on it (walls are applied per march).
@@ -51,35 +72,44 @@ template <int D>
 struct RiemannStencils {
     static constexpr int kDim = D;
     static constexpr int M = D * (D + 1) / 2;
+    using Rec8 = AlignedRec<D, int8_t>;
+    using Rec16 = AlignedRec<D, int16_t>;
     Grid<D> g;
-    std::vector<double> rho;      // (size, M)
-    std::vector<uint8_t> side;    // (size, M): bit 0: x - v_i inside, bit 1: x + v_i inside
-    std::vector<int16_t> vcoord;  // (size, M, D): the integer offsets
+    bool compact = true;       // int8 offsets (rec8), else int16 (rec16)
+    std::vector<Rec8> rec8;    // (size)
+    std::vector<Rec16> rec16;  // (size)
     std::vector<int64_t> rstart;  // reverse stencils (CSR): starts
     std::vector<uint32_t> rev;    // and dependent points (grids < 2^32 points)
 
     RiemannStencils(const int64_t* shape, const double* spacing, const double* tensors) : g(shape, spacing) {
-        build(tensors);
-        build_reverse();
+        compact = fill(tensors, rec8);  // int8 unless an offset does not fit (then redone)
+        if (!compact) {
+            std::vector<Rec8>().swap(rec8);
+            fill(tensors, rec16);
+        }
     }
 
-    int64_t offset(int64_t x, int k) const {  // linear index offset of v_k(x)
+    template <class Rec>
+    int64_t offset(const Rec& r, int k) const {  // linear index offset of v_k
         int64_t o = 0;
-        for (int r = 0; r < D; ++r) o += vcoord[(x * M + k) * D + r] * g.stride[r];
+        for (int q = 0; q < D; ++q) o += r.v[k][q] * g.stride[q];
         return o;
     }
     size_t bytes() const {
-        return rho.size() * sizeof(double) + side.size() + vcoord.size() * sizeof(int16_t) +
-               rstart.size() * sizeof(int64_t) + rev.size() * sizeof(uint32_t);
+        return rec8.size() * sizeof(Rec8) + rec16.size() * sizeof(Rec16) + rstart.size() * sizeof(int64_t) +
+               rev.size() * sizeof(uint32_t);
     }
 
 private:
-    void build(const double* tensors) {
+    // Selling's decomposition of the index-space dual at every point, into records;
+    // false (and stop) when an offset does not fit the record's type.
+    template <class Rec>
+    bool fill(const double* tensors, std::vector<Rec>& rec) {
+        using Off = std::remove_reference_t<decltype(rec[0].v[0][0])>;
         const int64_t n = g.size;
-        rho.resize(n * M);
-        side.resize(n * M);
-        vcoord.resize(n * M * D);
+        rec.resize(static_cast<size_t>(n));
         std::array<int64_t, D> c{};
+        Superbase<D> sb = canonical_superbase<D>();  // warm start from the previous point
         for (int64_t i = 0; i < n; ++i) {
             g.coords(i, c.data());
             // dual in index coordinates: S^-1 H^-1 S^-1
@@ -89,28 +119,33 @@ private:
             for (int r = 0; r < D; ++r)
                 for (int q = 0; q < D; ++q) Dm[r * D + q] /= g.h[r] * g.h[q];
             SellingStencil<D> st;
-            if (selling<D>(Dm, st) < 0)
+            if (selling<D>(Dm, st, sb) < 0)
                 throw std::invalid_argument("tensors: Selling's algorithm did not settle at point " +
                                             format_index<D>(c.data()));
+            Rec& R = rec[i];
+            std::fill(R.bits4, R.bits4 + (M + 1) / 2, uint8_t(0));
             for (int k = 0; k < M; ++k) {
-                rho[i * M + k] = st.rho[k];
-                uint8_t sides = 0;
-                std::array<int64_t, D> a{}, b{};
+                R.rho[k] = st.rho[k];
                 for (int r = 0; r < D; ++r) {
                     if (std::abs(st.v[k][r]) > 32767)
                         throw std::invalid_argument("tensors: stencil offsets exceed 32767 at point " +
                                                     format_index<D>(c.data()) + " (anisotropy too large)");
-                    vcoord[(i * M + k) * D + r] = static_cast<int16_t>(st.v[k][r]);
-                    a[r] = c[r] - st.v[k][r];
-                    b[r] = c[r] + st.v[k][r];
+                    if (std::abs(st.v[k][r]) > std::numeric_limits<Off>::max()) return false;
+                    R.v[k][r] = static_cast<Off>(st.v[k][r]);
                 }
-                if (st.rho[k] > 0) {
-                    if (g.inside(a.data())) sides |= 1;
-                    if (g.inside(b.data())) sides |= 2;
-                }
-                side[i * M + k] = sides;
+                unsigned bits = 0;
+                if (st.rho[k] > 0)
+                    for (int m = 1; m <= 2; ++m)
+                        for (int sg = -1; sg <= 1; sg += 2) {
+                            std::array<int64_t, D> y{};
+                            for (int r = 0; r < D; ++r) y[r] = c[r] + sg * m * st.v[k][r];
+                            if (g.inside(y.data())) bits |= (sg < 0 ? 1u : 2u) << (2 * (m - 1));
+                        }
+                R.bits4[k >> 1] |= static_cast<uint8_t>(bits << ((k & 1) * 4));
             }
         }
+        build_reverse(rec);
+        return true;
     }
 
     static void invert(const double* a, double* inv) {
@@ -133,15 +168,16 @@ private:
         }
     }
 
-    void build_reverse() {
+    template <class Rec>
+    void build_reverse(const std::vector<Rec>& rec) {
         const int64_t n = g.size;
         rstart.assign(n + 1, 0);
         auto each = [&](auto&& f) {
             for (int64_t x = 0; x < n; ++x) {
+                const Rec& R = rec[x];
                 for (int k = 0; k < M; ++k) {
-                    const uint8_t s = side[x * M + k];
-                    if (s & 1) f(x, x - offset(x, k));
-                    if (s & 2) f(x, x + offset(x, k));
+                    if (R.bits(k) & 1) f(x, x - offset(R, k));
+                    if (R.bits(k) & 2) f(x, x + offset(R, k));
                 }
             }
         };
@@ -151,7 +187,6 @@ private:
         std::vector<int64_t> fill(rstart.begin(), rstart.end() - 1);
         each([&](int64_t x, int64_t y) { rev[fill[y]++] = static_cast<uint32_t>(x); });
     }
-
 };
 
 template <int D>
@@ -162,19 +197,36 @@ public:
 
     RiemannSolver(const RiemannStencils<D>& st, const RiemannInput& in, double* u, int32_t* labels, uint8_t* state)
         : st_(st), g_(st.g), in_(in), u_(u), lab_(labels), state_(state) {
+        // the factoring centre at x is the seed that labels x: keep labels when asked or
+        // when several seeds are factored
+        if (!lab_ && in_.factoring && in_.n_seeds > 1) {
+            own_labels_.resize(static_cast<size_t>(g_.size));
+            lab_ = own_labels_.data();
+        }
         wall_.assign(static_cast<size_t>(g_.size), 0);
         if (in_.mask)
             for (int64_t i = 0; i < g_.size; ++i) wall_[i] = !in_.mask[i];
+        for (int r = 0; r < D; ++r) inv_stride_[r] = 1.0 / static_cast<double>(g_.stride[r]);
         seed();
     }
 
     int64_t sweeps_ = 0;
 
     int64_t run() {
-        if (in_.iterative) return iterate();
+        if (st_.compact) return in_.iterative ? iterate(st_.rec8.data()) : march(st_.rec8.data());
+        return in_.iterative ? iterate(st_.rec16.data()) : march(st_.rec16.data());
+    }
+
+private:
+    template <class Rec>
+    int64_t march(const Rec* recs) {
         RadixHeap<uint32_t> queue;
         for (int64_t i : frozen_) queue.push(u_[i], 0, static_cast<uint32_t>(i));
-        std::vector<uint8_t> done(static_cast<size_t>(g_.size), 0);
+        // skip[x]: bits 0-2 wall, frozen, accepted (one byte array for the inner loop);
+        // bits 3-7 count the entries pushed for x (mod 32), and each entry carries the count
+        // at its push: a stale entry is told without reading the distance array
+        std::vector<uint8_t> skip(static_cast<size_t>(g_.size));
+        for (int64_t i = 0; i < g_.size; ++i) skip[i] = (wall_[i] ? 1 : 0) | (frozen_flag_[i] ? 2 : 0);
         std::vector<int64_t> targets(in_.targets, in_.targets + in_.n_targets);
         std::sort(targets.begin(), targets.end());
         targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
@@ -182,35 +234,55 @@ public:
         int64_t accepted = 0;
         double front = -kInf;
         stop_ = 0;
+        if (in_.progress) {
+            int64_t open = 0;
+            for (int64_t i = 0; i < g_.size; ++i) open += !wall_[i];
+            in_.progress->total.store(open, std::memory_order_relaxed);
+        }
         while (!queue.empty()) {
             const Entry<uint32_t> e = queue.pop();
             const int64_t p = e.i;
-            if (done[p] || e.key != u_[p]) continue;
+            // stale entry: every decrease pushes a new one; the live one has the latest push
+            // count (and, against the count wrapping, the current value)
+            if ((skip[p] >> 3) != e.p || e.key != u_[p]) continue;
             if (e.key > in_.max_distance) {
                 stop_ = 2;
                 break;
             }
-            done[p] = 1;
+            skip[p] |= 4;
             front = std::max(front, e.key);
-            ++accepted;
+            if ((++accepted & 0x3fff) == 0 && in_.progress) {
+                in_.progress->done.store(accepted, std::memory_order_relaxed);
+                if (in_.progress->cancel.load(std::memory_order_relaxed)) throw Cancelled();
+            }
             if (left && std::binary_search(targets.begin(), targets.end(), p) && --left == 0) {
                 stop_ = 1;
                 break;
             }
-            for (int64_t r = st_.rstart[p]; r < st_.rstart[p + 1]; ++r) {
-                const int64_t x = st_.rev[r];
-                if (done[x] || wall_[x] || is_frozen(x)) continue;
+            const uint32_t* rv = st_.rev.data();
+            const int64_t beg = st_.rstart[p], end = st_.rstart[p + 1];
+            // the dependents are scattered over the grid: start all their loads at once
+            for (int64_t r = beg; r < end; ++r) {
+                const char* rec = reinterpret_cast<const char*>(recs + rv[r]);
+                __builtin_prefetch(rec);
+                if (sizeof(Rec) > 32) __builtin_prefetch(rec + sizeof(Rec) - 1);
+                __builtin_prefetch(&skip[rv[r]]);
+            }
+            for (int64_t r = beg; r < end; ++r) {
+                const int64_t x = rv[r];
+                if (skip[x] & 7) continue;
                 int32_t lbl;
-                const double nv = std::max(front, local(x, front, &lbl));
+                const double nv = std::max(front, local(recs, x, front, &lbl));
                 if (nv < u_[x]) {
                     u_[x] = nv;
                     if (lab_) lab_[x] = lbl;
-                    queue.push(nv, 0, static_cast<uint32_t>(x));
+                    skip[x] = static_cast<uint8_t>(skip[x] + 8);
+                    queue.push(nv, static_cast<uint32_t>(skip[x] >> 3), static_cast<uint32_t>(x));
                 }
             }
         }
         for (int64_t i = 0; i < g_.size; ++i) {
-            uint8_t s = wall_[i] ? kWall : (done[i] ? kAccepted : (u_[i] < kInf ? kTrial : kFar));
+            uint8_t s = wall_[i] ? kWall : ((skip[i] & 4) ? kAccepted : (u_[i] < kInf ? kTrial : kFar));
             if (s != kAccepted) {
                 u_[i] = kInf;
                 if (lab_) lab_[i] = -1;
@@ -220,10 +292,10 @@ public:
         return accepted;
     }
 
-private:
     // Sweeps in the 2^D axis orders; "known" neighbours are those not above the point's
     // current value, as for the isotropic iterative scheme.
-    int64_t iterate() {
+    template <class Rec>
+    int64_t iterate(const Rec* recs) {
         const SweepResult r = gauss_seidel<D>(
             in_.tol, in_.max_sweeps,
             [&](int dir) {
@@ -232,12 +304,16 @@ private:
                     const int64_t x = g_.index(c);
                     if (wall_[x] || is_frozen(x)) return;
                     int32_t lbl;
-                    const auto solve = [&](double lim, int32_t* l) { return local(x, lim, l); };
+                    const auto solve = [&](double lim, int32_t* l) { return local(recs, x, lim, l); };
                     if (gauss_seidel_update(u_[x], solve, &lbl, &change) && lab_) lab_[x] = lbl;
                 });
                 return change;
             },
-            [](int64_t) {});
+            [&](int64_t sweeps) {
+                if (!in_.progress) return;
+                in_.progress->done.store(sweeps, std::memory_order_relaxed);
+                if (in_.progress->cancel.load(std::memory_order_relaxed)) throw Cancelled();
+            });
         sweeps_ = r.sweeps;
         stop_ = r.converged ? 0 : 3;
         int64_t reached = 0;
@@ -262,6 +338,8 @@ private:
     std::vector<uint8_t> wall_;
     std::vector<int64_t> frozen_;
     std::vector<uint8_t> frozen_flag_;
+    std::vector<int32_t> own_labels_;
+    double inv_stride_[D];
     std::vector<double> spos_, shidx_;   // per seed: index position, index-space H (D x D)
 
     bool is_frozen(int64_t i) const { return frozen_flag_[i]; }
@@ -275,6 +353,81 @@ private:
         return std::sqrt(std::max(0.0, q));
     }
 
+    // Multilinear interpolation of the index-space metric S H S over the corners of the
+    // seed's cell (walls excluded): the metric frozen at the seed itself, not at a grid
+    // point half a cell away.
+    void seed_metric(const double* x, const std::array<int64_t, D>& base, double* out) const {
+        double wsum = 0;
+        std::fill(out, out + D * D, 0.0);
+        for (int corner = 0; corner < (1 << D); ++corner) {
+            std::array<int64_t, D> c{};
+            double w = 1;
+            bool ok = true;
+            for (int r = 0; r < D; ++r) {
+                c[r] = base[r] + ((corner >> r) & 1);
+                if (c[r] >= g_.n[r]) {
+                    ok = false;
+                    break;
+                }
+                w *= 1.0 - std::fabs(x[r] - static_cast<double>(c[r]));
+            }
+            if (!ok || !(w > 0)) continue;
+            const int64_t i = g_.index(c.data());
+            if (wall_[i]) continue;
+            const double* H = in_.tensors + i * D * D;
+            for (int r = 0; r < D * D; ++r) out[r] += w * H[r];
+            wsum += w;
+        }
+        if (!(wsum > 0)) {  // every corner with weight is a wall: the nearest grid point
+            std::array<int64_t, D> near{};
+            for (int r = 0; r < D; ++r) near[r] = std::min<int64_t>(std::lround(x[r]), g_.n[r] - 1);
+            const double* H = in_.tensors + g_.index(near.data()) * D * D;
+            std::copy(H, H + D * D, out);
+            wsum = 1;
+        }
+        for (int r = 0; r < D; ++r)
+            for (int c = 0; c < D; ++c) out[r * D + c] *= g_.h[r] * g_.h[c] / wsum;
+    }
+
+    // Seeds: the grid points of the seed's cell get the distance of the metric around the
+    // seed, and at order 2 with source factoring (point sources) so does every grid point
+    // within kSeedRadius grid units of the seed (HFM's seedRadius); they are never updated. Near
+    // the source the wide Selling stencils reach points that are not yet accepted when a
+    // point is (|x - s| is comparable to the offsets, and the factored scheme is not causal
+    // there), so fast marching misses terms and makes an O(h) error that the whole front
+    // carries, even for a constant metric (at order 1 that is the scheme's own order; at
+    // order 2 it would dominate the L1 error). Over the disc the length of the segment from the
+    // seed (Simpson's rule, midpoint metric interpolated) is within O(|x - s|^3) of the
+    // distance for a smooth metric (walls in the disc: the cell's corners only).
+    static constexpr double kSeedRadius = 4.0;
+
+    // With several seeds, a disc point must not be nearer another seed: each other seed t
+    // must be farther, by bounds from the seed's metric (eigenvalues from its trace and
+    // determinant), than twice the disc's reach. Checked for up to 64 seeds (beyond that,
+    // no discs: order 2 then has the O(h) source error).
+    bool disc_is_own(int64_t s) const {
+        if (in_.n_seeds == 1) return true;
+        if (in_.n_seeds > 64) return false;
+        const double* A = shidx_.data() + s * D * D;
+        double tr = 0, det;
+        for (int r = 0; r < D; ++r) tr += A[r * D + r];
+        if constexpr (D == 2) det = A[0] * A[3] - A[1] * A[2];
+        else
+            det = A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) +
+                  A[2] * (A[3] * A[7] - A[4] * A[6]);
+        const double lmax = tr, lmin = D == 2 ? det / tr : det / (0.25 * tr * tr);
+        if (!(lmin > 0)) return false;
+        const double sv = in_.seed_values ? in_.seed_values[s] : 0.0;
+        for (int64_t t = 0; t < in_.n_seeds; ++t) {
+            if (t == s) continue;
+            double d2 = 0;
+            for (int r = 0; r < D; ++r) d2 += (spos_[t * D + r] - spos_[s * D + r]) * (spos_[t * D + r] - spos_[s * D + r]);
+            const double st = in_.seed_values ? in_.seed_values[t] : 0.0;
+            if (!(st - sv + std::sqrt(lmin) * (std::sqrt(d2) - kSeedRadius) >= 2 * std::sqrt(lmax) * kSeedRadius)) return false;
+        }
+        return true;
+    }
+
     void seed() {
         const int64_t n = g_.size;
         std::fill(u_, u_ + n, kInf);
@@ -282,112 +435,186 @@ private:
         frozen_flag_.assign(n, 0);
         spos_.assign(in_.seeds, in_.seeds + in_.n_seeds * D);
         shidx_.resize(in_.n_seeds * D * D);
+        const auto place = [&](int64_t s, const double* x, const int64_t* c) {
+            const int64_t i = g_.index(c);
+            double cx[D];
+            for (int r = 0; r < D; ++r) cx[r] = static_cast<double>(c[r]);
+            // Simpson's rule for the length of the segment s -> c, with the metric at the
+            // midpoint interpolated: O(|c - s|^3) from the distance for a smooth metric
+            // (the geodesic's deviation from the segment), where u0 is O(|c - s|^2)
+            double mid[D], Hm[D * D], Hc[D * D];
+            std::array<int64_t, D> mb{};
+            for (int r = 0; r < D; ++r) mid[r] = 0.5 * (x[r] + cx[r]);
+            g_.cell_base(mid, mb);
+            seed_metric(mid, mb, Hm);
+            for (int r = 0; r < D; ++r)
+                for (int k = 0; k < D; ++k) Hc[r * D + k] = in_.tensors[i * D * D + r * D + k] * g_.h[r] * g_.h[k];
+            const auto norm = [&](const double* A) {
+                double q = 0;
+                for (int r = 0; r < D; ++r)
+                    for (int k = 0; k < D; ++k) q += (cx[r] - x[r]) * A[r * D + k] * (cx[k] - x[k]);
+                return std::sqrt(std::max(0.0, q));
+            };
+            const double len = (norm(shidx_.data() + s * D * D) + 4.0 * norm(Hm) + norm(Hc)) * (1.0 / 6.0);
+            const double v = (in_.seed_values ? in_.seed_values[s] : 0.0) + len;
+            if (v < u_[i]) {
+                if (!frozen_flag_[i]) frozen_.push_back(i);
+                frozen_flag_[i] = 1;
+                u_[i] = v;
+                if (lab_) lab_[i] = static_cast<int32_t>(s);
+            }
+        };
         for (int64_t s = 0; s < in_.n_seeds; ++s) {
             const double* x = in_.seeds + s * D;
-            std::array<int64_t, D> base{}, near{};
+            std::array<int64_t, D> base{};
             if (!g_.cell_base(x, base))
                 throw std::invalid_argument("seeds[" + std::to_string(s) + "] lies outside the grid");
-            for (int r = 0; r < D; ++r) near[r] = std::min<int64_t>(std::lround(x[r]), g_.n[r] - 1);
-            // the metric at the nearest grid point, in index coordinates: S H S
-            const double* H = in_.tensors + g_.index(near.data()) * D * D;
-            for (int r = 0; r < D; ++r)
-                for (int c = 0; c < D; ++c) shidx_[s * D * D + r * D + c] = H[r * D + c] * g_.h[r] * g_.h[c];
+            seed_metric(x, base, shidx_.data() + s * D * D);
             int placed = 0;
             g_.for_each_cell_corner(x, base, [&](const int64_t* c) {
-                const int64_t i = g_.index(c);
-                if (wall_[i]) return;
-                double cx[D];
-                for (int r = 0; r < D; ++r) cx[r] = static_cast<double>(c[r]);
-                const double v = (in_.seed_values ? in_.seed_values[s] : 0.0) + u0(s, cx);
+                if (wall_[g_.index(c)]) return;
                 ++placed;
-                if (v < u_[i]) {
-                    if (!frozen_flag_[i]) frozen_.push_back(i);
-                    frozen_flag_[i] = 1;
-                    u_[i] = v;
-                    if (lab_) lab_[i] = static_cast<int32_t>(s);
-                }
+                place(s, x, c);
             });
             if (!placed)
                 throw std::invalid_argument("seeds[" + std::to_string(s) + "] lies in a wall (outside the mask)");
+            if (!in_.factoring || in_.order != 2 || !disc_is_own(s)) continue;
+            // the disc, only where it holds no wall (a wall would make u0 wrong behind it)
+            const int R = static_cast<int>(kSeedRadius) + 1;
+            std::array<int64_t, D> lo{}, c{};
+            bool clear = true;
+            for (int r = 0; r < D; ++r) lo[r] = base[r] - R + 1;
+            std::vector<std::array<int64_t, D>> disc;
+            const int side = 2 * R, count = D == 2 ? side * side : side * side * side;
+            for (int t = 0; t < count; ++t) {
+                int q = t;
+                double d2 = 0;
+                bool in = true;
+                for (int r = 0; r < D; ++r) {
+                    c[r] = lo[r] + q % side;
+                    q /= side;
+                    const double dr = static_cast<double>(c[r]) - x[r];
+                    d2 += dr * dr;
+                    if (c[r] < 0 || c[r] >= g_.n[r]) in = false;
+                }
+                if (!in || d2 > kSeedRadius * kSeedRadius) continue;
+                if (wall_[g_.index(c.data())]) clear = false;
+                disc.push_back(c);
+            }
+            if (clear)
+                for (const auto& p : disc) place(s, x, p.data());
         }
     }
 
-    // Local update of x from its known stencil neighbours (value <= lim).
-    double local(int64_t x, double lim, int32_t* label) const {
-        // label and factoring centre: the seed of the smallest known stencil neighbour
-        double best = kInf;
-        int32_t lbl = 0;
-        for (int k = 0; k < M; ++k) {
-            const uint8_t s = st_.side[x * M + k];
-            const int64_t o = st_.offset(x, k);
-            if ((s & 1) && !wall_[x - o] && u_[x - o] <= lim && u_[x - o] < best) best = u_[x - o], lbl = lab_ ? lab_[x - o] : 0;
-            if ((s & 2) && !wall_[x + o] && u_[x + o] <= lim && u_[x + o] < best) best = u_[x + o], lbl = lab_ ? lab_[x + o] : 0;
+    // Coordinates of x without integer divisions (a double reciprocal, then exact
+    // correction): the local update is the solver's inner loop.
+    void coords(int64_t x, double* cx) const {
+        for (int r = 0; r < D - 1; ++r) {
+            const int64_t st = g_.stride[r];
+            int64_t c = static_cast<int64_t>(static_cast<double>(x) * inv_stride_[r]);
+            if (c * st > x) --c;
+            else if ((c + 1) * st <= x) ++c;
+            x -= c * st;
+            cx[r] = static_cast<double>(c);
         }
+        cx[D - 1] = static_cast<double>(x);
+    }
+
+    // Local update of x from its known stencil neighbours (value <= lim). Walls are never
+    // known: their value stays inf.
+    template <class Rec>
+    double local(const Rec* recs, int64_t x, double lim, int32_t* label) const {
+        const Rec& R = recs[x];
+        // the known neighbour values, read once; label and factoring centre: the seed of
+        // the smallest
+        int64_t off[M];
+        double un[M][2];
+        double best = kInf;
+        int64_t arg = -1;
+        for (int k = 0; k < M; ++k) {
+            off[k] = st_.offset(R, k);
+            for (int t = 0; t < 2; ++t) {
+                un[k][t] = kInf;
+                if (!(R.bits(k) & (1u << t))) continue;
+                const int64_t y = t ? x + off[k] : x - off[k];
+                const double uy = u_[y];
+                if (!(uy <= lim)) continue;
+                un[k][t] = uy;
+                if (uy < best) best = uy, arg = y;
+            }
+        }
+        if (arg < 0) {
+            *label = 0;
+            return kInf;
+        }
+        const int32_t lbl = lab_ ? lab_[arg] : 0;
         *label = lbl;
-        if (best == kInf) return kInf;
-        std::array<int64_t, D> ci{};
-        g_.coords(x, ci.data());
-        double cx[D];
-        for (int r = 0; r < D; ++r) cx[r] = static_cast<double>(ci[r]);
         const bool fact = in_.factoring && lbl >= 0;
-        double u0x = 0, grad[D] = {};
+        // factoring: u0 = |x - s|_A with A the seed's index-space metric; along an offset,
+        // |x + t v - s|_A^2 = q + 2 t <A d, v> + t^2 <v, A v> with d = x - s, q = <d, A d>
+        double q = 0, u0x = 0, Ad[D] = {};
+        const double* A = nullptr;
         if (fact) {
-            u0x = u0(lbl, cx);
-            if (u0x > 0)
-                for (int r = 0; r < D; ++r) {
-                    double g = 0;
-                    for (int c = 0; c < D; ++c) g += shidx_[lbl * D * D + r * D + c] * (cx[c] - spos_[lbl * D + c]);
-                    grad[r] = g / u0x;
-                }
+            double cx[D], d[D];
+            coords(x, cx);
+            A = shidx_.data() + lbl * D * D;
+            for (int r = 0; r < D; ++r) d[r] = cx[r] - spos_[lbl * D + r];
+            for (int r = 0; r < D; ++r) {
+                double g = 0;
+                for (int c = 0; c < D; ++c) g += A[r * D + c] * d[c];
+                Ad[r] = g;
+                q += d[r] * g;
+            }
+            q = std::max(0.0, q);
+            u0x = std::sqrt(q);
         }
         std::array<double, M> w{}, a{}, wp{}, up{}, af{}, ap{};
         for (int k = 0; k < M; ++k) {
             w[k] = wp[k] = kInf;
             af[k] = ap[k] = 1.0;
             up[k] = 0;
-            const uint8_t s = st_.side[x * M + k];
-            const int64_t o = st_.offset(x, k);
-            for (int sg = -1; sg <= 1; sg += 2) {
-                if (!(s & (sg < 0 ? 1 : 2))) continue;
-                const int64_t y = x + sg * o;
-                const double uy = u_[y];
-                if (wall_[y] || !(uy <= lim)) continue;
+            if (un[k][0] == kInf && un[k][1] == kInf) continue;
+            double dv = 0, vav = 0;
+            if (fact) {
+                for (int r = 0; r < D; ++r) {
+                    double av = 0;
+                    for (int c = 0; c < D; ++c) av += A[r * D + c] * R.v[k][c];
+                    vav += R.v[k][r] * av;
+                    dv += Ad[r] * R.v[k][r];
+                }
+            }
+            for (int t = 0; t < 2; ++t) {
+                const double uy = un[k][t];
+                if (uy == kInf) continue;
+                const double sg = t ? 1.0 : -1.0;
                 // second order along the offset where x + 2 sg v is inside, known and the
                 // values are monotone: alpha (u - v) with alpha = 3/2, v = (4 u(y) - u(z)) / 3
-                double alpha = 1.0, v = uy, uz = kInf;
-                std::array<int64_t, D> cz{};
-                if (in_.order == 2) {
-                    for (int r = 0; r < D; ++r) cz[r] = ci[r] + 2 * sg * st_.vcoord[(x * M + k) * D + r];
-                    if (g_.inside(cz.data())) {
-                        const int64_t z = x + 2 * sg * o;
-                        if (!wall_[z] && u_[z] <= uy) {
-                            uz = u_[z];
-                            alpha = 1.5;
-                            v = (4.0 * uy - uz) * (1.0 / 3.0);
-                        }
+                double alpha = 1.0, v = uy;
+                if (in_.order == 2 && (R.bits(k) & (4u << t))) {
+                    const double uz = u_[t ? x + 2 * off[k] : x - 2 * off[k]];
+                    if (uz <= uy) {
+                        alpha = 1.5;
+                        v = (4.0 * uy - uz) * (1.0 / 3.0);
                     }
                 }
                 if (v < wp[k]) wp[k] = v, ap[k] = alpha;
                 if (fact) {
-                    double cy[D], czd[D], gv = 0;
-                    for (int r = 0; r < D; ++r) {
-                        const double vr = st_.vcoord[(x * M + k) * D + r];
-                        cy[r] = cx[r] + sg * vr;
-                        czd[r] = cx[r] + 2 * sg * vr;
-                        gv += grad[r] * vr;
-                    }
-                    const double v0 = alpha == 1.0 ? u0(lbl, cy) : (4.0 * u0(lbl, cy) - u0(lbl, czd)) * (1.0 / 3.0);
+                    // difference tau = u - u0, plus the exact derivative of u0 along the offset
+                    const double u0y = std::sqrt(std::max(0.0, q + 2 * sg * dv + vav));
+                    const double v0 =
+                        alpha == 1.0 ? u0y : (4.0 * u0y - std::sqrt(std::max(0.0, q + 4 * sg * dv + 4 * vav))) * (1.0 / 3.0);
+                    const double gv = u0x > 0 ? dv / u0x : 0.0;
                     v += (u0x - v0) + sg * gv / alpha;
                 }
                 if (v < w[k]) w[k] = v, up[k] = uy, af[k] = alpha;
             }
         }
         double umax;
-        for (int k = 0; k < M; ++k) a[k] = st_.rho[x * M + k] * af[k] * af[k];
+        for (int k = 0; k < M; ++k) a[k] = R.rho[k] * af[k] * af[k];
         const double r = solve(a, w, up, &umax);
         if (!fact || r >= umax) return r;
         std::array<double, M> u2{};
-        for (int k = 0; k < M; ++k) a[k] = st_.rho[x * M + k] * ap[k] * ap[k];
+        for (int k = 0; k < M; ++k) a[k] = R.rho[k] * ap[k] * ap[k];
         return solve(a, wp, u2, &umax);
     }
 
