@@ -140,7 +140,7 @@ def height_field_metric(
     >>> m = height_field_metric(0.5 * x - 1.0 * y, spacing=0.05)
     >>> d = geodesia.march(m, [[0, 0]]).distance
     >>> print(f"{d[40, 40]:.2f} vs {np.sqrt(2 * 2.0**2 + (0.5 * 2 - 1.0 * 2) ** 2):.2f}")
-    3.01 vs 3.00
+    3.00 vs 3.00
     """
     z, spc = as_image(h, spacing, name="h", ndims=(2,))
     as_positive("max_anisotropy", max_anisotropy)
