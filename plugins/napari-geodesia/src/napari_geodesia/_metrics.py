@@ -1,0 +1,219 @@
+"""Metric choices offered by the widgets, and a small cache of computed metrics.
+
+Pure Python (no napari, no Qt): a :class:`MetricSpec` names a geodesia metric builder and
+its parameters; :class:`MetricCache` keeps the last few metrics per (layer, parameters,
+geometry), because vesselness on a 256^3 volume takes tens of seconds and a user clicks
+many times on the same image.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections import OrderedDict
+from collections.abc import Callable, Hashable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+import geodesia as geo
+from geodesia import metrics
+
+__all__ = ["METRIC_NAMES", "Cancelled", "MetricCache", "MetricSpec", "as_scalar_image", "parse_sigmas"]
+
+#: Metric names offered by the widgets, cheapest first.
+METRIC_NAMES: tuple[str, ...] = ("intensity", "background removal", "vesselness", "gradient")
+
+
+class Cancelled(KeyboardInterrupt):
+    """Raised from a progress callback to stop a long computation.
+
+    It derives from :class:`KeyboardInterrupt` on purpose: :func:`geodesia.march` turns a
+    KeyboardInterrupt raised while it waits for the core into a prompt cancellation of the
+    solve, and vesselness stops at the next scale.
+    """
+
+
+def parse_sigmas(text: str | Sequence[float]) -> tuple[float, ...]:
+    """Scales from ``"1, 2, 4"`` (or a sequence), as positive floats.
+
+    Examples
+    --------
+    >>> parse_sigmas("1, 2.5 4")
+    (1.0, 2.5, 4.0)
+    """
+    if isinstance(text, str):
+        parts = [s for s in text.replace(",", " ").replace(";", " ").split() if s]
+    else:
+        parts = list(text)
+    try:
+        out = tuple(float(s) for s in parts)
+    except ValueError:
+        raise ValueError(f"sigmas: expected numbers such as '1, 2, 4', got {text!r}") from None
+    if not out or not all(np.isfinite(s) and s > 0 for s in out):
+        raise ValueError(f"sigmas: expected one or more positive scales, got {text!r}")
+    return out
+
+
+def as_scalar_image(data: object, *, rgb: bool = False) -> np.ndarray:
+    """A layer's data as a float array the metric builders accept.
+
+    RGB(A) pictures become grey (mean of the colour channels); multiscale data are
+    refused with a clear message.
+
+    Examples
+    --------
+    >>> as_scalar_image(np.zeros((4, 5, 3), np.uint8), rgb=True).shape
+    (4, 5)
+    """
+    if isinstance(data, list | tuple):
+        raise TypeError("image: multiscale layers are not supported; add the full-resolution level as its own layer")
+    arr = np.asarray(data)
+    if rgb:
+        arr = arr[..., :3].astype(np.float32).mean(axis=-1)
+    if arr.ndim not in (2, 3):
+        raise ValueError(f"image: geodesia traces on 2D images and 3D volumes, got an array of shape {arr.shape}")
+    if not np.issubdtype(arr.dtype, np.floating):
+        arr = arr.astype(np.float32)
+    return arr
+
+
+@dataclass(frozen=True)
+class MetricSpec:
+    """A geodesia metric builder and its parameters (hashable: it keys the caches).
+
+    Attributes
+    ----------
+    name : str
+        One of :data:`METRIC_NAMES`.
+    sigmas : tuple of float
+        Scales in physical units (vesselness: the radii range; background removal and
+        gradient use the first one).
+    bright : bool
+        Structures are brighter than their surroundings (angiography, fluorescence).
+    p : float
+        Exponent of the cost: larger values keep paths closer to the structure.
+    eps : float
+        Floor of the cost, ``None`` for the builder's default.
+    """
+
+    name: str = "vesselness"
+    sigmas: tuple[float, ...] = (1.0, 2.0, 4.0)
+    bright: bool = True
+    p: float = 1.0
+    eps: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.name not in METRIC_NAMES:
+            raise ValueError(f"metric: expected one of {list(METRIC_NAMES)}, got {self.name!r}")
+        object.__setattr__(self, "sigmas", parse_sigmas(self.sigmas))
+        if not (np.isfinite(self.p) and self.p > 0):
+            raise ValueError(f"p: expected a positive exponent, got {self.p!r}")
+
+    def compute(
+        self,
+        image: np.ndarray,
+        spacing: Sequence[float],
+        origin: Sequence[float] | None = None,
+        progress: Callable[[float], None] | None = None,
+    ) -> geo.IsotropicMetric:
+        """Build the metric on ``image`` with the layer's physical geometry.
+
+        Parameters
+        ----------
+        image : ndarray
+            2D or 3D, numpy axis order.
+        spacing, origin : sequence of float
+            Physical voxel size and position of index 0 (the layer's scale and translate).
+        progress : callable, optional
+            Called with a fraction in [0, 1]; it may raise :class:`Cancelled` to stop.
+
+        Returns
+        -------
+        geodesia.IsotropicMetric
+            Carrying the spacing and origin (and radii for vesselness).
+        """
+        spc = tuple(float(s) for s in spacing)
+        org = None if origin is None else tuple(float(o) for o in origin)
+        kw = {} if self.eps is None else {"eps": float(self.eps)}
+        if progress:
+            progress(0.0)
+        if self.name == "intensity":
+            m = metrics.intensity_cost(image, "max" if self.bright else "min", p=self.p, spacing=spc, origin=org, **kw)
+        elif self.name == "background removal":
+            m = metrics.background_removal_cost(image, sigma=max(self.sigmas), bright=self.bright, p=self.p, spacing=spc, origin=org, **kw)
+        elif self.name == "gradient":
+            m = metrics.gradient_cost(image, sigma=self.sigmas[0], p=-self.p, spacing=spc, origin=org, **kw)
+        else:
+            m = metrics.vesselness(image, self.sigmas, bright=self.bright, p=self.p, spacing=spc, origin=org, progress=progress, **kw)
+        if progress:
+            progress(1.0)
+        return m
+
+
+class MetricCache:
+    """The last ``maxsize`` metrics, keyed by (layer key, spec, spacing, origin).
+
+    Thread-safe: workers put, the GUI thread gets.
+
+    Examples
+    --------
+    >>> cache = MetricCache(maxsize=1)
+    >>> spec = MetricSpec("intensity")
+    >>> m = cache.get_or_compute("img", spec, np.ones((8, 8)), (1.0, 1.0))
+    >>> cache.get_or_compute("img", spec, np.ones((8, 8)), (1.0, 1.0)) is m
+    True
+    """
+
+    def __init__(self, maxsize: int = 2) -> None:
+        if maxsize < 1:
+            raise ValueError(f"maxsize: expected >= 1, got {maxsize}")
+        self.maxsize = int(maxsize)
+        self._items: OrderedDict[Hashable, geo.IsotropicMetric] = OrderedDict()
+        self._lock = threading.Lock()
+        self.computed = 0  # how many metrics were built (tests and status lines read it)
+
+    @staticmethod
+    def key(layer_key: Hashable, spec: MetricSpec, spacing: Sequence[float], origin: Sequence[float] | None) -> Hashable:
+        """The cache key of a metric."""
+        org = None if origin is None else tuple(float(o) for o in origin)
+        return (layer_key, spec, tuple(float(s) for s in spacing), org)
+
+    def get(self, key: Hashable) -> geo.IsotropicMetric | None:
+        """The cached metric, or None."""
+        with self._lock:
+            m = self._items.get(key)
+            if m is not None:
+                self._items.move_to_end(key)
+            return m
+
+    def put(self, key: Hashable, metric: geo.IsotropicMetric) -> None:
+        """Store a metric, dropping the least recently used beyond ``maxsize``."""
+        with self._lock:
+            self._items[key] = metric
+            self._items.move_to_end(key)
+            while len(self._items) > self.maxsize:
+                self._items.popitem(last=False)
+
+    def invalidate(self, layer_key: Hashable) -> None:
+        """Forget every metric of a layer (its data changed)."""
+        with self._lock:
+            for k in [k for k in self._items if k[0] == layer_key]:
+                del self._items[k]
+
+    def get_or_compute(
+        self,
+        layer_key: Hashable,
+        spec: MetricSpec,
+        image: np.ndarray,
+        spacing: Sequence[float],
+        origin: Sequence[float] | None = None,
+        progress: Callable[[float], None] | None = None,
+    ) -> geo.IsotropicMetric:
+        """The cached metric, computed (in the calling thread) when missing."""
+        key = self.key(layer_key, spec, spacing, origin)
+        m = self.get(key)
+        if m is None:
+            m = spec.compute(image, spacing, origin, progress)
+            self.computed += 1
+            self.put(key, m)
+        return m
