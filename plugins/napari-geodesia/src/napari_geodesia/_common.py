@@ -1,0 +1,141 @@
+"""Pieces both widgets share: metric parameter fields, layer geometry, workers."""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from magicgui.widgets import CheckBox, ComboBox, Container, FloatSpinBox, Label, LineEdit, ProgressBar, PushButton
+from napari.qt.threading import create_worker
+
+from ._jobs import run_with_progress
+from ._metrics import METRIC_NAMES, MetricSpec
+
+if TYPE_CHECKING:
+    import napari
+
+
+def layer_geometry(layer: Any) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """(spacing, origin) of a layer's spatial axes: its ``scale`` and ``translate``.
+
+    Layers with a rotation, shear or affine are refused: geodesia's grids are axis-aligned.
+    """
+    nd = layer.ndim
+    scale = tuple(float(s) for s in layer.scale[-nd:])
+    translate = tuple(float(t) for t in layer.translate[-nd:])
+    if not np.allclose(layer.rotate, np.eye(nd)) or not np.allclose(layer.shear, 0) or not np.allclose(
+        layer.affine.affine_matrix, np.eye(nd + 1)
+    ):
+        raise ValueError(f"layer {layer.name!r}: rotated, sheared or affine layers are not supported (use scale and translate)")
+    return scale, translate
+
+
+class MetricFields(Container):
+    """The metric choice and its parameters, as a :class:`MetricSpec`."""
+
+    def __init__(self, default: str = "vesselness") -> None:
+        self.metric = ComboBox(label="metric", choices=list(METRIC_NAMES), value=default)
+        self.sigmas = LineEdit(label="scales (physical)", value="1, 2, 4", tooltip="vessel radii to look for, in the layer's units")
+        self.bright = CheckBox(text="bright structures", value=True)
+        self.p = FloatSpinBox(label="contrast p", value=1.0, min=0.1, max=10.0, step=0.5, tooltip="larger: paths stick closer")
+        super().__init__(widgets=[self.metric, self.sigmas, self.bright, self.p], labels=True)
+        self.margins = (0, 0, 0, 0)
+
+    def spec(self) -> MetricSpec:
+        """The parameters as a spec (ValueError with a message for bad values)."""
+        return MetricSpec(self.metric.value, self.sigmas.value, bool(self.bright.value), float(self.p.value))
+
+
+class JobBar(Container):
+    """A progress bar, a Cancel button and a status line, driving one worker at a time."""
+
+    def __init__(self) -> None:
+        self.bar = ProgressBar(value=0, min=0, max=1000, label="progress", visible=False)
+        self.cancel_button = PushButton(text="Cancel", visible=False)
+        self.status = Label(value="")
+        super().__init__(widgets=[self.bar, self.cancel_button, self.status], labels=False)
+        self.margins = (0, 0, 0, 0)
+        self.worker: Any = None
+        self._cancel = threading.Event()
+        self.cancel_button.changed.connect(self.cancel)
+
+    @property
+    def busy(self) -> bool:
+        """Whether a worker is running."""
+        return self.worker is not None
+
+    def cancel(self) -> None:
+        """Ask the running worker to stop."""
+        if self.worker is not None:
+            self._cancel.set()
+            self.worker.quit()
+            self.say("cancelling...")
+
+    def say(self, text: str) -> None:
+        """Show a status line."""
+        self.status.value = text
+
+    def run(
+        self,
+        fn: Callable[[Callable[[float], None]], Any],
+        *,
+        done: Callable[[Any], None],
+        what: str,
+        failed: Callable[[Exception], None] | None = None,
+    ) -> None:
+        """Run ``fn(progress)`` in a worker thread; ``done(result)`` in the GUI thread."""
+        self._cancel = threading.Event()
+        worker = create_worker(run_with_progress, fn, self._cancel, _start_thread=False)
+        self.worker = worker
+        self.bar.value = 0
+        self.bar.visible = self.cancel_button.visible = True
+        self.say(f"{what}...")
+        worker.yielded.connect(lambda f: setattr(self.bar, "value", int(1000 * min(max(f, 0.0), 1.0))))
+
+        def finish() -> None:
+            self.worker = None
+            self.bar.visible = self.cancel_button.visible = False
+
+        def returned(result: Any) -> None:
+            finish()
+            self.say(f"{what}: done")
+            done(result)
+
+        def errored(exc: Exception) -> None:
+            finish()
+            self.say(f"{what}: {exc}")
+            if failed is not None:
+                failed(exc)
+
+        def aborted() -> None:
+            finish()
+            self.say(f"{what}: cancelled")
+
+        worker.returned.connect(returned)
+        worker.errored.connect(errored)
+        worker.aborted.connect(aborted)
+        worker.start()
+
+
+def image_choices(viewer: napari.Viewer) -> Callable[[Any], list[tuple[str, Any]]]:
+    """ComboBox choices: the viewer's Image layers (2D or 3D)."""
+    from napari.layers import Image
+
+    def choices(_: Any = None) -> list[tuple[str, Any]]:
+        return [(layer.name, layer) for layer in viewer.layers if isinstance(layer, Image) and layer.ndim in (2, 3)]
+
+    return choices
+
+
+def keep_choices_fresh(viewer: napari.Viewer, widget: Container) -> None:
+    """Refresh the widget's layer lists when layers come, go or are renamed."""
+
+    def refresh(*_: Any) -> None:
+        widget.reset_choices()
+
+    viewer.layers.events.inserted.connect(refresh)
+    viewer.layers.events.removed.connect(refresh)
+    viewer.layers.events.reordered.connect(refresh)
+
