@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import distance_to, tube_image
 
+from conftest import distance_to, tube_image
 from geodesia.data import synthetic_vessel_tree
 
 pytestmark = pytest.mark.viewer
