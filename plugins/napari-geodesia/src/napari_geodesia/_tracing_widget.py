@@ -55,7 +55,7 @@ class TracingWidget(Container):
 
     Parameters
     ----------
-    viewer : napari.Viewer
+    napari_viewer : napari.Viewer
         The viewer (napari passes it when the widget is opened from the Plugins menu).
 
     Notes
@@ -66,7 +66,8 @@ class TracingWidget(Container):
     units. ``last_latency`` holds the seconds from the last click to the path drawn.
     """
 
-    def __init__(self, viewer: Any) -> None:
+    def __init__(self, napari_viewer: Any) -> None:
+        viewer = napari_viewer
         self.viewer = viewer
         self._image = ComboBox(label="image", choices=image_choices(viewer), tooltip="the layer to trace (its scale is the spacing)")
         self._source = ComboBox(

@@ -1,0 +1,137 @@
+"""Reader, writers and sample data contributions (npe2). No napari import needed.
+
+* Reader: NIfTI, NRRD, MetaImage, TIFF (ImageJ/OME spacing) and DICOM folders through
+  :func:`geodesia.io.read_image`; the spacing becomes the layer ``scale`` and the origin its
+  ``translate`` (numpy axis order, as napari's).
+* Writers: traces (a Shapes layer of paths) to SWC in physical units with radii, and
+  Labels layers to NIfTI/NRRD/MHA/TIFF with their spacing.
+* Sample data: the bundled 3D vessel tree (1.5 x 1 x 1 mm voxels) and a 2D vessel image.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import geodesia as geo
+from geodesia.data import load_sample, load_vessel_tree
+
+__all__ = ["get_reader", "read_layers", "vessel_tree_3d", "vessels_2d", "write_labels", "write_swc"]
+
+LayerData = tuple[Any, dict[str, Any], str]
+_SUFFIXES = (".nii", ".nii.gz", ".nrrd", ".nhdr", ".mha", ".mhd", ".dcm", ".tif", ".tiff")
+
+
+def _suffix(path: Path) -> str:
+    name = path.name.lower()
+    return ".nii.gz" if name.endswith(".nii.gz") else path.suffix.lower()
+
+
+def _is_dicom_folder(path: Path) -> bool:
+    try:
+        import SimpleITK as sitk
+    except ImportError:  # pragma: no cover - SimpleITK is optional for geodesia
+        return False
+    return bool(sitk.ImageSeriesReader.GetGDCMSeriesIDs(str(path)))
+
+
+def get_reader(path: str | Sequence[str]) -> Callable[[str | Sequence[str]], list[LayerData]] | None:
+    """The reader for ``path`` if geodesia reads it (napari's reader hook), else None.
+
+    Examples
+    --------
+    >>> get_reader("scan.nii.gz") is read_layers, get_reader("notes.txt")
+    (True, None)
+    """
+    paths = [path] if isinstance(path, str | os.PathLike) else list(path)
+    for p in map(Path, paths):
+        if p.is_dir():
+            if not _is_dicom_folder(p):
+                return None
+        elif _suffix(p) not in _SUFFIXES:
+            return None
+    return read_layers
+
+
+def read_layers(path: str | Sequence[str]) -> list[LayerData]:
+    """Read images and volumes as napari Image layer data, with spacing as ``scale``.
+
+    The direction cosines are not applied (napari layers are drawn axis-aligned here);
+    they are kept in ``metadata["direction"]`` with the spacing and origin.
+    """
+    paths = [path] if isinstance(path, str | os.PathLike) else list(path)
+    out: list[LayerData] = []
+    for p in map(Path, paths):
+        im = geo.io.read_image(p)
+        name = p.name[: -len(_suffix(p))] if p.is_file() and _suffix(p) else p.name
+        meta = {
+            "name": name,
+            "scale": im.spacing,
+            "translate": im.origin,
+            "rgb": im.array.ndim == im.ndim + 1,
+            "metadata": {"spacing": im.spacing, "origin": im.origin, "direction": im.direction.tolist(), "path": str(p)},
+        }
+        out.append((im.array, meta, "image"))
+    return out
+
+
+def _geometry(attributes: dict[str, Any], ndim: int) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    scale = tuple(float(s) for s in attributes.get("scale", (1.0,) * ndim))[-ndim:]
+    translate = tuple(float(t) for t in attributes.get("translate", (0.0,) * ndim))[-ndim:]
+    return scale, translate
+
+
+def shapes_to_paths(data: Sequence[np.ndarray], attributes: dict[str, Any]) -> list[geo.Path]:
+    """Paths (geodesia) from a Shapes layer's data (index coordinates) and attributes.
+
+    Radii come from ``metadata["geodesia"]["radii"]`` (written by the tracing widget) when
+    they match the vertices.
+    """
+    shapes = [np.asarray(s, dtype=float) for s in data]
+    if not shapes:
+        raise ValueError("traces: the Shapes layer has no shape to write")
+    nd = shapes[0].shape[1]
+    scale, translate = _geometry(attributes, nd)
+    info = (attributes.get("metadata") or {}).get("geodesia", {})
+    extent = np.max(np.concatenate(shapes), axis=0)
+    shape = tuple(info.get("shape") or (np.ceil(extent).astype(int) + 1).tolist())
+    grid = geo.Grid(tuple(int(n) for n in shape), scale, translate)
+    radii = info.get("radii") or []
+    paths = []
+    for k, pts in enumerate(shapes):
+        r = radii[k] if k < len(radii) else None
+        r = None if r is None or len(r) != len(pts) else np.asarray(r, dtype=float)
+        paths.append(geo.Path(pts, grid, float("nan"), r, np.array([0, len(pts) - 1])))
+    return paths
+
+
+def write_swc(path: str, data: Any, attributes: dict[str, Any]) -> list[str]:
+    """Write a Shapes layer of traces to SWC (napari single-layer writer)."""
+    geo.io.write_swc(path, shapes_to_paths(data, attributes))
+    return [path]
+
+
+def write_labels(path: str, data: Any, attributes: dict[str, Any]) -> list[str]:
+    """Write a Labels layer with its scale as spacing and translate as origin."""
+    arr = np.asarray(data)
+    scale, translate = _geometry(attributes, arr.ndim)
+    if arr.dtype == np.int64 or arr.dtype == np.uint64:
+        if arr.min() >= np.iinfo(np.int32).min and arr.max() <= np.iinfo(np.int32).max:
+            arr = arr.astype(np.int32)  # NIfTI/ITK readers handle int32 everywhere
+    geo.io.write_image(path, arr, spacing=scale, origin=translate)
+    return [path]
+
+
+def vessel_tree_3d() -> list[LayerData]:
+    """The bundled synthetic vessel tree, 64 x 96 x 96 voxels of 1.5 x 1 x 1 mm."""
+    tree = load_vessel_tree()
+    return [(tree.image, {"name": "vessel tree (3D)", "scale": tree.spacing, "colormap": "gray"}, "image")]
+
+
+def vessels_2d() -> list[LayerData]:
+    """A 256 x 256 image of curved bright vessels."""
+    return [(load_sample("vessels2d"), {"name": "vessels (2D)", "colormap": "gray"}, "image")]
