@@ -68,7 +68,7 @@ def test_plugin_contributions_load_in_napari(make_napari_viewer, tmp_path):
     viewer = make_napari_viewer()
     layers = viewer.open_sample("napari-geodesia", "vessel_tree_3d")
     assert tuple(layers[0].scale) == (1.5, 1.0, 1.0)
-    dock, widget = viewer.window.add_plugin_dock_widget("napari-geodesia", "Trace vessels")
+    _dock, widget = viewer.window.add_plugin_dock_widget("napari-geodesia", "Trace vessels")
     assert type(widget).__name__ == "TracingWidget"
     f = tmp_path / "vol.nrrd"
     geo.io.write_image(f, np.zeros((4, 5, 6), np.float32), spacing=(3.0, 2.0, 1.0))

@@ -119,9 +119,9 @@ def write_labels(path: str, data: Any, attributes: dict[str, Any]) -> list[str]:
     """Write a Labels layer with its scale as spacing and translate as origin."""
     arr = np.asarray(data)
     scale, translate = _geometry(attributes, arr.ndim)
-    if arr.dtype == np.int64 or arr.dtype == np.uint64:
-        if arr.min() >= np.iinfo(np.int32).min and arr.max() <= np.iinfo(np.int32).max:
-            arr = arr.astype(np.int32)  # NIfTI/ITK readers handle int32 everywhere
+    small = arr.size == 0 or (arr.min() >= np.iinfo(np.int32).min and arr.max() <= np.iinfo(np.int32).max)
+    if arr.dtype in (np.int64, np.uint64) and small:
+        arr = arr.astype(np.int32)  # NIfTI/ITK readers handle int32 everywhere
     geo.io.write_image(path, arr, spacing=scale, origin=translate)
     return [path]
 

@@ -49,6 +49,11 @@ class SegmentationWidget(Container):
     The seeds are the points of a Points layer (label k for the k-th point) or the regions
     of a Labels layer (each keeps its value). Both outputs get the image's scale and
     translate; the distance is in its physical units, ``NaN`` where not reached.
+
+    Parameters
+    ----------
+    napari_viewer : napari.Viewer
+        The viewer (napari passes it when the widget is opened from the Plugins menu).
     """
 
     def __init__(self, napari_viewer: Any) -> None:
