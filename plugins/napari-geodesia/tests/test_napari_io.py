@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import locale
 import time
 from pathlib import Path
 
@@ -30,6 +31,7 @@ def test_reader_gives_spacing_as_scale_and_origin_as_translate(tmp_path, suffix)
 
 def test_reader_reads_a_dicom_folder_and_declines_other_files(tmp_path):
     sitk = pytest.importorskip("SimpleITK")
+    saved = locale.setlocale(locale.LC_ALL)  # GDCM's DICOM writer switches the C locale to "C"
     folder = tmp_path / "series"
     folder.mkdir()
     vol = (np.arange(4 * 5 * 6).reshape(4, 5, 6) % 100).astype(np.int16)
@@ -46,6 +48,7 @@ def test_reader_reads_a_dicom_folder_and_declines_other_files(tmp_path):
         sl.SetMetaData("0020|0013", str(k))
         writer.SetFileName(str(folder / f"s{k:02d}.dcm"))
         writer.Execute(sl)
+    locale.setlocale(locale.LC_ALL, saved)
     [(data, meta, _)] = _io.get_reader(str(folder))(str(folder))
     assert data.shape == (4, 5, 6) and meta["scale"] == pytest.approx((3.0, 0.8, 0.7))
     empty = tmp_path / "empty"
