@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from magicgui.widgets import ComboBox, Container, FileEdit, FloatSpinBox, PushButton
+from magicgui.widgets import CheckBox, ComboBox, Container, FileEdit, FloatSpinBox, PushButton
 from napari.layers import Image, Points, Shapes
 from napari.layers.base._base_constants import ActionType
 
@@ -75,6 +75,7 @@ class TracingWidget(Container):
         )
         self.fields = MetricFields("vesselness")
         self._snap = FloatSpinBox(label="snap radius", value=2.0, min=0.0, max=50.0, step=0.5, tooltip="grid cells; 0: off")
+        self._ray = CheckBox(text="3D clicks: brightest voxel on the ray", value=True)
         self._start = PushButton(text="Start tracing / apply settings")
         self._new = PushButton(text="New trace")
         self._undo = PushButton(text="Undo")
@@ -86,7 +87,7 @@ class TracingWidget(Container):
         edit = Container(widgets=[self._new, self._undo, self._redo, self._delete], layout="horizontal", labels=False)
         edit.margins = (0, 0, 0, 0)
         super().__init__(
-            widgets=[self._image, self._source, self.fields, self._snap, self._start, edit, self._file, self._save, self.jobs]
+            widgets=[self._image, self._source, self.fields, self._snap, self._ray, self._start, edit, self._file, self._save, self.jobs]
         )
         self._metrics = MetricCache(maxsize=2)
         self._bindings: dict[int, _Binding] = {}
@@ -278,7 +279,7 @@ class TracingWidget(Container):
 
     def _pick(self, b: _Binding, p: np.ndarray) -> np.ndarray:
         """In 3D view, the brightest voxel along the viewing ray through ``p``."""
-        if self.viewer.dims.ndisplay != 3 or b.session.ndim != 3:
+        if self.viewer.dims.ndisplay != 3 or b.session.ndim != 3 or not self._ray.value:
             return p
         scene = getattr(self.viewer, "scene", None)
         camera = getattr(scene, "camera", None) or self.viewer.camera
