@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import datetime as dt
+import itertools
 import os
 import platform
 import statistics
@@ -86,28 +87,32 @@ def run_case(name: str, image: np.ndarray, spacing: tuple[float, ...], sigmas: s
     viewer.dims.ndisplay = ndisplay
     canvas = viewer.window._qt_viewer.canvas.native
 
-    def settle() -> None:
+    def settle() -> float:
+        """Wait for the worker and the redraw; returns the time spent in the last repaint."""
         while widget.busy:
             app.processEvents()
             time.sleep(0.0005)
         app.processEvents()
+        t = time.perf_counter()
         canvas.repaint()
         app.processEvents()
+        return time.perf_counter() - t
 
     settle()
-    latencies, widget_latencies = [], []
+    latencies, widget_latencies, paints = [], [], []
     for k, p in enumerate(clicks):
         t0 = time.perf_counter()
         widget.binding.points.add(p)
-        settle()
+        paint = settle()
         if k:
             latencies.append(time.perf_counter() - t0)
             widget_latencies.append(widget.last_latency)
+            paints.append(paint)
     path = widget.paths()[0]
     # the model alone, the same legs, fresh cache
     session = TracingSession(metric, snap=0.0, roi="auto")
     legs, lengths = [], []
-    for a, b in zip(clicks[:-1], clicks[1:], strict=True):
+    for a, b in itertools.pairwise(clicks):
         t0 = time.perf_counter()
         leg = session.compute_leg(a, b)
         legs.append(time.perf_counter() - t0)
@@ -119,6 +124,7 @@ def run_case(name: str, image: np.ndarray, spacing: tuple[float, ...], sigmas: s
         "metric_s": t_metric,
         "latency": latencies,
         "widget": widget_latencies,
+        "paint": paints,
         "leg": legs,
         "lengths": lengths,
         "vertices": len(path.points),
@@ -155,23 +161,27 @@ def main() -> None:
     lines = [
         "# Tracing widget interactivity",
         "",
-        f"Run {dt.datetime.now(dt.UTC):%Y-%m-%d %H:%M} UTC on {platform.node()} ({os.cpu_count()} cores, shared), "
-        "napari under Xvfb (Mesa software OpenGL), "
-        f"`xvfb-run -a python plugins/napari-geodesia/benchmarks/bench_interactive.py --size2d {args.size2d} --size3d {args.size3d} --legs {args.legs}`.",
+        (
+            f"Run {dt.datetime.now(dt.UTC):%Y-%m-%d %H:%M} UTC on {platform.node()} ({os.cpu_count()} cores, shared), "
+            "napari under Xvfb (Mesa software OpenGL), "
+            f"`xvfb-run -a python plugins/napari-geodesia/benchmarks/bench_interactive.py --size2d {args.size2d} --size3d {args.size3d} --legs {args.legs}`."
+        ),
         "",
-        "Times in milliseconds, median / max over the clicks (each a new leg of ~100 voxels of arc length "
+        (
+            "Times in milliseconds, median / max over the clicks (each a new leg of ~100 voxels of arc length "
         "along the vessel). *Click to path on screen*: from `Points.add` (a click in add mode) to the leg "
         "traced in the worker, the traces layer redrawn and the canvas repainted. *Widget*: click to traces "
         "layer updated (the widget's `last_latency`). *Leg alone*: the session model without Qt "
         '(`minimal_path(metric, [a, b], roi="auto")`, march stopped at the target, cropped to the box). '
-        "The metric (vesselness, computed once and cached by the widget) is not in these times.",
+        "The metric (vesselness, computed once and cached by the widget) is not in these times."
+        ),
         "",
-        "| case | click to path on screen | widget | leg alone | leg length (voxels) | metric (s, once) | target |",
-        "|---|---|---|---|---|---|---|",
+        "| case | click to path on screen | widget | final repaint | leg alone | leg length (voxels) | metric (s, once) | target |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for r, target in zip(results, ("100 ms", "1 s"), strict=True):
         lines.append(
-            f"| {r['name']} ({len(r['latency'])} clicks) | {fmt(r['latency'])} | {fmt(r['widget'])} | {fmt(r['leg'])} | "
+            f"| {r['name']} ({len(r['latency'])} clicks) | {fmt(r['latency'])} | {fmt(r['widget'])} | {fmt(r['paint'])} | {fmt(r['leg'])} | "
             f"{statistics.median(r['lengths']):.0f} | {r['metric_s']:.1f} | under {target} |"
         )
     lines += ["", f"3D volume generation (not timed above): {t_tree:.1f} s.", ""]

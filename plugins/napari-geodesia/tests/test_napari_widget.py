@@ -55,7 +55,8 @@ def test_clicks_trace_a_path_on_the_vessel_with_the_image_scale(traced, qtbot):
     path = widget.paths()[0]
     assert path.grid.spacing == (0.5, 0.25) and path.grid.origin == (10.0, -4.0)
     # physical points are where napari draws the shape in world coordinates
-    assert np.allclose(path.physical_points, pts * layer.scale + layer.translate)
+    drawn = path.physical_points[np.isin(np.arange(len(path.points)), np.unique(np.r_[np.arange(0, len(path.points), 4), path.waypoints, len(path.points) - 1]))]
+    assert np.allclose(drawn, pts * layer.scale + layer.translate)
     assert widget.session.legs_computed == 2
     assert widget.last_latency is not None and widget.last_latency < 5.0
 
@@ -99,7 +100,7 @@ def test_delete_and_drag_waypoints_and_several_traces(traced, qtbot, tmp_path):
     from geodesia.io import read_swc
 
     rows = read_swc(tmp_path / "t.swc")
-    assert len(rows) == sum(len(s) for s in widget.binding.shapes.data)
+    assert len(rows) == sum(len(p.points) for p in widget.paths())  # full resolution, not the drawn vertices
     widget.delete_trace()
     qtbot.waitUntil(lambda: not widget.busy, timeout=TIMEOUT)
     assert len(widget.binding.shapes.data) == 1

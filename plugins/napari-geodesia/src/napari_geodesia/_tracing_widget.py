@@ -21,6 +21,7 @@ import numpy as np
 from magicgui.widgets import CheckBox, ComboBox, Container, FileEdit, FloatSpinBox, PushButton
 from napari.layers import Image, Points, Shapes
 from napari.layers.base._base_constants import ActionType
+from napari.utils.colormaps.standardize_color import transform_color
 
 import geodesia as geo
 
@@ -297,14 +298,18 @@ class TracingWidget(Container):
         self._schedule(b)
 
     def _sync_points(self, b: _Binding) -> None:
+        """Show the session's waypoints; touch the layer only where it differs (every
+        change costs napari a redraw)."""
         pts, ids = b.session.all_waypoints()
-        colors = np.array([_CURRENT if t == b.session.current else _OTHER for t in ids] or np.zeros(0, dtype=str))
+        colors = transform_color([_CURRENT if t == b.session.current else _OTHER for t in ids]) if len(ids) else np.zeros((0, 4))
+        layer = b.points
         self._syncing = True
         try:
-            b.points.selected_data = set()
-            b.points.data = pts
-            if len(pts):
-                b.points.face_color = colors
+            if len(layer.data) != len(pts) or not np.array_equal(np.asarray(layer.data), pts):
+                layer.selected_data = set()
+                layer.data = pts
+            if len(pts) and (layer.face_color.shape != colors.shape or not np.allclose(layer.face_color, colors)):
+                layer.face_color = colors
         finally:
             self._syncing = False
         b.rendered, b.rendered_ids = pts.copy(), ids.copy()
@@ -370,16 +375,17 @@ class TracingWidget(Container):
             if p is not None:
                 shown[t] = p
         b.shown = shown
+        keep = {t: _display_vertices(p) for t, p in shown.items()}
         meta = b.shapes.metadata.setdefault("geodesia", {})
         meta["trace_ids"] = list(shown)
-        meta["radii"] = [None if p.radii is None else p.radii.tolist() for p in shown.values()]
+        meta["radii"] = [None if p.radii is None else p.radii[keep[t]].tolist() for t, p in shown.items()]
         colors = [_CURRENT if t == s.current else _OTHER for t in shown]
         self._syncing = True
         try:
             b.shapes.selected_data = set()
             b.shapes.data = []
             if shown:
-                b.shapes.add_paths([p.points for p in shown.values()], edge_color=colors, edge_width=1.5)
+                b.shapes.add_paths([p.points[keep[t]] for t, p in shown.items()], edge_color=colors, edge_width=1.5)
         finally:
             self._syncing = False
         if self._clicked_at is not None and not self._pending(b):
@@ -387,4 +393,12 @@ class TracingWidget(Container):
             self._clicked_at = None
             n = sum(len(s.waypoints(t)) for t in s.traces)
             self.jobs.say(f"{len(shown)} trace(s), {n} waypoint(s); last path in {1000 * self.last_latency:.0f} ms")
+
+
+def _display_vertices(path: geo.Path, every: int = 4) -> np.ndarray:
+    """Indices of the vertices drawn: every ``every``-th (paths come in quarter-cell
+    steps, so about one per cell), the waypoints and the end. Fewer vertices make napari's
+    Shapes triangulation and drawing several times cheaper."""
+    n = len(path.points)
+    return np.unique(np.concatenate([np.arange(0, n, every), path.waypoints, [n - 1]]).astype(np.int64))
 
