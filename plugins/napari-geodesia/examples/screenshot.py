@@ -6,8 +6,9 @@
 Opens the bundled 2D vessel image in napari with the *Trace vessels* widget, computes the
 vesselness metric, clicks a few waypoints along three vessels (through the waypoints
 Points layer, as a mouse click in add mode does) and saves the window as
-``napari_trace.png``. Then the same on the bundled 3D vessel tree (1.5 x 1 x 1 mm voxels),
-with 3D clicks picked on the brightest voxel along the viewing ray:
+``napari_trace.png``. Then the same on the bundled 3D vessel tree (1.5 x 1 x 1 mm voxels):
+the trunk clicked in 3D view (each waypoint the brightest voxel along the viewing ray),
+two branches from their true centreline points, seen from an oblique camera:
 ``napari_trace3d.png``.
 """
 
@@ -95,16 +96,21 @@ def trace_3d(out: Path) -> Path:
     widget.start()
     wait(widget, app)
     viewer.dims.ndisplay = 3
-    viewer.camera.set_view_direction((1.0, 0.0, 0.0), up_direction=(0.0, -1.0, 0.0))
-    for k, line in enumerate(tree.centerlines[:3]):
+    camera = getattr(getattr(viewer, "scene", None), "camera", None) or viewer.camera
+    camera.set_view_direction((1.0, 0.0, 0.0), up_direction=(0.0, -1.0, 0.0))
+    # the trunk is clicked as a user would in 3D: rays along the first axis, each waypoint
+    # the brightest voxel on its ray; the branches at their true centreline points
+    for k, line in enumerate(tree.centerlines[i] for i in (0, 1, 4)):
         if k:
             widget.new_trace()
-        for f in (0.05, 0.5, 0.95):
+            widget._ray.value = False
+        for f in (0.1, 0.5, 0.9):
             c = line[int(f * (len(line) - 1))]
-            widget.binding.points.add(np.array([0.0, c[1], c[2]]))  # a click: a ray along axis 0
+            widget.binding.points.add(np.array([0.0, c[1], c[2]]) if k == 0 else c)
             wait(widget, app)
-    viewer.camera.angles = (-20.0, 35.0, 120.0)
     viewer.reset_view()
+    camera.angles = (20.0, -40.0, 110.0)
+    camera.zoom *= 1.2
     wait(widget, app)
     path = out / "napari_trace3d.png"
     viewer.screenshot(str(path), canvas_only=False, flash=False)

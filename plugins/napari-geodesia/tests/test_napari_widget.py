@@ -152,3 +152,27 @@ def test_metric_computation_can_be_cancelled(make_napari_viewer, qtbot):
     widget.jobs.cancel()
     qtbot.waitUntil(lambda: not widget.jobs.busy, timeout=TIMEOUT)
     assert "cancelled" in widget.jobs.status.value and widget.session.metric is None
+
+
+def test_trace_on_a_filtered_layer_while_viewing_the_raw_one(make_napari_viewer, qtbot):
+    from geodesia.metrics import vesselness_filter
+    from napari_geodesia._tracing_widget import TracingWidget
+
+    viewer = make_napari_viewer()
+    img, centre = tube_image(seed=1)
+    raw = viewer.add_image(img, name="raw", scale=(0.5, 0.5))
+    filtered = viewer.add_image(vesselness_filter(img, sigmas=(1.0, 2.0), spacing=(0.5, 0.5)).response, name="vesselness", scale=(0.5, 0.5))
+    widget = TracingWidget(viewer)
+    widget._image.value, widget._source.value = raw, filtered
+    widget.fields.metric.value = "intensity"  # cheap: bright on the filtered layer = on the vessel
+    widget.fields.p.value = 2.0
+    widget.start()
+    qtbot.waitUntil(lambda: widget.session is not None and widget.session.metric is not None, timeout=TIMEOUT)
+    for x in (20, 200):
+        _click(widget, qtbot, _centre_at(centre, x))
+    assert widget.binding.image is raw and widget.binding.shapes.name == "traces: raw"
+    assert distance_to(centre, widget.paths()[0].points).mean() < 1.0
+    other = viewer.add_image(np.zeros((10, 10)), name="small")
+    widget._source.value = other  # a layer on another grid is refused with a message
+    widget.start()
+    assert "must have the shape" in widget.jobs.status.value
