@@ -176,3 +176,15 @@ def test_trace_on_a_filtered_layer_while_viewing_the_raw_one(make_napari_viewer,
     widget._source.value = other  # a layer on another grid is refused with a message
     widget.start()
     assert "must have the shape" in widget.jobs.status.value
+
+
+def test_deleted_traces_layer_comes_back_and_new_data_drop_the_metric(traced, qtbot):
+    viewer, widget, layer, centre = traced
+    _click(widget, qtbot, _centre_at(centre, 20))
+    viewer.layers.remove(widget.binding.shapes)
+    _click(widget, qtbot, _centre_at(centre, 90))
+    assert widget.binding.shapes in viewer.layers and len(widget.binding.shapes.data) == 1
+    assert tuple(widget.binding.shapes.scale) == tuple(layer.scale)
+    key = next(iter(widget._metrics._items))
+    layer.data = layer.data[::-1].copy()  # the user replaced the image: its metric is stale
+    assert widget._metrics.get(key) is None

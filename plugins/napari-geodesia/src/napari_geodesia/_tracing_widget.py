@@ -95,6 +95,7 @@ class TracingWidget(Container):
         self._syncing = False
         self._legs_worker: Any = None
         self._dirty: set[int] = set()
+        self._watched: set[int] = set()
         self._clicked_at: float | None = None
         self.last_latency: float | None = None
         self._start.changed.connect(self.start)
@@ -143,6 +144,7 @@ class TracingWidget(Container):
             return
         b = self._bindings.get(id(image)) or self._bind(image)
         b.source, b.bright = source, spec.bright
+        self._watch(source)
         key = MetricCache.key(id(source), spec, spacing, origin)
         cached = self._metrics.get(key)
         self.viewer.layers.selection.active = b.points
@@ -209,15 +211,29 @@ class TracingWidget(Container):
         points = self.viewer.add_points(
             np.zeros((0, nd)), ndim=nd, name=f"waypoints: {image.name}", size=6, face_color=_CURRENT, **common
         )
-        shapes = self.viewer.add_shapes(ndim=nd, name=f"traces: {image.name}", edge_color=_OTHER, edge_width=1.5, **common)
-        shapes.metadata["geodesia"] = {"shape": list(image.data.shape[:nd]), "trace_ids": [], "radii": []}
-        b = _Binding(image, TracingSession(ndim=nd, snap=float(self._snap.value)), points, shapes)
+        b = _Binding(image, TracingSession(ndim=nd, snap=float(self._snap.value)), points, self._add_shapes(image))
         b.rendered = np.zeros((0, nd))
         self._bindings[id(image)] = b
         points.events.data.connect(lambda event: self._on_points_data(b, event))
         points.bind_key("Control-z", lambda _layer: self._undo_on(b), overwrite=True)
         points.bind_key("Control-Shift-z", lambda _layer: self._redo_on(b), overwrite=True)
         return b
+
+    def _add_shapes(self, image: Image) -> Shapes:
+        """The traces layer of an image (again, if the user deleted it)."""
+        nd = image.ndim
+        scale, translate = layer_geometry(image)
+        shapes = self.viewer.add_shapes(
+            ndim=nd, name=f"traces: {image.name}", edge_color=_OTHER, edge_width=1.5, scale=scale, translate=translate
+        )
+        shapes.metadata["geodesia"] = {"shape": list(image.data.shape[:nd]), "trace_ids": [], "radii": []}
+        return shapes
+
+    def _watch(self, layer: Image) -> None:
+        """Forget a layer's cached metrics when its data change."""
+        if id(layer) not in self._watched:
+            self._watched.add(id(layer))
+            layer.events.data.connect(lambda _event: self._metrics.invalidate(id(layer)))
 
     def _undo_on(self, b: _Binding) -> None:
         if b.session.undo():
@@ -376,6 +392,8 @@ class TracingWidget(Container):
                 shown[t] = p
         b.shown = shown
         keep = {t: _display_vertices(p) for t, p in shown.items()}
+        if b.shapes not in self.viewer.layers:
+            b.shapes = self._add_shapes(b.image)
         meta = b.shapes.metadata.setdefault("geodesia", {})
         meta["trace_ids"] = list(shown)
         meta["radii"] = [None if p.radii is None else p.radii[keep[t]].tolist() for t, p in shown.items()]
