@@ -84,15 +84,44 @@ class JobBar(Container):
         done: Callable[[Any], None],
         what: str,
         failed: Callable[[Exception], None] | None = None,
+        always: Callable[[], None] | None = None,
+        quiet: bool = False,
     ) -> None:
-        """Run ``fn(progress)`` in a worker thread; ``done(result)`` in the GUI thread."""
+        """Run ``fn(progress)`` in a worker thread; ``done(result)`` in the GUI thread.
+
+        Parameters
+        ----------
+        fn : callable
+            Takes a progress callable (fraction in [0, 1]) that raises when cancelled.
+        done, failed : callable
+            Called with the result, or with the exception.
+        what : str
+            Status-line name of the job.
+        always : callable, optional
+            Called last, however the job ended (done, failed or cancelled).
+        quiet : bool
+            Show the progress bar only once the job has run for a moment (short jobs,
+            such as a leg traced after each click, do not flash it).
+
+        Raises
+        ------
+        RuntimeError
+            A job is already running (check :attr:`busy` first).
+        """
+        if self.worker is not None:
+            raise RuntimeError("a job is already running")
         self._cancel = threading.Event()
         worker = create_worker(run_with_progress, fn, self._cancel, _start_thread=False)
         self.worker = worker
         self.bar.value = 0
-        self.bar.visible = self.cancel_button.visible = True
-        self.say(f"{what}...")
-        worker.yielded.connect(lambda f: setattr(self.bar, "value", int(1000 * min(max(f, 0.0), 1.0))))
+        self.bar.visible = self.cancel_button.visible = not quiet
+        if not quiet:
+            self.say(f"{what}...")
+
+        def progressed(fraction: float) -> None:
+            if self.worker is worker:
+                self.bar.visible = self.cancel_button.visible = True
+                self.bar.value = int(1000 * min(max(fraction, 0.0), 1.0))
 
         def finish() -> None:
             self.worker = None
@@ -100,7 +129,8 @@ class JobBar(Container):
 
         def returned(result: Any) -> None:
             finish()
-            self.say(f"{what}: done")
+            if not quiet:
+                self.say(f"{what}: done")
             done(result)
 
         def errored(exc: Exception) -> None:
@@ -113,9 +143,12 @@ class JobBar(Container):
             finish()
             self.say(f"{what}: cancelled")
 
+        worker.yielded.connect(progressed)
         worker.returned.connect(returned)
         worker.errored.connect(errored)
         worker.aborted.connect(aborted)
+        if always is not None:
+            worker.finished.connect(always)
         worker.start()
 
 

@@ -93,7 +93,6 @@ class TracingWidget(Container):
         self._metrics = MetricCache(maxsize=2)
         self._bindings: dict[int, _Binding] = {}
         self._syncing = False
-        self._legs_worker: Any = None
         self._dirty: set[int] = set()
         self._watched: set[int] = set()
         self._clicked_at: float | None = None
@@ -113,7 +112,7 @@ class TracingWidget(Container):
     @property
     def busy(self) -> bool:
         """Whether a metric or legs are being computed."""
-        return self.jobs.busy or self._legs_worker is not None
+        return self.jobs.busy
 
     @property
     def binding(self) -> _Binding | None:
@@ -132,6 +131,9 @@ class TracingWidget(Container):
         image: Image | None = self._image.value
         if image is None:
             self.jobs.say("add an image or volume first")
+            return
+        if self.jobs.busy:
+            self.jobs.say("busy: wait for the running job or cancel it")
             return
         source: Image = self._source.value or image
         try:
@@ -157,7 +159,9 @@ class TracingWidget(Container):
         def compute(progress: Callable[[float], None]) -> geo.IsotropicMetric:
             return self._metrics.get_or_compute(id(source), spec, data, spacing, origin, progress)
 
-        self.jobs.run(compute, done=lambda m: self._set_metric(b, m, key), what=f"{spec.name} on {source.name!r}")
+        self.jobs.run(
+            compute, done=lambda m: self._set_metric(b, m, key), always=lambda: self._after_job(b), what=f"{spec.name} on {source.name!r}"
+        )
 
     def new_trace(self) -> None:
         """Start a new trace: the next clicks go to it."""
@@ -331,7 +335,7 @@ class TracingWidget(Container):
         b.rendered, b.rendered_ids = pts.copy(), ids.copy()
 
     def _schedule(self, b: _Binding) -> None:
-        """Trace the missing legs in a worker; draw what is ready now."""
+        """Trace the missing legs in a worker (progress bar, Cancel); draw what is ready."""
         s = b.session
         if s.metric is None:
             return
@@ -339,38 +343,39 @@ class TracingWidget(Container):
         if not legs:
             self._draw(b)
             return
-        if self._legs_worker is not None:
-            self._dirty.add(id(b.image))
+        if self.jobs.busy:
+            self._dirty.add(id(b.image))  # traced when the running job ends
             return
-        from napari.qt.threading import create_worker
 
-        worker = create_worker(self._trace_legs, s, legs, _start_thread=False)
-        self._legs_worker = worker
-        worker.yielded.connect(lambda item: self._leg_done(b, item))
-        worker.finished.connect(lambda: self._legs_finished(b))
-        worker.start()
+        def trace(progress: Callable[[float], None]) -> list[tuple[Any, str]]:
+            errors = []
+            for i, (p, q) in enumerate(legs):
+                progress(i / len(legs))  # raises once Cancel is pressed: stops between legs
+                try:
+                    s.compute_leg(p, q)
+                except ValueError as exc:  # unreachable or in a wall: say so, do not retry
+                    errors.append((s.leg_key(p, q), str(exc)))
+            return errors
 
-    @staticmethod
-    def _trace_legs(session: TracingSession, legs: list) -> Any:
-        """Worker body: one leg at a time, so that quit() stops between legs."""
-        for a, b in legs:
-            try:
-                session.compute_leg(a, b)
-                yield None
-            except ValueError as exc:
-                yield (session.leg_key(a, b), str(exc))
+        self.jobs.run(
+            trace,
+            done=lambda errors: self._legs_done(b, errors),
+            always=lambda: self._after_job(b),
+            what=f"tracing {len(legs)} leg(s)",
+            quiet=True,
+        )
 
-    def _leg_done(self, b: _Binding, item: Any) -> None:
-        if item is not None:
-            key, message = item
+    def _legs_done(self, b: _Binding, errors: list[tuple[Any, str]]) -> None:
+        for key, _ in errors:
             b.failed.add(key)
-            self.jobs.say(message)
-
-    def _legs_finished(self, b: _Binding) -> None:
-        self._legs_worker = None
-        again = {id(b.image)} | self._dirty  # edits made while the worker ran
-        self._dirty.clear()
         self._draw(b)
+        if errors:
+            self.jobs.say(errors[-1][1])
+
+    def _after_job(self, b: _Binding) -> None:
+        """After any job: trace what was clicked meanwhile."""
+        again = {id(b.image)} | self._dirty
+        self._dirty.clear()
         for x in list(self._bindings.values()):
             if id(x.image) in again and self._pending(x):
                 self._schedule(x)
