@@ -197,3 +197,15 @@ def test_core_and_model_import_without_napari_or_qt():
     src = str(__import__("pathlib").Path(__file__).resolve().parents[1] / "src")
     env = dict(__import__("os").environ, PYTHONPATH=src)
     subprocess.run([sys.executable, "-c", code], check=True, env=env)
+
+
+def test_leg_box_size_estimates_the_crop():
+    s = TracingSession(geo.IsotropicMetric(np.ones((100, 120))))
+    a, b = np.array([50.0, 10.0]), np.array([50.0, 30.0])
+    assert s.leg_box_size(a, b) == (67 - 34) * 47  # margin 16 around the two points
+    s.roi = None
+    assert s.leg_box_size(a, b) == 100 * 120
+    s.roi = 0
+    assert s.leg_box_size(a, b) == 1 * 21
+    with pytest.raises(RuntimeError, match="no metric"):
+        TracingSession(ndim=2).leg_box_size(a, b)

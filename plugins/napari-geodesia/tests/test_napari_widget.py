@@ -41,7 +41,12 @@ def _click(widget, qtbot, point) -> None:
     qtbot.waitUntil(lambda: not widget.busy, timeout=TIMEOUT)
 
 
-def test_clicks_trace_a_path_on_the_vessel_with_the_image_scale(traced, qtbot):
+@pytest.mark.parametrize("in_worker", [False, True], ids=["small legs at once", "legs in a worker"])
+def test_clicks_trace_a_path_on_the_vessel_with_the_image_scale(traced, qtbot, monkeypatch, in_worker):
+    from napari_geodesia import _tracing_widget
+
+    if in_worker:
+        monkeypatch.setattr(_tracing_widget, "SYNC_VOXELS", 0)
     viewer, widget, layer, centre = traced
     for x in (15, 110, 220):
         _click(widget, qtbot, _centre_at(centre, x))
@@ -61,7 +66,12 @@ def test_clicks_trace_a_path_on_the_vessel_with_the_image_scale(traced, qtbot):
     assert widget.last_latency is not None and widget.last_latency < 5.0
 
 
-def test_undo_removes_the_last_leg_and_redo_brings_it_back(traced, qtbot):
+@pytest.mark.parametrize("in_worker", [False, True], ids=["small legs at once", "legs in a worker"])
+def test_undo_removes_the_last_leg_and_redo_brings_it_back(traced, qtbot, monkeypatch, in_worker):
+    from napari_geodesia import _tracing_widget
+
+    if in_worker:
+        monkeypatch.setattr(_tracing_widget, "SYNC_VOXELS", 0)
     _, widget, _, centre = traced
     for x in (15, 110, 220):
         _click(widget, qtbot, _centre_at(centre, x))
@@ -106,7 +116,7 @@ def test_delete_and_drag_waypoints_and_several_traces(traced, qtbot, tmp_path):
     assert len(widget.binding.shapes.data) == 1
 
 
-def test_a_3d_click_goes_to_the_brightest_voxel_along_the_ray(make_napari_viewer, qtbot):
+def test_a_3d_click_goes_to_the_brightest_voxel_along_the_ray(make_napari_viewer, qtbot, monkeypatch):
     from napari_geodesia._tracing_widget import TracingWidget
 
     viewer = make_napari_viewer()
@@ -117,6 +127,9 @@ def test_a_3d_click_goes_to_the_brightest_voxel_along_the_ray(make_napari_viewer
     widget.fields.metric.value = "intensity"
     widget.start()
     qtbot.waitUntil(lambda: widget.session is not None and widget.session.metric is not None, timeout=TIMEOUT)
+    from napari_geodesia import _tracing_widget
+
+    monkeypatch.setattr(_tracing_widget, "SYNC_VOXELS", 0)  # 3D legs go to the worker
     viewer.dims.ndisplay = 3
     viewer.camera.set_view_direction((1.0, 0.0, 0.0), up_direction=(0.0, -1.0, 0.0))  # along the first axis
     trunk = tree.centerlines[0]

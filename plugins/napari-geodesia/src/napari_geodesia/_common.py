@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import threading
+import time
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
@@ -100,8 +101,9 @@ class JobBar(Container):
         always : callable, optional
             Called last, however the job ended (done, failed or cancelled).
         quiet : bool
-            Show the progress bar only once the job has run for a moment (short jobs,
-            such as a leg traced after each click, do not flash it).
+            Show the progress bar only once the job has run for half a second (short
+            jobs, such as a leg traced after each click, neither flash it nor pay for the
+            repaint of the layout change).
 
         Raises
         ------
@@ -118,10 +120,14 @@ class JobBar(Container):
         if not quiet:
             self.say(f"{what}...")
 
+        started = time.perf_counter()
+
         def progressed(fraction: float) -> None:
-            if self.worker is worker:
-                self.bar.visible = self.cancel_button.visible = True
-                self.bar.value = int(1000 * min(max(fraction, 0.0), 1.0))
+            if self.worker is not worker:
+                return
+            if not self.bar.visible and time.perf_counter() - started > (0.5 if quiet else 0.0):
+                self.bar.visible = self.cancel_button.visible = True  # a layout change: a repaint
+            self.bar.value = int(1000 * min(max(fraction, 0.0), 1.0))
 
         def finish() -> None:
             self.worker = None

@@ -297,6 +297,29 @@ class TracingSession:
                     out.append((a, b))
         return out
 
+    def leg_box_size(self, a: np.ndarray, b: np.ndarray) -> int:
+        """Grid points the first march of a leg visits at most: its crop box (``roi``, as
+        :func:`geodesia.minimal_path` draws it) or the whole grid. A cheap estimate of the
+        leg's cost, to trace small legs at once and large ones in a worker.
+
+        Examples
+        --------
+        >>> import numpy as np, geodesia
+        >>> s = TracingSession(geodesia.IsotropicMetric(np.ones((100, 100))))
+        >>> s.leg_box_size(np.array([50.0, 10.0]), np.array([50.0, 30.0]))
+        1551
+        """
+        if self.metric is None:
+            raise RuntimeError("no metric yet: set one with set_metric() before tracing")
+        shape = np.asarray(self.metric.shape)
+        if self.roi is None:
+            return int(np.prod(shape))
+        a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        margin = max(16.0, 0.5 * float(np.max(np.abs(a - b)))) if self.roi == "auto" else float(self.roi)
+        lo = np.maximum(np.floor(np.minimum(a, b) - margin), 0)
+        hi = np.minimum(np.ceil(np.maximum(a, b) + margin) + 1, shape)
+        return int(np.prod(hi - lo))
+
     def compute_leg(self, a: np.ndarray, b: np.ndarray) -> Leg:
         """The leg from a to b, from the cache or traced now (safe to call from a worker).
 

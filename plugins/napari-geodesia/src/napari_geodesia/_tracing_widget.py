@@ -33,6 +33,9 @@ from ._session import TracingSession
 __all__ = ["TracingWidget"]
 
 _CURRENT, _OTHER = "#ffd700", "#00e5ff"  # trace colours: the current one and the others
+#: Legs whose crop boxes hold at most this many grid points in all (a 2D leg of ~150
+#: pixels; a few milliseconds) are traced in the GUI thread, larger ones in a worker.
+SYNC_VOXELS = 1 << 18
 
 
 @dataclass(eq=False)
@@ -345,6 +348,17 @@ class TracingWidget(Container):
             return
         if self.jobs.busy:
             self._dirty.add(id(b.image))  # traced when the running job ends
+            return
+        if sum(s.leg_box_size(p, q) for p, q in legs) <= SYNC_VOXELS:
+            # a few milliseconds: trace now, so the path shows in the same frame as the
+            # click (a worker would cost an extra frame, and frames are the slow part)
+            errors = []
+            for p, q in legs:
+                try:
+                    s.compute_leg(p, q)
+                except ValueError as exc:
+                    errors.append((s.leg_key(p, q), str(exc)))
+            self._legs_done(b, errors)
             return
 
         def trace(progress: Callable[[float], None]) -> list[tuple[Any, str]]:
