@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import importlib
+import importlib.util
 import locale
 import time
 from pathlib import Path
@@ -105,8 +107,9 @@ def test_manifest_is_valid_and_registered():
     assert {s.key for s in c.sample_data} == {"vessels2d", "vessel_tree_3d"}
     assert c.readers[0].accepts_directories and "*.nii.gz" in c.readers[0].filename_patterns
     assert {tuple(w.layer_types) for w in c.writers} == {("shapes",), ("labels",)}
-    for cmd in c.commands:  # every command resolves to a callable
+    has_napari = importlib.util.find_spec("napari") is not None
+    for cmd in c.commands:  # every command resolves to a callable (widgets: where napari is)
         module, _, attr = cmd.python_name.partition(":")
-        if "widget" in module and pytest.importorskip("napari", reason="widgets need napari") is None:
+        if "widget" in module and not has_napari:
             continue
-        assert callable(getattr(__import__(module, fromlist=[attr]), attr))
+        assert callable(getattr(importlib.import_module(module), attr))

@@ -201,3 +201,24 @@ def test_deleted_traces_layer_comes_back_and_new_data_drop_the_metric(traced, qt
     key = next(iter(widget._metrics._items))
     layer.data = layer.data[::-1].copy()  # the user replaced the image: its metric is stale
     assert widget._metrics.get(key) is None
+
+
+def test_a_job_cancelled_from_inside_reports_and_frees_the_bar(make_napari_viewer, qtbot):
+    """The path where the computation itself stops (its progress callable raises) before
+    the worker sees quit(): it must end as a reported error, not hang the job bar."""
+    from napari_geodesia._common import JobBar
+
+    bar = JobBar()
+    results = []
+
+    def slow(progress):
+        for k in range(200):
+            progress(k / 200)
+            __import__("time").sleep(0.01)
+        return "finished"
+
+    bar.run(slow, done=results.append, always=lambda: results.append("always"), what="slow job")
+    bar._cancel.set()  # no quit(): only the progress callable notices
+    qtbot.waitUntil(lambda: not bar.busy, timeout=TIMEOUT)
+    qtbot.waitUntil(lambda: "always" in results, timeout=TIMEOUT)
+    assert "cancelled" in bar.status.value and "finished" not in results

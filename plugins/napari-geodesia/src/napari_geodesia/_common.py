@@ -11,7 +11,7 @@ import numpy as np
 from magicgui.widgets import CheckBox, ComboBox, Container, FloatSpinBox, Label, LineEdit, ProgressBar, PushButton
 from napari.qt.threading import create_worker
 
-from ._jobs import run_with_progress
+from ._jobs import Cancelled, JobCancelled, run_with_progress
 from ._metrics import METRIC_NAMES, MetricSpec
 
 if TYPE_CHECKING:
@@ -113,7 +113,18 @@ class JobBar(Container):
         if self.worker is not None:
             raise RuntimeError("a job is already running")
         self._cancel = threading.Event()
-        worker = create_worker(run_with_progress, fn, self._cancel, _start_thread=False)
+
+        def guarded(progress: Callable[[float], None]) -> tuple[Any, BaseException | None]:
+            # expected endings (a cancellation, a bad click's ValueError) come back as
+            # values: an exception leaving a napari worker pops up as an error
+            try:
+                return fn(progress), None
+            except (Cancelled, JobCancelled) as exc:
+                return None, exc
+            except (ValueError, TypeError, RuntimeError) as exc:
+                return None, exc
+
+        worker = create_worker(run_with_progress, guarded, self._cancel, _start_thread=False)
         self.worker = worker
         self.bar.value = 0
         self.bar.visible = self.cancel_button.visible = not quiet
@@ -133,11 +144,19 @@ class JobBar(Container):
             self.worker = None
             self.bar.visible = self.cancel_button.visible = False
 
-        def returned(result: Any) -> None:
+        def returned(outcome: tuple[Any, BaseException | None]) -> None:
             finish()
-            if not quiet:
-                self.say(f"{what}: done")
-            done(result)
+            result, exc = outcome
+            if isinstance(exc, Cancelled | JobCancelled):
+                self.say(f"{what}: cancelled")
+            elif exc is not None:
+                self.say(f"{what}: {exc}")
+                if failed is not None:
+                    failed(exc)  # type: ignore[arg-type]
+            else:
+                if not quiet:
+                    self.say(f"{what}: done")
+                done(result)
 
         def errored(exc: Exception) -> None:
             finish()
@@ -149,7 +168,13 @@ class JobBar(Container):
             finish()
             self.say(f"{what}: cancelled")
 
+        def ended() -> None:  # safety net: a worker that ended without any of the above
+            if self.worker is worker:
+                finish()
+                self.say(f"{what}: stopped")
+
         worker.yielded.connect(progressed)
+        worker.finished.connect(ended)
         worker.returned.connect(returned)
         worker.errored.connect(errored)
         worker.aborted.connect(aborted)

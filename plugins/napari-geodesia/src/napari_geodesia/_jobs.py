@@ -25,8 +25,9 @@ T = TypeVar("T")
 Progress = Callable[[float], None]
 
 
-class JobCancelled(RuntimeError):
-    """The job was cancelled (an ordinary exception, so that workers report it)."""
+class JobCancelled(Exception):
+    """The job was cancelled (an ordinary exception, so that workers report it; not a
+    RuntimeError, which superqt's workers take for a deleted Qt object and swallow)."""
 
 
 def scaled(progress: Progress, lo: float, hi: float) -> Progress:
@@ -68,7 +69,9 @@ def run_with_progress(
     Raises
     ------
     JobCancelled
-        ``cancel`` was set before ``fn`` finished.
+        ``fn`` stopped because ``cancel`` was set (its progress callable raised
+        :class:`Cancelled`). Callers that must not raise (napari workers) catch
+        :class:`Cancelled` inside ``fn`` instead, as the widgets' job bar does.
 
     Examples
     --------
@@ -101,6 +104,4 @@ def run_with_progress(
         finally:
             if not future.done():
                 cancel.set()  # closed early (worker.quit()): stop fn at its next report
-    if cancel.is_set():
-        raise JobCancelled("cancelled")
     return result
