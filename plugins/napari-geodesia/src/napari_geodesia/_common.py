@@ -168,10 +168,14 @@ class JobBar(Container):
             finish()
             self.say(f"{what}: cancelled")
 
-        def ended() -> None:  # safety net: a worker that ended without any of the above
+        cancel = self._cancel
+
+        def ended() -> None:
+            # a worker can end with none of the above: superqt emits neither `returned`
+            # nor `aborted` when quit() comes after the computation itself stopped
             if self.worker is worker:
                 finish()
-                self.say(f"{what}: stopped")
+                self.say(f"{what}: cancelled" if cancel.is_set() else f"{what}: stopped")
 
         worker.yielded.connect(progressed)
         worker.finished.connect(ended)
