@@ -250,3 +250,24 @@ def test_heuristic_paths_end_where_asked_and_visit_fewer_points():
     mask[:, 10] = False
     with pytest.raises(ValueError, match="cannot be reached"):
         minimal_path(np.ones((40, 40)), [[5, 5], [5, 35]], heuristic=0.5, mask=mask)
+
+
+_JUNK = st.one_of(
+    st.none(),
+    st.text(max_size=3),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.lists(st.floats(allow_nan=True, allow_infinity=True), max_size=4),
+    st.lists(st.lists(st.floats(allow_nan=True, allow_infinity=True, width=32), min_size=0, max_size=4), max_size=4),
+)
+
+
+@settings(max_examples=150, deadline=None)
+@given(points=_JUNK, step=st.one_of(st.floats(allow_nan=True), st.text(max_size=2)), roi=st.one_of(st.none(), st.floats(allow_nan=True), st.text(max_size=4)))
+def test_bad_path_arguments_raise_clear_errors(points, step, roi):
+    """Junk points, steps and rois: ValueError or TypeError naming the argument, never a
+    crash (the C++ layer only ever sees validated input)."""
+    cost = np.ones((8, 9))
+    try:
+        minimal_path(cost, points, step=step, roi=roi)
+    except (ValueError, TypeError) as exc:
+        assert any(name in str(exc) for name in ("points", "step", "roi")), str(exc)
