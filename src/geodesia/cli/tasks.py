@@ -59,53 +59,59 @@ def metric_task(inp: Path, out: Path, opts: dict, progress: Progress = None) -> 
     return {"outputs": [str(out)]}
 
 
-def _march(image: Image, opts: dict, seeds: np.ndarray, progress: Progress, labels: bool):
+def _seeded_front(inp: Path, outs: list[Path | None], opts: dict, seeds: dict, progress: Progress, labels: bool):
+    """Check the outputs, load the image, read the seeds and march: (image, seed labels
+    from the seeds file or None, front)."""
     from .. import march
 
+    for out in outs:
+        if out is not None:
+            _check_output(out)
+    image = load_image(inp)
+    pts, seed_labels = _points(image, seeds, "seeds")
     m = build_metric(image, opts, _stage(progress, "metric"))
     md = opts.get("max_distance")
-    front = march(m, seeds, labels=labels, max_distance=np.inf if md is None else float(md), progress=_stage(progress, "march"))
-    return m, front
+    front = march(m, pts, labels=labels, max_distance=np.inf if md is None else float(md), progress=_stage(progress, "march"))
+    return image, seed_labels, front
+
+
+def _write_all(image: Image, arrays: list[tuple[Path | None, np.ndarray]]) -> list[str]:
+    """Write every computed array with the image's geometry (after all are computed)."""
+    done = []
+    for out, data in arrays:
+        if out is not None:
+            write_image(out, Image(data, image.spacing, image.origin, image.direction))
+            done.append(str(out))
+    return done
+
+
+def _label_dtype(top: int) -> type:
+    return np.uint8 if top < 256 else np.uint16 if top < 65536 else np.int32
+
+
+def _distance_image(front, unreached: float) -> np.ndarray:
+    return np.where(np.isfinite(front.distance), front.distance, unreached).astype(np.float32)
 
 
 def distance_task(inp: Path, out: Path, opts: dict, seeds: dict, labels_out: Path | None = None, progress: Progress = None) -> dict:
     """Distance map (and Voronoi labels, 1-based, 0 unreached) from seed points."""
-    _check_output(out)
+    image, _, front = _seeded_front(inp, [out, labels_out], opts, seeds, progress, labels_out is not None)
+    arrays = [(out, _distance_image(front, opts.get("unreached", -1.0)))]
     if labels_out is not None:
-        _check_output(labels_out)
-    image = load_image(inp)
-    pts, _ = _points(image, seeds, "seeds")
-    _, front = _march(image, opts, pts, progress, labels_out is not None)
-    dist = np.where(np.isfinite(front.distance), front.distance, opts.get("unreached", -1.0)).astype(np.float32)
-    write_image(out, Image(dist, image.spacing, image.origin, image.direction))
-    outputs = [str(out)]
-    if labels_out is not None:
-        write_image(labels_out, Image((front.labels + 1).astype(np.uint16 if len(pts) < 65535 else np.int32), image.spacing, image.origin, image.direction))
-        outputs.append(str(labels_out))
-    return {"outputs": outputs, "reached": int(np.isfinite(front.distance).sum())}
+        arrays.append((labels_out, (front.labels + 1).astype(_label_dtype(len(front.seeds) + 1))))
+    return {"outputs": _write_all(image, arrays), "reached": int(np.isfinite(front.distance).sum())}
 
 
 def segment_task(inp: Path, out: Path, opts: dict, seeds: dict, distance_out: Path | None = None, progress: Progress = None) -> dict:
     """Geodesic Voronoi segmentation: each voxel takes the label of its nearest seed."""
-    _check_output(out)
-    if distance_out is not None:
-        _check_output(distance_out)
-    image = load_image(inp)
-    pts, labels = _points(image, seeds, "seeds")
+    image, labels, front = _seeded_front(inp, [out, distance_out], opts, seeds, progress, True)
     if labels is None:
-        labels = np.arange(1, len(pts) + 1)
+        labels = np.arange(1, len(front.seeds) + 1)
     if np.any(labels <= 0):
         raise ValueError(f"{seeds.get('file') or '--seeds'}: seed labels must be >= 1 (0 is the background)")
-    _, front = _march(image, opts, pts, progress, True)
-    seg = np.where(front.labels >= 0, labels[np.maximum(front.labels, 0)], 0)
-    dtype = np.uint8 if labels.max() < 256 else np.uint16 if labels.max() < 65536 else np.int32
-    write_image(out, Image(seg.astype(dtype), image.spacing, image.origin, image.direction))
-    outputs = [str(out)]
-    if distance_out is not None:
-        dist = np.where(np.isfinite(front.distance), front.distance, -1.0).astype(np.float32)
-        write_image(distance_out, Image(dist, image.spacing, image.origin, image.direction))
-        outputs.append(str(distance_out))
-    return {"outputs": outputs, "labels": len(np.unique(labels))}
+    seg = np.where(front.labels >= 0, labels[np.maximum(front.labels, 0)], 0).astype(_label_dtype(int(labels.max())))
+    arrays = [(out, seg), (distance_out, _distance_image(front, -1.0))]
+    return {"outputs": _write_all(image, arrays), "labels": len(np.unique(labels))}
 
 
 def trace_task(inp: Path, out: Path, opts: dict, points: dict, progress: Progress = None) -> dict:
