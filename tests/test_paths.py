@@ -271,3 +271,22 @@ def test_bad_path_arguments_raise_clear_errors(points, step, roi):
         minimal_path(cost, points, step=step, roi=roi)
     except (ValueError, TypeError) as exc:
         assert any(name in str(exc) for name in ("points", "step", "roi")), str(exc)
+
+
+def test_progress_reports_legs_and_an_exception_cancels_the_trace():
+    cost = np.ones((300, 300))
+    seen = []
+    minimal_path(cost, [[5, 5], [150, 150], [290, 290]], progress=seen.append)
+    assert seen and seen[-1] == pytest.approx(1.0) and all(0 <= f <= 1 for f in seen)
+    assert seen == sorted(seen)
+
+    class Stop(Exception):
+        pass
+
+    def stop(fraction):
+        raise Stop
+
+    with pytest.raises(Stop):
+        minimal_path(np.ones((1500, 1500)), [[5, 5], [1490, 1490]], progress=stop)
+    with pytest.raises(TypeError, match="progress"):
+        minimal_path(cost, [[5, 5], [6, 6]], progress=3)

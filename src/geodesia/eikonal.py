@@ -32,8 +32,9 @@ def _print_progress(value: float, method: str) -> None:
 def _run(progress: object, method: str, solve: Callable, *args: object, big: bool) -> tuple:
     """Run a core solve; in a worker thread when it is big or reports progress.
 
-    The waiting thread wakes up ten times a second to report progress and to turn Ctrl-C
-    into a cancellation that the core honours within a few milliseconds.
+    The waiting thread wakes up ten times a second to report progress and to turn Ctrl-C,
+    or an exception raised by the progress callable, into a cancellation that the core
+    honours within a few milliseconds; the exception then propagates.
     """
     if progress is not None and progress is not False and progress is not True and not callable(progress):
         raise TypeError(f"progress: expected a bool or a callable, got {type(progress).__name__}")
@@ -52,7 +53,7 @@ def _run(progress: object, method: str, solve: Callable, *args: object, big: boo
                     if report:
                         total = handle.total
                         report(handle.done / total if total else float(handle.done))
-        except KeyboardInterrupt:
+        except BaseException:  # Ctrl-C, or the progress callable raised: stop the core first
             handle.cancel()
             try:
                 future.result()
@@ -215,8 +216,10 @@ def march(
     progress : bool or callable, optional
         Report progress of long solves: ``True`` prints a percentage to stderr, a callable
         is called with the fraction done (fast marching) or the sweep count (iterative)
-        about ten times a second, from the calling thread. Large grids (and any solve with
-        ``progress``) run in a worker thread so that Ctrl-C stops them promptly.
+        about ten times a second, from the calling thread; if it raises, the solve stops
+        within milliseconds and the exception propagates (a way to cancel from a GUI).
+        Large grids (and any solve with ``progress``) run in a worker thread so that Ctrl-C
+        stops them promptly.
 
     Returns
     -------

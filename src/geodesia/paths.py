@@ -13,6 +13,7 @@ Speed-ups for point-to-point work are measured in ``benchmarks/RESULTS_astar.md`
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -179,6 +180,7 @@ def minimal_path(
     snap: float = 0.0,
     step: float = 0.25,
     heuristic: float = 0.0,
+    progress: Callable[[float], None] | None = None,
 ) -> Path:
     """The minimal path through ``points`` (start, waypoints, end) for a metric.
 
@@ -219,6 +221,10 @@ def minimal_path(
         values up to 1 visit fewer points at the price of distances that are only upper
         bounds away from the optimal path (``benchmarks/RESULTS_astar.md`` measures time,
         visited points and path deviation).
+    progress : callable, optional
+        Called with the fraction of legs done, also during each leg's march (about ten
+        times a second); if it raises, the march stops promptly and the exception
+        propagates, which cancels the trace. Not with ``heuristic``.
 
     Returns
     -------
@@ -255,8 +261,12 @@ def minimal_path(
     way = [0]
     total = 0.0
     nd = 0
-    for i in range(len(pts) - 1):
-        leg, length, steps = _leg(m, pts[i], pts[i + 1], i, order=order, mask=mask, roi=roi, step=step, heuristic=heuristic)
+    if progress is not None and not callable(progress):
+        raise TypeError(f"progress: expected a callable taking the fraction done, got {type(progress).__name__}")
+    n_legs = len(pts) - 1
+    for i in range(n_legs):
+        report = None if progress is None else (lambda f, i=i: progress((i + min(max(f, 0.0), 1.0)) / n_legs))
+        leg, length, steps = _leg(m, pts[i], pts[i + 1], i, order=order, mask=mask, roi=roi, step=step, heuristic=heuristic, progress=report)
         pieces.append(leg if i == 0 else leg[1:])
         way.append(way[-1] + len(leg) - 1)
         total += length
@@ -347,7 +357,7 @@ def _astar_front(m: IsotropicMetric, seed: np.ndarray, goal: np.ndarray, targets
     return Front(dist, None, state, m, seed[None].copy(), np.zeros(1), int(order), "astar", "targets", int(accepted))
 
 
-def _leg(m: Metric, a: np.ndarray, b: np.ndarray, i: int, *, order, mask, roi, step, heuristic=0.0) -> tuple[np.ndarray, float, int]:
+def _leg(m: Metric, a: np.ndarray, b: np.ndarray, i: int, *, order, mask, roi, step, heuristic=0.0, progress=None) -> tuple[np.ndarray, float, int]:
     """Path from a to b (index coordinates of m), its geodesic length and discrete steps."""
     shape = np.asarray(m.shape)
     if roi is None:
@@ -378,7 +388,7 @@ def _leg(m: Metric, a: np.ndarray, b: np.ndarray, i: int, *, order, mask, roi, s
             if heuristic > 0:
                 front = _astar_front(sub, b - lo, a - lo, around, order, submask, heuristic)
             else:
-                front = march(sub, [b - lo], targets=around, order=order, mask=submask)
+                front = march(sub, [b - lo], targets=around, order=order, mask=submask, progress=progress)
         except ValueError as exc:
             if "wall" not in str(exc):
                 raise

@@ -130,7 +130,7 @@ def trace_task(inp: Path, out: Path, opts: dict, points: dict, progress: Progres
     m = build_metric(image, opts, _stage(progress, "metric"))
     roi = opts.get("roi", "auto")
     roi = None if roi in (None, "none") else roi if roi == "auto" else float(roi)
-    path = minimal_path(m, pts, roi=roi, snap=opts.get("snap", 0.0))
+    path = minimal_path(m, pts, roi=roi, snap=opts.get("snap", 0.0), progress=_stage(progress, "trace"))
     path = dataclasses.replace(path, grid=image.grid)  # physical space with the direction cosines
     {".swc": write_swc, ".csv": write_csv, ".vtp": write_vtp}[suffix](out, [path])
     return {"outputs": [str(out)], "length": path.length, "geodesic_length": path.geodesic_length, "vertices": len(path)}
