@@ -16,7 +16,7 @@ from __future__ import annotations
 import itertools
 import threading
 from collections import OrderedDict
-from collections.abc import Hashable, Iterable
+from collections.abc import Callable, Hashable, Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -320,8 +320,11 @@ class TracingSession:
         hi = np.minimum(np.ceil(np.maximum(a, b) + margin) + 1, shape)
         return int(np.prod(hi - lo))
 
-    def compute_leg(self, a: np.ndarray, b: np.ndarray) -> Leg:
+    def compute_leg(self, a: np.ndarray, b: np.ndarray, progress: Callable[[float], None] | None = None) -> Leg:
         """The leg from a to b, from the cache or traced now (safe to call from a worker).
+
+        ``progress`` is called during the march with the fraction done; an exception it
+        raises stops the march and propagates (how Cancel stops a long leg).
 
         Raises
         ------
@@ -338,7 +341,10 @@ class TracingSession:
             if leg is not None:
                 self._legs.move_to_end(key)
                 return leg
-        path = geo.minimal_path(metric, [a, b], order=self.order, roi=self.roi, heuristic=self.heuristic)
+        path = geo.minimal_path(
+            metric, [a, b], order=self.order, roi=self.roi, heuristic=self.heuristic,
+            progress=progress if not self.heuristic else None,
+        )
         leg = Leg(_frozen(path.points), float(path.geodesic_length))
         with self._lock:
             self._legs[key] = leg

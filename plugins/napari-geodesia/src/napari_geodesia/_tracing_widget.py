@@ -364,9 +364,10 @@ class TracingWidget(Container):
         def trace(progress: Callable[[float], None]) -> list[tuple[Any, str]]:
             errors = []
             for i, (p, q) in enumerate(legs):
-                progress(i / len(legs))  # raises once Cancel is pressed: stops between legs
+                progress(i / len(legs))  # raises once Cancel is pressed
                 try:
-                    s.compute_leg(p, q)
+                    # ... and during the leg's march too, which then stops within milliseconds
+                    s.compute_leg(p, q, progress=lambda f, i=i: progress((i + f) / len(legs)))
                 except ValueError as exc:  # unreachable or in a wall: say so, do not retry
                     errors.append((s.leg_key(p, q), str(exc)))
             return errors
