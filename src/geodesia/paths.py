@@ -255,14 +255,14 @@ def minimal_path(
         raise ValueError(f"points: a path needs at least 2 points, got {len(pts)}")
     step = _check_step(step)
     heuristic = _check_heuristic(heuristic, m)
+    if progress is not None and not callable(progress):
+        raise TypeError(f"progress: expected a callable taking the fraction done, got {type(progress).__name__}")
     if snap:
         pts = snap_points(m, pts, snap, mask=mask)
     pieces: list[np.ndarray] = []
     way = [0]
     total = 0.0
     nd = 0
-    if progress is not None and not callable(progress):
-        raise TypeError(f"progress: expected a callable taking the fraction done, got {type(progress).__name__}")
     n_legs = len(pts) - 1
     for i in range(n_legs):
         report = None if progress is None else (lambda f, i=i: progress((i + min(max(f, 0.0), 1.0)) / n_legs))
