@@ -38,25 +38,6 @@ def timed(fn, repeat):
     return statistics.median(times), out
 
 
-def read_off(path):
-    words = []
-    for line in Path(path).read_text().splitlines():
-        line = line.split("#", 1)[0].strip()
-        if line:
-            words.extend(line.split())
-    if words[0].endswith("OFF"):
-        words = words[1:]
-    nv, nf = int(words[0]), int(words[1])
-    v = np.asarray(words[3 : 3 + 3 * nv], dtype=np.float64).reshape(nv, 3)
-    rest, faces, i = words[3 + 3 * nv :], [], 0
-    for _ in range(nf):
-        k = int(rest[i])
-        poly = [int(x) for x in rest[i + 1 : i + 1 + k]]
-        faces.extend([poly[0], poly[j], poly[j + 1]] for j in range(1, k - 1))
-        i += 1 + k
-    return v, np.asarray(faces, dtype=np.int64)
-
-
 # ---- solvers: (setup(V, F) -> state, solve(state, source) -> distances) ----------------------
 def geodesia_solver(**kw):
     import geodesia
@@ -238,7 +219,7 @@ def sampling_section(quick, log):
         path = next((p for p in (DATASETS / "libigl_tutorial_meshes" / f"{stem}.off", DATASETS / "peyre_meshes" / f"{stem}.off")
                      if p.exists()), None)
         if path is not None and not (quick and stem != "bunny"):
-            cases.append((stem, geodesia.TriMesh(*read_off(path), repair=True), ns))
+            cases.append((stem, geodesia.io.read_mesh(path, repair=True), ns))
     for name, mesh, ns in cases:
         diag = float(np.linalg.norm(np.ptp(mesh.vertices, axis=0)))
         for n in ns:
@@ -281,7 +262,7 @@ def main(argv=None):
             continue
         import geodesia
 
-        mesh = geodesia.TriMesh(*read_off(path), repair=True)  # the same cleaned mesh for every solver
+        mesh = geodesia.io.read_mesh(path, repair=True)  # the same cleaned mesh for every solver
         V, F = np.array(mesh.vertices), np.array(mesh.faces)
         log(f"{stem}: {len(V)} vertices")
         sections.append(table(f"{stem} ({path.parent.name})", len(V), run_case(stem, V, F, False, args.repeat, log)))

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from geodesia import TriMesh
+from geodesia.io import read_mesh
 
 DATASETS = Path(__file__).resolve().parents[2] / ".." / "shared" / "datasets"
 
@@ -16,29 +17,8 @@ def dataset_mesh(name: str) -> TriMesh | None:
     for folder in ("libigl_tutorial_meshes", "peyre_meshes"):
         path = DATASETS / folder / f"{name}.off"
         if path.exists():
-            return TriMesh(*read_off(path), repair=True)
+            return read_mesh(path, repair=True)
     return None
-
-
-def read_off(path: Path) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices and triangles of an OFF file (comments and a COFF header allowed)."""
-    words = []
-    for line in Path(path).read_text().splitlines():
-        line = line.split("#", 1)[0].strip()
-        if line:
-            words.extend(line.split())
-    if words[0].endswith("OFF"):
-        words = words[1:]
-    nv, nf = int(words[0]), int(words[1])
-    v = np.asarray(words[3 : 3 + 3 * nv], dtype=np.float64).reshape(nv, 3)
-    rest = words[3 + 3 * nv :]
-    faces, i = [], 0
-    for _ in range(nf):
-        k = int(rest[i])
-        poly = [int(x) for x in rest[i + 1 : i + 1 + k]]
-        faces.extend([poly[0], poly[j], poly[j + 1]] for j in range(1, k - 1))
-        i += 1 + k
-    return v, np.asarray(faces, dtype=np.int64)
 
 
 def great_circle(mesh: TriMesh, source: int) -> np.ndarray:
