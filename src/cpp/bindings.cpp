@@ -105,13 +105,7 @@ nb::tuple march_isotropic(CArray<const double> cost, CArray<const double> spacin
             default: info = geodesia::solve_isotropic<3>(shape, spacing.data(), in, out, opt); break;
         }
     }
-    static const char* stops[] = {"complete", "targets", "max_distance", "max_sweeps"};
-    nb::dict r;
-    r["accepted"] = info.accepted;
-    r["sweeps"] = info.sweeps;
-    r["residual"] = info.residual;
-    r["queue_peak"] = info.queue_peak;
-    r["stop"] = stops[info.stop];
+    nb::dict r = geodesia::bind::info_dict(info);
     nb::object labels = nb::none();
     if (want_labels) labels = nb::cast(to_numpy(std::move(out.labels), cost));
     return nb::make_tuple(to_numpy(std::move(out.distance), cost), labels, r);
@@ -247,8 +241,7 @@ nb::tuple march_riemann(const Stencils& st, CArray<const double> tensors, CArray
         if (d == 2) go(*st.s2);
         else go(*st.s3);
     }
-    static const char* stops[] = {"complete", "targets", "max_distance", "max_sweeps"};
-    return nb::make_tuple(accepted, stops[stop], sweeps);
+    return nb::make_tuple(accepted, geodesia::bind::stop_name(stop), sweeps);
 }
 
 }  // namespace

@@ -21,4 +21,22 @@ inline void require(bool ok, const std::string& msg) {
     if (!ok) throw std::invalid_argument(msg);
 }
 
+// Front.stop of a solver's stop code: 0 complete, 1 targets, 2 max_distance, 3 max_sweeps.
+inline const char* stop_name(int stop) {
+    static const char* names[] = {"complete", "targets", "max_distance", "max_sweeps"};
+    return names[stop];
+}
+
+// The info dict of a march (IsoInfo, MeshInfo: the same fields).
+template <class Info>
+nb::dict info_dict(const Info& info) {
+    nb::dict r;
+    r["accepted"] = info.accepted;
+    r["sweeps"] = info.sweeps;
+    r["residual"] = info.residual;
+    r["queue_peak"] = info.queue_peak;
+    r["stop"] = stop_name(info.stop);
+    return r;
+}
+
 }  // namespace geodesia::bind

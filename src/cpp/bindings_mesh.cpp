@@ -73,14 +73,7 @@ nb::dict march_mesh(const geodesia::MeshGeometry& geo, CArray<const int32_t> see
         info = solver.run(seeds.data(), seed_values.data(), seed_labels.data(), static_cast<int64_t>(seeds.shape(0)),
                           targets.data(), static_cast<int64_t>(targets.shape(0)), factor_offset);
     }
-    static const char* stops[] = {"complete", "targets", "max_distance", "max_sweeps"};
-    nb::dict r;
-    r["accepted"] = info.accepted;
-    r["sweeps"] = info.sweeps;
-    r["residual"] = info.residual;
-    r["queue_peak"] = info.queue_peak;
-    r["stop"] = stops[info.stop];
-    return r;
+    return geodesia::bind::info_dict(info);
 }
 
 }  // namespace
