@@ -39,15 +39,21 @@
 
 namespace geodesia {
 
+struct Cancelled : std::runtime_error {
+    Cancelled() : std::runtime_error("cancelled") {}
+};
+
 // Shared with the thread that waits for a solve: progress to report, and a request to stop.
 struct Progress {
     std::atomic<int64_t> done{0};   // accepted points (fast marching) or sweeps (iterative)
     std::atomic<int64_t> total{0};  // open grid points (fast marching) or 0
     std::atomic<bool> cancel{false};
-};
 
-struct Cancelled : std::runtime_error {
-    Cancelled() : std::runtime_error("cancelled") {}
+    // Called by the solvers every so often: publish the count, stop if asked to.
+    void report(int64_t n) {
+        done.store(n, std::memory_order_relaxed);
+        if (cancel.load(std::memory_order_relaxed)) throw Cancelled();
+    }
 };
 
 struct IsoOptions {
@@ -418,10 +424,7 @@ private:
                 break;
             }
             if (e.key > front_) front_ = e.key;
-            if ((++info.accepted & 0xffff) == 0 && opt_.progress) {
-                opt_.progress->done.store(info.accepted, std::memory_order_relaxed);
-                if (opt_.progress->cancel.load(std::memory_order_relaxed)) throw Cancelled();
-            }
+            if ((++info.accepted & 0xffff) == 0 && opt_.progress) opt_.progress->report(info.accepted);
             if (targets_left) {
                 auto it = std::lower_bound(targets_.begin(), targets_.end(), i);
                 if (it != targets_.end() && *it == i && !hit[it - targets_.begin()]) {
@@ -485,9 +488,7 @@ private:
                 return change;
             },
             [&](int64_t sweeps) {
-                if (!opt_.progress) return;
-                opt_.progress->done.store(sweeps, std::memory_order_relaxed);
-                if (opt_.progress->cancel.load(std::memory_order_relaxed)) throw Cancelled();
+                if (opt_.progress) opt_.progress->report(sweeps);
             });
         front_ = opt_.max_distance;
         IsoInfo info;

@@ -322,10 +322,7 @@ private:
             state_[v] = kMeshAccepted;
             ++count;
             const double lim = e.key;
-            if ((count & 4095) == 0 && opt_.progress) {
-                opt_.progress->done.store(count);
-                if (opt_.progress->cancel.load()) throw Cancelled();
-            }
+            if ((count & 4095) == 0 && opt_.progress) opt_.progress->report(count);
             for (int32_t i = t_.vstart[v]; i < t_.vstart[v + 1]; ++i) {
                 const int32_t c = t_.vcorner[i], f = c / 3, k = c % 3;
                 relax(heap, 3 * f + (k + 1) % 3, lim);
@@ -379,10 +376,7 @@ private:
             return change;
         };
         auto after = [&](int64_t sweeps) {
-            if (opt_.progress) {
-                opt_.progress->done.store(sweeps);
-                if (opt_.progress->cancel.load()) throw Cancelled();
-            }
+            if (opt_.progress) opt_.progress->report(sweeps);
         };
         SweepResult r = gauss_seidel<3>(opt_.tol, opt_.max_sweeps, sweep, after);
         MeshInfo info;

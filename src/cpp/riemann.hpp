@@ -251,10 +251,7 @@ private:
             }
             skip[p] |= 4;
             front = std::max(front, e.key);
-            if ((++accepted & 0x3fff) == 0 && in_.progress) {
-                in_.progress->done.store(accepted, std::memory_order_relaxed);
-                if (in_.progress->cancel.load(std::memory_order_relaxed)) throw Cancelled();
-            }
+            if ((++accepted & 0x3fff) == 0 && in_.progress) in_.progress->report(accepted);
             if (left && std::binary_search(targets.begin(), targets.end(), p) && --left == 0) {
                 stop_ = 1;
                 break;
@@ -310,9 +307,7 @@ private:
                 return change;
             },
             [&](int64_t sweeps) {
-                if (!in_.progress) return;
-                in_.progress->done.store(sweeps, std::memory_order_relaxed);
-                if (in_.progress->cancel.load(std::memory_order_relaxed)) throw Cancelled();
+                if (in_.progress) in_.progress->report(sweeps);
             });
         sweeps_ = r.sweeps;
         stop_ = r.converged ? 0 : 3;
