@@ -294,16 +294,18 @@ def snap_points(metric: np.ndarray | Metric, points: object, radius: float, *, m
     r = float(radius)
     if not (math.isfinite(r) and r >= 0):
         raise ValueError(f"radius: expected a finite number >= 0, got {radius!r}")
-    w = m.cost if isinstance(m, IsotropicMetric) else np.sqrt(np.trace(m.tensors, axis1=-2, axis2=-1)) / m.ndim
-    if mask is not None:
-        w = np.where(np.asarray(mask, dtype=bool), w, np.inf)
+    inside = as_mask(mask, m.shape)
     out = pts.copy()
     ri = math.floor(r)
     for j, p in enumerate(pts):
         c = np.rint(p).astype(int)
         lo = np.maximum(c - ri, 0)
         hi = np.minimum(c + ri + 1, m.shape)
-        sub = w[tuple(slice(a, b) for a, b in zip(lo, hi, strict=True))]
+        box = tuple(slice(a, b) for a, b in zip(lo, hi, strict=True))
+        # the cost of the ball's box only (not of the whole grid)
+        sub = m.cost[box] if isinstance(m, IsotropicMetric) else np.sqrt(np.trace(m.tensors[box], axis1=-2, axis2=-1)) / m.ndim
+        if inside is not None:
+            sub = np.where(inside[box].astype(bool), sub, np.inf)
         grid = np.stack(np.meshgrid(*[np.arange(a, b) for a, b in zip(lo, hi, strict=True)], indexing="ij"), -1)
         d2 = np.sum((grid - p) ** 2, axis=-1)
         cand = np.where(d2 <= r * r + 1e-9, sub, np.inf)
