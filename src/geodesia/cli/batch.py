@@ -17,6 +17,7 @@ import traceback
 from pathlib import Path
 
 from ..io._atomic import write_text
+from ..io.images import _suffix as image_suffix
 from .commands import metric_options
 from .tasks import distance_task, metric_task, segment_task, trace_task
 
@@ -29,11 +30,6 @@ def stem(path: Path) -> str:
         if name.lower().endswith(ext):
             return name[: -len(ext)]
     return path.stem
-
-
-def _suffix(path: Path) -> str:
-    name = path.name.lower()
-    return ".nii.gz" if name.endswith(".nii.gz") else path.suffix.lower() or ".nii.gz"
 
 
 def _points_file(points_from: str | None, inp: Path) -> str | None:
@@ -99,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--points-from is required for --task {args.task}")
     rows, jobs = [], []
     for inp in inputs:
-        suffix = args.suffix or (".swc" if args.task == "trace" else _suffix(inp))
+        suffix = args.suffix or (".swc" if args.task == "trace" else image_suffix(inp) or ".nii.gz")
         out = outdir / f"{stem(inp)}{suffix}"
         if out.exists():
             rows.append({"input": str(inp), "output": str(out), "status": "skipped", "seconds": 0.0, "error": ""})
