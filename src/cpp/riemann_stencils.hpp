@@ -1,0 +1,161 @@
+// Selling stencils of a Riemannian metric field, stored once per metric: one compact record
+// per grid point (weights, integer offsets, which neighbours lie inside the grid) and the
+// reverse lists (CSR) that fast marching needs to update the points depending on an
+// accepted one. The solver that uses them is in riemann.hpp.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "grid.hpp"
+#include "selling.hpp"
+#include "upwind.hpp"  // format_index
+
+namespace geodesia {
+
+// One grid point's stencil: everything a local update reads (weights, offsets, which of
+// x -+ v, x -+ 2 v lie in the grid), in one record so that an update touches one or two
+// cache lines of stencil data. Offsets are int8 when the whole field allows it (2D: 32
+// bytes, two records per cache line), else int16.
+template <int D, class Off>
+struct StencilRec {
+    static constexpr int M = D * (D + 1) / 2;
+    double rho[M];
+    Off v[M][D];               // the integer offsets
+    uint8_t bits4[(M + 1) / 2];  // 4 bits per offset: 1 x - v inside, 2 x + v, 4 x - 2 v, 8 x + 2 v (rho > 0)
+    unsigned bits(int k) const { return (bits4[k >> 1] >> ((k & 1) * 4)) & 15u; }
+};
+template <int D, class Off>
+struct alignas(sizeof(StencilRec<D, Off>) == 32 ? 32 : alignof(StencilRec<D, Off>)) AlignedRec : StencilRec<D, Off> {};
+
+// Selling stencils of a tensor field and their reverse lists, built once per metric and
+// reused by every march on it (walls are applied per march).
+template <int D>
+struct RiemannStencils {
+    static constexpr int kDim = D;
+    static constexpr int M = D * (D + 1) / 2;
+    using Rec8 = AlignedRec<D, int8_t>;
+    using Rec16 = AlignedRec<D, int16_t>;
+    Grid<D> g;
+    bool compact = true;       // int8 offsets (rec8), else int16 (rec16)
+    std::vector<Rec8> rec8;    // (size)
+    std::vector<Rec16> rec16;  // (size)
+    std::vector<int64_t> rstart;  // reverse stencils (CSR): starts
+    std::vector<uint32_t> rev;    // and dependent points (grids < 2^32 points)
+
+    RiemannStencils(const int64_t* shape, const double* spacing, const double* tensors) : g(shape, spacing) {
+        compact = fill(tensors, rec8);  // int8 unless an offset does not fit (then redone)
+        if (!compact) {
+            std::vector<Rec8>().swap(rec8);
+            fill(tensors, rec16);
+        }
+    }
+
+    template <class Rec>
+    int64_t offset(const Rec& r, int k) const {  // linear index offset of v_k
+        int64_t o = 0;
+        for (int q = 0; q < D; ++q) o += r.v[k][q] * g.stride[q];
+        return o;
+    }
+    size_t bytes() const {
+        return rec8.size() * sizeof(Rec8) + rec16.size() * sizeof(Rec16) + rstart.size() * sizeof(int64_t) +
+               rev.size() * sizeof(uint32_t);
+    }
+
+private:
+    // Selling's decomposition of the index-space dual at every point, into records;
+    // false (and stop) when an offset does not fit the record's type.
+    template <class Rec>
+    bool fill(const double* tensors, std::vector<Rec>& rec) {
+        using Off = std::remove_reference_t<decltype(rec[0].v[0][0])>;
+        const int64_t n = g.size;
+        rec.resize(static_cast<size_t>(n));
+        std::array<int64_t, D> c{};
+        Superbase<D> sb = canonical_superbase<D>();  // warm start from the previous point
+        for (int64_t i = 0; i < n; ++i) {
+            g.coords(i, c.data());
+            // dual in index coordinates: S^-1 H^-1 S^-1
+            const double* H = tensors + i * D * D;
+            double Dm[D * D];
+            invert(H, Dm);
+            for (int r = 0; r < D; ++r)
+                for (int q = 0; q < D; ++q) Dm[r * D + q] /= g.h[r] * g.h[q];
+            SellingStencil<D> st;
+            if (selling<D>(Dm, st, sb) < 0)
+                throw std::invalid_argument("tensors: Selling's algorithm did not settle at point " +
+                                            format_index<D>(c.data()));
+            Rec& R = rec[i];
+            std::fill(R.bits4, R.bits4 + (M + 1) / 2, uint8_t(0));
+            for (int k = 0; k < M; ++k) {
+                R.rho[k] = st.rho[k];
+                for (int r = 0; r < D; ++r) {
+                    if (std::abs(st.v[k][r]) > 32767)
+                        throw std::invalid_argument("tensors: stencil offsets exceed 32767 at point " +
+                                                    format_index<D>(c.data()) + " (anisotropy too large)");
+                    if (std::abs(st.v[k][r]) > std::numeric_limits<Off>::max()) return false;
+                    R.v[k][r] = static_cast<Off>(st.v[k][r]);
+                }
+                unsigned bits = 0;
+                if (st.rho[k] > 0)
+                    for (int m = 1; m <= 2; ++m)
+                        for (int sg = -1; sg <= 1; sg += 2) {
+                            std::array<int64_t, D> y{};
+                            for (int r = 0; r < D; ++r) y[r] = c[r] + sg * m * st.v[k][r];
+                            if (g.inside(y.data())) bits |= (sg < 0 ? 1u : 2u) << (2 * (m - 1));
+                        }
+                R.bits4[k >> 1] |= static_cast<uint8_t>(bits << ((k & 1) * 4));
+            }
+        }
+        build_reverse(rec);
+        return true;
+    }
+
+    static void invert(const double* a, double* inv) {
+        if constexpr (D == 2) {
+            const double det = a[0] * a[3] - a[1] * a[2];
+            inv[0] = a[3] / det, inv[1] = -a[1] / det, inv[2] = -a[2] / det, inv[3] = a[0] / det;
+        } else {
+            const double c00 = a[4] * a[8] - a[5] * a[7], c01 = a[5] * a[6] - a[3] * a[8],
+                         c02 = a[3] * a[7] - a[4] * a[6];
+            const double det = a[0] * c00 + a[1] * c01 + a[2] * c02;
+            inv[0] = c00 / det;
+            inv[1] = (a[2] * a[7] - a[1] * a[8]) / det;
+            inv[2] = (a[1] * a[5] - a[2] * a[4]) / det;
+            inv[3] = c01 / det;
+            inv[4] = (a[0] * a[8] - a[2] * a[6]) / det;
+            inv[5] = (a[2] * a[3] - a[0] * a[5]) / det;
+            inv[6] = c02 / det;
+            inv[7] = (a[1] * a[6] - a[0] * a[7]) / det;
+            inv[8] = (a[0] * a[4] - a[1] * a[3]) / det;
+        }
+    }
+
+    template <class Rec>
+    void build_reverse(const std::vector<Rec>& rec) {
+        const int64_t n = g.size;
+        rstart.assign(n + 1, 0);
+        auto each = [&](auto&& f) {
+            for (int64_t x = 0; x < n; ++x) {
+                const Rec& R = rec[x];
+                for (int k = 0; k < M; ++k) {
+                    if (R.bits(k) & 1) f(x, x - offset(R, k));
+                    if (R.bits(k) & 2) f(x, x + offset(R, k));
+                }
+            }
+        };
+        each([&](int64_t, int64_t y) { ++rstart[y + 1]; });
+        for (int64_t y = 0; y < n; ++y) rstart[y + 1] += rstart[y];
+        rev.resize(static_cast<size_t>(rstart[n]));
+        std::vector<int64_t> fill(rstart.begin(), rstart.end() - 1);
+        each([&](int64_t x, int64_t y) { rev[fill[y]++] = static_cast<uint32_t>(x); });
+    }
+};
+
+}  // namespace geodesia
