@@ -43,7 +43,7 @@ def test_cancel_stops_the_core():
     handle = _core.Progress()
     handle.cancel()
     n = 300  # > 16384 accepted points: the core looks at the flag
-    metric = RiemannianMetric(rotating_field(n, 4.0), spacing=1 / (n - 1)).precompute()
+    metric = RiemannianMetric(rotating_field(n, 4.0), spacing=1 / (n - 1), edges="wall").precompute()
     with pytest.raises(_core.Cancelled):
         _core.march_riemann(
             metric._stencils, metric.tensors, np.array([[150.0, 150.0]]), np.zeros(1), np.empty(0, np.int64), None,

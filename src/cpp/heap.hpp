@@ -98,19 +98,19 @@ public:
 
     void push(double key, Idx p, Idx i) {
         const uint64_t b = order_bits(key);
-        buckets_[bucket(b)].push_back(Item{b, p, i});
+        put(Item{b, p, i});
         if (++size_ > peak_) peak_ = size_;
     }
 
     E pop() {
         if (buckets_[0].empty()) {
-            int j = 1;
-            while (buckets_[j].empty()) ++j;
+            const int j = 1 + __builtin_ctzll(used_);  // the lowest non-empty bucket
             auto& src = buckets_[j];
+            used_ &= ~(uint64_t(1) << (j - 1));
             uint64_t m = src[0].bits;
             for (const Item& it : src) m = it.bits < m ? it.bits : m;
             if (m > last_) last_ = m;
-            for (const Item& it : src) buckets_[bucket(it.bits)].push_back(it);
+            for (const Item& it : src) put(it);
             src.clear();
         }
         const Item it = buckets_[0].back();
@@ -139,7 +139,14 @@ private:
     // keys below the last popped one (non-causal updates) are queued as equal to it
     int bucket(uint64_t b) const { return b <= last_ ? 0 : 64 - __builtin_clzll(b ^ last_); }
 
+    void put(const Item& it) {
+        const int b = bucket(it.bits);
+        buckets_[b].push_back(it);
+        if (b) used_ |= uint64_t(1) << (b - 1);
+    }
+
     std::vector<Item> buckets_[65];
+    uint64_t used_ = 0;  // bit b - 1: bucket b (b >= 1) is not empty
     uint64_t last_ = 0;
     size_t size_ = 0, peak_ = 0;
 };

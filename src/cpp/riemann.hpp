@@ -123,10 +123,10 @@ private:
             const int64_t beg = st_.rstart[p], end = st_.rstart[p + 1];
             // the dependents are scattered over the grid: start all their loads at once
             for (int64_t r = beg; r < end; ++r) {
+                if (skip[rv[r]] & 7) continue;
                 const char* rec = reinterpret_cast<const char*>(recs + rv[r]);
                 __builtin_prefetch(rec);
                 if (sizeof(Rec) > 32) __builtin_prefetch(rec + sizeof(Rec) - 1);
-                __builtin_prefetch(&skip[rv[r]]);
             }
             for (int64_t r = beg; r < end; ++r) {
                 const int64_t x = rv[r];
@@ -199,6 +199,8 @@ private:
     std::vector<int32_t> own_labels_;
     double inv_stride_[D];
     std::vector<double> spos_, shidx_;   // per seed: index position, index-space H (D x D)
+    static constexpr int S = D * (D + 1) / 2;
+    std::vector<double> ssym_;  // per seed: its upper triangle, off-diagonal doubled (v^T H v)
 
     bool is_frozen(int64_t i) const { return frozen_flag_[i]; }
 
@@ -293,6 +295,7 @@ private:
         frozen_flag_.assign(n, 0);
         spos_.assign(in_.seeds, in_.seeds + in_.n_seeds * D);
         shidx_.resize(in_.n_seeds * D * D);
+        ssym_.resize(in_.n_seeds * S);
         const auto place = [&](int64_t s, const double* x, const int64_t* c) {
             const int64_t i = g_.index(c);
             double cx[D];
@@ -328,6 +331,9 @@ private:
             if (!g_.cell_base(x, base))
                 throw std::invalid_argument("seeds[" + std::to_string(s) + "] lies outside the grid");
             seed_metric(x, base, shidx_.data() + s * D * D);
+            const double* A = shidx_.data() + s * D * D;
+            for (int r = 0, t = 0; r < D; ++r)
+                for (int c = r; c < D; ++c, ++t) ssym_[s * S + t] = (c == r ? 1.0 : 2.0) * A[r * D + c];
             int placed = 0;
             g_.for_each_cell_corner(x, base, [&](const int64_t* c) {
                 if (wall_[g_.index(c)]) return;
@@ -379,7 +385,7 @@ private:
     }
 
     // Local update of x from its known stencil neighbours (value <= lim). Walls are never
-    // known: their value stays inf.
+    // known: their value stays inf. Only the terms with a known side take part (n <= M).
     template <class Rec>
     double local(const Rec* recs, int64_t x, double lim, int32_t* label) const {
         const Rec& R = recs[x];
@@ -387,19 +393,31 @@ private:
         // the smallest
         int64_t off[M];
         double un[M][2];
+        int live[M], n = 0;
         double best = kInf;
         int64_t arg = -1;
         for (int k = 0; k < M; ++k) {
-            off[k] = st_.offset(R, k);
-            for (int t = 0; t < 2; ++t) {
-                un[k][t] = kInf;
-                if (!(R.bits(k) & (1u << t))) continue;
-                const int64_t y = t ? x + off[k] : x - off[k];
-                const double uy = u_[y];
-                if (!(uy <= lim)) continue;
-                un[k][t] = uy;
-                if (uy < best) best = uy, arg = y;
+            const unsigned b = R.bits(k);
+            const int64_t o = st_.offset(R, k);
+            off[k] = o;
+            double lo = kInf, hi = kInf;
+            if (b & 1) {
+                const double uy = u_[x - o];
+                if (uy <= lim) {
+                    lo = uy;
+                    if (uy < best) best = uy, arg = x - o;
+                }
             }
+            if (b & 2) {
+                const double uy = u_[x + o];
+                if (uy <= lim) {
+                    hi = uy;
+                    if (uy < best) best = uy, arg = x + o;
+                }
+            }
+            un[k][0] = lo, un[k][1] = hi;
+            live[n] = k;
+            n += (lo < kInf) | (hi < kInf);
         }
         if (arg < 0) {
             *label = 0;
@@ -410,12 +428,12 @@ private:
         const bool fact = in_.factoring && lbl >= 0;
         // factoring: u0 = |x - s|_A with A the seed's index-space metric; along an offset,
         // |x + t v - s|_A^2 = q + 2 t <A d, v> + t^2 <v, A v> with d = x - s, q = <d, A d>
-        double q = 0, u0x = 0, Ad[D] = {};
-        const double* A = nullptr;
+        double q = 0, u0x = 0, inv_u0x = 0, Ad[D] = {};
+        const double* As = nullptr;
         if (fact) {
             double cx[D], d[D];
             coords(x, cx);
-            A = shidx_.data() + lbl * D * D;
+            const double* A = shidx_.data() + lbl * D * D;
             for (int r = 0; r < D; ++r) d[r] = cx[r] - spos_[lbl * D + r];
             for (int r = 0; r < D; ++r) {
                 double g = 0;
@@ -425,22 +443,23 @@ private:
             }
             q = std::max(0.0, q);
             u0x = std::sqrt(q);
+            inv_u0x = u0x > 0 ? 1.0 / u0x : 0.0;
+            As = ssym_.data() + lbl * S;
         }
-        std::array<double, M> w{}, a{}, wp{}, up{}, af{}, ap{};
-        for (int k = 0; k < M; ++k) {
-            w[k] = wp[k] = kInf;
-            af[k] = ap[k] = 1.0;
-            up[k] = 0;
-            if (un[k][0] == kInf && un[k][1] == kInf) continue;
+        // per live term: the upwind side, factored (w, a, up) and plain (wp, ap)
+        double w[M], a[M], up[M], wp[M], ap[M];
+        for (int j = 0; j < n; ++j) {
+            const int k = live[j];
             double dv = 0, vav = 0;
             if (fact) {
-                for (int r = 0; r < D; ++r) {
-                    double av = 0;
-                    for (int c = 0; c < D; ++c) av += A[r * D + c] * R.v[k][c];
-                    vav += R.v[k][r] * av;
-                    dv += Ad[r] * R.v[k][r];
-                }
+                double v[D];
+                for (int r = 0; r < D; ++r) v[r] = R.v[k][r], dv += Ad[r] * v[r];
+                if constexpr (D == 2) vav = v[0] * (As[0] * v[0] + As[1] * v[1]) + As[2] * v[1] * v[1];
+                else
+                    vav = v[0] * (As[0] * v[0] + As[1] * v[1] + As[2] * v[2]) + v[1] * (As[3] * v[1] + As[4] * v[2]) +
+                          As[5] * v[2] * v[2];
             }
+            double bw = kInf, bp = kInf, aw = 1.0, apk = 1.0, bu = 0.0;
             for (int t = 0; t < 2; ++t) {
                 const double uy = un[k][t];
                 if (uy == kInf) continue;
@@ -455,30 +474,33 @@ private:
                         v = (4.0 * uy - uz) * (1.0 / 3.0);
                     }
                 }
-                if (v < wp[k]) wp[k] = v, ap[k] = alpha;
+                if (v < bp) bp = v, apk = alpha;
                 if (fact) {
                     // difference tau = u - u0, plus the exact derivative of u0 along the offset
                     const double u0y = std::sqrt(std::max(0.0, q + 2 * sg * dv + vav));
-                    const double v0 =
-                        alpha == 1.0 ? u0y : (4.0 * u0y - std::sqrt(std::max(0.0, q + 4 * sg * dv + 4 * vav))) * (1.0 / 3.0);
-                    const double gv = u0x > 0 ? dv / u0x : 0.0;
-                    v += (u0x - v0) + sg * gv / alpha;
+                    double v0 = u0y, slope = sg * dv * inv_u0x;
+                    if (alpha != 1.0) {
+                        v0 = (4.0 * u0y - std::sqrt(std::max(0.0, q + 4 * sg * dv + 4 * vav))) * (1.0 / 3.0);
+                        slope *= 2.0 / 3.0;
+                    }
+                    v += (u0x - v0) + slope;
                 }
-                if (v < w[k]) w[k] = v, up[k] = uy, af[k] = alpha;
+                if (v < bw) bw = v, bu = uy, aw = alpha;
             }
+            w[j] = bw, up[j] = bu, a[j] = R.rho[k] * aw * aw;
+            wp[j] = bp, ap[j] = R.rho[k] * apk * apk;
         }
         double umax;
-        for (int k = 0; k < M; ++k) a[k] = R.rho[k] * af[k] * af[k];
-        const double r = solve(a, w, up, &umax);
-        if (!fact || r >= umax) return r;
-        std::array<double, M> u2{};
-        for (int k = 0; k < M; ++k) a[k] = R.rho[k] * ap[k] * ap[k];
-        return solve(a, wp, u2, &umax);
+        if (!fact) return solve(ap, wp, up, n, &umax);
+        const double r = solve(a, w, up, n, &umax);
+        if (r >= umax) return r;
+        return solve(ap, wp, up, n, &umax);
     }
 
-    // sum_k a_k (u - w_k)^2 = 1 over the terms with w_k < u (insertion sort, M <= 6)
-    static double solve(std::array<double, M>& a, std::array<double, M>& w, std::array<double, M>& up, double* umax) {
-        for (int i = 1; i < M; ++i)
+    // sum_k a_k (u - w_k)^2 = 1 over the terms with w_k < u (insertion sort, n <= M);
+    // umax: the largest up_k of the terms used
+    static double solve(double* a, double* w, double* up, int n, double* umax) {
+        for (int i = 1; i < n; ++i)
             for (int j = i; j > 0 && w[j] < w[j - 1]; --j) {
                 std::swap(w[j], w[j - 1]);
                 std::swap(a[j], a[j - 1]);
@@ -486,11 +508,11 @@ private:
             }
         double A = 0, B = 0, cross = 0, result = kInf;
         *umax = -kInf;
-        for (int t = 0; t < M && w[t] < kInf; ++t) {
+        for (int t = 0; t < n; ++t) {
             if (a[t] <= 0) continue;
             if (result <= w[t]) break;
             for (int b = 0; b < t; ++b)
-                if (a[b] > 0 && w[b] < kInf) cross += a[b] * a[t] * (w[t] - w[b]) * (w[t] - w[b]);
+                if (a[b] > 0) cross += a[b] * a[t] * (w[t] - w[b]) * (w[t] - w[b]);
             A += a[t];
             B += a[t] * w[t];
             result = (B + std::sqrt(std::max(0.0, A - cross))) / A;

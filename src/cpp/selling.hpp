@@ -22,14 +22,6 @@ struct SellingStencil {
     std::array<std::array<int32_t, D>, M> v{};
 };
 
-template <int D>
-inline double dot_d(const double* m, const std::array<int64_t, D>& a, const std::array<int64_t, D>& b) {
-    double s = 0;
-    for (int r = 0; r < D; ++r)
-        for (int c = 0; c < D; ++c) s += static_cast<double>(a[r]) * m[r * D + c] * static_cast<double>(b[c]);
-    return s;
-}
-
 // Returns the number of flips, or -1 if the iteration did not settle within max_flips
 // (which only happens for non-positive-definite or wildly anisotropic input). The test
 // b_i . D b_j > tol with tol a tiny multiple of trace(D) keeps rounding from cycling;
@@ -56,12 +48,32 @@ int selling(const double* m, SellingStencil<D>& out, Superbase<D>& b, int max_fl
     double trace = 0;
     for (int k = 0; k < D; ++k) trace += m[k * D + k];
     const double tol = 1e-13 * trace;
+    // dots[i][j] = b_i . D b_j, from the superbase in doubles (recomputed after each flip)
+    double dots[B][B];
+    const auto products = [&] {
+        double bd[B][D], Db[B][D];
+        for (int i = 0; i < B; ++i)
+            for (int r = 0; r < D; ++r) bd[i][r] = static_cast<double>(b[i][r]);
+        for (int i = 0; i < B; ++i)
+            for (int r = 0; r < D; ++r) {
+                double x = 0;
+                for (int c = 0; c < D; ++c) x += m[r * D + c] * bd[i][c];
+                Db[i][r] = x;
+            }
+        for (int i = 0; i < B; ++i)
+            for (int j = i + 1; j < B; ++j) {
+                double x = 0;
+                for (int r = 0; r < D; ++r) x += bd[i][r] * Db[j][r];
+                dots[i][j] = x;
+            }
+    };
     int flips = 0;
     for (;;) {
+        products();
         bool acute = false;
         for (int i = 0; i < B && !acute; ++i)
             for (int j = i + 1; j < B && !acute; ++j) {
-                if (dot_d<D>(m, b[i], b[j]) <= tol) continue;
+                if (dots[i][j] <= tol) continue;
                 acute = true;
                 if (++flips > max_flips) return -1;
                 if constexpr (D == 2) {
@@ -83,7 +95,7 @@ int selling(const double* m, SellingStencil<D>& out, Superbase<D>& b, int max_fl
     int t = 0;
     for (int i = 0; i < B; ++i)
         for (int j = i + 1; j < B; ++j, ++t) {
-            const double w = -dot_d<D>(m, b[i], b[j]);
+            const double w = -dots[i][j];
             out.rho[t] = w > 0 ? w : 0.0;
             if constexpr (D == 2) {
                 const int k = 3 - i - j;  // v = b_k rotated by a quarter turn

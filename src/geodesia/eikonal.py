@@ -13,7 +13,7 @@ import numpy as np
 
 from . import _core
 from ._validate import as_cost, as_mask, as_points, as_spacing, as_values, cell_corners
-from .front import Front
+from .front import Front, State
 from .mesh_march import MeshMetric, march_mesh
 from .metrics import IsotropicMetric, RiemannianMetric
 from .trimesh import TriMesh
@@ -343,21 +343,39 @@ def _march_riemann(
     pts, values = _seeds(seeds, seed_values, m.shape)
     if factoring is None:
         factoring = _isolated_point_sources(pts, values)
-    distance = np.empty(m.shape)
-    state = np.empty(m.shape, dtype=np.uint8)
-    lab = np.empty(m.shape, dtype=np.int32) if labels else None
+    walls = as_mask(mask, m.shape)
+    target_idx = _target_indices(targets, m.shape)
+    # the solver's grid: with edges="extend", the grid inside a margin of ghost cells
+    tensors, pad = m.solver_grid()
+    shape = tensors.shape[:-2]
+    lo = np.array([a for a, _ in pad])
+    inner = tuple(slice(a, a + n) for a, n in zip(lo, m.shape, strict=True))
+    if lo.any() or shape != m.shape:
+        pts = pts + lo
+        if walls is not None:  # walls at an edge go on through the ghost cells
+            walls = np.ascontiguousarray(np.pad(walls, pad, mode="edge"))
+        if target_idx.size:
+            coords = np.unravel_index(target_idx, m.shape)
+            target_idx = np.ravel_multi_index(tuple(c + a for c, a in zip(coords, lo, strict=True)), shape)
+    distance = np.empty(shape)
+    state = np.empty(shape, dtype=np.uint8)
+    lab = np.empty(shape, dtype=np.int32) if labels else None
 
     def solve(*args: object) -> tuple:
         accepted, stop, sweeps = _core.march_riemann(m.precompute()._stencils, *args)
         return accepted, stop, {"sweeps": sweeps}  # the shape _run reports from
 
     accepted, stop, info = _run(
-        progress, method, solve, m.tensors, pts, values, _target_indices(targets, m.shape), as_mask(mask, m.shape),
+        progress, method, solve, tensors, pts, values, np.ascontiguousarray(target_idx, dtype=np.int64), walls,
         distance, lab, state, max_distance, bool(factoring), 2 if order is None else int(order),
         method == "iterative", float(tol), int(max_sweeps), big=distance.size >= _THREAD_MIN_SIZE,
     )
-    sweeps = info["sweeps"]
+    if shape != m.shape:
+        distance, state = np.ascontiguousarray(distance[inner]), np.ascontiguousarray(state[inner])
+        lab = None if lab is None else np.ascontiguousarray(lab[inner])
+        accepted = int(np.count_nonzero(state == State.ACCEPTED))
     return Front(
-        distance=distance, labels=lab, state=state, metric=m, seeds=pts, seed_values=values,
-        order=2 if order is None else int(order), method=method, stop=stop, accepted=int(accepted), sweeps=int(sweeps),
+        distance=distance, labels=lab, state=state, metric=m, seeds=pts - lo, seed_values=values,
+        order=2 if order is None else int(order), method=method, stop=stop, accepted=int(accepted),
+        sweeps=int(info["sweeps"]),
     )

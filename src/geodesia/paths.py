@@ -437,7 +437,7 @@ def _crop(m: Metric, sl: tuple[slice, ...], lo: np.ndarray) -> Metric:
     if isinstance(m, IsotropicMetric):
         out: Metric = IsotropicMetric(m.cost[sl], m.spacing, origin)
     else:
-        out = RiemannianMetric(m.tensors[sl], m.spacing, origin)
+        out = RiemannianMetric(m.tensors[sl], m.spacing, origin, edges=m.edges)
     if m.radius is not None:
         out = out.with_radius(m.radius[sl])
     return out

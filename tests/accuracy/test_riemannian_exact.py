@@ -44,17 +44,41 @@ def test_axis_aligned_metric_is_exact_with_factoring(d):
 
 @pytest.mark.parametrize("theta, kappa", [(0.3, 5.0), (1.1, 20.0), (0.5, 50.0)])
 def test_rotated_metric_converges_at_order_one(theta, kappa):
+    """L-inf rates at 101 -> 201 -> 401: 0.93 / 0.96, 0.96 / 0.98, 0.87 / 0.93 (kappa 5,
+    20, 50); at kappa = 50 the offsets reach 9 cells, and 51 points are pre-asymptotic."""
     M = constant_metric(theta, kappa)
-    res = [errors(n, M) for n in (51, 101, 201)]
+    res = [errors(n, M) for n in (101, 201, 401)]
     linf = np.array([r[0] for r in res])
     l1 = np.array([r[1] for r in res])
     assert np.all(np.log2(linf[:-1] / linf[1:]) > 0.85)
     assert np.all(np.log2(l1[:-1] / l1[1:]) > 0.9)
     plain = errors(101, M, factoring=False)
-    assert res[1][1] < plain[1]  # factoring lowers the mean error
-    assert errors(101, M, order=2)[0] < res[1][0]  # and order 2 the largest one
-    # wide stencils leave a few corner points without any in-grid neighbour (documented)
-    assert res[1][2] <= 40
+    assert res[0][1] < plain[1]  # factoring lowers the mean error
+    assert errors(101, M, order=2)[0] < res[0][0]  # and order 2 the largest one
+    # ghost cells give every edge point its upwind neighbours: the corners are reached
+    assert all(r[2] == 0 for r in res)
+
+
+@pytest.mark.parametrize("theta, kappa", [(1.1, 20.0), (0.5, 50.0)])
+def test_ghost_cells_remove_the_edge_layer(theta, kappa):
+    """With edges="wall", oblique terms whose upwind side is outside the grid drop out:
+    a first-order error layer along the edges, and unreached corners. At 101 points:
+    kappa 20: L-inf 8.7e-2 (walls) -> 2.7e-3 (ghost cells); kappa 50: 1.7e-1 with 32
+    corner points unreached -> 6.8e-2, all reached."""
+    M = constant_metric(theta, kappa)
+    n = 101
+    h = 1.0 / (n - 1)
+    seed = np.full(2, (n - 1) / 2)
+    idx = np.indices((n, n), dtype=float)
+    dx = np.stack([(idx[k] - seed[k]) * h for k in range(2)], -1)
+    exact = np.sqrt(np.einsum("...i,ij,...j->...", dx, M, dx))
+    out = {}
+    for edges in ("wall", "extend"):
+        metric = RiemannianMetric(np.broadcast_to(M, (n, n, 2, 2)), spacing=h, edges=edges)
+        d = geodesia.march(metric, [seed], order=1).distance
+        out[edges] = (np.abs(d - exact)[np.isfinite(d)].max(), int((~np.isfinite(d)).sum()))
+    assert out["extend"][0] < 0.45 * out["wall"][0] and out["extend"][1] == 0
+    assert out["wall"][1] <= 40
 
 
 def test_3d_rotated_metric_is_accurate():
@@ -120,32 +144,39 @@ def diffeomorphism_case(nx=200, ny=100):
     return M, seed, h, exact, np.abs(X - Y) < 1
 
 
-def diffeomorphism_errors(nx, order):
+def diffeomorphism_errors(nx, order, edges="extend"):
     M, seed, h, exact, valid = diffeomorphism_case(nx, nx // 2)
-    e = np.abs(geodesia.march(RiemannianMetric(M, spacing=h), [seed], order=order).distance - exact)[valid]
+    metric = RiemannianMetric(M, spacing=h, edges=edges)
+    e = np.abs(geodesia.march(metric, [seed], order=order).distance - exact)[valid]
     return e.max(), e.mean()
 
 
 def test_diffeomorphism_metric_200x100():
     """Published (HFM): order 1 L-inf 2.9e-2 / L1 9.8e-3; order 2 + factoring 1.6e-3 / 1.2e-4.
 
-    Measured: order 1 2.16e-2 / 7.32e-3; order 2 1.66e-3 / 1.25e-4 (the seed disc of
-    kSeedRadius = 4 grid points; without it 1.76e-3 / 4.9e-4). The largest error sits on
-    the first and last rows, where the Selling offsets of this metric all leave the grid
-    on one side (a boundary layer, first order); the L1 error converges at order 2.
+    Measured: order 1 2.16e-2 / 7.33e-3; order 2 2.70e-4 / 1.186e-4. With edges="wall",
+    order 2 gives 1.66e-3 / 1.25e-4: the largest error then sits on the first and last
+    rows, where the upwind side of oblique Selling offsets is outside the grid (a
+    first-order layer), which the ghost cells remove. Without the seed disc of
+    kSeedRadius = 4 grid points, L1 would be 4.9e-4.
     """
     l_inf1, l1_1 = diffeomorphism_errors(200, 1)
     l_inf2, l1_2 = diffeomorphism_errors(200, 2)
     assert l_inf1 < 2.2e-2 and l1_1 < 7.4e-3
-    assert l_inf2 < 1.7e-3 and l1_2 < 1.3e-4
+    assert l_inf2 < 2.8e-4 and l1_2 < 1.19e-4
+    l_inf_wall, l1_wall = diffeomorphism_errors(200, 2, edges="wall")
+    assert l_inf_wall > 5 * l_inf2 and l1_wall > l1_2
 
 
-def test_diffeomorphism_metric_l1_converges_at_order_two():
-    """L1 at 100 x 50, 200 x 100, 400 x 200: 4.80e-4, 1.25e-4, 3.26e-5 (orders 1.94, 1.94);
-    800 x 400: 8.8e-6 (1.89). L-inf (the boundary rows) converges at order 1."""
-    l1 = np.array([diffeomorphism_errors(nx, 2)[1] for nx in (100, 200, 400)])
-    rates = np.log2(l1[:-1] / l1[1:])
-    assert np.all(rates > 1.85), rates
+def test_diffeomorphism_metric_converges_at_order_two():
+    """100 x 50, 200 x 100, 400 x 200: L1 4.56e-4, 1.186e-4, 3.07e-5 (orders 1.94, 1.95;
+    800 x 400: 8.3e-6); L-inf 1.02e-3, 2.70e-4, 1.37e-4 (1.92, 0.98; 800 x 400: 7.0e-5).
+    From 400 x 200 on, the largest error sits in two symmetric interior spots, about 0.4
+    from the seed, and converges at order 1 there."""
+    err = np.array([diffeomorphism_errors(nx, 2) for nx in (100, 200, 400)])
+    rates = np.log2(err[:-1] / err[1:])
+    assert np.all(rates[:, 1] > 1.9), rates
+    assert rates[0, 0] > 1.8 and rates[1, 0] > 0.9, rates
 
 
 @pytest.mark.parametrize("order", [1, 2])

@@ -17,6 +17,8 @@ from ._base import GridMetric
 
 __all__ = ["RiemannianMetric", "selling_decomposition"]
 
+_EDGES = ("extend", "wall")
+
 
 def selling_decomposition(tensors: object) -> tuple[np.ndarray, np.ndarray]:
     """Selling's decomposition ``D = sum_i rho_i v_i v_i^T`` of SPD matrices (d = 2, 3).
@@ -101,6 +103,20 @@ class RiemannianMetric(GridMetric):
     max_anisotropy : float
         Largest ``sqrt(lambda_max / lambda_min)`` accepted (default 1e3). Selling stencils
         reach offsets of about this length in grid units.
+    edges : {"extend", "wall"}
+        What the solver sees beyond the grid's edges.
+
+        - ``"extend"`` (default): ghost cells. The solver runs on the grid padded on each
+          side by as many cells as the edge stencils reach out (the tensors of the edge,
+          repeated), then crops. Selling offsets are wide and oblique, so at an edge the
+          upwind neighbour of a term often lies outside the grid. Without ghost cells
+          those terms drop out, which leaves a first-order error layer along the edges,
+          even at order 2 (and, for strong anisotropy, corner points that nothing
+          reaches). The padding costs a few percent of points in 2D and about 20 % at
+          101^3 with offsets of 5.
+        - ``"wall"``: the grid's edges are walls; cheapest, with that boundary layer.
+
+        Walls of a ``mask`` that touch an edge go on through the ghost cells.
 
     Examples
     --------
@@ -115,9 +131,14 @@ class RiemannianMetric(GridMetric):
     the same metric (several seeds, farthest-point sampling) skip that work.
     """
 
-    __slots__ = ("tensors", "_stencils")
+    __slots__ = ("_ghost", "_stencils", "edges", "tensors")
 
-    def __init__(self, tensors: object, spacing: object = None, origin: object = None, *, max_anisotropy: float = 1e3) -> None:
+    def __init__(
+        self, tensors: object, spacing: object = None, origin: object = None, *, max_anisotropy: float = 1e3,
+        edges: str = "extend",
+    ) -> None:
+        if edges not in _EDGES:
+            raise ValueError(f"edges: expected one of {_EDGES}, got {edges!r}")
         arr = _numeric("tensors", tensors).astype(np.float64)
         if arr.ndim < 4 or arr.shape[-1] != arr.shape[-2] or arr.shape[-1] != arr.ndim - 2 or arr.shape[-1] not in (2, 3):
             raise ValueError(f"tensors: expected shape (*shape, d, d) with d = len(shape) in {{2, 3}}, got {arr.shape}")
@@ -128,7 +149,45 @@ class RiemannianMetric(GridMetric):
         _check_spd("tensors", arr.reshape(-1, d, d), arr.shape[:-2], max_anisotropy)
         self.tensors: np.ndarray = arr
         self.grid: Grid = Grid(arr.shape[:-2], spacing, origin)
+        self.edges: str = edges
         self._stencils: object = None
+        self._ghost: tuple[np.ndarray, tuple[tuple[int, int], ...]] | None = None
+
+    def solver_grid(self) -> tuple[np.ndarray, tuple[tuple[int, int], ...]]:
+        """The tensors the solver marches on and the ghost cells around the grid.
+
+        Returns ``(tensors, pad)`` where ``pad[k] = (before, after)`` counts the ghost
+        cells on each side of axis ``k`` (all zero with ``edges="wall"``); the grid sits
+        at ``tensors[pad[0][0]:, pad[1][0]:, ...]``. Computed once.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> H = np.broadcast_to([[10.0, 3.0], [3.0, 1.0]], (6, 7, 2, 2))
+        >>> tensors, pad = RiemannianMetric(H).solver_grid()
+        >>> pad, tensors.shape[:2]
+        (((1, 1), (3, 3)), (8, 13))
+        """
+        if self._ghost is None:
+            pad = self._ghost_cells() if self.edges == "extend" else ((0, 0),) * self.ndim
+            tensors = self.tensors
+            if any(a or b for a, b in pad):
+                tensors = np.pad(tensors, pad + ((0, 0), (0, 0)), mode="edge")
+            self._ghost = (tensors, pad)
+        return self._ghost
+
+    def _ghost_cells(self) -> tuple[tuple[int, int], ...]:
+        """Per axis and side, how far the Selling offsets of the edge points reach out."""
+        inv_h = 1.0 / np.asarray(self.spacing)
+        pad = []
+        for ax, n in enumerate(self.shape):
+            reach = []
+            for i in (0, n - 1):
+                face = np.take(self.tensors, [i], axis=ax)
+                rho, off = selling_decomposition(np.linalg.inv(face) * inv_h[:, None] * inv_h[None, :])
+                reach.append(int(np.where(rho > 0, np.abs(off[..., ax]), 0).max()))
+            pad.append((reach[0], reach[1]))
+        return tuple(pad)
 
     def precompute(self) -> RiemannianMetric:
         """Build the solver's Selling stencils and reverse lists now (else on the first
@@ -142,12 +201,13 @@ class RiemannianMetric(GridMetric):
         True
         """
         if self._stencils is None:
-            self._stencils = _core.build_stencils(self.tensors, np.asarray(self.spacing, dtype=np.float64))
+            self._stencils = _core.build_stencils(self.solver_grid()[0], np.asarray(self.spacing, dtype=np.float64))
         return self
 
     @property
     def stencil_bytes(self) -> int:
-        """Memory held by the precomputed stencils (0 before the first march)."""
+        """Memory held by the precomputed stencils, ghost cells included (0 before the
+        first march)."""
         return 0 if self._stencils is None else int(self._stencils.nbytes)
 
     def dual(self, index_space: bool = False) -> np.ndarray:
