@@ -1,7 +1,7 @@
 #!/usr/bin/env python
 """Riemannian fast marching timings (Selling stencils included) on Mirebeau's sizes.
 
-    python benchmarks/bench_riemann.py [--repeat 5] [--baseline PYTHON] [--out benchmarks/RESULTS_riemann.md]
+    python benchmarks/bench_riemann.py [--repeat 5] [--edges extend|wall] [--baseline PYTHON] [--out FILE]
 
 With --baseline (the interpreter of another geodesia build, e.g. main's), every case runs
 alternately under both, one march per subprocess, and each column is a median: on a shared
@@ -10,7 +10,9 @@ machine only ratios measured in one run mean anything.
 HFM has no CPU build on PyPI, so its published CPU figures (hardware not stated) are the
 reference: Riemann2 1001^2, anisotropy 10: 1.76 s with stencils; Riemann3 101^3: 6.09 s.
 Each case runs in a fresh subprocess. The time of a first march includes building the
-stencils; a second march on the same metric reuses them.
+stencils; a second march on the same metric reuses them. --edges picks the metric's edge
+treatment (default "extend": ghost cells, which add points: 2 % at 1001^2, 23 % at 101^3
+for this field; a baseline built before ghost cells existed ignores it).
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ import json, resource, sys, time
 import numpy as np
 import geodesia
 n, d, order, repeat = map(int, sys.argv[1:5])
+edges = {"edges": sys.argv[5]} if "edges" in geodesia.RiemannianMetric.__init__.__code__.co_varnames else {}
 g = np.indices((n,) * d, dtype=float) / (n - 1)
 th = 2 * np.pi * g[0] + np.pi * g[1]
 if d == 2:
@@ -44,7 +47,7 @@ times, reuse = [], []
 open("/proc/self/clear_refs", "w").write("5")
 before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 for _ in range(repeat):
-    metric = geodesia.RiemannianMetric(H, spacing=1.0 / (n - 1), max_anisotropy=11)
+    metric = geodesia.RiemannianMetric(H, spacing=1.0 / (n - 1), max_anisotropy=11, **edges)
     t = time.perf_counter()
     front = geodesia.march(metric, [[n // 2] * d], order=order)  # builds the stencils
     times.append(time.perf_counter() - t)
@@ -58,9 +61,9 @@ print(json.dumps({"time": sorted(times)[len(times) // 2], "reuse": sorted(reuse)
 """
 
 
-def _case(python: str, n: int, d: int, order: int, repeat: int) -> dict:
+def _case(python: str, n: int, d: int, order: int, repeat: int, edges: str) -> dict:
     env = dict(os.environ, OMP_NUM_THREADS="1")
-    out = subprocess.run([python, "-c", WORKER, str(n), str(d), str(order), str(repeat)],
+    out = subprocess.run([python, "-c", WORKER, str(n), str(d), str(order), str(repeat), edges],
                          capture_output=True, text=True, env=env, check=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
@@ -76,6 +79,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--baseline", help="python of a baseline geodesia build, timed alternately")
+    ap.add_argument("--edges", choices=("extend", "wall"), default="extend", help="RiemannianMetric edges")
     ap.add_argument("--out", default=str(HERE / "RESULTS_riemann.md"))
     args = ap.parse_args()
     rows = []
@@ -84,11 +88,11 @@ def main() -> None:
             if args.baseline:
                 runs, base = [], []
                 for _ in range(args.repeat):
-                    base.append(_case(args.baseline, n, d, order, 1))
-                    runs.append(_case(sys.executable, n, d, order, 1))
+                    base.append(_case(args.baseline, n, d, order, 1, args.edges))
+                    runs.append(_case(sys.executable, n, d, order, 1, args.edges))
                 r, b = _median(runs), _median(base)
             else:
-                r, b = _case(sys.executable, n, d, order, args.repeat), None
+                r, b = _case(sys.executable, n, d, order, args.repeat, args.edges), None
             rows.append((name, n, d, order, r, b, hfm))
             extra = f", baseline {b['time']:.2f} s" if b else ""
             print(f"{name} {n}^{d} order {order}: {r['time']:.2f} s{extra}, {r['extra_mb']:.0f} MB extra")
@@ -96,7 +100,8 @@ def main() -> None:
         "# Riemannian fast marching (Selling stencils included in the time)",
         (
             f"- {dt.date.today()}, {os.cpu_count()} cores, one thread, median of {args.repeat}; "
-            "field: anisotropy 10 along a rotating direction, point source at the centre."
+            "field: anisotropy 10 along a rotating direction, point source at the centre; "
+            f"edges={args.edges!r}."
         ),
         "- HFM: Mirebeau's published CPU figures (hardware not stated), not run here.",
         "- Peak RSS increase covers the whole loop: metric validation, outputs of two marches, stencils.",

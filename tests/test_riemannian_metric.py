@@ -7,6 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import geodesia
 from geodesia.metrics import RiemannianMetric, selling_decomposition
 
 
@@ -124,3 +125,21 @@ def test_stencils_are_built_once_and_reused():
     b = geodesia.march(m, [[4, 5]], mask=np.ones((20, 30), bool))  # walls are per march
     assert m._stencils is held
     np.testing.assert_array_equal(a.distance, b.distance)
+
+
+def test_edges_option_is_checked_and_ghost_cells_are_cropped():
+    H = np.broadcast_to([[10.0, 3.0], [3.0, 1.0]], (20, 30, 2, 2))
+    with pytest.raises(ValueError, match="edges"):
+        RiemannianMetric(H, edges="reflect")
+    ghost = RiemannianMetric(H)
+    tensors, pad = ghost.solver_grid()
+    assert pad == ((1, 1), (3, 3)) and tensors.shape[:2] == (22, 36)
+    front = geodesia.march(ghost, [[10, 15]], labels=True, targets=[[2, 3]])
+    assert front.distance.shape == front.labels.shape == front.state.shape == (20, 30)
+    assert front.accepted == int((front.state == geodesia.State.ACCEPTED).sum())
+    # the same as marching the padded field by hand and cropping
+    manual = geodesia.march(RiemannianMetric(tensors, edges="wall"), [[11, 18]], targets=[[3, 6]])
+    acc = front.state == geodesia.State.ACCEPTED
+    np.testing.assert_allclose(front.distance[acc], manual.distance[1:-1, 3:-3][acc], rtol=0, atol=1e-12)
+    wall = RiemannianMetric(H, edges="wall")
+    assert wall.solver_grid()[1] == ((0, 0), (0, 0)) and wall.solver_grid()[0] is wall.tensors

@@ -22,10 +22,6 @@ struct SellingStencil {
     std::array<std::array<int32_t, D>, M> v{};
 };
 
-// Returns the number of flips, or -1 if the iteration did not settle within max_flips
-// (which only happens for non-positive-definite or wildly anisotropic input). The test
-// b_i . D b_j > tol with tol a tiny multiple of trace(D) keeps rounding from cycling;
-// weights in [-tol, 0] are set to 0.
 template <int D>
 using Superbase = std::array<std::array<int64_t, D>, D + 1>;
 
@@ -41,6 +37,10 @@ Superbase<D> canonical_superbase() {  // (e_1, ..., e_d, -sum e_k)
 
 // From the superbase b (any superbase: a field's neighbouring tensors are close, so the
 // superbase found for one point is a good start for the next), which ends D-obtuse.
+// Returns the number of flips, or -1 if the iteration did not settle within max_flips
+// (which only happens for non-positive-definite or wildly anisotropic input). The test
+// b_i . D b_j > tol with tol a tiny multiple of trace(D) keeps rounding from cycling;
+// weights in [-tol, 0] are set to 0.
 template <int D>
 int selling(const double* m, SellingStencil<D>& out, Superbase<D>& b, int max_flips = 10000) {
     static_assert(D == 2 || D == 3, "Selling's decomposition is implemented for d = 2, 3");

@@ -214,10 +214,10 @@ def conformal_case(n):
 
 @pytest.mark.parametrize("order, sizes, l1_order, l1_max", [(1, (17, 33), 0.9, 3e-3), (2, (33, 65), 1.6, 6e-5)])
 def test_conformal_map_metric_3d_converges(order, sizes, l1_order, l1_max):
-    """Measured L-inf / L1: order 1 1.1e-2 / 2.4e-3 at n = 33; order 2 2.0e-3 / 1.6e-4 at
-    n = 33, 1.05e-3 / 5.0e-5 at n = 65, 5.4e-4 / 1.5e-5 at n = 129 (L1 orders 1.66, 1.74:
-    the seed disc of 4 grid points is a large part of the coarse grids). Before the seed
-    disc: order 2 4.1e-4 at n = 33 and 1.1e-4 at n = 65."""
+    """Measured L-inf / L1 (ghost cells, 1 cell here): order 1 1.1e-2 / 2.4e-3 at n = 33;
+    order 2 1.15e-3 / 1.42e-4 at n = 33, 3.7e-4 / 4.6e-5 at n = 65 (L1 order 1.64: the seed
+    disc of 4 grid points is a large part of the coarse grids). With edges="wall": order 2
+    2.0e-3 / 1.6e-4 and 1.05e-3 / 5.0e-5."""
     errs = []
     for n in sizes:
         M, seed, h, exact = conformal_case(n)
