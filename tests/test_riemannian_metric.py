@@ -132,8 +132,8 @@ def test_edges_option_is_checked_and_ghost_cells_are_cropped():
     with pytest.raises(ValueError, match="edges"):
         RiemannianMetric(H, edges="reflect")
     ghost = RiemannianMetric(H)
-    tensors, pad = ghost.solver_grid()
-    assert pad == ((1, 1), (3, 3)) and tensors.shape[:2] == (22, 36)
+    assert ghost.ghost_cells() == ((1, 1), (3, 3))
+    tensors = np.pad(ghost.tensors, ((1, 1), (3, 3), (0, 0), (0, 0)), mode="edge")
     front = geodesia.march(ghost, [[10, 15]], labels=True, targets=[[2, 3]])
     assert front.distance.shape == front.labels.shape == front.state.shape == (20, 30)
     assert front.accepted == int((front.state == geodesia.State.ACCEPTED).sum())
@@ -141,5 +141,4 @@ def test_edges_option_is_checked_and_ghost_cells_are_cropped():
     manual = geodesia.march(RiemannianMetric(tensors, edges="wall"), [[11, 18]], targets=[[3, 6]])
     acc = front.state == geodesia.State.ACCEPTED
     np.testing.assert_allclose(front.distance[acc], manual.distance[1:-1, 3:-3][acc], rtol=0, atol=1e-12)
-    wall = RiemannianMetric(H, edges="wall")
-    assert wall.solver_grid()[1] == ((0, 0), (0, 0)) and wall.solver_grid()[0] is wall.tensors
+    assert RiemannianMetric(H, edges="wall").ghost_cells() == ((0, 0), (0, 0))

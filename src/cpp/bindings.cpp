@@ -153,31 +153,38 @@ struct Stencils {
     int d = 0;
     std::unique_ptr<geodesia::RiemannStencils<2>> s2;
     std::unique_ptr<geodesia::RiemannStencils<3>> s3;
-    std::vector<size_t> shape;
+    std::vector<size_t> shape;  // the solver's grid (ghost cells included)
+    std::vector<size_t> inner;  // the field's grid
     size_t bytes() const { return s2 ? s2->bytes() : s3->bytes(); }
 };
 
-Stencils* build_stencils(CArray<const double> tensors, CArray<const double> spacing) {
+Stencils* build_stencils(CArray<const double> tensors, CArray<const double> spacing, CArray<const int64_t> pad) {
     const int d = static_cast<int>(tensors.ndim()) - 2;
     require(d == 2 || d == 3, "tensors must have shape (*shape, d, d) with d = 2 or 3");
     require(tensors.shape(d) == static_cast<size_t>(d) && tensors.shape(d + 1) == static_cast<size_t>(d),
             "tensors must have shape (*shape, d, d)");
     require(spacing.ndim() == 1 && static_cast<int>(spacing.shape(0)) == d, "spacing must have one value per axis");
+    require(pad.ndim() == 2 && static_cast<int>(pad.shape(0)) == d && pad.shape(1) == 2,
+            "pad must have shape (d, 2): ghost cells before and after each axis");
     size_t n = 1;
     int64_t shape[3];
     auto* out = new Stencils();
     std::unique_ptr<Stencils> guard(out);
     for (int k = 0; k < d; ++k) {
         shape[k] = static_cast<int64_t>(tensors.shape(k));
-        out->shape.push_back(tensors.shape(k));
-        n *= tensors.shape(k);
+        require(pad.data()[2 * k] >= 0 && pad.data()[2 * k + 1] >= 0 && pad.data()[2 * k] + pad.data()[2 * k + 1] < 65536,
+                "pad must be in [0, 65536) per axis");
+        out->inner.push_back(tensors.shape(k));
+        out->shape.push_back(tensors.shape(k) + static_cast<size_t>(pad.data()[2 * k] + pad.data()[2 * k + 1]));
+        n *= out->shape.back();
     }
     require(n < (size_t(1) << 32), "grid too large for the Riemannian solver (2^32 points)");
     out->d = d;
     {
         nb::gil_scoped_release release;
-        if (d == 2) out->s2 = std::make_unique<geodesia::RiemannStencils<2>>(shape, spacing.data(), tensors.data());
-        else out->s3 = std::make_unique<geodesia::RiemannStencils<3>>(shape, spacing.data(), tensors.data());
+        if (d == 2)
+            out->s2 = std::make_unique<geodesia::RiemannStencils<2>>(shape, spacing.data(), tensors.data(), pad.data());
+        else out->s3 = std::make_unique<geodesia::RiemannStencils<3>>(shape, spacing.data(), tensors.data(), pad.data());
     }
     return guard.release();
 }
@@ -193,8 +200,10 @@ nb::tuple march_riemann(const Stencils& st, CArray<const double> tensors, CArray
     require(static_cast<int>(distance.ndim()) == d && tensors.ndim() == static_cast<size_t>(d + 2),
             "distance and tensors must match the stencils");
     for (int k = 0; k < d; ++k)
-        require(distance.shape(k) == st.shape[k] && tensors.shape(k) == st.shape[k],
-                "distance and tensors must match the stencils");
+        require(distance.shape(k) == st.shape[k] && tensors.shape(k) == st.inner[k],
+                "distance (ghost cells included) and tensors must match the stencils");
+    require(tensors.shape(d) == static_cast<size_t>(d) && tensors.shape(d + 1) == static_cast<size_t>(d),
+            "tensors must have shape (*shape, d, d)");
     require(seeds.ndim() == 2 && static_cast<int>(seeds.shape(1)) == d && seeds.shape(0) > 0,
             "seeds must have shape (n, ndim) with n >= 1");
     auto same = [&](size_t nd, auto shape_of, const char* name) {
@@ -265,7 +274,7 @@ NB_MODULE(_core, m) {
     nb::exception<geodesia::Cancelled>(m, "Cancelled");
     nb::class_<Stencils>(m, "RiemannStencils", "Selling stencils and reverse lists of a tensor field")
         .def_prop_ro("nbytes", &Stencils::bytes, "memory held, in bytes");
-    m.def("build_stencils", &build_stencils, "tensors"_a, "spacing"_a, nb::rv_policy::take_ownership,
+    m.def("build_stencils", &build_stencils, "tensors"_a, "spacing"_a, "pad"_a, nb::rv_policy::take_ownership,
           "Selling stencils of a tensor field (physical step metric H, index-space dual).");
     m.def("march_riemann", &march_riemann, "stencils"_a, "tensors"_a, "seeds"_a, "seed_values"_a, "targets"_a,
           "mask"_a.none(), "distance"_a,

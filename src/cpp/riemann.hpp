@@ -36,7 +36,7 @@
 namespace geodesia {
 
 struct RiemannInput {
-    const double* tensors = nullptr;  // (size, D, D) physical step metric H
+    const double* tensors = nullptr;  // the field's own grid (no ghost cells), D x D per point: H
     const uint8_t* mask = nullptr;    // optional, nonzero inside
     const double* seeds = nullptr;    // (n, D) index coordinates
     const double* seed_values = nullptr;  // (n) initial distances
@@ -234,14 +234,14 @@ private:
             if (!ok || !(w > 0)) continue;
             const int64_t i = g_.index(c.data());
             if (wall_[i]) continue;
-            const double* H = in_.tensors + i * D * D;
+            const double* H = st_.tensor(in_.tensors, c.data());
             for (int r = 0; r < D * D; ++r) out[r] += w * H[r];
             wsum += w;
         }
         if (!(wsum > 0)) {  // every corner with weight is a wall: the nearest grid point
             std::array<int64_t, D> near{};
             for (int r = 0; r < D; ++r) near[r] = std::min<int64_t>(std::lround(x[r]), g_.n[r] - 1);
-            const double* H = in_.tensors + g_.index(near.data()) * D * D;
+            const double* H = st_.tensor(in_.tensors, near.data());
             std::copy(H, H + D * D, out);
             wsum = 1;
         }
@@ -309,7 +309,7 @@ private:
             g_.cell_base(mid, mb);
             seed_metric(mid, mb, Hm);
             for (int r = 0; r < D; ++r)
-                for (int k = 0; k < D; ++k) Hc[r * D + k] = in_.tensors[i * D * D + r * D + k] * g_.h[r] * g_.h[k];
+                for (int k = 0; k < D; ++k) Hc[r * D + k] = st_.tensor(in_.tensors, c)[r * D + k] * g_.h[r] * g_.h[k];
             const auto norm = [&](const double* A) {
                 double q = 0;
                 for (int r = 0; r < D; ++r)

@@ -50,12 +50,26 @@ struct RiemannStencils {
     std::vector<int64_t> rstart;  // reverse stencils (CSR): starts
     std::vector<uint32_t> rev;    // and dependent points (grids < 2^32 points)
 
-    RiemannStencils(const int64_t* shape, const double* spacing, const double* tensors) : g(shape, spacing) {
+    // The field's own grid (shape0) inside a margin of ghost cells (lo[r] before and
+    // hi[r] after it on axis r), which hold the tensor of the nearest edge point: the
+    // solver's grid g. Without ghost cells (lo = hi = 0) g is the field's grid.
+    int64_t lo[D] = {}, n0[D] = {};
+
+    RiemannStencils(const int64_t* shape0, const double* spacing, const double* tensors, const int64_t* pad = nullptr)
+        : g(padded(shape0, pad).data(), spacing) {
+        for (int r = 0; r < D; ++r) lo[r] = pad ? pad[2 * r] : 0, n0[r] = shape0[r];
         compact = fill(tensors, rec8);  // int8 unless an offset does not fit (then redone)
         if (!compact) {
             std::vector<Rec8>().swap(rec8);
             fill(tensors, rec16);
         }
+    }
+
+    // the field's tensor at solver-grid coordinates c (ghost cells: the nearest edge point)
+    const double* tensor(const double* tensors, const int64_t* c) const {
+        int64_t i = 0;
+        for (int r = 0; r < D; ++r) i = i * n0[r] + std::clamp<int64_t>(c[r] - lo[r], 0, n0[r] - 1);
+        return tensors + i * D * D;
     }
 
     template <class Rec>
@@ -70,6 +84,12 @@ struct RiemannStencils {
     }
 
 private:
+    static std::array<int64_t, D> padded(const int64_t* shape0, const int64_t* pad) {
+        std::array<int64_t, D> n{};
+        for (int r = 0; r < D; ++r) n[r] = shape0[r] + (pad ? pad[2 * r] + pad[2 * r + 1] : 0);
+        return n;
+    }
+
     // Selling's decomposition of the index-space dual at every point, into records;
     // false (and stop) when an offset does not fit the record's type.
     template <class Rec>
@@ -82,7 +102,7 @@ private:
         for (int64_t i = 0; i < n; ++i) {
             g.coords(i, c.data());
             // dual in index coordinates: S^-1 H^-1 S^-1
-            const double* H = tensors + i * D * D;
+            const double* H = tensor(tensors, c.data());
             double Dm[D * D];
             invert(H, Dm);
             for (int r = 0; r < D; ++r)

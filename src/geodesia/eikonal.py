@@ -346,11 +346,11 @@ def _march_riemann(
     walls = as_mask(mask, m.shape)
     target_idx = _target_indices(targets, m.shape)
     # the solver's grid: with edges="extend", the grid inside a margin of ghost cells
-    tensors, pad = m.solver_grid()
-    shape = tensors.shape[:-2]
+    pad = m.ghost_cells()
+    shape = tuple(n + a + b for n, (a, b) in zip(m.shape, pad, strict=True))
     lo = np.array([a for a, _ in pad])
     inner = tuple(slice(a, a + n) for a, n in zip(lo, m.shape, strict=True))
-    if lo.any() or shape != m.shape:
+    if shape != m.shape:
         pts = pts + lo
         if walls is not None:  # walls at an edge go on through the ghost cells
             walls = np.ascontiguousarray(np.pad(walls, pad, mode="edge"))
@@ -366,7 +366,7 @@ def _march_riemann(
         return accepted, stop, {"sweeps": sweeps}  # the shape _run reports from
 
     accepted, stop, info = _run(
-        progress, method, solve, tensors, pts, values, np.ascontiguousarray(target_idx, dtype=np.int64), walls,
+        progress, method, solve, m.tensors, pts, values, np.ascontiguousarray(target_idx, dtype=np.int64), walls,
         distance, lab, state, max_distance, bool(factoring), 2 if order is None else int(order),
         method == "iterative", float(tol), int(max_sweeps), big=distance.size >= _THREAD_MIN_SIZE,
     )

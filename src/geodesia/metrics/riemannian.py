@@ -151,29 +151,25 @@ class RiemannianMetric(GridMetric):
         self.grid: Grid = Grid(arr.shape[:-2], spacing, origin)
         self.edges: str = edges
         self._stencils: object = None
-        self._ghost: tuple[np.ndarray, tuple[tuple[int, int], ...]] | None = None
+        self._ghost: tuple[tuple[int, int], ...] | None = None
 
-    def solver_grid(self) -> tuple[np.ndarray, tuple[tuple[int, int], ...]]:
-        """The tensors the solver marches on and the ghost cells around the grid.
+    def ghost_cells(self) -> tuple[tuple[int, int], ...]:
+        """The ghost cells around the grid that the solver marches on.
 
-        Returns ``(tensors, pad)`` where ``pad[k] = (before, after)`` counts the ghost
-        cells on each side of axis ``k`` (all zero with ``edges="wall"``); the grid sits
-        at ``tensors[pad[0][0]:, pad[1][0]:, ...]``. Computed once.
+        ``pad[k] = (before, after)`` counts them on each side of axis ``k`` (all zero with
+        ``edges="wall"``): how far the Selling offsets of the edge points reach out. The
+        solver's grid has shape ``n_k + before + after``; a ghost cell holds the tensor of
+        the nearest edge point (nothing is copied). Computed once.
 
         Examples
         --------
         >>> import numpy as np
         >>> H = np.broadcast_to([[10.0, 3.0], [3.0, 1.0]], (6, 7, 2, 2))
-        >>> tensors, pad = RiemannianMetric(H).solver_grid()
-        >>> pad, tensors.shape[:2]
-        (((1, 1), (3, 3)), (8, 13))
+        >>> RiemannianMetric(H).ghost_cells()
+        ((1, 1), (3, 3))
         """
         if self._ghost is None:
-            pad = self._ghost_cells() if self.edges == "extend" else ((0, 0),) * self.ndim
-            tensors = self.tensors
-            if any(a or b for a, b in pad):
-                tensors = np.pad(tensors, pad + ((0, 0), (0, 0)), mode="edge")
-            self._ghost = (tensors, pad)
+            self._ghost = self._ghost_cells() if self.edges == "extend" else ((0, 0),) * self.ndim
         return self._ghost
 
     def _ghost_cells(self) -> tuple[tuple[int, int], ...]:
@@ -201,7 +197,9 @@ class RiemannianMetric(GridMetric):
         True
         """
         if self._stencils is None:
-            self._stencils = _core.build_stencils(self.solver_grid()[0], np.asarray(self.spacing, dtype=np.float64))
+            self._stencils = _core.build_stencils(
+                self.tensors, np.asarray(self.spacing, dtype=np.float64), np.array(self.ghost_cells(), dtype=np.int64)
+            )
         return self
 
     @property
