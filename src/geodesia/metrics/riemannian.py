@@ -8,6 +8,8 @@ from Selling's decomposition of the dual ``D = H^-1`` written in index coordinat
 
 from __future__ import annotations
 
+from typing import Literal
+
 import numpy as np
 
 from .. import _core
@@ -135,7 +137,7 @@ class RiemannianMetric(GridMetric):
 
     def __init__(
         self, tensors: object, spacing: object = None, origin: object = None, *, max_anisotropy: float = 1e3,
-        edges: str = "extend",
+        edges: Literal["extend", "wall"] = "extend",
     ) -> None:
         if edges not in _EDGES:
             raise ValueError(f"edges: expected one of {_EDGES}, got {edges!r}")
