@@ -308,8 +308,9 @@ private:
             for (int r = 0; r < D; ++r) mid[r] = 0.5 * (x[r] + cx[r]);
             g_.cell_base(mid, mb);
             seed_metric(mid, mb, Hm);
+            const double* H = st_.tensor(in_.tensors, c);
             for (int r = 0; r < D; ++r)
-                for (int k = 0; k < D; ++k) Hc[r * D + k] = st_.tensor(in_.tensors, c)[r * D + k] * g_.h[r] * g_.h[k];
+                for (int k = 0; k < D; ++k) Hc[r * D + k] = H[r * D + k] * g_.h[r] * g_.h[k];
             const auto norm = [&](const double* A) {
                 double q = 0;
                 for (int r = 0; r < D; ++r)
@@ -397,27 +398,18 @@ private:
         double best = kInf;
         int64_t arg = -1;
         for (int k = 0; k < M; ++k) {
-            const unsigned b = R.bits(k);
-            const int64_t o = st_.offset(R, k);
-            off[k] = o;
-            double lo = kInf, hi = kInf;
-            if (b & 1) {
-                const double uy = u_[x - o];
-                if (uy <= lim) {
-                    lo = uy;
-                    if (uy < best) best = uy, arg = x - o;
-                }
+            off[k] = st_.offset(R, k);
+            for (int t = 0; t < 2; ++t) {
+                un[k][t] = kInf;
+                if (!(R.bits(k) & (1u << t))) continue;
+                const int64_t y = t ? x + off[k] : x - off[k];
+                const double uy = u_[y];
+                if (!(uy <= lim)) continue;
+                un[k][t] = uy;
+                if (uy < best) best = uy, arg = y;
             }
-            if (b & 2) {
-                const double uy = u_[x + o];
-                if (uy <= lim) {
-                    hi = uy;
-                    if (uy < best) best = uy, arg = x + o;
-                }
-            }
-            un[k][0] = lo, un[k][1] = hi;
             live[n] = k;
-            n += (lo < kInf) | (hi < kInf);
+            n += (un[k][0] < kInf) | (un[k][1] < kInf);
         }
         if (arg < 0) {
             *label = 0;

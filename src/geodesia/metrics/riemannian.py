@@ -52,11 +52,18 @@ def selling_decomposition(tensors: object) -> tuple[np.ndarray, np.ndarray]:
     lead = arr.shape[:-2]
     flat = np.ascontiguousarray(arr.reshape(-1, d, d))
     _check_spd("tensors", flat, lead)
+    rho, off = _selling(flat)
+    return rho.reshape(*lead, -1), off.reshape(*lead, -1, d)
+
+
+def _selling(flat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Selling's decomposition of checked SPD matrices, shape (n, d, d), C-contiguous."""
+    n, d = flat.shape[:2]
     m = d * (d + 1) // 2
-    rho = np.empty((len(flat), m))
-    off = np.empty((len(flat), m, d), dtype=np.int32)
+    rho = np.empty((n, m))
+    off = np.empty((n, m, d), dtype=np.int32)
     _core.selling_decomposition(flat, rho, off)
-    return rho.reshape(*lead, m), off.reshape(*lead, m, d)
+    return rho, off
 
 
 def _where(flat_index: int, lead: tuple[int, ...]) -> tuple[int, ...]:
@@ -180,9 +187,9 @@ class RiemannianMetric(GridMetric):
         pad = []
         for ax, n in enumerate(self.shape):
             reach = []
-            for i in (0, n - 1):
-                face = np.take(self.tensors, [i], axis=ax)
-                rho, off = selling_decomposition(np.linalg.inv(face) * inv_h[:, None] * inv_h[None, :])
+            for i in (0, n - 1):  # the duals of tensors checked at construction
+                face = np.take(self.tensors, i, axis=ax).reshape(-1, self.ndim, self.ndim)
+                rho, off = _selling(np.ascontiguousarray(np.linalg.inv(face) * inv_h[:, None] * inv_h[None, :]))
                 reach.append(int(np.where(rho > 0, np.abs(off[..., ax]), 0).max()))
             pad.append((reach[0], reach[1]))
         return tuple(pad)
