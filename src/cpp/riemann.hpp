@@ -81,15 +81,75 @@ public:
     }
 
 private:
+    // In 3D, fast marching runs in two layers (as HFM does): the queue is ordered by the
+    // unfactored scheme (at order 2 with the second differences of accepted values), whose
+    // update is incremental: each accepted neighbour adds its term to a per-point quadratic,
+    // O(1), where the full update reads the 12 neighbours and their factoring terms again.
+    // When a point is accepted its value is computed once with the full scheme, from the
+    // accepted neighbours. Within kFullRadius grid units of a factored seed the queue value
+    // is the full update itself (there the factoring terms are large, and ordering by the
+    // unfactored scheme costs accuracy: 3D conformal case, order 2, n = 65, L1 5.0e-5
+    // instead of 4.6e-5). In 2D the full update (3 terms) is cheaper than the extra layer
+    // (measured), and every update is a full one.
+    static constexpr bool kLayered = D == 3;
+    static constexpr double kFullRadius = 12.0;
+    struct alignas(64) Quad {  // one cache line per point
+        double key;  // the queue's value
+        double m, a, b, c;  // sum_k a_k (u - w_k)^2 = a t^2 - 2 b t + c, t = u - m (m: first w)
+        uint32_t active;  // bit 2 k + t: side t of term k has been added
+    };
+    bool near_seed(int64_t x, int32_t s) const {
+        if (!kLayered) return true;
+        if (!in_.factoring || s < 0) return false;
+        double cx[D], d2 = 0;
+        coords(x, cx);
+        for (int r = 0; r < D; ++r) d2 += (cx[r] - spos_[s * D + r]) * (cx[r] - spos_[s * D + r]);
+        return d2 < kFullRadius * kFullRadius;
+    }
+    // The term of the accepted neighbour p in x's quadratic (up: p's value); false when p
+    // brings none (the other side of its term came first).
+    template <class Rec>
+    bool add_term(const Rec& R, int64_t x, int64_t p, double up, Quad& Q) const {
+        bool changed = false;
+        for (int k = 0; k < M; ++k) {
+            const int64_t off = st_.offset(R, k);
+            for (int t = 0; t < 2; ++t) {
+                if (!(R.bits(k) & (1u << t)) || (t ? x + off : x - off) != p || (Q.active & (3u << (2 * k))))
+                    continue;
+                Q.active |= 1u << (2 * k + t);
+                double w = up, rho = R.rho[k];
+                if (in_.order == 2 && (R.bits(k) & (4u << t))) {
+                    const double uz = u_[t ? x + 2 * off : x - 2 * off];
+                    if (uz <= up) w = (4.0 * up - uz) * (1.0 / 3.0), rho *= 2.25;
+                }
+                if (Q.a == 0) Q.m = w;
+                const double d = w - Q.m;
+                Q.a += rho, Q.b += rho * d, Q.c += rho * d * d;
+                changed = true;
+            }
+        }
+        return changed;
+    }
+
     template <class Rec>
     int64_t march(const Rec* recs) {
+        const int64_t n = g_.size;
         RadixHeap<uint32_t> queue;
-        for (int64_t i : frozen_) queue.push(u_[i], 0, static_cast<uint32_t>(i));
+        // the queue values: the quadratics' in 3D (u_ then holds accepted values only), u_ in 2D
+        std::vector<Quad> quad(kLayered ? static_cast<size_t>(n) : 0, Quad{kInf, 0, 0, 0, 0, 0});
+        const auto key = [&](int64_t i) -> double& { return kLayered ? quad[i].key : u_[i]; };
+        for (int64_t i : frozen_) {
+            key(i) = u_[i];
+            queue.push(u_[i], 0, static_cast<uint32_t>(i));
+        }
+        if (kLayered)
+            for (int64_t i = 0; i < n; ++i)
+                if (!frozen_flag_[i]) u_[i] = kInf;
         // skip[x]: bits 0-2 wall, frozen, accepted (one byte array for the inner loop);
         // bits 3-7 count the entries pushed for x (mod 32), and each entry carries the count
-        // at its push: a stale entry is told without reading the distance array
-        std::vector<uint8_t> skip(static_cast<size_t>(g_.size));
-        for (int64_t i = 0; i < g_.size; ++i) skip[i] = (wall_[i] ? 1 : 0) | (frozen_flag_[i] ? 2 : 0);
+        // at its push: a stale entry is told without reading the queue values
+        std::vector<uint8_t> skip(static_cast<size_t>(n));
+        for (int64_t i = 0; i < n; ++i) skip[i] = (wall_[i] ? 1 : 0) | (frozen_flag_[i] ? 2 : 0);
         std::vector<int64_t> targets(in_.targets, in_.targets + in_.n_targets);
         std::sort(targets.begin(), targets.end());
         targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
@@ -99,26 +159,38 @@ private:
         stop_ = 0;
         if (in_.progress) {
             int64_t open = 0;
-            for (int64_t i = 0; i < g_.size; ++i) open += !wall_[i];
+            for (int64_t i = 0; i < n; ++i) open += !wall_[i];
             in_.progress->total.store(open, std::memory_order_relaxed);
         }
+        const auto push = [&](int64_t x, double nv) {
+            key(x) = nv;
+            skip[x] = static_cast<uint8_t>(skip[x] + 8);
+            queue.push(nv, static_cast<uint32_t>(skip[x] >> 3), static_cast<uint32_t>(x));
+        };
         while (!queue.empty()) {
             const Entry<uint32_t> e = queue.pop();
             const int64_t p = e.i;
             // stale entry: every decrease pushes a new one; the live one has the latest push
             // count (and, against the count wrapping, the current value)
-            if ((skip[p] >> 3) != e.p || e.key != u_[p]) continue;
+            if ((skip[p] >> 3) != e.p || e.key != key(p)) continue;
             if (e.key > in_.max_distance) {
                 stop_ = 2;
                 break;
             }
             skip[p] |= 4;
             front = std::max(front, e.key);
+            if (kLayered && !(skip[p] & 2)) {
+                int32_t lbl;
+                u_[p] = local(recs, p, front, &lbl);
+                if (lab_) lab_[p] = lbl;
+            }
             if ((++accepted & 0x3fff) == 0 && in_.progress) in_.progress->report(accepted);
             if (left && std::binary_search(targets.begin(), targets.end(), p) && --left == 0) {
                 stop_ = 1;
                 break;
             }
+            const double up = u_[p];
+            const int32_t seed = lab_ ? lab_[p] : 0;
             const uint32_t* rv = st_.rev.data();
             const int64_t beg = st_.rstart[p], end = st_.rstart[p + 1];
             // the dependents are scattered over the grid: start all their loads at once
@@ -127,22 +199,29 @@ private:
                 const char* rec = reinterpret_cast<const char*>(recs + rv[r]);
                 __builtin_prefetch(rec);
                 if (sizeof(Rec) > 32) __builtin_prefetch(rec + sizeof(Rec) - 1);
+                if (kLayered) __builtin_prefetch(&quad[rv[r]]);
             }
             for (int64_t r = beg; r < end; ++r) {
                 const int64_t x = rv[r];
                 if (skip[x] & 7) continue;
-                int32_t lbl;
-                const double nv = std::max(front, local(recs, x, front, &lbl));
-                if (nv < u_[x]) {
-                    u_[x] = nv;
-                    if (lab_) lab_[x] = lbl;
-                    skip[x] = static_cast<uint8_t>(skip[x] + 8);
-                    queue.push(nv, static_cast<uint32_t>(skip[x] >> 3), static_cast<uint32_t>(x));
+                if (near_seed(x, seed)) {
+                    int32_t lbl;
+                    const double nv = std::max(front, local(recs, x, front, &lbl));
+                    if (nv < key(x)) {
+                        if (!kLayered && lab_) lab_[x] = lbl;
+                        push(x, nv);
+                    }
+                    continue;
                 }
+                Quad& Q = quad[x];
+                // p's term only lowers x's value if it is below it (at order 2, w >= up)
+                if (Q.key <= up || !add_term(recs[x], x, p, up, Q)) continue;
+                const double nv = std::max(front, Q.m + (Q.b + std::sqrt(std::max(0.0, Q.b * Q.b - Q.a * (Q.c - 1.0)))) / Q.a);
+                if (nv < Q.key) push(x, nv);
             }
         }
-        for (int64_t i = 0; i < g_.size; ++i) {
-            uint8_t s = wall_[i] ? kWall : ((skip[i] & 4) ? kAccepted : (u_[i] < kInf ? kTrial : kFar));
+        for (int64_t i = 0; i < n; ++i) {
+            const uint8_t s = wall_[i] ? kWall : ((skip[i] & 4) ? kAccepted : (key(i) < kInf ? kTrial : kFar));
             if (s != kAccepted) {
                 u_[i] = kInf;
                 if (lab_) lab_[i] = -1;
@@ -490,7 +569,10 @@ private:
     }
 
     // sum_k a_k (u - w_k)^2 = 1 over the terms with w_k < u (insertion sort, n <= M);
-    // umax: the largest up_k of the terms used
+    // umax: the largest up_k of the terms used. Terms join in increasing w while the sum of
+    // those already in, Q(u) = A d^2 - 2 B d + C at d = u - w_0, is still below 1 at the next
+    // w (so the root lies beyond it); one square root at the end, where
+    // B^2 - A (C - 1) = A - sum_{i<j} a_i a_j (w_i - w_j)^2.
     static double solve(double* a, double* w, double* up, int n, double* umax) {
         for (int i = 1; i < n; ++i)
             for (int j = i; j > 0 && w[j] < w[j - 1]; --j) {
@@ -498,19 +580,20 @@ private:
                 std::swap(a[j], a[j - 1]);
                 std::swap(up[j], up[j - 1]);
             }
-        double A = 0, B = 0, cross = 0, result = kInf;
+        double A = 0, B = 0, C = 0, w0 = 0;
         *umax = -kInf;
         for (int t = 0; t < n; ++t) {
             if (a[t] <= 0) continue;
-            if (result <= w[t]) break;
-            for (int b = 0; b < t; ++b)
-                if (a[b] > 0) cross += a[b] * a[t] * (w[t] - w[b]) * (w[t] - w[b]);
+            if (A == 0) w0 = w[t];
+            const double d = w[t] - w0;
+            if (A > 0 && (A * d - 2 * B) * d + C >= 1.0) break;
             A += a[t];
-            B += a[t] * w[t];
-            result = (B + std::sqrt(std::max(0.0, A - cross))) / A;
+            B += a[t] * d;
+            C += a[t] * d * d;
             *umax = std::max(*umax, up[t]);
         }
-        return result;
+        if (A == 0) return kInf;
+        return w0 + (B + std::sqrt(std::max(0.0, B * B - A * (C - 1.0)))) / A;
     }
 };
 

@@ -212,12 +212,14 @@ def conformal_case(n):
     return M, np.full(3, (n - 1) / 2), 1.0 / (n - 1), exact
 
 
-@pytest.mark.parametrize("order, sizes, l1_order, l1_max", [(1, (17, 33), 0.9, 3e-3), (2, (33, 65), 1.6, 6e-5)])
+@pytest.mark.parametrize("order, sizes, l1_order, l1_max", [(1, (33, 65), 0.9, 1.5e-3), (2, (33, 65), 1.6, 6e-5)])
 def test_conformal_map_metric_3d_converges(order, sizes, l1_order, l1_max):
-    """Measured L-inf / L1 (ghost cells, 1 cell here): order 1 1.1e-2 / 2.4e-3 at n = 33;
-    order 2 1.15e-3 / 1.42e-4 at n = 33, 3.7e-4 / 4.6e-5 at n = 65 (L1 order 1.64: the seed
-    disc of 4 grid points is a large part of the coarse grids). With edges="wall": order 2
-    2.0e-3 / 1.6e-4 and 1.05e-3 / 5.0e-5."""
+    """Measured L-inf / L1 (ghost cells, 1 cell here): order 1 1.1e-2 / 2.4e-3 at n = 33,
+    5.6e-3 / 1.2e-3 at n = 65 (L1 order 0.99; from n = 17 it is 0.86, pre-asymptotic: the
+    full-update ball of 12 grid units around the seed covers most of that grid); order 2
+    1.15e-3 / 1.45e-4 at n = 33, 3.7e-4 / 4.6e-5 at n = 65 (L1 order 1.65: the seed disc of 4
+    grid points is a large part of the coarse grids). With edges="wall": order 2 2.0e-3 /
+    1.6e-4 and 1.05e-3 / 5.0e-5."""
     errs = []
     for n in sizes:
         M, seed, h, exact = conformal_case(n)
