@@ -9,9 +9,11 @@ endif()
 
 find_package(Python 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(nanobind CONFIG REQUIRED)
+find_package(Threads REQUIRED)
 
 nanobind_add_module(_core NB_STATIC src/cpp/bindings.cpp src/cpp/bindings_paths.cpp src/cpp/bindings_mesh.cpp)
 target_include_directories(_core PRIVATE src/cpp)
+target_link_libraries(_core PRIVATE Threads::Threads)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   # -O3 without -ffast-math: the solvers rely on IEEE inf/NaN semantics.
   target_compile_options(_core PRIVATE -O3 -fno-math-errno -Wall -Wextra)

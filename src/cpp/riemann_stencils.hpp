@@ -6,11 +6,14 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <system_error>
+#include <thread>
 #include <type_traits>
 #include <vector>
 
@@ -91,15 +94,53 @@ private:
     }
 
     // Selling's decomposition of the index-space dual at every point, into records;
-    // false (and stop) when an offset does not fit the record's type.
+    // false when an offset does not fit the record's type. Blocks of kBlock points, each
+    // warm-started from the canonical superbase (so the records do not depend on the number
+    // of threads), are shared among up to kThreads threads; the first error by point index
+    // is thrown.
+    static constexpr int64_t kBlock = int64_t(1) << 15;
+    static constexpr unsigned kThreads = 8;
     template <class Rec>
     bool fill(const double* tensors, std::vector<Rec>& rec) {
-        using Off = std::remove_reference_t<decltype(rec[0].v[0][0])>;
-        const int64_t n = g.size;
+        const int64_t n = g.size, blocks = (n + kBlock - 1) / kBlock;
         rec.resize(static_cast<size_t>(n));
+        std::atomic<int64_t> next{0};
+        std::atomic<bool> narrow{false};  // an offset did not fit
+        std::vector<std::string> errors(static_cast<size_t>(blocks));
+        const auto work = [&] {
+            for (int64_t blk; (blk = next.fetch_add(1)) < blocks && !narrow.load(std::memory_order_relaxed);) {
+                const int fit = fill_block(tensors, rec, blk * kBlock, std::min(n, (blk + 1) * kBlock), &errors[blk]);
+                if (!fit) narrow = true;
+                if (fit < 0) break;  // an error: the blocks after it can only hold later ones
+            }
+        };
+        const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+        const unsigned nt = static_cast<unsigned>(std::min<int64_t>({hw, kThreads, blocks}));
+        std::vector<std::thread> pool;
+        for (unsigned t = 1; t < nt; ++t) {
+            try {
+                pool.emplace_back(work);
+            } catch (const std::system_error&) {  // no thread to be had: fewer threads
+                break;
+            }
+        }
+        work();
+        for (auto& t : pool) t.join();
+        for (const auto& e : errors)
+            if (!e.empty()) throw std::invalid_argument(e);
+        if (narrow) return false;
+        build_reverse(rec);
+        return true;
+    }
+
+    // Records of the points [i0, i1): 1, or 0 when an offset does not fit the record's type,
+    // or -1 with *error set (the tensor fails).
+    template <class Rec>
+    int fill_block(const double* tensors, std::vector<Rec>& rec, int64_t i0, int64_t i1, std::string* error) const {
+        using Off = std::remove_reference_t<decltype(rec[0].v[0][0])>;
         std::array<int64_t, D> c{};
         Superbase<D> sb = canonical_superbase<D>();  // warm start from the previous point
-        for (int64_t i = 0; i < n; ++i) {
+        for (int64_t i = i0; i < i1; ++i) {
             g.coords(i, c.data());
             // dual in index coordinates: S^-1 H^-1 S^-1
             const double* H = tensor(tensors, c.data());
@@ -108,18 +149,21 @@ private:
             for (int r = 0; r < D; ++r)
                 for (int q = 0; q < D; ++q) Dm[r * D + q] /= g.h[r] * g.h[q];
             SellingStencil<D> st;
-            if (selling<D>(Dm, st, sb) < 0)
-                throw std::invalid_argument("tensors: Selling's algorithm did not settle at point " +
-                                            format_index<D>(c.data()));
+            if (selling<D>(Dm, st, sb) < 0) {
+                *error = "tensors: Selling's algorithm did not settle at point " + format_index<D>(c.data());
+                return -1;
+            }
             Rec& R = rec[i];
             std::fill(R.bits4, R.bits4 + (M + 1) / 2, uint8_t(0));
             for (int k = 0; k < M; ++k) {
                 R.rho[k] = st.rho[k];
                 for (int r = 0; r < D; ++r) {
-                    if (std::abs(st.v[k][r]) > 32767)
-                        throw std::invalid_argument("tensors: stencil offsets exceed 32767 at point " +
-                                                    format_index<D>(c.data()) + " (anisotropy too large)");
-                    if (std::abs(st.v[k][r]) > std::numeric_limits<Off>::max()) return false;
+                    if (std::abs(st.v[k][r]) > 32767) {
+                        *error = "tensors: stencil offsets exceed 32767 at point " + format_index<D>(c.data()) +
+                                 " (anisotropy too large)";
+                        return -1;
+                    }
+                    if (std::abs(st.v[k][r]) > std::numeric_limits<Off>::max()) return 0;
                     R.v[k][r] = static_cast<Off>(st.v[k][r]);
                 }
                 unsigned bits = 0;
@@ -133,8 +177,7 @@ private:
                 R.bits4[k >> 1] |= static_cast<uint8_t>(bits << ((k & 1) * 4));
             }
         }
-        build_reverse(rec);
-        return true;
+        return 1;
     }
 
     static void invert(const double* a, double* inv) {
