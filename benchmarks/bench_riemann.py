@@ -99,7 +99,7 @@ def main() -> None:
     lines = [
         "# Riemannian fast marching (Selling stencils included in the time)",
         (
-            f"- {dt.date.today()}, {os.cpu_count()} cores, one thread, median of {args.repeat}; "
+            f"- {dt.date.today()}, {os.cpu_count()} cores: the march on one thread, the stencils on all cores; median of {args.repeat}; "
             "field: anisotropy 10 along a rotating direction, point source at the centre; "
             f"edges={args.edges!r}."
         ),

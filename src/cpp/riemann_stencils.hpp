@@ -38,6 +38,30 @@ struct StencilRec {
 template <int D, class Off>
 struct alignas(sizeof(StencilRec<D, Off>) == 32 ? 32 : alignof(StencilRec<D, Off>)) AlignedRec : StencilRec<D, Off> {};
 
+// Runs work(b) for b in [0, blocks) on up to max_threads threads (fewer when the machine has
+// fewer cores or no thread can be started); work returns false to stop the others early.
+template <class Work>
+void for_blocks(int64_t blocks, unsigned max_threads, Work&& work) {
+    std::atomic<int64_t> next{0};
+    std::atomic<bool> stop{false};
+    const auto run = [&] {
+        for (int64_t b; !stop.load(std::memory_order_relaxed) && (b = next.fetch_add(1)) < blocks;)
+            if (!work(b)) stop = true;
+    };
+    const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+    const unsigned nt = static_cast<unsigned>(std::min<int64_t>({hw, max_threads, blocks}));
+    std::vector<std::thread> pool;
+    for (unsigned t = 1; t < nt; ++t) {
+        try {
+            pool.emplace_back(run);
+        } catch (const std::system_error&) {
+            break;
+        }
+    }
+    run();
+    for (auto& t : pool) t.join();
+}
+
 // Selling stencils of a tensor field and their reverse lists, built once per metric and
 // reused by every march on it (walls are applied per march).
 template <int D>
@@ -104,28 +128,13 @@ private:
     bool fill(const double* tensors, std::vector<Rec>& rec) {
         const int64_t n = g.size, blocks = (n + kBlock - 1) / kBlock;
         rec.resize(static_cast<size_t>(n));
-        std::atomic<int64_t> next{0};
         std::atomic<bool> narrow{false};  // an offset did not fit
         std::vector<std::string> errors(static_cast<size_t>(blocks));
-        const auto work = [&] {
-            for (int64_t blk; (blk = next.fetch_add(1)) < blocks && !narrow.load(std::memory_order_relaxed);) {
-                const int fit = fill_block(tensors, rec, blk * kBlock, std::min(n, (blk + 1) * kBlock), &errors[blk]);
-                if (!fit) narrow = true;
-                if (fit < 0) break;  // an error: the blocks after it can only hold later ones
-            }
-        };
-        const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-        const unsigned nt = static_cast<unsigned>(std::min<int64_t>({hw, kThreads, blocks}));
-        std::vector<std::thread> pool;
-        for (unsigned t = 1; t < nt; ++t) {
-            try {
-                pool.emplace_back(work);
-            } catch (const std::system_error&) {  // no thread to be had: fewer threads
-                break;
-            }
-        }
-        work();
-        for (auto& t : pool) t.join();
+        for_blocks(blocks, kThreads, [&](int64_t b) {
+            const int fit = fill_block(tensors, rec, b * kBlock, std::min(n, (b + 1) * kBlock), &errors[b]);
+            if (!fit) narrow = true;
+            return fit > 0;  // on an error, or a narrow offset, the other blocks stop
+        });
         for (const auto& e : errors)
             if (!e.empty()) throw std::invalid_argument(e);
         if (narrow) return false;
