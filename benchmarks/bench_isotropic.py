@@ -20,6 +20,7 @@ import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
+OTHERS = "<!-- other solvers: kept by this script -->"
 sys.path.insert(0, str(HERE))
 import _harness as H  # noqa: E402
 
@@ -185,6 +186,8 @@ def main(argv=None) -> int:
     text = head + "\n\n" + "\n\n".join(sections) + f"\n\nTotal benchmark wall time: {total:.0f} s.\n"
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
+    if out.exists() and OTHERS in out.read_text():  # keep the other solvers' rows
+        text += "\n" + OTHERS + out.read_text().split(OTHERS, 1)[1]
     out.write_text(text)
     print(f"\nwrote {out}")
     if args.json:

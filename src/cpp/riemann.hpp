@@ -9,6 +9,8 @@
 // Source factoring as in the isotropic solver, with u0(x) = |x - s|_{H(s)} (H interpolated
 // at the seed); at order 2 the grid points within 4 grid units of a point source are given
 // the distance up front (see seed()).
+// In 3D the march runs in two layers (see march()): a cheap incremental update orders the
+// queue, the full update gives each point its value once, when it is accepted.
 // Order 1 and 2 (one-sided second differences along each offset), fast marching, point
 // seeds with initial values, walls (mask), targets, max_distance, progress and
 // cancellation; and the iterative (Gauss-Seidel) scheme with the same local update, as a

@@ -192,6 +192,41 @@ def test_iterative_agrees_with_fast_marching_unfactored(order):
     np.testing.assert_allclose(it.distance, fm.distance, rtol=1e-12, atol=1e-14)
 
 
+@pytest.mark.parametrize("order, tol", [(1, 1e-12), (2, 1e-7)])
+def test_iterative_agrees_with_the_two_layer_march_in_3d(order, tol):
+    """In 3D the queue is ordered by the incremental unfactored scheme and each value is the
+    full update at acceptance: at order 1 that is fast marching exactly, at order 2 the
+    fixed point of the iterative scheme within 1e-7 (measured 8e-9)."""
+    n = 21
+    g = np.indices((n, n, n), dtype=float) / (n - 1)
+    th, ph = 2 * g[0] + g[1], g[2] + 0.4
+    v = np.stack([np.cos(th) * np.sin(ph), np.sin(th) * np.sin(ph), np.cos(ph)], -1)
+    metric = RiemannianMetric(24 * v[..., :, None] * v[..., None, :] + np.eye(3), spacing=1 / (n - 1))
+    fm = geodesia.march(metric, [[10, 10, 10]], order=order, factoring=False)
+    it = geodesia.march(metric, [[10, 10, 10]], order=order, factoring=False, method="iterative")
+    assert it.stop == "complete" and np.isfinite(fm.distance).all()
+    np.testing.assert_allclose(it.distance, fm.distance, rtol=0, atol=tol)
+
+
+def test_two_seeds_in_3d_match_the_nearer_seed():
+    """Two factored seeds in 3D (labels decide the factoring centre and the full-update ball
+    around each seed): the distance is the smaller of the two exact distances, the labels
+    name the nearer seed away from the bisector. (Measured: 5.5e-3 / 3.9e-3 at order 2; one
+    seed alone 1.2e-3 / 1.3e-4: these seeds are too close, by the eigenvalue bounds, for the
+    seed discs of order 2, so the O(h) source error stays.)"""
+    n = 33
+    M = constant_metric(0.6, 4.0, d=3)
+    H = np.broadcast_to(M, (n, n, n, 3, 3))
+    seeds = np.array([[8.0, 9.0, 10.0], [24.0, 22.0, 20.0]])
+    front = geodesia.march(RiemannianMetric(H, spacing=1 / (n - 1)), seeds, order=2, labels=True)
+    x = np.indices((n, n, n), dtype=float).reshape(3, -1).T
+    d = np.stack([np.sqrt(np.einsum("pi,ij,pj->p", (x - s) / (n - 1), M, (x - s) / (n - 1))) for s in seeds])
+    exact = d.min(0).reshape((n,) * 3)
+    assert np.abs(front.distance - exact).max() < 7e-3
+    clear = (np.abs(d[0] - d[1]) > 0.05).reshape((n,) * 3)
+    np.testing.assert_array_equal(front.labels[clear], d.argmin(0).reshape((n,) * 3)[clear])
+
+
 def conformal_case(n):
     """ANCHORS case 3 in 3D: phi(x) = (x - |x|^2 b) / (1 - 2 <x, b> + |x|^2 |b|^2), b = (.1, .2, .3),
     M = Jphi^T M0 Jphi with M0 = diag(1/4, 1, 1), on [-0.5, 0.5]^3 (vertex grid, seed at 0)."""
