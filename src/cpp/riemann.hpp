@@ -223,7 +223,8 @@ private:
             }
         }
         for (int64_t i = 0; i < n; ++i) {
-            const uint8_t s = wall_[i] ? kWall : ((skip[i] & 4) ? kAccepted : (key(i) < kInf ? kTrial : kFar));
+            uint8_t s = wall_[i] ? kWall : ((skip[i] & 4) ? kAccepted : (key(i) < kInf ? kTrial : kFar));
+            if (kLayered && s == kAccepted && u_[i] > in_.max_distance) s = kTrial, --accepted;  // its value is past it
             if (s != kAccepted) {
                 u_[i] = kInf;
                 if (lab_) lab_[i] = -1;

@@ -263,3 +263,19 @@ def test_conformal_map_metric_3d_converges(order, sizes, l1_order, l1_max):
         errs.append((e.max(), e.mean()))
     assert np.log2(errs[0][1] / errs[1][1]) > l1_order and errs[1][0] < errs[0][0]
     assert errs[1][1] < l1_max
+
+
+def test_max_distance_in_3d_bounds_the_values():
+    """The 3D queue orders by the cheap scheme, the values are the full scheme's: a point past
+    max_distance by its value is not reported, one well inside is."""
+    n = 25
+    M = constant_metric(0.3, 3.0, d=3)
+    metric = RiemannianMetric(np.broadcast_to(M, (n, n, n, 3, 3)), spacing=1 / (n - 1))
+    for order in (1, 2):
+        front = geodesia.march(metric, [[12, 12, 12]], order=order, max_distance=0.3)
+        full = geodesia.march(metric, [[12, 12, 12]], order=order)
+        reached = np.isfinite(front.distance)
+        assert front.stop == "max_distance" and (front.distance[reached] <= 0.3).all()
+        assert reached[full.distance < 0.28].all()
+        np.testing.assert_array_equal(front.distance[reached], full.distance[reached])
+        assert front.accepted == reached.sum()
