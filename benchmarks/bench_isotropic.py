@@ -186,8 +186,9 @@ def main(argv=None) -> int:
     text = head + "\n\n" + "\n\n".join(sections) + f"\n\nTotal benchmark wall time: {total:.0f} s.\n"
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    if out.exists() and OTHERS in out.read_text():  # keep the other solvers' rows
-        text += "\n" + OTHERS + out.read_text().split(OTHERS, 1)[1]
+    old = out.read_text() if out.exists() else ""
+    if OTHERS in old:  # keep the other solvers' rows
+        text += "\n" + OTHERS + old.split(OTHERS, 1)[1]
     out.write_text(text)
     print(f"\nwrote {out}")
     if args.json:

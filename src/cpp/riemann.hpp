@@ -218,7 +218,7 @@ private:
                 Quad& Q = quad[x];
                 // p's term only lowers x's value if it is below it (at order 2, w >= up)
                 if (Q.key <= up || !add_term(recs[x], x, p, up, Q)) continue;
-                const double nv = std::max(front, Q.m + (Q.b + std::sqrt(std::max(0.0, Q.b * Q.b - Q.a * (Q.c - 1.0)))) / Q.a);
+                const double nv = std::max(front, quadratic_root(Q.m, Q.a, Q.b, Q.c));
                 if (nv < Q.key) push(x, nv);
             }
         }
@@ -565,38 +565,10 @@ private:
             wp[j] = bp, ap[j] = R.rho[k] * apk * apk;
         }
         double umax;
-        if (!fact) return solve(ap, wp, up, n, &umax);
-        const double r = solve(a, w, up, n, &umax);
+        if (!fact) return solve_upwind(ap, wp, up, n, &umax);
+        const double r = solve_upwind(a, w, up, n, &umax);
         if (r >= umax) return r;
-        return solve(ap, wp, up, n, &umax);
-    }
-
-    // sum_k a_k (u - w_k)^2 = 1 over the terms with w_k < u (insertion sort, n <= M);
-    // umax: the largest up_k of the terms used. Terms join in increasing w while the sum of
-    // those already in, Q(u) = A d^2 - 2 B d + C at d = u - w_0, is still below 1 at the next
-    // w (so the root lies beyond it); one square root at the end, where
-    // B^2 - A (C - 1) = A - sum_{i<j} a_i a_j (w_i - w_j)^2.
-    static double solve(double* a, double* w, double* up, int n, double* umax) {
-        for (int i = 1; i < n; ++i)
-            for (int j = i; j > 0 && w[j] < w[j - 1]; --j) {
-                std::swap(w[j], w[j - 1]);
-                std::swap(a[j], a[j - 1]);
-                std::swap(up[j], up[j - 1]);
-            }
-        double A = 0, B = 0, C = 0, w0 = 0;
-        *umax = -kInf;
-        for (int t = 0; t < n; ++t) {
-            if (a[t] <= 0) continue;
-            if (A == 0) w0 = w[t];
-            const double d = w[t] - w0;
-            if (A > 0 && (A * d - 2 * B) * d + C >= 1.0) break;
-            A += a[t];
-            B += a[t] * d;
-            C += a[t] * d * d;
-            *umax = std::max(*umax, up[t]);
-        }
-        if (A == 0) return kInf;
-        return w0 + (B + std::sqrt(std::max(0.0, B * B - A * (C - 1.0)))) / A;
+        return solve_upwind(ap, wp, up, n, &umax);
     }
 };
 

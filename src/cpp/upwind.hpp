@@ -74,6 +74,40 @@ inline double solve_terms(Terms<D>& t, double W2, double* umax) {
     return result;
 }
 
+// The larger root u of A d^2 - 2 B d + C = 1, d = u - w0: the update from a sum of terms
+// sum_k a_k (u - w_k)^2 kept as A = sum a_k, B = sum a_k (w_k - w0), C = sum a_k (w_k - w0)^2.
+inline double quadratic_root(double w0, double A, double B, double C) {
+    return w0 + (B + std::sqrt(std::max(0.0, B * B - A * (C - 1.0)))) / A;
+}
+
+// sum_k a_k (u - w_k)^2 = 1 over the n terms with w_k < u, any n (insertion sort: the
+// Riemannian update, n <= 6; solve_terms above is the isotropic one, per axis);
+// umax: the largest up_k of the terms used. Terms join in increasing w while the sum of
+// those already in, Q(u) = A d^2 - 2 B d + C at d = u - w_0, is still below 1 at the next
+// w (so the root lies beyond it); one square root at the end, where
+// B^2 - A (C - 1) = A - sum_{i<j} a_i a_j (w_i - w_j)^2.
+inline double solve_upwind(double* a, double* w, double* up, int n, double* umax) {
+    for (int i = 1; i < n; ++i)
+        for (int j = i; j > 0 && w[j] < w[j - 1]; --j) {
+            std::swap(w[j], w[j - 1]);
+            std::swap(a[j], a[j - 1]);
+            std::swap(up[j], up[j - 1]);
+        }
+    double A = 0, B = 0, C = 0, w0 = 0;
+    *umax = -kInf;
+    for (int t = 0; t < n; ++t) {
+        if (a[t] <= 0) continue;
+        if (A == 0) w0 = w[t];
+        const double d = w[t] - w0;
+        if (A > 0 && (A * d - 2 * B) * d + C >= 1.0) break;
+        A += a[t];
+        B += a[t] * d;
+        C += a[t] * d * d;
+        *umax = std::max(*umax, up[t]);
+    }
+    return A == 0 ? kInf : quadratic_root(w0, A, B, C);
+}
+
 template <int D>
 std::string format_index(const int64_t* c) {
     std::ostringstream s;
