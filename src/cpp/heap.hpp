@@ -80,13 +80,16 @@ private:
 };
 
 // Radix heap (Ahuja, Mehlhorn, Orlin and Tarjan 1990) on the IEEE bit patterns of the
-// keys: an exact monotone priority queue. Fast marching pops keys in increasing order,
-// so every pushed key is >= the last popped one (a key below it, which a non-causal
-// update could produce, is queued as equal to it and comes out next). Bucket b holds the
-// keys whose highest bit differing from the last popped key is bit b - 1; popping from
-// an empty bucket 0 redistributes the lowest non-empty bucket around its minimum. Each
-// entry moves down a few buckets over its life, in sequential memory: no sift loops.
-// Entries of bucket 0 come out in any order: they are equal, or below the last key.
+// keys: an exact monotone priority queue. Fast marching pops keys in increasing order, so
+// every pushed key is >= the last popped one (a key below it, which a non-causal update
+// could produce, is queued as equal to it and comes out next). Bucket b holds the keys whose
+// highest bit differing from the last key is bit b - 1; popping from an empty bucket 0
+// redistributes the lowest non-empty bucket around its minimum, which becomes the last key.
+// Each entry moves down a few buckets over its life, in sequential memory: no sift loops.
+// Entries of bucket 0 come out last in, first out: they are equal, or below the last key.
+// top() looks ahead: it may redistribute before the entries of the current key are all
+// pushed; those (below the new last key) then wait in a small binary heap that comes out
+// first, in the order bucket 0 would have given them.
 template <class Idx>
 class RadixHeap {
 public:
@@ -98,31 +101,68 @@ public:
 
     void push(double key, Idx p, Idx i) {
         const uint64_t b = order_bits(key);
-        put(Item{b, p, i});
+        if (b < last_ && ahead_) {
+            under_.push_back(Under{b, ++seq_, p, i});
+            std::push_heap(under_.begin(), under_.end());
+        } else {
+            put(Item{b, p, i});
+        }
         if (++size_ > peak_) peak_ = size_;
     }
 
     E pop() {
-        if (buckets_[0].empty()) {
-            const int j = 1 + __builtin_ctzll(used_);  // the lowest non-empty bucket
-            auto& src = buckets_[j];
-            used_ &= ~(uint64_t(1) << (j - 1));
-            uint64_t m = src[0].bits;
-            for (const Item& it : src) m = it.bits < m ? it.bits : m;
-            if (m > last_) last_ = m;
-            for (const Item& it : src) put(it);
-            src.clear();
+        if (!under_.empty()) {
+            std::pop_heap(under_.begin(), under_.end());
+            const Under u = under_.back();
+            under_.pop_back();
+            --size_;
+            return E{key_of(u.bits), u.p, u.i};
         }
+        if (buckets_[0].empty()) redistribute();
+        ahead_ = false;
         const Item it = buckets_[0].back();
         buckets_[0].pop_back();
         --size_;
         return E{key_of(it.bits), it.p, it.i};
     }
 
+    // The entry that pop() returns next unless a push comes before it, for prefetching what
+    // its point will need; entries that stale(p, i) calls stale (the caller would skip them)
+    // are dropped on the way. False when none is left. Pop order is as without it.
+    template <class Stale>
+    bool top(E* out, Stale&& stale) {
+        while (size_) {
+            if (!under_.empty()) {
+                const Under& u = under_.front();
+                if (!stale(u.p, u.i)) {
+                    *out = E{key_of(u.bits), u.p, u.i};
+                    return true;
+                }
+                std::pop_heap(under_.begin(), under_.end());
+                under_.pop_back();
+            } else {
+                if (buckets_[0].empty()) redistribute(), ahead_ = true;
+                const Item& it = buckets_[0].back();
+                if (!stale(it.p, it.i)) {
+                    *out = E{key_of(it.bits), it.p, it.i};
+                    return true;
+                }
+                buckets_[0].pop_back();
+            }
+            --size_;
+        }
+        return false;
+    }
+
 private:
     struct Item {  // 16 bytes with 32-bit indices: the key is kept as its bit pattern
         uint64_t bits;
         Idx p, i;
+    };
+    struct Under {  // max-heap order: the lowest key first, the last pushed first among equal ones
+        uint64_t bits, seq;
+        Idx p, i;
+        bool operator<(const Under& o) const { return bits != o.bits ? bits > o.bits : seq < o.seq; }
     };
     // order-preserving map of doubles to unsigned integers, and back
     static uint64_t order_bits(double x) {
@@ -144,10 +184,23 @@ private:
         buckets_[b].push_back(it);
         if (b) used_ |= uint64_t(1) << (b - 1);
     }
+    void redistribute() {  // bucket 0 is empty: the lowest non-empty bucket, around its minimum
+        const int j = 1 + __builtin_ctzll(used_);
+        auto& src = buckets_[j];
+        used_ &= ~(uint64_t(1) << (j - 1));
+        uint64_t m = src[0].bits;
+        for (const Item& it : src) m = it.bits < m ? it.bits : m;
+        if (m > last_) last_ = m;
+        for (const Item& it : src) put(it);
+        src.clear();
+    }
 
     std::vector<Item> buckets_[65];
+    std::vector<Under> under_;  // pushed below last_ after top() redistributed ahead of pop()
+    bool ahead_ = false;        // top() has redistributed, pop() has not taken from bucket 0 since
     uint64_t used_ = 0;  // bit b - 1: bucket b (b >= 1) is not empty
     uint64_t last_ = 0;
+    uint64_t seq_ = 0;
     size_t size_ = 0, peak_ = 0;
 };
 

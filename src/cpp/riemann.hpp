@@ -95,10 +95,19 @@ private:
     // (measured), and every update is a full one.
     static constexpr bool kLayered = D == 3;
     static constexpr double kFullRadius = 12.0;
-    struct alignas(64) Quad {  // one cache line per point
+    struct Quad {
         double key;  // the queue's value
         double m, a, b, c;  // sum_k a_k (u - w_k)^2 = a t^2 - 2 b t + c, t = u - m (m: first w)
         uint32_t active;  // bit 2 k + t: side t of term k has been added
+    };
+    // What a 3D march reads of a point, in two adjacent cache lines (128 bytes with int8
+    // offsets): queue value, quadratic and a copy of the stencil record. Accepting a point
+    // then waits on two misses at once (this and its reverse stencil's line) where it
+    // waited on four in turn, and each dependent on one.
+    template <class Rec>
+    struct alignas(sizeof(Quad) + sizeof(Rec) <= 128 ? 128 : 64) Node {
+        Quad q;
+        Rec r;
     };
     bool near_seed(int64_t x, int32_t s) const {
         if (!kLayered) return true;
@@ -137,9 +146,21 @@ private:
     int64_t march(const Rec* recs) {
         const int64_t n = g_.size;
         RadixHeap<uint32_t> queue;
-        // the queue values: the quadratics' in 3D (u_ then holds accepted values only), u_ in 2D
-        std::vector<Quad> quad(kLayered ? static_cast<size_t>(n) : 0, Quad{kInf, 0, 0, 0, 0, 0});
-        const auto key = [&](int64_t i) -> double& { return kLayered ? quad[i].key : u_[i]; };
+        // the queue values: the nodes' in 3D (u_ then holds accepted values only), u_ in 2D
+        std::unique_ptr<Node<Rec>[]> node;  // filled on up to 8 threads (memory-bound)
+        if (kLayered) {
+            node.reset(new Node<Rec>[static_cast<size_t>(n)]);
+            constexpr int64_t kBlock = int64_t(1) << 15;
+            for_blocks((n + kBlock - 1) / kBlock, 8, [&](int64_t b) {
+                for (int64_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
+                    node[i].q = Quad{kInf, 0, 0, 0, 0, 0};
+                    node[i].r = recs[i];
+                }
+                return true;
+            });
+        }
+        const auto key = [&](int64_t i) -> double& { return kLayered ? node[i].q.key : u_[i]; };
+        const auto rec = [&](int64_t i) -> const Rec& { return kLayered ? node[i].r : recs[i]; };
         for (int64_t i : frozen_) {
             key(i) = u_[i];
             queue.push(u_[i], 0, static_cast<uint32_t>(i));
@@ -164,6 +185,16 @@ private:
             for (int64_t i = 0; i < n; ++i) open += !wall_[i];
             in_.progress->total.store(open, std::memory_order_relaxed);
         }
+        const auto stale = [&](uint32_t count, uint32_t i) { return (skip[i] >> 3) != count; };
+        // what accepting i reads first: its reverse stencil, its node (3D) or value (2D)
+        const auto prefetch_point = [&](int64_t i) {
+            __builtin_prefetch(&st_.rev[i]);
+            const char* line = kLayered ? reinterpret_cast<const char*>(&node[i]) : reinterpret_cast<const char*>(&u_[i]);
+            __builtin_prefetch(line);
+            if (kLayered) __builtin_prefetch(line + 64);
+        };
+        std::vector<uint32_t> deps;
+        deps.reserve(64);
         const auto push = [&](int64_t x, double nv) {
             key(x) = nv;
             skip[x] = static_cast<uint8_t>(skip[x] + 8);
@@ -174,7 +205,11 @@ private:
             const int64_t p = e.i;
             // stale entry: every decrease pushes a new one; the live one has the latest push
             // count (and, against the count wrapping, the current value)
-            if ((skip[p] >> 3) != e.p || e.key != key(p)) continue;
+            if ((skip[p] >> 3) != e.p) continue;
+            prefetch_point(p);  // (usually done already, below)
+            if (e.key != key(p)) continue;
+            Entry<uint32_t> next;  // the next live entry: its data arrives while p is processed
+            if (queue.top(&next, stale)) prefetch_point(next.i);
             if (e.key > in_.max_distance) {
                 stop_ = 2;
                 break;
@@ -183,7 +218,7 @@ private:
             front = std::max(front, e.key);
             if (kLayered && !(skip[p] & 2)) {
                 int32_t lbl;
-                u_[p] = local(recs, p, front, &lbl);
+                u_[p] = local(rec(p), p, front, &lbl);
                 if (lab_) lab_[p] = lbl;
             }
             if ((++accepted & 0x3fff) == 0 && in_.progress) in_.progress->report(accepted);
@@ -193,31 +228,28 @@ private:
             }
             const double up = u_[p];
             const int32_t seed = lab_ ? lab_[p] : 0;
-            const uint32_t* rv = st_.rev.data();
-            const int64_t beg = st_.rstart[p], end = st_.rstart[p + 1];
-            // the dependents are scattered over the grid: start all their loads at once
-            for (int64_t r = beg; r < end; ++r) {
-                if (skip[rv[r]] & 7) continue;
-                const char* rec = reinterpret_cast<const char*>(recs + rv[r]);
-                __builtin_prefetch(rec);
-                if (sizeof(Rec) > 32) __builtin_prefetch(rec + sizeof(Rec) - 1);
-                if (kLayered) __builtin_prefetch(&quad[rv[r]]);
-            }
-            for (int64_t r = beg; r < end; ++r) {
-                const int64_t x = rv[r];
-                if (skip[x] & 7) continue;
+            // the dependents not yet accepted, scattered over the grid: start all their loads at once
+            deps.clear();
+            st_.for_each_dependent(p, [&](int64_t x) {
+                if (skip[x] & 7) return;
+                deps.push_back(static_cast<uint32_t>(x));
+                const char* line = kLayered ? reinterpret_cast<const char*>(&node[x]) : reinterpret_cast<const char*>(recs + x);
+                __builtin_prefetch(line);
+                if ((kLayered ? sizeof(Node<Rec>) : sizeof(Rec)) > 64) __builtin_prefetch(line + 64);
+            });
+            for (const uint32_t x : deps) {
                 if (near_seed(x, seed)) {
                     int32_t lbl;
-                    const double nv = std::max(front, local(recs, x, front, &lbl));
+                    const double nv = std::max(front, local(rec(x), x, front, &lbl));
                     if (nv < key(x)) {
                         if (!kLayered && lab_) lab_[x] = lbl;
                         push(x, nv);
                     }
                     continue;
                 }
-                Quad& Q = quad[x];
+                Quad& Q = node[x].q;
                 // p's term only lowers x's value if it is below it (at order 2, w >= up)
-                if (Q.key <= up || !add_term(recs[x], x, p, up, Q)) continue;
+                if (Q.key <= up || !add_term(node[x].r, x, p, up, Q)) continue;
                 const double nv = std::max(front, quadratic_root(Q.m, Q.a, Q.b, Q.c));
                 if (nv < Q.key) push(x, nv);
             }
@@ -246,7 +278,7 @@ private:
                     const int64_t x = g_.index(c);
                     if (wall_[x] || is_frozen(x)) return;
                     int32_t lbl;
-                    const auto solve = [&](double lim, int32_t* l) { return local(recs, x, lim, l); };
+                    const auto solve = [&](double lim, int32_t* l) { return local(recs[x], x, lim, l); };
                     if (gauss_seidel_update(u_[x], solve, &lbl, &change) && lab_) lab_[x] = lbl;
                 });
                 return change;
@@ -470,8 +502,7 @@ private:
     // Local update of x from its known stencil neighbours (value <= lim). Walls are never
     // known: their value stays inf. Only the terms with a known side take part (n <= M).
     template <class Rec>
-    double local(const Rec* recs, int64_t x, double lim, int32_t* label) const {
-        const Rec& R = recs[x];
+    double local(const Rec& R, int64_t x, double lim, int32_t* label) const {
         // the known neighbour values, read once; label and factoring centre: the seed of
         // the smallest
         int64_t off[M];

@@ -74,8 +74,33 @@ struct RiemannStencils {
     bool compact = true;       // int8 offsets (rec8), else int16 (rec16)
     std::vector<Rec8> rec8;    // (size)
     std::vector<Rec16> rec16;  // (size)
-    std::vector<int64_t> rstart;  // reverse stencils (CSR): starts
-    std::vector<uint32_t> rev;    // and dependent points (grids < 2^32 points)
+    // Reverse stencils: the points whose stencils hold p, in one cache line per point at a
+    // fixed place (line p), so that accepting p can load it together with p's own data
+    // instead of after a list start. The line holds up to kLine - 1 of them and, last,
+    // their count; a point with more keeps kLine - 2 there and the others in `spill`,
+    // from the index in slot kLine - 2 on (grids < 2^32 points; a few % of the points in a
+    // strongly anisotropic 3D field).
+    static constexpr int kLine = D == 2 ? 8 : 16;  // uint32 slots: 32 or 64 bytes
+    struct alignas(4 * kLine) RevLine {
+        uint32_t slot[kLine];
+    };
+    std::unique_ptr<RevLine[]> rev;  // (size), filled in parallel (no serial zeroing)
+    int64_t nrev = 0;
+    std::vector<uint32_t> spill;     // the rest of the longer lists
+
+    // f(x) for each point x whose stencil holds p
+    template <class F>
+    void for_each_dependent(int64_t p, F&& f) const {
+        const uint32_t* s = rev[p].slot;
+        const uint32_t count = s[kLine - 1];
+        if (count < kLine) {
+            for (uint32_t j = 0; j < count; ++j) f(static_cast<int64_t>(s[j]));
+            return;
+        }
+        for (int j = 0; j < kLine - 2; ++j) f(static_cast<int64_t>(s[j]));
+        const uint32_t* o = spill.data() + s[kLine - 2];
+        for (uint32_t j = 0; j < count - (kLine - 2); ++j) f(static_cast<int64_t>(o[j]));
+    }
 
     // The field's own grid (shape0) inside a margin of ghost cells (lo[r] before and
     // hi[r] after it on axis r), which hold the tensor of the nearest edge point: the
@@ -106,8 +131,8 @@ struct RiemannStencils {
         return o;
     }
     size_t bytes() const {
-        return rec8.size() * sizeof(Rec8) + rec16.size() * sizeof(Rec16) + rstart.size() * sizeof(int64_t) +
-               rev.size() * sizeof(uint32_t);
+        return rec8.size() * sizeof(Rec8) + rec16.size() * sizeof(Rec16) + static_cast<size_t>(nrev) * sizeof(RevLine) +
+               spill.size() * sizeof(uint32_t);
     }
 
 private:
@@ -130,22 +155,25 @@ private:
         rec.resize(static_cast<size_t>(n));
         std::atomic<bool> narrow{false};  // an offset did not fit
         std::vector<std::string> errors(static_cast<size_t>(blocks));
+        std::vector<int64_t> reach(static_cast<size_t>(blocks), 0);  // per block: the longest offset
         for_blocks(blocks, kThreads, [&](int64_t b) {
-            const int fit = fill_block(tensors, rec, b * kBlock, std::min(n, (b + 1) * kBlock), &errors[b]);
+            const int fit = fill_block(tensors, rec, b * kBlock, std::min(n, (b + 1) * kBlock), &reach[b], &errors[b]);
             if (!fit) narrow = true;
             return fit > 0;  // on an error, or a narrow offset, the other blocks stop
         });
         for (const auto& e : errors)
             if (!e.empty()) throw std::invalid_argument(e);
         if (narrow) return false;
-        build_reverse(rec);
+        build_reverse(rec, *std::max_element(reach.begin(), reach.end()));
         return true;
     }
 
-    // Records of the points [i0, i1): 1, or 0 when an offset does not fit the record's type,
-    // or -1 with *error set (the tensor fails).
+    // Records of the points [i0, i1) and the longest linear offset among them (*reach): 1,
+    // or 0 when an offset does not fit the record's type, or -1 with *error set (the
+    // tensor fails).
     template <class Rec>
-    int fill_block(const double* tensors, std::vector<Rec>& rec, int64_t i0, int64_t i1, std::string* error) const {
+    int fill_block(const double* tensors, std::vector<Rec>& rec, int64_t i0, int64_t i1, int64_t* reach,
+                   std::string* error) const {
         using Off = std::remove_reference_t<decltype(rec[0].v[0][0])>;
         std::array<int64_t, D> c{};
         Superbase<D> sb = canonical_superbase<D>();  // warm start from the previous point
@@ -184,6 +212,7 @@ private:
                             if (g.inside(y.data())) bits |= (sg < 0 ? 1u : 2u) << (2 * (m - 1));
                         }
                 R.bits4[k >> 1] |= static_cast<uint8_t>(bits << ((k & 1) * 4));
+                if (bits) *reach = std::max(*reach, std::abs(offset(R, k)));
             }
         }
         return 1;
@@ -209,24 +238,61 @@ private:
         }
     }
 
+    // The reverse lines, on up to kThreads threads: each owns a range of the grid and scans
+    // the points whose stencils can reach it (within `reach`), in increasing order, so the
+    // lines do not depend on the number of threads.
     template <class Rec>
-    void build_reverse(const std::vector<Rec>& rec) {
+    void build_reverse(const std::vector<Rec>& rec, int64_t reach) {
         const int64_t n = g.size;
-        rstart.assign(n + 1, 0);
-        auto each = [&](auto&& f) {
-            for (int64_t x = 0; x < n; ++x) {
+        const int64_t hw = std::max(1u, std::thread::hardware_concurrency());
+        const int64_t parts = std::clamp<int64_t>(n / std::max<int64_t>(1, 4 * reach), 1, std::min<int64_t>(hw, kThreads));
+        const int64_t len = (n + parts - 1) / parts;
+        const auto scan = [&](int64_t y0, int64_t y1, auto&& f) {
+            for (int64_t x = std::max<int64_t>(0, y0 - reach); x < std::min(n, y1 + reach); ++x) {
                 const Rec& R = rec[x];
                 for (int k = 0; k < M; ++k) {
-                    if (R.bits(k) & 1) f(x, x - offset(R, k));
-                    if (R.bits(k) & 2) f(x, x + offset(R, k));
+                    const unsigned b = R.bits(k);
+                    if (!(b & 3)) continue;
+                    const int64_t o = offset(R, k);
+                    if ((b & 1) && x - o >= y0 && x - o < y1) f(x, x - o);
+                    if ((b & 2) && x + o >= y0 && x + o < y1) f(x, x + o);
                 }
             }
         };
-        each([&](int64_t, int64_t y) { ++rstart[y + 1]; });
-        for (int64_t y = 0; y < n; ++y) rstart[y + 1] += rstart[y];
-        rev.resize(static_cast<size_t>(rstart[n]));
-        std::vector<int64_t> fill(rstart.begin(), rstart.end() - 1);
-        each([&](int64_t x, int64_t y) { rev[fill[y]++] = static_cast<uint32_t>(x); });
+        // counts first, in a compact array (the lines would be written at 2 x reach points'
+        // distance, more than a core's cache holds), then the lines, each by its own thread
+        std::vector<uint32_t> count(static_cast<size_t>(n), 0);
+        rev.reset(new RevLine[static_cast<size_t>(n)]);
+        nrev = n;
+        std::vector<int64_t> spilled(static_cast<size_t>(parts) + 1, 0);  // spill sizes, then starts
+        for_blocks(parts, kThreads, [&](int64_t b) {
+            const int64_t y0 = b * len, y1 = std::min(n, y0 + len);
+            scan(y0, y1, [&](int64_t, int64_t y) { ++count[y]; });
+            for (int64_t y = y0; y < y1; ++y)
+                if (count[y] >= kLine) spilled[b + 1] += count[y] - (kLine - 2);
+            return true;
+        });
+        for (int64_t b = 0; b < parts; ++b) spilled[b + 1] += spilled[b];
+        if (spilled[parts] > int64_t(UINT32_MAX)) throw std::invalid_argument("tensors: too many long reverse stencils");
+        spill.resize(static_cast<size_t>(spilled[parts]));
+        for_blocks(parts, kThreads, [&](int64_t b) {
+            const int64_t y0 = b * len, y1 = std::min(n, y0 + len);
+            int64_t at = spilled[b];
+            for (int64_t y = y0; y < y1; ++y) {
+                uint32_t* s = rev[y].slot;
+                std::fill(s, s + kLine, 0u);
+                s[kLine - 1] = count[y];
+                if (count[y] >= kLine) s[kLine - 2] = static_cast<uint32_t>(at), at += count[y] - (kLine - 2);
+                count[y] = 0;  // now: how many are in place
+            }
+            scan(y0, y1, [&](int64_t x, int64_t y) {
+                uint32_t* s = rev[y].slot;
+                const uint32_t j = count[y]++;
+                if (s[kLine - 1] < kLine || j < kLine - 2) s[j] = static_cast<uint32_t>(x);
+                else spill[s[kLine - 2] + j - (kLine - 2)] = static_cast<uint32_t>(x);
+            });
+            return true;
+        });
     }
 };
 
