@@ -109,13 +109,14 @@ private:
         Quad q;
         Rec r;
     };
-    bool near_seed(int64_t x, int32_t s) const {
+    // x is within radius grid units of its factored seed s (always true in 2D)
+    bool near_seed(int64_t x, int32_t s, double radius) const {
         if (!kLayered) return true;
         if (!in_.factoring || s < 0) return false;
         double cx[D], d2 = 0;
         coords(x, cx);
         for (int r = 0; r < D; ++r) d2 += (cx[r] - spos_[s * D + r]) * (cx[r] - spos_[s * D + r]);
-        return d2 < kFullRadius * kFullRadius;
+        return d2 < radius * radius;
     }
     // The term of the accepted neighbour p in x's quadratic (up: p's value); false when p
     // brings none (the other side of its term came first).
@@ -228,6 +229,8 @@ private:
             }
             const double up = u_[p];
             const int32_t seed = lab_ ? lab_[p] : 0;
+            // a dependent can only be near the seed when p is (reach: the longest offset)
+            const bool near = near_seed(p, seed, kFullRadius + st_.reach);
             // the dependents not yet accepted, scattered over the grid: start all their loads at once
             deps.clear();
             st_.for_each_dependent(p, [&](int64_t x) {
@@ -238,7 +241,7 @@ private:
                 if ((kLayered ? sizeof(Node<Rec>) : sizeof(Rec)) > 64) __builtin_prefetch(line + 64);
             });
             for (const uint32_t x : deps) {
-                if (near_seed(x, seed)) {
+                if (near && near_seed(x, seed, kFullRadius)) {
                     int32_t lbl;
                     const double nv = std::max(front, local(rec(x), x, front, &lbl));
                     if (nv < key(x)) {

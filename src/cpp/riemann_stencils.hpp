@@ -106,6 +106,7 @@ struct RiemannStencils {
     // hi[r] after it on axis r), which hold the tensor of the nearest edge point: the
     // solver's grid g. Without ghost cells (lo = hi = 0) g is the field's grid.
     int64_t lo[D] = {}, n0[D] = {};
+    double reach = 0;  // the longest offset with a neighbour in the grid, in grid units
 
     RiemannStencils(const int64_t* shape0, const double* spacing, const double* tensors, const int64_t* pad = nullptr)
         : g(padded(shape0, pad).data(), spacing) {
@@ -155,24 +156,29 @@ private:
         rec.resize(static_cast<size_t>(n));
         std::atomic<bool> narrow{false};  // an offset did not fit
         std::vector<std::string> errors(static_cast<size_t>(blocks));
-        std::vector<int64_t> reach(static_cast<size_t>(blocks), 0);  // per block: the longest offset
+        std::vector<Reach> reaches(static_cast<size_t>(blocks));  // per block: the longest offsets
         for_blocks(blocks, kThreads, [&](int64_t b) {
-            const int fit = fill_block(tensors, rec, b * kBlock, std::min(n, (b + 1) * kBlock), &reach[b], &errors[b]);
+            const int fit = fill_block(tensors, rec, b * kBlock, std::min(n, (b + 1) * kBlock), &reaches[b], &errors[b]);
             if (!fit) narrow = true;
             return fit > 0;  // on an error, or a narrow offset, the other blocks stop
         });
         for (const auto& e : errors)
             if (!e.empty()) throw std::invalid_argument(e);
         if (narrow) return false;
-        build_reverse(rec, *std::max_element(reach.begin(), reach.end()));
+        Reach all;
+        for (const Reach& r : reaches) all.linear = std::max(all.linear, r.linear), all.len2 = std::max(all.len2, r.len2);
+        reach = std::sqrt(static_cast<double>(all.len2));
+        build_reverse(rec, all.linear);
         return true;
     }
 
-    // Records of the points [i0, i1) and the longest linear offset among them (*reach): 1,
-    // or 0 when an offset does not fit the record's type, or -1 with *error set (the
-    // tensor fails).
+    struct Reach {  // of the offsets with a neighbour in the grid: the longest, as a linear index and squared
+        int64_t linear = 0, len2 = 0;
+    };
+    // Records of the points [i0, i1) and how far their offsets reach (*reach): 1, or 0 when
+    // an offset does not fit the record's type, or -1 with *error set (the tensor fails).
     template <class Rec>
-    int fill_block(const double* tensors, std::vector<Rec>& rec, int64_t i0, int64_t i1, int64_t* reach,
+    int fill_block(const double* tensors, std::vector<Rec>& rec, int64_t i0, int64_t i1, Reach* reach,
                    std::string* error) const {
         using Off = std::remove_reference_t<decltype(rec[0].v[0][0])>;
         std::array<int64_t, D> c{};
@@ -212,7 +218,12 @@ private:
                             if (g.inside(y.data())) bits |= (sg < 0 ? 1u : 2u) << (2 * (m - 1));
                         }
                 R.bits4[k >> 1] |= static_cast<uint8_t>(bits << ((k & 1) * 4));
-                if (bits) *reach = std::max(*reach, std::abs(offset(R, k)));
+                if (bits) {
+                    int64_t len2 = 0;
+                    for (int r = 0; r < D; ++r) len2 += int64_t(st.v[k][r]) * st.v[k][r];
+                    reach->linear = std::max(reach->linear, std::abs(offset(R, k)));
+                    reach->len2 = std::max(reach->len2, len2);
+                }
             }
         }
         return 1;
