@@ -100,3 +100,35 @@ def test_close_seeds_in_an_anisotropic_metric_get_no_wrong_seed_disc():
     both = geodesia.march(metric, seeds, order=2, factoring=True).distance
     one = [geodesia.march(metric, [s], order=2, factoring=True).distance for s in seeds]
     assert np.abs(both - np.minimum(*one)).max() < 1e-3
+
+
+def _dependents(metric: RiemannianMetric) -> np.ndarray:
+    """How many stencils hold each grid point (its reverse stencil's length), walls at the edges."""
+    rho, off = metric.stencils()
+    shape = np.array(metric.shape)
+    count = np.zeros(metric.shape, dtype=np.int64)
+    x = np.indices(metric.shape).reshape(metric.ndim, -1).T
+    for k in range(rho.shape[-1]):
+        v = off[..., k, :].reshape(-1, metric.ndim)
+        live = rho[..., k].reshape(-1) > 0
+        for sign in (-1, 1):
+            y = x + sign * v
+            inside = live & np.all((y >= 0) & (y < shape), axis=1)
+            np.add.at(count, tuple(y[inside].T), 1)
+    return count
+
+
+@pytest.mark.parametrize(("d", "n", "line"), [(2, 64, 8), (3, 24, 16)])
+def test_long_reverse_stencils_spill_out_of_their_line(d, n, line):
+    """A point's reverse stencil sits in one cache line of `line` slots, and the longer ones
+    spill to a side list: with anisotropy 10 many points have more dependents than a line
+    holds, and fast marching still agrees with the sweeps of the same scheme (order 1,
+    causal: a dependent left out would show)."""
+    metric = RiemannianMetric(rotating_field(n, 10.0, d), spacing=1 / (n - 1), edges="wall")
+    count = _dependents(metric)
+    assert (count > line - 1).mean() > 0.01 and count.max() > line
+    seed = [[n // 2] * d]
+    fm = geodesia.march(metric, seed, order=1, factoring=False)
+    it = geodesia.march(metric, seed, order=1, factoring=False, method="iterative")
+    assert it.stop == "complete" and np.isfinite(fm.distance).all()
+    np.testing.assert_allclose(fm.distance, it.distance, rtol=0, atol=1e-13)

@@ -142,3 +142,23 @@ def test_edges_option_is_checked_and_ghost_cells_are_cropped():
     acc = front.state == geodesia.State.ACCEPTED
     np.testing.assert_allclose(front.distance[acc], manual.distance[1:-1, 3:-3][acc], rtol=0, atol=1e-12)
     assert RiemannianMetric(H, edges="wall").ghost_cells() == ((0, 0), (0, 0))
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_ghost_cells_are_the_reach_of_the_edge_stencils(d):
+    """Per axis and side: the longest component along that axis of an offset (rho > 0) of
+    the points on that face, here recomputed from the stencils of a varying field on a
+    stretched grid."""
+    rng = np.random.default_rng(3)
+    shape = (9, 11, 7)[:d]
+    a = rng.normal(size=(*shape, d, d))
+    H = np.einsum("...ij,...kj->...ik", a, a) * 20 + np.eye(d)
+    spacing = (0.5, 1.0, 2.0)[:d]
+    metric = RiemannianMetric(H, spacing=spacing, max_anisotropy=1e4)
+    rho, off = metric.stencils()
+    reach = np.where(rho[..., None] > 0, np.abs(off), 0)
+    expected = tuple(
+        (int(np.take(reach, 0, axis=ax)[..., ax].max()), int(np.take(reach, n - 1, axis=ax)[..., ax].max()))
+        for ax, n in enumerate(shape)
+    )
+    assert metric.ghost_cells() == expected and max(max(p) for p in expected) > 1

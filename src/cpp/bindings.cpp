@@ -148,6 +148,25 @@ void selling_decomposition(CArray<const double> tensors, CArray<double> rho, CAr
     else selling_all<3>(tensors.data(), static_cast<int64_t>(n), rho.data(), offsets.data());
 }
 
+// Ghost cells of a tensor field (see edge_reach), into pad (d, 2); false when a Selling
+// decomposition does not settle.
+bool edge_reach(CArray<const double> tensors, CArray<const double> spacing, CArray<int64_t> pad) {
+    const int d = static_cast<int>(tensors.ndim()) - 2;
+    require(d == 2 || d == 3, "tensors must have shape (*shape, d, d) with d = 2 or 3");
+    require(tensors.shape(d) == static_cast<size_t>(d) && tensors.shape(d + 1) == static_cast<size_t>(d),
+            "tensors must have shape (*shape, d, d)");
+    require(spacing.ndim() == 1 && static_cast<int>(spacing.shape(0)) == d, "spacing must have one value per axis");
+    require(pad.ndim() == 2 && static_cast<int>(pad.shape(0)) == d && pad.shape(1) == 2, "pad must have shape (d, 2)");
+    int64_t shape[3];
+    for (int k = 0; k < d; ++k) {
+        shape[k] = static_cast<int64_t>(tensors.shape(k));
+        require(shape[k] > 0, "tensors must not be empty");
+    }
+    nb::gil_scoped_release release;
+    return d == 2 ? geodesia::edge_reach<2>(tensors.data(), shape, spacing.data(), pad.data())
+                  : geodesia::edge_reach<3>(tensors.data(), shape, spacing.data(), pad.data());
+}
+
 // Stencils of a tensor field, built once (opaque to Python, held by RiemannianMetric).
 struct Stencils {
     int d = 0;
@@ -281,6 +300,8 @@ NB_MODULE(_core, m) {
           "labels"_a.none(), "state"_a, "max_distance"_a, "factoring"_a, "order"_a = 1, "iterative"_a = false,
           "tol"_a = 1e-12, "max_sweeps"_a = 1000, "progress"_a.none() = nb::none(),
           "Riemannian fast marching (in place); returns (accepted points, stop reason, sweeps).");
+    m.def("edge_reach", &edge_reach, "tensors"_a, "spacing"_a, "pad"_a,
+          "Ghost cells: how far the Selling offsets of each face reach out (in place); false if one does not settle.");
     m.def("selling_decomposition", &selling_decomposition, "tensors"_a, "rho"_a, "offsets"_a,
           "Selling's decomposition D = sum rho_i v_i v_i^T of each SPD tensor (in place).");
     m.def("march_isotropic", &march_isotropic, "cost"_a, "spacing"_a, "seeds"_a, "seed_values"_a,

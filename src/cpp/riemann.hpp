@@ -131,7 +131,7 @@ private:
                 Q.active |= 1u << (2 * k + t);
                 double w = up, rho = R.rho[k];
                 if (in_.order == 2 && (R.bits(k) & (4u << t))) {
-                    const double uz = u_[t ? x + 2 * off : x - 2 * off];
+                    const double uz = u_[2 * p - x];  // x -+ 2 v
                     if (uz <= up) w = (4.0 * up - uz) * (1.0 / 3.0), rho *= 2.25;
                 }
                 if (Q.a == 0) Q.m = w;
@@ -239,6 +239,8 @@ private:
                 const char* line = kLayered ? reinterpret_cast<const char*>(&node[x]) : reinterpret_cast<const char*>(recs + x);
                 __builtin_prefetch(line);
                 if ((kLayered ? sizeof(Node<Rec>) : sizeof(Rec)) > 64) __builtin_prefetch(line + 64);
+                // order 2: the term's second point is x + 2 (p - x), past p (add_term reads it)
+                if (kLayered && in_.order == 2 && 2 * p - x >= 0 && 2 * p - x < n) __builtin_prefetch(u_ + (2 * p - x));
             });
             for (const uint32_t x : deps) {
                 if (near && near_seed(x, seed, kFullRadius)) {

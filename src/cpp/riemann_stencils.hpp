@@ -15,6 +15,7 @@
 #include <system_error>
 #include <thread>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "grid.hpp"
@@ -37,6 +38,29 @@ struct StencilRec {
 };
 template <int D, class Off>
 struct alignas(sizeof(StencilRec<D, Off>) == 32 ? 32 : alignof(StencilRec<D, Off>)) AlignedRec : StencilRec<D, Off> {};
+
+// An allocator whose vectors leave their elements uninitialized on resize (for records that
+// the threads fill: their pages are first touched, and zeroed by the kernel, in parallel).
+template <class T>
+struct UninitAllocator : std::allocator<T> {
+    template <class U>
+    struct rebind {
+        using other = UninitAllocator<U>;
+    };
+    UninitAllocator() = default;
+    template <class U>
+    UninitAllocator(const UninitAllocator<U>&) noexcept {}
+    template <class U>
+    void construct(U* p) noexcept {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... A>
+    void construct(U* p, A&&... a) {
+        ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
+    }
+};
+template <class T>
+using RecordVector = std::vector<T, UninitAllocator<T>>;
 
 // Runs work(b) for b in [0, blocks) on up to max_threads threads (fewer when the machine has
 // fewer cores or no thread can be started); work returns false to stop the others early.
@@ -62,6 +86,74 @@ void for_blocks(int64_t blocks, unsigned max_threads, Work&& work) {
     for (auto& t : pool) t.join();
 }
 
+// The inverse of a D x D matrix (D = 2, 3), by cofactors.
+template <int D>
+void invert(const double* a, double* inv) {
+    if constexpr (D == 2) {
+        const double det = a[0] * a[3] - a[1] * a[2];
+        inv[0] = a[3] / det, inv[1] = -a[1] / det, inv[2] = -a[2] / det, inv[3] = a[0] / det;
+    } else {
+        const double c00 = a[4] * a[8] - a[5] * a[7], c01 = a[5] * a[6] - a[3] * a[8],
+                     c02 = a[3] * a[7] - a[4] * a[6];
+        const double det = a[0] * c00 + a[1] * c01 + a[2] * c02;
+        inv[0] = c00 / det;
+        inv[1] = (a[2] * a[7] - a[1] * a[8]) / det;
+        inv[2] = (a[1] * a[5] - a[2] * a[4]) / det;
+        inv[3] = c01 / det;
+        inv[4] = (a[0] * a[8] - a[2] * a[6]) / det;
+        inv[5] = (a[2] * a[3] - a[0] * a[5]) / det;
+        inv[6] = c02 / det;
+        inv[7] = (a[1] * a[6] - a[0] * a[7]) / det;
+        inv[8] = (a[0] * a[4] - a[1] * a[3]) / det;
+    }
+}
+
+// The dual of H in index coordinates, S^-1 H^-1 S^-1 (S = diag(h)).
+template <int D>
+void index_dual(const double* H, const double* h, double* Dm) {
+    invert<D>(H, Dm);
+    for (int r = 0; r < D; ++r)
+        for (int q = 0; q < D; ++q) Dm[r * D + q] /= h[r] * h[q];
+}
+
+// Ghost cells for a tensor field: pad[2 r] and pad[2 r + 1], how far the Selling offsets
+// (rho > 0) of the points on the first and last faces of axis r reach along r. The faces
+// are shared among up to 8 threads; false (pad unset) when a decomposition does not settle.
+template <int D>
+bool edge_reach(const double* tensors, const int64_t* shape, const double* spacing, int64_t* pad) {
+    std::atomic<bool> ok{true};
+    for_blocks(2 * D, 8, [&](int64_t f) {
+        const int ax = static_cast<int>(f / 2);
+        int64_t strides[D], face = 1;
+        strides[D - 1] = 1;
+        for (int r = D - 2; r >= 0; --r) strides[r] = strides[r + 1] * shape[r + 1];
+        for (int r = 0; r < D; ++r) face *= r == ax ? 1 : shape[r];
+        const int64_t fixed = (f % 2) ? shape[ax] - 1 : 0;
+        Superbase<D> sb = canonical_superbase<D>();
+        int64_t reach = 0;
+        for (int64_t t = 0; t < face; ++t) {
+            int64_t q = t, i = fixed * strides[ax];
+            for (int r = D - 1; r >= 0; --r) {
+                if (r == ax) continue;
+                i += (q % shape[r]) * strides[r];
+                q /= shape[r];
+            }
+            double Dm[D * D];
+            index_dual<D>(tensors + i * D * D, spacing, Dm);
+            SellingStencil<D> st;
+            if (selling<D>(Dm, st, sb) < 0) {
+                ok = false;
+                return false;
+            }
+            for (int k = 0; k < D * (D + 1) / 2; ++k)
+                if (st.rho[k] > 0) reach = std::max<int64_t>(reach, std::abs(st.v[k][ax]));
+        }
+        pad[f] = reach;
+        return true;
+    });
+    return ok;
+}
+
 // Selling stencils of a tensor field and their reverse lists, built once per metric and
 // reused by every march on it (walls are applied per march).
 template <int D>
@@ -72,8 +164,8 @@ struct RiemannStencils {
     using Rec16 = AlignedRec<D, int16_t>;
     Grid<D> g;
     bool compact = true;       // int8 offsets (rec8), else int16 (rec16)
-    std::vector<Rec8> rec8;    // (size)
-    std::vector<Rec16> rec16;  // (size)
+    RecordVector<Rec8> rec8;    // (size)
+    RecordVector<Rec16> rec16;  // (size)
     // Reverse stencils: the points whose stencils hold p, in one cache line per point at a
     // fixed place (line p), so that accepting p can load it together with p's own data
     // instead of after a list start. The line holds up to kLine - 1 of them and, last,
@@ -113,7 +205,7 @@ struct RiemannStencils {
         for (int r = 0; r < D; ++r) lo[r] = pad ? pad[2 * r] : 0, n0[r] = shape0[r];
         compact = fill(tensors, rec8);  // int8 unless an offset does not fit (then redone)
         if (!compact) {
-            std::vector<Rec8>().swap(rec8);
+            RecordVector<Rec8>().swap(rec8);
             fill(tensors, rec16);
         }
     }
@@ -151,7 +243,7 @@ private:
     static constexpr int64_t kBlock = int64_t(1) << 15;
     static constexpr unsigned kThreads = 8;
     template <class Rec>
-    bool fill(const double* tensors, std::vector<Rec>& rec) {
+    bool fill(const double* tensors, RecordVector<Rec>& rec) {
         const int64_t n = g.size, blocks = (n + kBlock - 1) / kBlock;
         rec.resize(static_cast<size_t>(n));
         std::atomic<bool> narrow{false};  // an offset did not fit
@@ -178,7 +270,7 @@ private:
     // Records of the points [i0, i1) and how far their offsets reach (*reach): 1, or 0 when
     // an offset does not fit the record's type, or -1 with *error set (the tensor fails).
     template <class Rec>
-    int fill_block(const double* tensors, std::vector<Rec>& rec, int64_t i0, int64_t i1, Reach* reach,
+    int fill_block(const double* tensors, RecordVector<Rec>& rec, int64_t i0, int64_t i1, Reach* reach,
                    std::string* error) const {
         using Off = std::remove_reference_t<decltype(rec[0].v[0][0])>;
         std::array<int64_t, D> c{};
@@ -188,9 +280,7 @@ private:
             // dual in index coordinates: S^-1 H^-1 S^-1
             const double* H = tensor(tensors, c.data());
             double Dm[D * D];
-            invert(H, Dm);
-            for (int r = 0; r < D; ++r)
-                for (int q = 0; q < D; ++q) Dm[r * D + q] /= g.h[r] * g.h[q];
+            index_dual<D>(H, g.h.data(), Dm);
             SellingStencil<D> st;
             if (selling<D>(Dm, st, sb) < 0) {
                 *error = "tensors: Selling's algorithm did not settle at point " + format_index<D>(c.data());
@@ -229,31 +319,11 @@ private:
         return 1;
     }
 
-    static void invert(const double* a, double* inv) {
-        if constexpr (D == 2) {
-            const double det = a[0] * a[3] - a[1] * a[2];
-            inv[0] = a[3] / det, inv[1] = -a[1] / det, inv[2] = -a[2] / det, inv[3] = a[0] / det;
-        } else {
-            const double c00 = a[4] * a[8] - a[5] * a[7], c01 = a[5] * a[6] - a[3] * a[8],
-                         c02 = a[3] * a[7] - a[4] * a[6];
-            const double det = a[0] * c00 + a[1] * c01 + a[2] * c02;
-            inv[0] = c00 / det;
-            inv[1] = (a[2] * a[7] - a[1] * a[8]) / det;
-            inv[2] = (a[1] * a[5] - a[2] * a[4]) / det;
-            inv[3] = c01 / det;
-            inv[4] = (a[0] * a[8] - a[2] * a[6]) / det;
-            inv[5] = (a[2] * a[3] - a[0] * a[5]) / det;
-            inv[6] = c02 / det;
-            inv[7] = (a[1] * a[6] - a[0] * a[7]) / det;
-            inv[8] = (a[0] * a[4] - a[1] * a[3]) / det;
-        }
-    }
-
     // The reverse lines, on up to kThreads threads: each owns a range of the grid and scans
     // the points whose stencils can reach it (within `reach`), in increasing order, so the
     // lines do not depend on the number of threads.
     template <class Rec>
-    void build_reverse(const std::vector<Rec>& rec, int64_t reach) {
+    void build_reverse(const RecordVector<Rec>& rec, int64_t reach) {
         const int64_t n = g.size;
         const int64_t hw = std::max(1u, std::thread::hardware_concurrency());
         const int64_t parts = std::clamp<int64_t>(n / std::max<int64_t>(1, 4 * reach), 1, std::min<int64_t>(hw, kThreads));

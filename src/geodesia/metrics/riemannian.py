@@ -183,16 +183,11 @@ class RiemannianMetric(GridMetric):
 
     def _ghost_cells(self) -> tuple[tuple[int, int], ...]:
         """Per axis and side, how far the Selling offsets of the edge points reach out."""
-        inv_h = 1.0 / np.asarray(self.spacing)
-        pad = []
-        for ax, n in enumerate(self.shape):
-            reach = []
-            for i in (0, n - 1):  # the duals of tensors checked at construction
-                face = np.take(self.tensors, i, axis=ax).reshape(-1, self.ndim, self.ndim)
-                rho, off = _selling(np.ascontiguousarray(np.linalg.inv(face) * inv_h[:, None] * inv_h[None, :]))
-                reach.append(int(np.where(rho > 0, np.abs(off[..., ax]), 0).max()))
-            pad.append((reach[0], reach[1]))
-        return tuple(pad)
+        pad = np.zeros((self.ndim, 2), dtype=np.int64)
+        spacing = np.ascontiguousarray(self.spacing, dtype=np.float64)
+        if not _core.edge_reach(np.ascontiguousarray(self.tensors), spacing, pad):  # tensors checked at construction
+            raise ValueError("tensors: Selling's algorithm did not settle at an edge point")
+        return tuple((int(a), int(b)) for a, b in pad)
 
     def precompute(self) -> RiemannianMetric:
         """Build the solver's Selling stencils and reverse lists now (else on the first
