@@ -132,3 +132,31 @@ def test_long_reverse_stencils_spill_out_of_their_line(d, n, line):
     it = geodesia.march(metric, seed, order=1, factoring=False, method="iterative")
     assert it.stop == "complete" and np.isfinite(fm.distance).all()
     np.testing.assert_allclose(fm.distance, it.distance, rtol=0, atol=1e-13)
+
+
+def test_concurrent_3d_marches_on_one_metric():
+    """A 3D march keeps its queue values beside the stencil records, in the metric's
+    stencils; a march that starts while another holds them works on a copy. Marches from
+    several threads on one metric give the results of the same marches one after another."""
+    n = 40
+    metric = RiemannianMetric(rotating_field(n, 6.0, 3), spacing=1 / (n - 1)).precompute()
+    seeds = [[[5, 7, 9]], [[30, 20, 10]], [[20, 20, 20]], [[12, 33, 25]]]
+    alone = [geodesia.march(metric, s, order=2).distance for s in seeds]
+    out: list = [None] * len(seeds)
+    errors = []
+
+    def work(k: int) -> None:
+        try:
+            for _ in range(3):
+                out[k] = geodesia.march(metric, seeds[k], order=2).distance
+        except Exception as exc:  # pragma: no cover - reported below
+            errors.append(exc)
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(len(seeds))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors
+    for a, b in zip(alone, out, strict=True):
+        np.testing.assert_array_equal(a, b)

@@ -95,20 +95,7 @@ private:
     // (measured), and every update is a full one.
     static constexpr bool kLayered = D == 3;
     static constexpr double kFullRadius = 12.0;
-    struct Quad {
-        double key;  // the queue's value
-        double m, a, b, c;  // sum_k a_k (u - w_k)^2 = a t^2 - 2 b t + c, t = u - m (m: first w)
-        uint32_t active;  // bit 2 k + t: side t of term k has been added
-    };
-    // What a 3D march reads of a point, in two adjacent cache lines (128 bytes with int8
-    // offsets): queue value, quadratic and a copy of the stencil record. Accepting a point
-    // then waits on two misses at once (this and its reverse stencil's line) where it
-    // waited on four in turn, and each dependent on one.
-    template <class Rec>
-    struct alignas(sizeof(Quad) + sizeof(Rec) <= 128 ? 128 : 64) Node {
-        Quad q;
-        Rec r;
-    };
+    using Quad = MarchScratch;
     // x is within radius grid units of its factored seed s (always true in 2D)
     bool near_seed(int64_t x, int32_t s, double radius) const {
         if (!kLayered) return true;
@@ -143,25 +130,50 @@ private:
         return changed;
     }
 
-    template <class Rec>
-    int64_t march(const Rec* recs) {
-        const int64_t n = g_.size;
-        RadixHeap<uint32_t> queue;
-        // the queue values: the nodes' in 3D (u_ then holds accepted values only), u_ in 2D
-        std::unique_ptr<Node<Rec>[]> node;  // filled on up to 8 threads (memory-bound)
-        if (kLayered) {
-            node.reset(new Node<Rec>[static_cast<size_t>(n)]);
-            constexpr int64_t kBlock = int64_t(1) << 15;
+    // The slots' scratch (3D): the stencils' own, or a copy when another march holds it.
+    template <class S>
+    struct Scratch {
+        const RiemannStencils<D>& st;
+        S* slots;
+        std::unique_ptr<S[]> copy;
+        bool own = false;
+        Scratch(const RiemannStencils<D>& s, const S* shared, int64_t n) : st(s) {
+            own = !st.scratch_busy.exchange(true, std::memory_order_acquire);
+            if (own) slots = const_cast<S*>(shared);  // only the scratch is written
+            else copy.reset(new S[static_cast<size_t>(n)]), slots = copy.get();
+            constexpr int64_t kBlock = int64_t(1) << 15;  // reset on up to 8 threads (memory-bound)
             for_blocks((n + kBlock - 1) / kBlock, 8, [&](int64_t b) {
                 for (int64_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
-                    node[i].q = Quad{kInf, 0, 0, 0, 0, 0};
-                    node[i].r = recs[i];
+                    if (!own) slots[i].r = shared[i].r;
+                    slots[i].q = Quad{kInf, 0, 0, 0, 0, 0};
                 }
                 return true;
             });
         }
-        const auto key = [&](int64_t i) -> double& { return kLayered ? node[i].q.key : u_[i]; };
-        const auto rec = [&](int64_t i) -> const Rec& { return kLayered ? node[i].r : recs[i]; };
+        ~Scratch() {
+            if (own) st.scratch_busy.store(false, std::memory_order_release);
+        }
+    };
+
+    template <class S>
+    int64_t march(const S* slots) {
+        const int64_t n = g_.size;
+        RadixHeap<uint32_t> queue;
+        // the queue values: the slots' scratch in 3D (u_ then holds accepted values only), u_ in 2D
+        std::unique_ptr<Scratch<S>> scratch;
+        if constexpr (kLayered) scratch = std::make_unique<Scratch<S>>(st_, slots, n);
+        S* const node = kLayered ? scratch->slots : nullptr;
+        using Rec = std::remove_cv_t<std::remove_reference_t<decltype(record(slots[0]))>>;
+        const auto key = [&](int64_t i) -> double& {
+            if constexpr (kLayered) return node[i].q.key;
+            else return u_[i];
+        };
+        const auto rec = [&](int64_t i) -> const Rec& {
+            if constexpr (kLayered) return node[i].r;
+            else return slots[i];
+        };
+        // the slot of i, where its queue value is in 3D (in 2D: its record)
+        const auto slot = [&](int64_t i) { return reinterpret_cast<const char*>(kLayered ? node + i : slots + i); };
         for (int64_t i : frozen_) {
             key(i) = u_[i];
             queue.push(u_[i], 0, static_cast<uint32_t>(i));
@@ -190,9 +202,9 @@ private:
         // what accepting i reads first: its reverse stencil, its node (3D) or value (2D)
         const auto prefetch_point = [&](int64_t i) {
             __builtin_prefetch(&st_.rev[i]);
-            const char* line = kLayered ? reinterpret_cast<const char*>(&node[i]) : reinterpret_cast<const char*>(&u_[i]);
+            const char* line = kLayered ? slot(i) : reinterpret_cast<const char*>(u_ + i);
             __builtin_prefetch(line);
-            if (kLayered) __builtin_prefetch(line + 64);
+            if (kLayered && sizeof(S) > 64) __builtin_prefetch(line + 64);
         };
         std::vector<uint32_t> deps;
         deps.reserve(64);
@@ -236,11 +248,9 @@ private:
             st_.for_each_dependent(p, [&](int64_t x) {
                 if (skip[x] & 7) return;
                 deps.push_back(static_cast<uint32_t>(x));
-                const char* line = kLayered ? reinterpret_cast<const char*>(&node[x]) : reinterpret_cast<const char*>(recs + x);
+                const char* line = slot(x);
                 __builtin_prefetch(line);
-                if ((kLayered ? sizeof(Node<Rec>) : sizeof(Rec)) > 64) __builtin_prefetch(line + 64);
-                // order 2: the term's second point is x + 2 (p - x), past p (add_term reads it)
-                if (kLayered && in_.order == 2 && 2 * p - x >= 0 && 2 * p - x < n) __builtin_prefetch(u_ + (2 * p - x));
+                if (sizeof(S) > 64) __builtin_prefetch(line + 64);
             });
             for (const uint32_t x : deps) {
                 if (near && near_seed(x, seed, kFullRadius)) {
@@ -252,11 +262,13 @@ private:
                     }
                     continue;
                 }
-                Quad& Q = node[x].q;
-                // p's term only lowers x's value if it is below it (at order 2, w >= up)
-                if (Q.key <= up || !add_term(node[x].r, x, p, up, Q)) continue;
-                const double nv = std::max(front, quadratic_root(Q.m, Q.a, Q.b, Q.c));
-                if (nv < Q.key) push(x, nv);
+                if constexpr (kLayered) {
+                    Quad& Q = node[x].q;
+                    // p's term only lowers x's value if it is below it (at order 2, w >= up)
+                    if (Q.key <= up || !add_term(node[x].r, x, p, up, Q)) continue;
+                    const double nv = std::max(front, quadratic_root(Q.m, Q.a, Q.b, Q.c));
+                    if (nv < Q.key) push(x, nv);
+                }
             }
         }
         for (int64_t i = 0; i < n; ++i) {
@@ -273,8 +285,8 @@ private:
 
     // Sweeps in the 2^D axis orders; "known" neighbours are those not above the point's
     // current value, as for the isotropic iterative scheme.
-    template <class Rec>
-    int64_t iterate(const Rec* recs) {
+    template <class S>
+    int64_t iterate(const S* slots) {
         const SweepResult r = gauss_seidel<D>(
             in_.tol, in_.max_sweeps,
             [&](int dir) {
@@ -283,7 +295,7 @@ private:
                     const int64_t x = g_.index(c);
                     if (wall_[x] || is_frozen(x)) return;
                     int32_t lbl;
-                    const auto solve = [&](double lim, int32_t* l) { return local(recs[x], x, lim, l); };
+                    const auto solve = [&](double lim, int32_t* l) { return local(record(slots[x]), x, lim, l); };
                     if (gauss_seidel_update(u_[x], solve, &lbl, &change) && lab_) lab_[x] = lbl;
                 });
                 return change;

@@ -39,6 +39,32 @@ struct StencilRec {
 template <int D, class Off>
 struct alignas(sizeof(StencilRec<D, Off>) == 32 ? 32 : alignof(StencilRec<D, Off>)) AlignedRec : StencilRec<D, Off> {};
 
+// What a 3D fast march keeps per point (RiemannSolver::march): the queue's value and the
+// quadratic of the terms added so far.
+struct MarchScratch {
+    double key;
+    double m, a, b, c;  // sum_k a_k (u - w_k)^2 = a t^2 - 2 b t + c, t = u - m (m: first w)
+    uint32_t active;    // bit 2 k + t: side t of term k has been added
+};
+// In 3D a point's record is stored beside that scratch, in two adjacent cache lines (128
+// bytes with int8 offsets): a march then reads one place per point, and needs no memory
+// of its own for it. In 2D the records are stored alone (32 bytes).
+template <class Rec>
+struct alignas(sizeof(MarchScratch) + sizeof(Rec) <= 128 ? 128 : 64) Node {
+    MarchScratch q;
+    Rec r;
+};
+template <int D, class Rec>
+using Slot = std::conditional_t<D == 3, Node<Rec>, Rec>;
+template <class Rec>
+const Rec& record(const Node<Rec>& s) { return s.r; }
+template <class Rec>
+const Rec& record(const Rec& s) { return s; }
+template <class Rec>
+Rec& record(Node<Rec>& s) { return s.r; }
+template <class Rec>
+Rec& record(Rec& s) { return s; }
+
 // An allocator whose vectors leave their elements uninitialized on resize (for records that
 // the threads fill: their pages are first touched, and zeroed by the kernel, in parallel).
 template <class T>
@@ -163,9 +189,13 @@ struct RiemannStencils {
     using Rec8 = AlignedRec<D, int8_t>;
     using Rec16 = AlignedRec<D, int16_t>;
     Grid<D> g;
-    bool compact = true;       // int8 offsets (rec8), else int16 (rec16)
-    RecordVector<Rec8> rec8;    // (size)
-    RecordVector<Rec16> rec16;  // (size)
+    using Slot8 = Slot<D, Rec8>;
+    using Slot16 = Slot<D, Rec16>;
+    bool compact = true;         // int8 offsets (rec8), else int16 (rec16)
+    RecordVector<Slot8> rec8;    // (size)
+    RecordVector<Slot16> rec16;  // (size)
+    // a 3D march is using the slots' scratch (another one at the same time takes a copy)
+    mutable std::atomic<bool> scratch_busy{false};
     // Reverse stencils: the points whose stencils hold p, in one cache line per point at a
     // fixed place (line p), so that accepting p can load it together with p's own data
     // instead of after a list start. The line holds up to kLine - 1 of them and, last,
@@ -205,7 +235,7 @@ struct RiemannStencils {
         for (int r = 0; r < D; ++r) lo[r] = pad ? pad[2 * r] : 0, n0[r] = shape0[r];
         compact = fill(tensors, rec8);  // int8 unless an offset does not fit (then redone)
         if (!compact) {
-            RecordVector<Rec8>().swap(rec8);
+            RecordVector<Slot8>().swap(rec8);
             fill(tensors, rec16);
         }
     }
@@ -224,7 +254,7 @@ struct RiemannStencils {
         return o;
     }
     size_t bytes() const {
-        return rec8.size() * sizeof(Rec8) + rec16.size() * sizeof(Rec16) + static_cast<size_t>(nrev) * sizeof(RevLine) +
+        return rec8.size() * sizeof(Slot8) + rec16.size() * sizeof(Slot16) + static_cast<size_t>(nrev) * sizeof(RevLine) +
                spill.size() * sizeof(uint32_t);
     }
 
@@ -272,7 +302,7 @@ private:
     template <class Rec>
     int fill_block(const double* tensors, RecordVector<Rec>& rec, int64_t i0, int64_t i1, Reach* reach,
                    std::string* error) const {
-        using Off = std::remove_reference_t<decltype(rec[0].v[0][0])>;
+        using Off = std::remove_reference_t<decltype(record(rec[0]).v[0][0])>;
         std::array<int64_t, D> c{};
         Superbase<D> sb = canonical_superbase<D>();  // warm start from the previous point
         for (int64_t i = i0; i < i1; ++i) {
@@ -286,7 +316,7 @@ private:
                 *error = "tensors: Selling's algorithm did not settle at point " + format_index<D>(c.data());
                 return -1;
             }
-            Rec& R = rec[i];
+            auto& R = record(rec[i]);
             std::fill(R.bits4, R.bits4 + (M + 1) / 2, uint8_t(0));
             for (int k = 0; k < M; ++k) {
                 R.rho[k] = st.rho[k];
@@ -330,7 +360,7 @@ private:
         const int64_t len = (n + parts - 1) / parts;
         const auto scan = [&](int64_t y0, int64_t y1, auto&& f) {
             for (int64_t x = std::max<int64_t>(0, y0 - reach); x < std::min(n, y1 + reach); ++x) {
-                const Rec& R = rec[x];
+                const auto& R = record(rec[x]);
                 for (int k = 0; k < M; ++k) {
                     const unsigned b = R.bits(k);
                     if (!(b & 3)) continue;
