@@ -93,6 +93,9 @@ private:
     // unfactored scheme costs accuracy: 3D conformal case, order 2, n = 65, L1 5.0e-5
     // instead of 4.6e-5). In 2D the full update (3 terms) is cheaper than the extra layer
     // (measured), and every update is a full one.
+    // The queue value and quadratic of a point live in its slot, beside its stencil record
+    // (MarchScratch, riemann_stencils.hpp), and the queue looks one entry ahead, so that the
+    // next point's slot and reverse stencil are fetched while the current one is processed.
     static constexpr bool kLayered = D == 3;
     static constexpr double kFullRadius = 12.0;
     using Quad = MarchScratch;
@@ -130,39 +133,14 @@ private:
         return changed;
     }
 
-    // The slots' scratch (3D): the stencils' own, or a copy when another march holds it.
-    template <class S>
-    struct Scratch {
-        const RiemannStencils<D>& st;
-        S* slots;
-        std::unique_ptr<S[]> copy;
-        bool own = false;
-        Scratch(const RiemannStencils<D>& s, const S* shared, int64_t n) : st(s) {
-            own = !st.scratch_busy.exchange(true, std::memory_order_acquire);
-            if (own) slots = const_cast<S*>(shared);  // only the scratch is written
-            else copy.reset(new S[static_cast<size_t>(n)]), slots = copy.get();
-            constexpr int64_t kBlock = int64_t(1) << 15;  // reset on up to 8 threads (memory-bound)
-            for_blocks((n + kBlock - 1) / kBlock, 8, [&](int64_t b) {
-                for (int64_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
-                    if (!own) slots[i].r = shared[i].r;
-                    slots[i].q = Quad{kInf, 0, 0, 0, 0, 0};
-                }
-                return true;
-            });
-        }
-        ~Scratch() {
-            if (own) st.scratch_busy.store(false, std::memory_order_release);
-        }
-    };
-
     template <class S>
     int64_t march(const S* slots) {
         const int64_t n = g_.size;
         RadixHeap<uint32_t> queue;
         // the queue values: the slots' scratch in 3D (u_ then holds accepted values only), u_ in 2D
-        std::unique_ptr<Scratch<S>> scratch;
-        if constexpr (kLayered) scratch = std::make_unique<Scratch<S>>(st_, slots, n);
-        S* const node = kLayered ? scratch->slots : nullptr;
+        std::unique_ptr<MarchSlots<D, S>> lease;
+        if constexpr (kLayered) lease = std::make_unique<MarchSlots<D, S>>(st_, slots);
+        S* const node = kLayered ? lease->slots : nullptr;
         using Rec = std::remove_cv_t<std::remove_reference_t<decltype(record(slots[0]))>>;
         const auto key = [&](int64_t i) -> double& {
             if constexpr (kLayered) return node[i].q.key;

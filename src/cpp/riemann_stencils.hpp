@@ -407,4 +407,33 @@ private:
     }
 };
 
+// The slots a 3D march works on, their queue values reset: the stencils' own (only the
+// scratch is written) unless another march holds them, then a copy. Released when destroyed.
+template <int D, class S>
+struct MarchSlots {
+    const RiemannStencils<D>& st;
+    S* slots;
+    std::unique_ptr<S[]> copy;
+    bool own;
+    MarchSlots(const RiemannStencils<D>& s, const S* shared) : st(s) {
+        const int64_t n = st.g.size;
+        own = !st.scratch_busy.exchange(true, std::memory_order_acquire);
+        if (own) slots = const_cast<S*>(shared);  // the stencils are not a const object
+        else copy.reset(new S[static_cast<size_t>(n)]), slots = copy.get();
+        constexpr int64_t kBlock = int64_t(1) << 15;  // on up to 8 threads (memory-bound)
+        for_blocks((n + kBlock - 1) / kBlock, 8, [&](int64_t b) {
+            for (int64_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
+                if (!own) slots[i].r = shared[i].r;
+                slots[i].q = MarchScratch{kInf, 0, 0, 0, 0, 0};
+            }
+            return true;
+        });
+    }
+    MarchSlots(const MarchSlots&) = delete;
+    MarchSlots& operator=(const MarchSlots&) = delete;
+    ~MarchSlots() {
+        if (own) st.scratch_busy.store(false, std::memory_order_release);
+    }
+};
+
 }  // namespace geodesia
