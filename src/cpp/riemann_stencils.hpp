@@ -305,6 +305,7 @@ private:
         using Off = std::remove_reference_t<decltype(record(rec[0]).v[0][0])>;
         std::array<int64_t, D> c{};
         Superbase<D> sb = canonical_superbase<D>();  // warm start from the previous point
+        Reach far;
         for (int64_t i = i0; i < i1; ++i) {
             g.coords(i, c.data());
             // dual in index coordinates: S^-1 H^-1 S^-1
@@ -341,11 +342,12 @@ private:
                 if (bits) {
                     int64_t len2 = 0;
                     for (int r = 0; r < D; ++r) len2 += int64_t(st.v[k][r]) * st.v[k][r];
-                    reach->linear = std::max(reach->linear, std::abs(offset(R, k)));
-                    reach->len2 = std::max(reach->len2, len2);
+                    far.linear = std::max(far.linear, std::abs(offset(R, k)));
+                    far.len2 = std::max(far.len2, len2);
                 }
             }
         }
+        *reach = far;  // once: the blocks' results share cache lines
         return 1;
     }
 
@@ -379,8 +381,10 @@ private:
         for_blocks(parts, kThreads, [&](int64_t b) {
             const int64_t y0 = b * len, y1 = std::min(n, y0 + len);
             scan(y0, y1, [&](int64_t, int64_t y) { ++count[y]; });
+            int64_t more = 0;  // (summed here: the parts' totals share a cache line)
             for (int64_t y = y0; y < y1; ++y)
-                if (count[y] >= kLine) spilled[b + 1] += count[y] - (kLine - 2);
+                if (count[y] >= kLine) more += count[y] - (kLine - 2);
+            spilled[b + 1] = more;
             return true;
         });
         for (int64_t b = 0; b < parts; ++b) spilled[b + 1] += spilled[b];
