@@ -5,6 +5,7 @@ from __future__ import annotations
 import _thread
 import threading
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
@@ -142,21 +143,13 @@ def test_concurrent_3d_marches_on_one_metric():
     metric = RiemannianMetric(rotating_field(n, 6.0, 3), spacing=1 / (n - 1)).precompute()
     seeds = [[[5, 7, 9]], [[30, 20, 10]], [[20, 20, 20]], [[12, 33, 25]]]
     alone = [geodesia.march(metric, s, order=2).distance for s in seeds]
-    out: list = [None] * len(seeds)
-    errors = []
 
-    def work(k: int) -> None:
-        try:
-            for _ in range(3):
-                out[k] = geodesia.march(metric, seeds[k], order=2).distance
-        except Exception as exc:  # pragma: no cover - reported below
-            errors.append(exc)
+    def work(k: int) -> np.ndarray:
+        for _ in range(2):
+            geodesia.march(metric, seeds[k], order=2)
+        return geodesia.march(metric, seeds[k], order=2).distance
 
-    threads = [threading.Thread(target=work, args=(k,)) for k in range(len(seeds))]
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
-    assert not errors
-    for a, b in zip(alone, out, strict=True):
+    with ThreadPoolExecutor(max_workers=len(seeds)) as pool:
+        together = list(pool.map(work, range(len(seeds))))
+    for a, b in zip(alone, together, strict=True):
         np.testing.assert_array_equal(a, b)
