@@ -8,7 +8,7 @@
 // points whose stencils contain p: the reverse stencils, built once (CSR).
 // Source factoring as in the isotropic solver, with u0(x) = |x - s|_{H(s)} (H interpolated
 // at the seed); at order 2 the grid points within 4 grid units of a point source are given
-// the distance up front (see seed()).
+// the distance up front (riemann_seeds.hpp).
 // In 3D the march runs in two layers (see march()): a cheap incremental update orders the
 // queue, the full update gives each point its value once, when it is accepted.
 // Order 1 and 2 (one-sided second differences along each offset), fast marching, point
@@ -31,6 +31,7 @@
 #include "grid.hpp"
 #include "heap.hpp"
 #include "isotropic.hpp"  // Progress, Cancelled
+#include "riemann_seeds.hpp"
 #include "riemann_stencils.hpp"
 #include "selling.hpp"
 #include "upwind.hpp"
@@ -105,7 +106,7 @@ private:
         if (!in_.factoring || s < 0) return false;
         double cx[D], d2 = 0;
         coords(x, cx);
-        for (int r = 0; r < D; ++r) d2 += (cx[r] - spos_[s * D + r]) * (cx[r] - spos_[s * D + r]);
+        for (int r = 0; r < D; ++r) d2 += (cx[r] - sources_.pos[s * D + r]) * (cx[r] - sources_.pos[s * D + r]);
         return d2 < radius * radius;
     }
     // The term of the accepted neighbour p in x's quadratic (up: p's value); false when p
@@ -307,177 +308,18 @@ private:
     std::vector<uint8_t> frozen_flag_;
     std::vector<int32_t> own_labels_;
     double inv_stride_[D];
-    std::vector<double> spos_, shidx_;   // per seed: index position, index-space H (D x D)
-    static constexpr int S = D * (D + 1) / 2;
-    std::vector<double> ssym_;  // per seed: its upper triangle, off-diagonal doubled (v^T H v)
+    RiemannSources<D> sources_;  // the seeds' metrics (source factoring) and their frozen values
 
     bool is_frozen(int64_t i) const { return frozen_flag_[i]; }
 
-
-    double u0(int64_t s, const double* x) const {  // |x - s| in the seed's metric (index space)
-        double d[D], q = 0;
-        for (int r = 0; r < D; ++r) d[r] = x[r] - spos_[s * D + r];
-        for (int r = 0; r < D; ++r)
-            for (int c = 0; c < D; ++c) q += d[r] * shidx_[s * D * D + r * D + c] * d[c];
-        return std::sqrt(std::max(0.0, q));
-    }
-
-    // Multilinear interpolation of the index-space metric S H S over the corners of the
-    // seed's cell (walls excluded): the metric frozen at the seed itself, not at a grid
-    // point half a cell away.
-    void seed_metric(const double* x, const std::array<int64_t, D>& base, double* out) const {
-        double wsum = 0;
-        std::fill(out, out + D * D, 0.0);
-        for (int corner = 0; corner < (1 << D); ++corner) {
-            std::array<int64_t, D> c{};
-            double w = 1;
-            bool ok = true;
-            for (int r = 0; r < D; ++r) {
-                c[r] = base[r] + ((corner >> r) & 1);
-                if (c[r] >= g_.n[r]) {
-                    ok = false;
-                    break;
-                }
-                w *= 1.0 - std::fabs(x[r] - static_cast<double>(c[r]));
-            }
-            if (!ok || !(w > 0)) continue;
-            const int64_t i = g_.index(c.data());
-            if (wall_[i]) continue;
-            const double* H = st_.tensor(in_.tensors, c.data());
-            for (int r = 0; r < D * D; ++r) out[r] += w * H[r];
-            wsum += w;
-        }
-        if (!(wsum > 0)) {  // every corner with weight is a wall: the nearest grid point
-            std::array<int64_t, D> near{};
-            for (int r = 0; r < D; ++r) near[r] = std::min<int64_t>(std::lround(x[r]), g_.n[r] - 1);
-            const double* H = st_.tensor(in_.tensors, near.data());
-            std::copy(H, H + D * D, out);
-            wsum = 1;
-        }
-        for (int r = 0; r < D; ++r)
-            for (int c = 0; c < D; ++c) out[r * D + c] *= g_.h[r] * g_.h[c] / wsum;
-    }
-
-    // Seeds: the grid points of the seed's cell get the distance of the metric around the
-    // seed, and at order 2 with source factoring (point sources) so does every grid point
-    // within kSeedRadius grid units of the seed (HFM's seedRadius); they are never updated. Near
-    // the source the wide Selling stencils reach points that are not yet accepted when a
-    // point is (|x - s| is comparable to the offsets, and the factored scheme is not causal
-    // there), so fast marching misses terms and makes an O(h) error that the whole front
-    // carries, even for a constant metric (at order 1 that is the scheme's own order; at
-    // order 2 it would dominate the L1 error). Over the disc the length of the segment from the
-    // seed (Simpson's rule, midpoint metric interpolated) is within O(|x - s|^3) of the
-    // distance for a smooth metric (walls in the disc: the cell's corners only).
-    static constexpr double kSeedRadius = 4.0;
-
-    // With several seeds, a disc point must not be nearer another seed: each other seed t
-    // must be farther, by bounds from the seed's metric (eigenvalues from its trace and
-    // determinant), than twice the disc's reach. Checked for up to 64 seeds (beyond that,
-    // no discs: order 2 then has the O(h) source error).
-    bool disc_is_own(int64_t s) const {
-        if (in_.n_seeds == 1) return true;
-        if (in_.n_seeds > 64) return false;
-        const double* A = shidx_.data() + s * D * D;
-        double tr = 0, det;
-        for (int r = 0; r < D; ++r) tr += A[r * D + r];
-        if constexpr (D == 2) det = A[0] * A[3] - A[1] * A[2];
-        else
-            det = A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) +
-                  A[2] * (A[3] * A[7] - A[4] * A[6]);
-        const double lmax = tr, lmin = D == 2 ? det / tr : det / (0.25 * tr * tr);
-        if (!(lmin > 0)) return false;
-        const double sv = in_.seed_values ? in_.seed_values[s] : 0.0;
-        for (int64_t t = 0; t < in_.n_seeds; ++t) {
-            if (t == s) continue;
-            double d2 = 0;
-            for (int r = 0; r < D; ++r) d2 += (spos_[t * D + r] - spos_[s * D + r]) * (spos_[t * D + r] - spos_[s * D + r]);
-            const double st = in_.seed_values ? in_.seed_values[t] : 0.0;
-            if (!(st - sv + std::sqrt(lmin) * (std::sqrt(d2) - kSeedRadius) >= 2 * std::sqrt(lmax) * kSeedRadius)) return false;
-        }
-        return true;
-    }
 
     void seed() {
         const int64_t n = g_.size;
         std::fill(u_, u_ + n, kInf);
         if (lab_) std::fill(lab_, lab_ + n, -1);
         frozen_flag_.assign(n, 0);
-        spos_.assign(in_.seeds, in_.seeds + in_.n_seeds * D);
-        shidx_.resize(in_.n_seeds * D * D);
-        ssym_.resize(in_.n_seeds * S);
-        const auto place = [&](int64_t s, const double* x, const int64_t* c) {
-            const int64_t i = g_.index(c);
-            double cx[D];
-            for (int r = 0; r < D; ++r) cx[r] = static_cast<double>(c[r]);
-            // Simpson's rule for the length of the segment s -> c, with the metric at the
-            // midpoint interpolated: O(|c - s|^3) from the distance for a smooth metric
-            // (the geodesic's deviation from the segment), where u0 is O(|c - s|^2)
-            double mid[D], Hm[D * D], Hc[D * D];
-            std::array<int64_t, D> mb{};
-            for (int r = 0; r < D; ++r) mid[r] = 0.5 * (x[r] + cx[r]);
-            g_.cell_base(mid, mb);
-            seed_metric(mid, mb, Hm);
-            const double* H = st_.tensor(in_.tensors, c);
-            for (int r = 0; r < D; ++r)
-                for (int k = 0; k < D; ++k) Hc[r * D + k] = H[r * D + k] * g_.h[r] * g_.h[k];
-            const auto norm = [&](const double* A) {
-                double q = 0;
-                for (int r = 0; r < D; ++r)
-                    for (int k = 0; k < D; ++k) q += (cx[r] - x[r]) * A[r * D + k] * (cx[k] - x[k]);
-                return std::sqrt(std::max(0.0, q));
-            };
-            const double len = (norm(shidx_.data() + s * D * D) + 4.0 * norm(Hm) + norm(Hc)) * (1.0 / 6.0);
-            const double v = (in_.seed_values ? in_.seed_values[s] : 0.0) + len;
-            if (v < u_[i]) {
-                if (!frozen_flag_[i]) frozen_.push_back(i);
-                frozen_flag_[i] = 1;
-                u_[i] = v;
-                if (lab_) lab_[i] = static_cast<int32_t>(s);
-            }
-        };
-        for (int64_t s = 0; s < in_.n_seeds; ++s) {
-            const double* x = in_.seeds + s * D;
-            std::array<int64_t, D> base{};
-            if (!g_.cell_base(x, base))
-                throw std::invalid_argument("seeds[" + std::to_string(s) + "] lies outside the grid");
-            seed_metric(x, base, shidx_.data() + s * D * D);
-            const double* A = shidx_.data() + s * D * D;
-            for (int r = 0, t = 0; r < D; ++r)
-                for (int c = r; c < D; ++c, ++t) ssym_[s * S + t] = (c == r ? 1.0 : 2.0) * A[r * D + c];
-            int placed = 0;
-            g_.for_each_cell_corner(x, base, [&](const int64_t* c) {
-                if (wall_[g_.index(c)]) return;
-                ++placed;
-                place(s, x, c);
-            });
-            if (!placed)
-                throw std::invalid_argument("seeds[" + std::to_string(s) + "] lies in a wall (outside the mask)");
-            if (!in_.factoring || in_.order != 2 || !disc_is_own(s)) continue;
-            // the disc, only where it holds no wall (a wall would make u0 wrong behind it)
-            const int R = static_cast<int>(kSeedRadius) + 1;
-            std::array<int64_t, D> lo{}, c{};
-            bool clear = true;
-            for (int r = 0; r < D; ++r) lo[r] = base[r] - R + 1;
-            std::vector<std::array<int64_t, D>> disc;
-            const int side = 2 * R, count = D == 2 ? side * side : side * side * side;
-            for (int t = 0; t < count; ++t) {
-                int q = t;
-                double d2 = 0;
-                bool in = true;
-                for (int r = 0; r < D; ++r) {
-                    c[r] = lo[r] + q % side;
-                    q /= side;
-                    const double dr = static_cast<double>(c[r]) - x[r];
-                    d2 += dr * dr;
-                    if (c[r] < 0 || c[r] >= g_.n[r]) in = false;
-                }
-                if (!in || d2 > kSeedRadius * kSeedRadius) continue;
-                if (wall_[g_.index(c.data())]) clear = false;
-                disc.push_back(c);
-            }
-            if (clear)
-                for (const auto& p : disc) place(s, x, p.data());
-        }
+        sources_.place(st_, in_.tensors, in_.seeds, in_.seed_values, in_.n_seeds, in_.factoring && in_.order == 2,
+                       wall_, u_, lab_, frozen_, frozen_flag_);
     }
 
     // Coordinates of x without integer divisions (a double reciprocal, then exact
@@ -533,8 +375,8 @@ private:
         if (fact) {
             double cx[D], d[D];
             coords(x, cx);
-            const double* A = shidx_.data() + lbl * D * D;
-            for (int r = 0; r < D; ++r) d[r] = cx[r] - spos_[lbl * D + r];
+            const double* A = sources_.metric(lbl);
+            for (int r = 0; r < D; ++r) d[r] = cx[r] - sources_.pos[lbl * D + r];
             for (int r = 0; r < D; ++r) {
                 double g = 0;
                 for (int c = 0; c < D; ++c) g += A[r * D + c] * d[c];
@@ -544,7 +386,7 @@ private:
             q = std::max(0.0, q);
             u0x = std::sqrt(q);
             inv_u0x = u0x > 0 ? 1.0 / u0x : 0.0;
-            As = ssym_.data() + lbl * S;
+            As = sources_.sym(lbl);
         }
         // per live term: the upwind side, factored (w, a, up) and plain (wp, ap)
         double w[M], a[M], up[M], wp[M], ap[M];
