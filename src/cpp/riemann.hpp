@@ -99,7 +99,6 @@ private:
     // next point's slot and reverse stencil are fetched while the current one is processed.
     static constexpr bool kLayered = D == 3;
     static constexpr double kFullRadius = 12.0;
-    using Quad = MarchScratch;
     // x is within radius grid units of its factored seed s (always true in 2D)
     bool near_seed(int64_t x, int32_t s, double radius) const {
         if (!kLayered) return true;
@@ -112,7 +111,7 @@ private:
     // The term of the accepted neighbour p in x's quadratic (up: p's value); false when p
     // brings none (the other side of its term came first).
     template <class Rec>
-    bool add_term(const Rec& R, int64_t x, int64_t p, double up, Quad& Q) const {
+    bool add_term(const Rec& R, int64_t x, int64_t p, double up, MarchScratch& Q) const {
         bool changed = false;
         for (int k = 0; k < M; ++k) {
             const int64_t off = st_.offset(R, k);
@@ -242,7 +241,7 @@ private:
                     continue;
                 }
                 if constexpr (kLayered) {
-                    Quad& Q = node[x].q;
+                    MarchScratch& Q = node[x].q;
                     // p's term only lowers x's value if it is below it (at order 2, w >= up)
                     if (Q.key <= up || !add_term(node[x].r, x, p, up, Q)) continue;
                     const double nv = std::max(front, quadratic_root(Q.m, Q.a, Q.b, Q.c));

@@ -207,7 +207,6 @@ struct RiemannStencils {
         uint32_t slot[kLine];
     };
     std::unique_ptr<RevLine[]> rev;  // (size), filled in parallel (no serial zeroing)
-    int64_t nrev = 0;
     std::vector<uint32_t> spill;     // the rest of the longer lists
 
     // f(x) for each point x whose stencil holds p
@@ -254,7 +253,7 @@ struct RiemannStencils {
         return o;
     }
     size_t bytes() const {
-        return rec8.size() * sizeof(Slot8) + rec16.size() * sizeof(Slot16) + static_cast<size_t>(nrev) * sizeof(RevLine) +
+        return rec8.size() * sizeof(Slot8) + rec16.size() * sizeof(Slot16) + static_cast<size_t>(g.size) * sizeof(RevLine) +
                spill.size() * sizeof(uint32_t);
     }
 
@@ -376,7 +375,6 @@ private:
         // distance, more than a core's cache holds), then the lines, each by its own thread
         std::vector<uint32_t> count(static_cast<size_t>(n), 0);
         rev.reset(new RevLine[static_cast<size_t>(n)]);
-        nrev = n;
         std::vector<int64_t> spilled(static_cast<size_t>(parts) + 1, 0);  // spill sizes, then starts
         for_blocks(parts, kThreads, [&](int64_t b) {
             const int64_t y0 = b * len, y1 = std::min(n, y0 + len);

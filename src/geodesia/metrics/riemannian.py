@@ -52,18 +52,11 @@ def selling_decomposition(tensors: object) -> tuple[np.ndarray, np.ndarray]:
     lead = arr.shape[:-2]
     flat = np.ascontiguousarray(arr.reshape(-1, d, d))
     _check_spd("tensors", flat, lead)
-    rho, off = _selling(flat)
-    return rho.reshape(*lead, -1), off.reshape(*lead, -1, d)
-
-
-def _selling(flat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Selling's decomposition of checked SPD matrices, shape (n, d, d), C-contiguous."""
-    n, d = flat.shape[:2]
     m = d * (d + 1) // 2
-    rho = np.empty((n, m))
-    off = np.empty((n, m, d), dtype=np.int32)
+    rho = np.empty((len(flat), m))
+    off = np.empty((len(flat), m, d), dtype=np.int32)
     _core.selling_decomposition(flat, rho, off)
-    return rho, off
+    return rho.reshape(*lead, m), off.reshape(*lead, m, d)
 
 
 def _where(flat_index: int, lead: tuple[int, ...]) -> tuple[int, ...]:
