@@ -25,7 +25,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 import geodesia
-from geodesia import paths as gp
+from geodesia.grid import leg_targets, march_toward
 from geodesia.data import load_sample, synthetic_vessel_tree
 
 HERE = Path(__file__).resolve().parent
@@ -48,9 +48,9 @@ def accepted(metric, pts, heuristic, roi):
     """Grid points the leg's march accepts (one leg)."""
     a, b = (np.asarray(p, float) for p in pts)
     shape = np.asarray(metric.shape)
-    around = gp._around(a, shape)
+    around = leg_targets(a, shape)
     if heuristic > 0:
-        return gp._astar_front(metric, b, a, around, 2, None, heuristic).accepted
+        return march_toward(metric, b, a, targets=around, order=2, weight=heuristic).accepted
     if roi is None:
         return geodesia.march(metric, [b], targets=around).accepted
     return None

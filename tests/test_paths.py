@@ -209,20 +209,20 @@ def test_backtrack_next_to_unreached_points_and_walls_ends_at_the_seed():
 @pytest.mark.parametrize("order", [1, 2])
 def test_goal_directed_march_with_zero_weight_is_the_exact_march(order):
     """astar.hpp with lambda = 0 reproduces fast marching (no factoring) bit for bit."""
-    from geodesia.paths import _astar_front
+    from geodesia.grid import march_toward
 
     rng = np.random.default_rng(1)
     m = IsotropicMetric(np.exp(0.5 * rng.standard_normal((60, 70))))
     a, b = np.array([5.0, 6.0]), np.array([50.0, 61.0])
     exact = geodesia.march(m, [b], order=order, factoring=False)
-    f = _astar_front(m, b, a, a[None], order, None, 0.0)
+    f = march_toward(m, b, a, targets=a[None], order=order, weight=0.0)
     ok = np.isfinite(f.distance)
     np.testing.assert_array_equal(f.distance[ok], exact.distance[ok])
     assert ok[5, 6]
 
 
 def test_heuristic_paths_end_where_asked_and_visit_fewer_points():
-    from geodesia.paths import _around, _astar_front
+    from geodesia.grid import leg_targets, march_toward
 
     m = IsotropicMetric(np.ones((120, 120)))
     a, b = np.array([10.0, 10.0]), np.array([100.0, 90.0])
@@ -230,8 +230,8 @@ def test_heuristic_paths_end_where_asked_and_visit_fewer_points():
         p = minimal_path(m, [a, b], heuristic=w)
         assert p.points[0].tolist() == a.tolist() and p.points[-1].tolist() == b.tolist()
         assert p.geodesic_length == pytest.approx(np.hypot(90, 80), rel=0.15)
-    full = geodesia.march(m, [b], targets=_around(a, np.array(m.shape)))
-    fast = _astar_front(m, b, a, _around(a, np.array(m.shape)), 2, None, 1.0)
+    full = geodesia.march(m, [b], targets=leg_targets(a, m.shape))
+    fast = march_toward(m, b, a, targets=leg_targets(a, m.shape), order=2, weight=1.0)
     assert fast.accepted < 0.5 * full.accepted
     cost = np.ones((40, 40))
     cost[:, 20] = np.inf

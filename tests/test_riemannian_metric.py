@@ -120,10 +120,10 @@ def test_stencils_are_built_once_and_reused():
     m = RiemannianMetric(H)
     assert m.stencil_bytes == 0
     a = geodesia.march(m, [[4, 5]])
-    held = m._stencils
+    held = m.stencil_set
     assert m.stencil_bytes > 0
     b = geodesia.march(m, [[4, 5]], mask=np.ones((20, 30), bool))  # walls are per march
-    assert m._stencils is held
+    assert m.stencil_set is held
     np.testing.assert_array_equal(a.distance, b.distance)
 
 

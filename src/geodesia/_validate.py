@@ -10,10 +10,21 @@ from collections.abc import Sequence
 
 import numpy as np
 
-__all__ = ["as_cost", "as_mask", "as_points", "as_spacing", "as_values", "cell_corners"]
+__all__ = [
+    "as_cost",
+    "as_flag",
+    "as_mask",
+    "as_numeric",
+    "as_points",
+    "as_spacing",
+    "as_values",
+    "as_vertex_indices",
+    "first_index",
+]
 
 
-def _numeric(name: str, a: object) -> np.ndarray:
+def as_numeric(name: str, a: object) -> np.ndarray:
+    """A real (integer or floating) array; ``TypeError`` naming ``name`` otherwise."""
     try:
         arr = np.asarray(a)
     except Exception as exc:  # ragged lists and the like
@@ -27,7 +38,7 @@ def _numeric(name: str, a: object) -> np.ndarray:
 
 def as_cost(cost: object, *, max_ndim: int = 3) -> np.ndarray:
     """Cost array as C-contiguous float64 (no copy when it already is)."""
-    arr = _numeric("cost", cost)
+    arr = as_numeric("cost", cost)
     if arr.ndim < 1 or arr.ndim > max_ndim:
         raise ValueError(f"cost: expected a 1- to {max_ndim}-dimensional array, got {arr.ndim} dimensions")
     if arr.size == 0:
@@ -37,27 +48,11 @@ def as_cost(cost: object, *, max_ndim: int = 3) -> np.ndarray:
     return np.ascontiguousarray(arr, dtype=np.float64)
 
 
-def cell_corners(points: np.ndarray, shape: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
-    """Grid points of the cell around each point and their multilinear weights.
-
-    Returns ``corners`` of shape (n, 2**ndim, ndim) (clipped to the grid) and ``weights``
-    of shape (n, 2**ndim); a corner with weight 0 does not matter for the point.
-    """
-    ndim = len(shape)
-    upper = np.asarray(shape, dtype=np.int64) - 1
-    base = np.minimum(np.floor(points).astype(np.int64), upper)
-    frac = points - base
-    bits = (np.arange(1 << ndim)[:, None] >> np.arange(ndim)[None, :]) & 1  # (2^d, d)
-    corners = np.minimum(base[:, None, :] + bits[None], upper)
-    weights = np.prod(np.where(bits[None], frac[:, None, :], 1 - frac[:, None, :]), axis=2)
-    return corners, weights
-
-
 def as_spacing(spacing: object, ndim: int) -> tuple[float, ...]:
     """Per-axis spacing in numpy axis order: None -> 1, a scalar -> broadcast."""
     if spacing is None:
         return (1.0,) * ndim
-    arr = _numeric("spacing", spacing).astype(np.float64)
+    arr = as_numeric("spacing", spacing).astype(np.float64)
     if arr.ndim == 0:
         arr = np.full(ndim, float(arr))
     if arr.shape != (ndim,):
@@ -70,7 +65,7 @@ def as_spacing(spacing: object, ndim: int) -> tuple[float, ...]:
 def as_points(name: str, points: object, shape: Sequence[int]) -> np.ndarray:
     """Points in index coordinates as a C-contiguous (n, ndim) float64 array, inside the grid."""
     ndim = len(shape)
-    arr = _numeric(name, points).astype(np.float64)
+    arr = as_numeric(name, points).astype(np.float64)
     if arr.ndim == 1 and arr.shape[0] == ndim:
         arr = arr[None, :]
     if arr.ndim != 2 or arr.shape[1] != ndim:
@@ -94,7 +89,7 @@ def as_points(name: str, points: object, shape: Sequence[int]) -> np.ndarray:
 
 def as_values(name: str, values: object, n: int) -> np.ndarray:
     """One finite float64 value per point (a scalar is broadcast)."""
-    arr = _numeric(name, values).astype(np.float64)
+    arr = as_numeric(name, values).astype(np.float64)
     if arr.ndim == 0:
         arr = np.full(n, float(arr))
     if arr.shape != (n,):
@@ -116,3 +111,42 @@ def as_mask(mask: object, shape: tuple[int, ...]) -> np.ndarray | None:
     if arr.shape != tuple(shape):
         raise ValueError(f"mask: shape {arr.shape} does not match cost shape {tuple(shape)}")
     return np.ascontiguousarray(arr).view(np.uint8)
+
+
+def first_index(mask: np.ndarray) -> int:
+    """Flat index of the first True entry of ``mask`` (which must have one)."""
+    return int(np.flatnonzero(mask)[0])
+
+
+def as_flag(name: str, value: object) -> bool:
+    """A bool (Python or numpy); ``TypeError`` naming ``name`` otherwise."""
+    if not isinstance(value, bool | np.bool_):
+        raise TypeError(f"{name}: expected a bool, got {type(value).__name__}")
+    return bool(value)
+
+
+def as_vertex_indices(name: str, a: object, n: int, *, allow_mask: bool) -> np.ndarray:
+    """Vertex indices in ``[0, n)`` as a 1-D int64 array (a boolean mask of shape (n,) when
+    ``allow_mask``)."""
+    try:
+        arr = np.asarray(a)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name}: cannot be converted to an array ({exc})") from None
+    if arr.dtype == bool and allow_mask:
+        if arr.shape != (n,):
+            raise ValueError(f"{name}: a boolean vertex mask must have shape ({n},), got {arr.shape}")
+        arr = np.flatnonzero(arr)
+        if arr.size == 0:
+            raise ValueError(f"{name}: the boolean mask selects no vertex")
+    elif arr.dtype == bool or not np.issubdtype(arr.dtype, np.integer):
+        raise TypeError(f"{name}: expected vertex indices (integers), got dtype {arr.dtype}")
+    arr = np.atleast_1d(arr).astype(np.int64)
+    if arr.ndim != 1:
+        raise ValueError(f"{name}: expected a 1-D array of vertex indices, got shape {arr.shape}")
+    if arr.size == 0:
+        raise ValueError(f"{name}: no vertex given")
+    bad = (arr < 0) | (arr >= n)
+    if bad.any():
+        i = first_index(bad)
+        raise ValueError(f"{name}: {int(bad.sum())} index(es) out of range [0, {n}), the first is {name}[{i}] = {int(arr[i])}")
+    return arr

@@ -8,7 +8,7 @@ import importlib
 import pytest
 
 
-@pytest.mark.parametrize("module", ["geodesia.trimesh", "geodesia.mesh_march", "geodesia.mesh_paths", "geodesia.sampling"])
+@pytest.mark.parametrize("module", ["geodesia.mesh.trimesh", "geodesia.mesh.march", "geodesia.mesh.trace", "geodesia.sampling.fps"])
 def test_docstring_examples_run(module):
     result = doctest.testmod(importlib.import_module(module), optionflags=doctest.NORMALIZE_WHITESPACE)
     assert result.failed == 0 and result.attempted > 0

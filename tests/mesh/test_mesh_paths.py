@@ -57,7 +57,7 @@ def test_surface_point_start_and_labels():
     f = int(np.argmin(mesh.vertices[mesh.faces].mean(axis=1)[:, 2]))  # a face near the bottom
     path = front.geodesic(f, [0.2, 0.3, 0.5])
     assert path.complete and path.seed == bottom
-    assert path.distance == pytest.approx(front.distance_at([f], [[0.2, 0.3, 0.5]])[0])
+    assert path.geodesic_length == pytest.approx(front.distance_at([f], [[0.2, 0.3, 0.5]])[0])
     far = geodesia.march(mesh, [top, bottom]).geodesic(int(np.argmin(np.abs(mesh.vertices[:, 2] - 0.5))))
     assert far.seed == top
 

@@ -4,11 +4,9 @@ from __future__ import annotations
 
 import argparse
 
+from . import batch, commands, demo
+
 METRICS = ("vesselness", "intensity", "gradient", "background", "structure-tensor", "image")
-
-
-class UsageError(ValueError):
-    """Bad command-line usage (exit code 2)."""
 
 
 def _metric_options(p: argparse.ArgumentParser, default: str) -> None:
@@ -37,8 +35,6 @@ def _points_options(p: argparse.ArgumentParser, name: str, what: str) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from . import batch, commands, demo
-
     fmt = argparse.RawDescriptionHelpFormatter
     p = argparse.ArgumentParser(
         prog="geodesia",

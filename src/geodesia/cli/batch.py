@@ -17,7 +17,8 @@ import traceback
 from pathlib import Path
 
 from ..io._atomic import write_text
-from ..io.images import _suffix as image_suffix
+from ..io.images import image_suffix
+from ._errors import UsageError
 from .commands import metric_options
 from .tasks import distance_task, metric_task, segment_task, trace_task
 
@@ -90,8 +91,6 @@ def run(args: argparse.Namespace) -> int:
     outdir.mkdir(parents=True, exist_ok=True)
     opts = metric_options(args) | {"max_distance": args.max_distance}
     if args.task in ("distance", "segment", "trace") and args.points_from is None:
-        from ._parser import UsageError
-
         raise UsageError(f"--points-from is required for --task {args.task}")
     rows, jobs = [], []
     for inp in inputs:

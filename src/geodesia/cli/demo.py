@@ -7,16 +7,18 @@ import time
 from pathlib import Path
 
 import numpy as np
+from PIL import Image, ImageDraw
+
+from .. import metrics
+from ..data import load_sample, load_vessel_tree
+from ..eikonal import march
+from ..grid.trace import minimal_path
+from ..io.polyline import write_csv
+from ..io.swc import write_swc
+from ..viz import distance_picture
 
 
 def run(args: argparse.Namespace) -> int:
-    from PIL import Image, ImageDraw
-
-    from .. import march, metrics, minimal_path
-    from ..data import load_sample, load_vessel_tree
-    from ..io import write_csv, write_swc
-    from ..viz import distance_picture
-
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
     written = []

@@ -9,8 +9,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io import Image, read_image
-from ._parser import UsageError
+from .. import metrics
+from ..grid.metric import IsotropicMetric
+from ..io.images import Image, read_image
+from ._errors import UsageError
 
 __all__ = ["build_metric", "load_image", "parse_points", "read_points_file", "to_index"]
 
@@ -34,8 +36,6 @@ def load_image(path: str | Path) -> Image:
 
 def build_metric(image: Image, opts: dict, progress: Callable[[float], None] | None = None):
     """The metric of ``opts["kind"]`` on ``image`` (its spacing and origin kept)."""
-    from .. import IsotropicMetric, metrics
-
     kind = opts.get("kind", "vesselness")
     a, sp, org = image.array, image.spacing, image.origin
     eps = opts.get("eps")

@@ -9,8 +9,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io import Image, write_image
-from ._parser import UsageError
+from ..eikonal import march
+from ..grid.riemannian import RiemannianMetric
+from ..grid.trace import minimal_path
+from ..io.images import Image, write_image
+from ..io.polyline import write_csv, write_vtp
+from ..io.swc import write_swc
+from ._errors import UsageError
 from .inputs import build_metric, load_image, parse_points, read_points_file, to_index
 
 __all__ = ["TRACE_SUFFIXES", "distance_task", "metric_task", "segment_task", "trace_task"]
@@ -44,8 +49,6 @@ def _points(image: Image, spec: dict, what: str) -> tuple[np.ndarray, np.ndarray
 
 def metric_task(inp: Path, out: Path, opts: dict, progress: Progress = None) -> dict:
     """Write the metric of ``inp`` to ``out`` (cost image, or tensor components)."""
-    from ..metrics import RiemannianMetric
-
     _check_output(out)
     image = load_image(inp)
     m = build_metric(image, opts, _stage(progress, "metric"))
@@ -62,8 +65,6 @@ def metric_task(inp: Path, out: Path, opts: dict, progress: Progress = None) -> 
 def _seeded_front(inp: Path, outs: list[Path | None], opts: dict, seeds: dict, progress: Progress, labels: bool):
     """Check the outputs, load the image, read the seeds and march: (image, seed labels
     from the seeds file or None, front)."""
-    from .. import march
-
     for out in outs:
         if out is not None:
             _check_output(out)
@@ -116,9 +117,6 @@ def segment_task(inp: Path, out: Path, opts: dict, seeds: dict, distance_out: Pa
 
 def trace_task(inp: Path, out: Path, opts: dict, points: dict, progress: Progress = None) -> dict:
     """Minimal path through the points; SWC/CSV/VTP in the image's physical space."""
-    from .. import minimal_path
-    from ..io import write_csv, write_swc, write_vtp
-
     _check_output(out)
     suffix = out.suffix.lower()
     if suffix not in TRACE_SUFFIXES:

@@ -6,7 +6,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..paths import Path
+from ..grid.path import Path
 
 
 def as_paths(paths: Path | Sequence[Path]) -> list[Path]:

@@ -17,10 +17,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..domains import Grid
+from ..grid.domain import Grid
 from ._atomic import atomic_path
 
-__all__ = ["Image", "read_image", "write_image"]
+__all__ = ["Image", "image_suffix", "read_image", "write_image"]
 
 _ITK_SUFFIXES = (".nii", ".nii.gz", ".nrrd", ".nhdr", ".mha", ".mhd", ".dcm")
 _PIL_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".gif", ".pgm", ".ppm")
@@ -102,7 +102,8 @@ def _spatial_ndim(arr: np.ndarray) -> int:
     raise ValueError(f"image: expected a 2D image or a 3D volume, got an array of shape {arr.shape}")
 
 
-def _suffix(path: Path) -> str:
+def image_suffix(path: Path) -> str:
+    """The file suffix that names the format (``.nii.gz`` kept whole), lower case."""
     name = path.name.lower()
     return ".nii.gz" if name.endswith(".nii.gz") else path.suffix.lower()
 
@@ -143,7 +144,7 @@ def read_image(path: str | os.PathLike[str]) -> Image:
     try:
         if p.is_dir():
             return _read_dicom_series(p)
-        suffix = _suffix(p)
+        suffix = image_suffix(p)
         if suffix in _TIFF_SUFFIXES:
             return _read_tiff(p)
         if suffix in _PIL_SUFFIXES:
@@ -274,7 +275,7 @@ def write_image(
     if isinstance(data, Image) and any(v is not None for v in (spacing, origin, direction)):
         raise ValueError("spacing/origin/direction: given with an Image, which has its own; pass one or the other")
     p = Path(path)
-    suffix = _suffix(p)
+    suffix = image_suffix(p)
     if suffix in _ITK_SUFFIXES and suffix != ".dcm":
         import SimpleITK as sitk
 

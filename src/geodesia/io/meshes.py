@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..trimesh import TriMesh
+from ..mesh.trimesh import TriMesh
 from ._atomic import atomic_path, write_text
 
 __all__ = ["read_mesh", "write_mesh"]

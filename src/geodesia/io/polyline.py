@@ -9,7 +9,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..paths import Path
+from ..grid.path import Path
 from ._atomic import atomic_path, write_text
 from ._paths import as_paths, xyz
 

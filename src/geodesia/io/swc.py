@@ -12,7 +12,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..paths import Path
+from ..grid.path import Path
 from ._atomic import write_text
 from ._paths import as_paths, xyz
 

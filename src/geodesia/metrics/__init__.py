@@ -4,7 +4,8 @@ An isotropic metric is a cost ``W > 0`` with ``|grad u| = W`` (travel time is le
 weighted by W; speed is 1/W); infinite cost marks walls. A Riemannian metric is a field of SPD
 tensors ``H`` (step length ``sqrt(v^T H v)``); its stencils come from Selling's
 decomposition. Metric objects carry their :class:`~geodesia.Grid`, so nothing downstream
-guesses units.
+guesses units. The metric types live with their domain (:mod:`geodesia.grid.metric`,
+:mod:`geodesia.grid.riemannian`) and are re-exported here; this package holds the builders.
 
 Builders (all scales in physical units, numpy axis order, spacing honoured):
 
@@ -17,29 +18,37 @@ Builders (all scales in physical units, numpy axis order, spacing honoured):
 * :func:`dti_metric`: diffusion tensors (dipy's order) to fibre-following metrics.
 """
 
-from .dti import dti_metric, tensor_matrices
-from .image import background_removal_cost, gradient_cost, intensity_cost
-from .isotropic import IsotropicMetric
-from .riemannian import RiemannianMetric, selling_decomposition
-from .structure_tensor import structure_tensor, structure_tensor_metric
-from .surface import first_fundamental_form, height_field_metric
-from .vesselness import RADIUS_FACTOR, Vesselness, vesselness, vesselness_filter
+from typing import TYPE_CHECKING
 
-__all__ = [
-    "RADIUS_FACTOR",
-    "IsotropicMetric",
-    "RiemannianMetric",
-    "Vesselness",
-    "background_removal_cost",
-    "dti_metric",
-    "first_fundamental_form",
-    "gradient_cost",
-    "height_field_metric",
-    "intensity_cost",
-    "selling_decomposition",
-    "structure_tensor",
-    "structure_tensor_metric",
-    "tensor_matrices",
-    "vesselness",
-    "vesselness_filter",
-]
+from .._lazy import attach
+
+if TYPE_CHECKING:
+    from ..grid.metric import IsotropicMetric
+    from ..grid.riemannian import RiemannianMetric, selling_decomposition
+    from .dti import dti_metric, tensor_matrices
+    from .image import background_removal_cost, gradient_cost, intensity_cost
+    from .orientation import structure_tensor, structure_tensor_metric
+    from .surface import first_fundamental_form, height_field_metric
+    from .vessels import RADIUS_FACTOR, Vesselness, vesselness, vesselness_filter
+
+__getattr__, __dir__, __all__ = attach(
+    __name__,
+    {
+        "IsotropicMetric": "..grid.metric",
+        "RADIUS_FACTOR": "vessels",
+        "RiemannianMetric": "..grid.riemannian",
+        "Vesselness": "vessels",
+        "background_removal_cost": "image",
+        "dti_metric": "dti",
+        "first_fundamental_form": "surface",
+        "gradient_cost": "image",
+        "height_field_metric": "surface",
+        "intensity_cost": "image",
+        "selling_decomposition": "..grid.riemannian",
+        "structure_tensor": "orientation",
+        "structure_tensor_metric": "orientation",
+        "tensor_matrices": "dti",
+        "vesselness": "vessels",
+        "vesselness_filter": "vessels",
+    },
+)

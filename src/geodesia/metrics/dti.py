@@ -20,7 +20,7 @@ import numpy as np
 
 from .._validate import as_spacing
 from ._filters import as_positive
-from .riemannian import RiemannianMetric
+from ..grid.riemannian import RiemannianMetric
 
 __all__ = ["dti_metric", "tensor_matrices"]
 

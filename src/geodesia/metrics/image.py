@@ -20,7 +20,7 @@ from ._filters import (
     gaussian_smooth,
     rescale01,
 )
-from .isotropic import IsotropicMetric
+from ..grid.metric import IsotropicMetric
 
 __all__ = ["background_removal_cost", "gradient_cost", "intensity_cost"]
 

@@ -14,7 +14,7 @@ import numpy as np
 
 from .._validate import as_spacing
 from ._filters import as_image, as_positive
-from .riemannian import RiemannianMetric
+from ..grid.riemannian import RiemannianMetric
 
 __all__ = ["first_fundamental_form", "height_field_metric"]
 

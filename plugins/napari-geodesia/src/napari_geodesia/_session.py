@@ -23,7 +23,7 @@ import numpy as np
 from scipy import ndimage
 
 import geodesia as geo
-from geodesia.paths import snap_points
+from geodesia import snap_points
 
 __all__ = ["Leg", "TracingSession"]
 
@@ -71,7 +71,7 @@ class TracingSession:
         Number of axes of the image, when no metric is given yet.
     snap : float
         Move each new or moved waypoint to the cheapest grid point within this many grid
-        cells (:func:`geodesia.paths.snap_points`); 0 disables.
+        cells (:func:`geodesia.snap_points`); 0 disables.
     roi : float, "auto" or None
         Crop of each leg's march, as :func:`geodesia.minimal_path`'s ``roi``.
     order : {1, 2}

@@ -8,14 +8,14 @@ says otherwise). Points are in index coordinates unless a function says *physica
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import as_spacing
-from .trimesh import TriMesh  # noqa: F401  (re-exported: the mesh domain)
+from .._validate import as_points, as_spacing
 
-__all__ = ["Grid"]
+__all__ = ["Grid", "cell_corners", "interpolate"]
 
 
 @dataclass(frozen=True)
@@ -82,3 +82,37 @@ class Grid:
         p = np.asarray(points, dtype=np.float64)
         q = (p - np.asarray(self.origin)) @ np.linalg.inv(np.asarray(self.direction)).T
         return q / np.asarray(self.spacing)
+
+
+def cell_corners(points: np.ndarray, shape: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
+    """Grid points of the cell around each point and their multilinear weights.
+
+    Returns ``corners`` of shape (n, 2**ndim, ndim) (clipped to the grid) and ``weights``
+    of shape (n, 2**ndim); a corner with weight 0 does not matter for the point.
+    """
+    ndim = len(shape)
+    upper = np.asarray(shape, dtype=np.int64) - 1
+    base = np.minimum(np.floor(points).astype(np.int64), upper)
+    frac = points - base
+    bits = (np.arange(1 << ndim)[:, None] >> np.arange(ndim)[None, :]) & 1  # (2^d, d)
+    corners = np.minimum(base[:, None, :] + bits[None], upper)
+    weights = np.prod(np.where(bits[None], frac[:, None, :], 1 - frac[:, None, :]), axis=2)
+    return corners, weights
+
+
+def interpolate(values: np.ndarray, points: object) -> np.ndarray:
+    """Multilinear interpolation of a grid array at index-space points; ``inf`` where a
+    corner with a non-zero weight is ``inf``.
+
+    Examples
+    --------
+    >>> interpolate(np.array([[0.0, 1.0], [2.0, np.inf]]), [[0.5, 0], [0, 0.25]]).tolist()
+    [1.0, 0.25]
+    """
+    corners, weights = cell_corners(as_points("points", points, values.shape), values.shape)
+    at = values[tuple(np.moveaxis(corners, -1, 0))]
+    out = np.zeros(len(corners))
+    for k in range(corners.shape[1]):  # skip zero weights: inf * 0 would be NaN
+        use = weights[:, k] > 0
+        out[use] += weights[use, k] * at[use, k]
+    return out

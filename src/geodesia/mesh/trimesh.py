@@ -14,7 +14,8 @@ from functools import cached_property
 
 import numpy as np
 
-from . import _core
+from .. import _core
+from .._validate import as_spacing, first_index
 
 __all__ = ["TriMesh"]
 
@@ -55,10 +56,6 @@ def _as_faces(faces: object, n: int) -> np.ndarray:
     if n >= 2**31 - 1 or len(f) >= 2**29:
         raise ValueError(f"faces: meshes up to 2**31 - 2 vertices and 2**29 faces are supported, got {n} and {len(f)}")
     return f
-
-
-def _first(mask: np.ndarray) -> int:
-    return int(np.flatnonzero(mask)[0])
 
 
 class TriMesh:
@@ -111,7 +108,7 @@ class TriMesh:
         degenerate = (f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | (f[:, 0] == f[:, 2]) | (area2 <= (1e-14 * diag2) ** 2 * 4)
         if degenerate.any():
             if not repair:
-                i = _first(degenerate)
+                i = first_index(degenerate)
                 raise ValueError(
                     f"faces: {int(degenerate.sum())} degenerate face(s) (zero area or a repeated vertex), "
                     f"the first is faces[{i}] = {f[i].tolist()}; pass repair=True to drop them"
@@ -126,9 +123,9 @@ class TriMesh:
         dup = report["duplicate"].astype(bool)
         if dup.any():
             if not repair:
-                i = int(kept[_first(dup)])
+                i = int(kept[first_index(dup)])
                 raise ValueError(
-                    f"faces: {int(dup.sum())} duplicate face(s), the first is faces[{i}] = {f[_first(dup)].tolist()}; "
+                    f"faces: {int(dup.sum())} duplicate face(s), the first is faces[{i}] = {f[first_index(dup)].tolist()}; "
                     "pass repair=True to drop them"
                 )
             dropped[kept[dup]] = True
@@ -178,6 +175,25 @@ class TriMesh:
 
     def __repr__(self) -> str:
         return f"TriMesh(n_vertices={self.n_vertices}, n_faces={self.n_faces})"
+
+    @property
+    def topology(self) -> object:
+        """The core's corner and edge adjacency (``_core.MeshTopology``)."""
+        return self._topology
+
+    @cached_property
+    def unit_geometry(self) -> object:
+        """The solver's geometry of the unit metric (edge lengths, obtuse-corner splits),
+        built once and shared by every unit :class:`~geodesia.MeshMetric` of this mesh."""
+        return _core.mesh_geometry(self._topology, np.ascontiguousarray(self.corner_lengths), True)
+
+    @cached_property
+    def vertex_corners(self) -> tuple[np.ndarray, np.ndarray]:
+        """The corners around each vertex: ``(start, corners)``, the corners (3 f + k) of
+        vertex v being ``corners[start[v]:start[v + 1]]``."""
+        corners = np.argsort(self._faces.reshape(-1), kind="stable")
+        start = np.searchsorted(self._faces.reshape(-1)[corners], np.arange(self.n_vertices + 1))
+        return start, corners
 
     @cached_property
     def _half_edges(self) -> np.ndarray:
@@ -343,8 +359,6 @@ class TriMesh:
         """
         v = _as_vertices(verts)
         if spacing is not None:
-            from ._validate import as_spacing
-
             v = v * np.asarray(as_spacing(spacing, 3))
         mesh = cls(v, faces, repair=repair)
         f = mesh.faces
@@ -375,8 +389,6 @@ class TriMesh:
         if vol.dtype == bool:
             vol = vol.astype(np.float32)
             level = 0.5 if level is None else level
-        from ._validate import as_spacing
-
         sp = as_spacing(spacing, 3)
         verts, faces, normals, _ = marching_cubes(vol, level=level, spacing=sp)
         return cls.from_marching_cubes(verts, faces, normals)

@@ -8,14 +8,15 @@ from Selling's decomposition of the dual ``D = H^-1`` written in index coordinat
 
 from __future__ import annotations
 
+import threading
 from typing import Literal
 
 import numpy as np
 
 from .. import _core
-from .._validate import _numeric
-from ..domains import Grid
-from ._base import GridMetric
+from .._validate import as_numeric
+from .domain import Grid
+from .metric import GridMetric
 
 __all__ = ["RiemannianMetric", "selling_decomposition"]
 
@@ -45,7 +46,7 @@ def selling_decomposition(tensors: object) -> tuple[np.ndarray, np.ndarray]:
     >>> bool(np.allclose(np.einsum("k,ki,kj->ij", rho, v, v), D))
     True
     """
-    arr = _numeric("tensors", tensors).astype(np.float64)
+    arr = as_numeric("tensors", tensors).astype(np.float64)
     if arr.ndim < 2 or arr.shape[-1] != arr.shape[-2] or arr.shape[-1] not in (2, 3):
         raise ValueError(f"tensors: expected shape (..., d, d) with d = 2 or 3, got {arr.shape}")
     d = arr.shape[-1]
@@ -133,7 +134,7 @@ class RiemannianMetric(GridMetric):
     the same metric (several seeds, farthest-point sampling) skip that work.
     """
 
-    __slots__ = ("_ghost", "_stencils", "edges", "tensors")
+    __slots__ = ("_ghost", "_lock", "_stencils", "edges", "tensors")
 
     def __init__(
         self, tensors: object, spacing: object = None, origin: object = None, *, max_anisotropy: float = 1e3,
@@ -141,7 +142,7 @@ class RiemannianMetric(GridMetric):
     ) -> None:
         if edges not in _EDGES:
             raise ValueError(f"edges: expected one of {_EDGES}, got {edges!r}")
-        arr = _numeric("tensors", tensors).astype(np.float64)
+        arr = as_numeric("tensors", tensors).astype(np.float64)
         if arr.ndim < 4 or arr.shape[-1] != arr.shape[-2] or arr.shape[-1] != arr.ndim - 2 or arr.shape[-1] not in (2, 3):
             raise ValueError(f"tensors: expected shape (*shape, d, d) with d = len(shape) in {{2, 3}}, got {arr.shape}")
         if arr.size == 0:
@@ -153,6 +154,7 @@ class RiemannianMetric(GridMetric):
         self.grid: Grid = Grid(arr.shape[:-2], spacing, origin)
         self.edges: str = edges
         self._stencils: object = None
+        self._lock = threading.Lock()  # one build of the stencils, however many threads march
         self._ghost: tuple[tuple[int, int], ...] | None = None
 
     def ghost_cells(self) -> tuple[tuple[int, int], ...]:
@@ -193,11 +195,18 @@ class RiemannianMetric(GridMetric):
         >>> m.stencil_bytes > 0
         True
         """
-        if self._stencils is None:
-            self._stencils = _core.build_stencils(
-                self.tensors, np.asarray(self.spacing, dtype=np.float64), np.array(self.ghost_cells(), dtype=np.int64)
-            )
+        self.stencil_set  # noqa: B018 - builds them
         return self
+
+    @property
+    def stencil_set(self) -> object:
+        """The solver's stencils (``_core.RiemannStencils``), built on first use, once."""
+        with self._lock:
+            if self._stencils is None:
+                self._stencils = _core.build_stencils(
+                    self.tensors, np.asarray(self.spacing, dtype=np.float64), np.array(self.ghost_cells(), dtype=np.int64)
+                )
+        return self._stencils
 
     @property
     def stencil_bytes(self) -> int:

@@ -21,7 +21,8 @@ from ._filters import (
     gaussian_smooth,
     rescale01,
 )
-from .riemannian import RiemannianMetric
+from ..grid.metric import IsotropicMetric
+from ..grid.riemannian import RiemannianMetric
 
 __all__ = ["structure_tensor", "structure_tensor_metric"]
 
@@ -174,8 +175,6 @@ def structure_tensor_metric(
 def _base_cost(cost: object, shape: tuple[int, ...]) -> np.ndarray | None:
     if cost is None:
         return None
-    from .isotropic import IsotropicMetric
-
     arr = cost.cost if isinstance(cost, IsotropicMetric) else cost
     w, _ = as_image(arr, None, name="cost")
     if w.shape != shape:

@@ -1,11 +1,13 @@
-"""The upwind geodesic flow of a solved front: what minimal-path backtracking follows.
+"""The upwind geodesic flow of a solved front, at the grid points.
 
 For a metric with dual ``D`` (``D = I / W^2`` for an isotropic cost, ``H^-1`` for a tensor
 field), geodesics run along ``V = D grad u`` (not along ``grad u`` when the metric is
 anisotropic). It is computed here from the same upwind differences as the scheme: for a
 Riemannian metric from the active terms of the Selling stencil,
 ``V = sum_i rho_i max(0, u(x) - u(x - s_i v_i)) s_i v_i`` in index coordinates, so a path
-descends with ``dx/dt = -V(x)`` in index space.
+descends with ``dx/dt = -V(x)`` in index space. The backtracking of the core
+(``backtrack.hpp``) builds the same field itself, between grid points; this function is
+for looking at it (streamlines, quiver plots) and for tests.
 """
 
 from __future__ import annotations
@@ -13,7 +15,8 @@ from __future__ import annotations
 import numpy as np
 
 from .front import Front
-from .metrics import IsotropicMetric, RiemannianMetric
+from .metric import IsotropicMetric
+from .riemannian import RiemannianMetric
 
 __all__ = ["geodesic_flow"]
 

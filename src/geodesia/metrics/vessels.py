@@ -37,7 +37,7 @@ from ._filters import (
     gaussian_hessian,
     sym_eigvals,
 )
-from .isotropic import IsotropicMetric
+from ..grid.metric import IsotropicMetric
 
 __all__ = ["RADIUS_FACTOR", "Vesselness", "vesselness", "vesselness_filter"]
 

@@ -17,115 +17,21 @@ the path is in a face that holds its seed, it goes straight to the seed.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-__all__ = ["MeshPath", "as_surface_points", "trace_mesh_path"]
+from .._result import FrontBase
+from .path import MeshPath, as_surface_points
+from .trimesh import TriMesh
 
-_EPS = 1e-12
-
-
-@dataclass(frozen=True, eq=False)
-class MeshPath:
-    """A polyline on a triangle mesh, from a start point down to a seed.
-
-    Attributes
-    ----------
-    faces : ndarray (k,) of int64
-        Face holding each point (a point on an edge or a vertex lies in several: one is
-        given).
-    barycentric : ndarray (k, 3)
-        Barycentric coordinates of each point in its face.
-    points : ndarray (k, 3)
-        3-D positions.
-    seed : int
-        The seed vertex the path ends at (-1 when it could not get there).
-    distance : float
-        Geodesic distance of the start point (the march's value there).
-    """
-
-    faces: np.ndarray
-    barycentric: np.ndarray
-    points: np.ndarray
-    seed: int
-    distance: float
-
-    @property
-    def length(self) -> float:
-        """Euclidean length of the polyline."""
-        return float(np.linalg.norm(np.diff(self.points, axis=0), axis=1).sum())
-
-    @property
-    def complete(self) -> bool:
-        """True when the path reached its seed."""
-        return self.seed >= 0
-
-    def __len__(self) -> int:
-        return len(self.points)
+__all__ = ["face_flows", "trace_mesh_path"]
 
 
-def as_surface_points(mesh: object, faces: object, barycentric: object) -> tuple[np.ndarray, np.ndarray]:
-    """Validate surface points: face indices (k,) and barycentric coordinates (k, 3)."""
-    f = np.atleast_1d(np.asarray(faces))
-    if f.dtype == bool or not np.issubdtype(f.dtype, np.integer):
-        raise TypeError(f"faces: expected face indices (integers), got dtype {f.dtype}")
-    f = f.astype(np.int64)
-    if f.ndim != 1:
-        raise ValueError(f"faces: expected a 1-D array of face indices, got shape {f.shape}")
-    bad = (f < 0) | (f >= mesh.n_faces)
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        raise ValueError(f"faces: {int(bad.sum())} index(es) out of range [0, {mesh.n_faces}), the first is faces[{i}] = {int(f[i])}")
-    try:
-        b = np.asarray(barycentric, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise TypeError("barycentric: expected real numbers") from None
-    b = np.atleast_2d(b)
-    if b.shape != (len(f), 3):
-        raise ValueError(f"barycentric: expected shape ({len(f)}, 3), one row per face, got {b.shape}")
-    bad = ~np.isfinite(b).all(axis=1) | (b < -1e-9).any(axis=1) | (np.abs(b.sum(axis=1) - 1) > 1e-6)
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        raise ValueError(
-            f"barycentric: {int(bad.sum())} row(s) are not barycentric coordinates (finite, >= 0, sum 1), "
-            f"the first is barycentric[{i}] = {b[i].tolist()}"
-        )
-    b = np.clip(b, 0.0, None)
-    return f, b / b.sum(axis=1, keepdims=True)
-
-
-def _layout(front: object) -> np.ndarray:
-    """Each face in its own plane, from its metric edge lengths: (m, 3, 2) corner positions."""
-    metric = front.metric
-    lay = metric.__dict__.get("_layout")
-    if lay is None:
-        L = metric.lengths
-        x2 = (L[:, 1] ** 2 + L[:, 2] ** 2 - L[:, 0] ** 2) / (2 * L[:, 2])
-        y2 = np.sqrt(np.maximum(L[:, 1] ** 2 - x2**2, 0.0))
-        lay = np.zeros((len(L), 3, 2))
-        lay[:, 1, 0] = L[:, 2]
-        lay[:, 2, 0], lay[:, 2, 1] = x2, y2
-        metric.__dict__["_layout"] = lay
-    return lay
-
-
-def _splits(metric: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    splits = metric.__dict__.get("_splits")
-    if splits is None:
-        corner, vert, gram = metric.precompute()._geometry.splits()
-        lookup = np.full(3 * metric.mesh.n_faces, -1, dtype=np.int64)
-        lookup[corner] = np.arange(len(corner))
-        splits = metric.__dict__["_splits"] = (lookup, vert, gram)
-    return splits
-
-
-def _face_flows(front: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def face_flows(front: FrontBase) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per face: the virtual source (m, 2) in the face layout (NaN: none), and the flow
     -G^-1 grad u of the linear interpolant in the basis (p1 - p0, p2 - p0) (m, 2)."""
     metric = front.metric
     mesh = metric.mesh
-    lay = _layout(front)
+    lay = metric.face_layout
     u = front.distance[mesh.faces]
     if front.labels is not None:
         lab = front.labels[mesh.faces]
@@ -177,17 +83,8 @@ def _direction(g: int, b: np.ndarray, S: np.ndarray, grad: np.ndarray, lay: np.n
     return np.array([-(a[0] + a[1]), a[0], a[1]])
 
 
-def _vertex_corners(mesh: object) -> tuple[np.ndarray, np.ndarray]:
-    cached = mesh.__dict__.get("_vertex_corners")
-    if cached is None:
-        corners = np.argsort(mesh.faces.reshape(-1), kind="stable")
-        start = np.searchsorted(mesh.faces.reshape(-1)[corners], np.arange(mesh.n_vertices + 1))
-        cached = mesh.__dict__["_vertex_corners"] = (start, corners)
-    return cached
-
-
 def trace_mesh_path(
-    front: object, start: object, barycentric: object = None, *, max_steps: int | None = None, straighten: bool = True
+    front: FrontBase, start: object, barycentric: object = None, *, max_steps: int | None = None, straighten: bool = True
 ) -> MeshPath:
     """Geodesic path from a vertex or a surface point down to its seed.
 
@@ -224,10 +121,10 @@ def trace_mesh_path(
     >>> path.complete, bool(abs(path.length - np.pi) < 0.02)
     (True, True)
     """
-    mesh = front.mesh
+    mesh = front.metric.mesh
     F = mesh.faces
     u = front.distance
-    vstart, vcorners = _vertex_corners(mesh)
+    vstart, vcorners = mesh.vertex_corners
     if barycentric is None:
         if isinstance(start, bool) or not isinstance(start, int | np.integer):
             raise TypeError(f"start: expected a vertex index (int), got {type(start).__name__}")
@@ -250,12 +147,9 @@ def trace_mesh_path(
     if front.labels is not None:
         lab = int(front.labels[F[face]][np.argmax(bary)])
         seeds = {int(front.seeds[lab])} if lab >= 0 else seeds
-    flows = front.__dict__.get("_flows")  # per front, for many paths
-    if flows is None:
-        flows = front.__dict__["_flows"] = _face_flows(front)
-    S, grad, lay = flows
-    opposite = mesh._topology.opposite.reshape(-1)
-    lookup, svert, sgram = _splits(front.metric)
+    S, grad, lay = front.face_flows  # computed once per front, for many paths
+    opposite = mesh.topology.opposite.reshape(-1)
+    lookup, svert, sgram = front.metric.split_table
     out_f, out_b = [face], [bary.copy()]
     max_steps = 4 * mesh.n_faces if max_steps is None else int(max_steps)
     reached = -1
@@ -353,10 +247,11 @@ def trace_mesh_path(
     if straighten and metric.cost is None and metric.tensors is None and len(fa) > 2:
         ba = _straighten(mesh, fa, ba)
     pts = np.einsum("kj,kjd->kd", ba, mesh.vertices[F[fa]])
-    return MeshPath(faces=fa, barycentric=ba, points=pts, seed=reached, distance=d0)
+    end_value = float(front.seed_values[int(np.flatnonzero(front.seeds == reached)[0])]) if reached >= 0 else 0.0
+    return MeshPath(faces=fa, barycentric=ba, points=pts, seed=reached, geodesic_length=d0 - end_value)
 
 
-def _straighten(mesh: object, fa: np.ndarray, ba: np.ndarray, sweeps: int = 200) -> np.ndarray:
+def _straighten(mesh: TriMesh, fa: np.ndarray, ba: np.ndarray, sweeps: int = 200) -> np.ndarray:
     """Slide the path's edge points along their edges until the path is taut in its strip.
 
     Point i (on edge pq of face fa[i]) joins segment i-1 -> i (in fa[i]) and i -> i+1 (in

@@ -1,0 +1,102 @@
+"""Geodesic backtracking on a solved grid front: from a point down to its seed.
+
+The descent (C++ core, ``backtrack.hpp``) integrates ``x' = -V(x)`` for the geodesic flow
+``V = D grad u`` (``D = I / W^2`` for a cost, the dual ``H^-1`` for tensors), which the core
+computes itself on the scheme's stencils and interpolates between grid points
+(:func:`geodesia.geodesic_flow` gives the same field at grid points, for plotting). Steps
+are sub-voxel midpoint steps kept only when they lower the distance, with a discrete
+fallback, and the path ends exactly at the seed it reaches.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .. import _core
+from .._result import FrontBase
+from .._validate import as_points
+from .domain import interpolate
+from .metric import GridMetric, IsotropicMetric
+from .path import Path
+from .riemannian import RiemannianMetric
+
+__all__ = ["backtrack", "check_step", "radii_at"]
+
+
+def backtrack(front: FrontBase, point: object, *, step: float = 0.25) -> Path:
+    """The minimal path from ``point`` down to the seed of ``front`` it descends to.
+
+    Parameters
+    ----------
+    front : Front
+        A solved front (isotropic or Riemannian metric).
+    point : array_like, shape (ndim,)
+        Start, in index coordinates; its distance must be finite.
+    step : float
+        Integration step in index units, in (0, 1].
+
+    Returns
+    -------
+    Path
+        From ``point`` to the seed (exactly), ``geodesic_length`` the distance at
+        ``point`` minus the seed's value.
+
+    Examples
+    --------
+    >>> import numpy as np, geodesia
+    >>> f = geodesia.march(np.ones((40, 40)), [[20.0, 20.0]])
+    >>> p = backtrack(f, [20.0, 35.5])
+    >>> p.points[-1].tolist(), round(p.length, 6)
+    ([20.0, 20.0], 15.5)
+    """
+    if not isinstance(front, FrontBase) or not isinstance(front.metric, GridMetric):
+        raise TypeError(f"front: expected a Front (a march on a grid), got {type(front).__name__}")
+    step = check_step(step)
+    shape = front.distance.shape
+    start = as_points("point", point, shape)
+    if len(start) != 1:
+        raise ValueError(f"point: expected one point, got {len(start)}")
+    start = start[0]
+    u0 = float(interpolate(front.distance, start[None])[0])
+    if not math.isfinite(u0):
+        raise ValueError(f"point: {start.tolist()} was not reached by the front (distance inf)")
+    m = front.metric
+    seeds = front.seeds if len(front.seeds) <= 4096 else np.empty((0, front.distance.ndim))
+    pts, seed, nd = _core.backtrack(
+        front.distance,
+        front.state,
+        m.cost if isinstance(m, IsotropicMetric) else None,
+        m.tensors if isinstance(m, RiemannianMetric) else None,
+        np.asarray(m.spacing, dtype=np.float64),
+        np.ascontiguousarray(seeds, dtype=np.float64),
+        np.ascontiguousarray(start, dtype=np.float64),
+        step,
+        int(20 * sum(shape) / step) + 1000,
+    )
+    end_value = float(front.seed_values[seed]) if seed >= 0 else float(interpolate(front.distance, pts[-1:])[0])
+    return Path(
+        points=pts,
+        grid=m.grid,
+        geodesic_length=u0 - end_value,
+        radii=radii_at(m.radius, pts),
+        waypoints=np.array([0, len(pts) - 1]),
+        discrete_steps=int(nd),
+    )
+
+
+def check_step(step: object) -> float:
+    """The backtracking step in grid cells, checked: a number in (0, 1]."""
+    try:
+        s = float(step)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise TypeError(f"step: expected a number, got {type(step).__name__}") from None
+    if not (0 < s <= 1):
+        raise ValueError(f"step: expected a value in (0, 1] grid cells, got {step!r}")
+    return s
+
+
+def radii_at(radius: np.ndarray | None, pts: np.ndarray) -> np.ndarray | None:
+    """A radius map sampled at index points (multilinear), or None without a map."""
+    return None if radius is None else interpolate(radius, pts)

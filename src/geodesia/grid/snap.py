@@ -1,0 +1,52 @@
+"""Snapping clicked points to the structure: the cheapest grid point within a radius."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._validate import as_mask, as_points
+from .metric import GridMetric, IsotropicMetric, as_grid_metric
+
+__all__ = ["snap_points"]
+
+
+def snap_points(metric: np.ndarray | GridMetric, points: object, radius: float, *, mask: object = None) -> np.ndarray:
+    """Move each point to the lowest-cost grid point within ``radius`` grid cells (the
+    nearest one among equals).
+
+    For a tensor metric the cost of a point is ``sqrt(trace H) / ndim``. Points whose ball
+    holds only walls are left where they are.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> cost = np.ones((9, 9)); cost[4, 6] = 0.1
+    >>> snap_points(cost, [[4, 4]], 2.5).tolist()
+    [[4.0, 6.0]]
+    """
+    m = as_grid_metric(metric)
+    pts = as_points("points", points, m.shape)
+    r = float(radius)
+    if not (math.isfinite(r) and r >= 0):
+        raise ValueError(f"radius: expected a finite number >= 0, got {radius!r}")
+    inside = as_mask(mask, m.shape)
+    out = pts.copy()
+    ri = math.floor(r)
+    for j, p in enumerate(pts):
+        c = np.rint(p).astype(int)
+        lo = np.maximum(c - ri, 0)
+        hi = np.minimum(c + ri + 1, m.shape)
+        box = tuple(slice(a, b) for a, b in zip(lo, hi, strict=True))
+        # the cost of the ball's box only (not of the whole grid)
+        sub = m.cost[box] if isinstance(m, IsotropicMetric) else np.sqrt(np.trace(m.tensors[box], axis1=-2, axis2=-1)) / m.ndim
+        if inside is not None:
+            sub = np.where(inside[box].astype(bool), sub, np.inf)
+        grid = np.stack(np.meshgrid(*[np.arange(a, b) for a, b in zip(lo, hi, strict=True)], indexing="ij"), -1)
+        d2 = np.sum((grid - p) ** 2, axis=-1)
+        cand = np.where(d2 <= r * r + 1e-9, sub, np.inf)
+        if np.isfinite(cand).any():  # the cheapest point; the nearest one among ties
+            best = np.where(cand <= cand.min() * (1 + 1e-12), d2, np.inf)
+            out[j] = grid[np.unravel_index(int(np.argmin(best)), best.shape)]
+    return out

@@ -1,0 +1,76 @@
+"""Geodesic remeshing: farthest points, relaxed, joined by their geodesic Delaunay faces."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..mesh.metric import MeshMetric
+from ..mesh.trimesh import TriMesh
+from .delaunay import geodesic_delaunay
+from .fps import farthest_point_sampling
+from .lloyd import geodesic_lloyd
+from .sampling import Sampling, sample_count
+
+__all__ = ["geodesic_remesh"]
+
+
+def geodesic_remesh(
+    mesh: TriMesh | MeshMetric, n: int, *, start: object = None, relax: int = 3, min_cell: int = 30
+) -> TriMesh:
+    """Remesh a surface into ``n`` vertices: farthest points and their geodesic Delaunay faces.
+
+    The vertices are ``n`` farthest-point samples (in the metric, when ``mesh`` is a
+    :class:`MeshMetric`: a finer mesh where the cost is high), moved by ``relax``
+    iterations of :func:`geodesic_lloyd`; the faces are the geodesic Delaunay triangles.
+    Discrete Voronoi cells of a few vertices are ragged, and their dual is then not a
+    manifold: a unit-metric mesh with fewer than ``min_cell`` vertices per sample is first
+    subdivided (flat 1-to-4 splits, up to three times; the surface does not change).
+
+    The result is checked as any :class:`TriMesh` (a manifold), for a consistent
+    orientation and, on a closed surface, for no holes and the input's Euler
+    characteristic. When a sampling fails these checks, two others are tried (without
+    relaxation, and from another first sample); when all fail (too few samples for the
+    surface's features: cells that are not discs, around thin handles) it raises a
+    ``ValueError`` that says so.
+
+    Examples
+    --------
+    >>> import geodesia
+    >>> coarse = geodesia.geodesic_remesh(geodesia.TriMesh.icosphere(4), 100)
+    >>> coarse.n_vertices, coarse.is_closed, coarse.euler_characteristic
+    (100, True, 2)
+    """
+    if not isinstance(mesh, TriMesh | MeshMetric):
+        raise TypeError(f"mesh: expected a TriMesh or a MeshMetric, got {type(mesh).__name__}")
+    n = sample_count(n)
+    if isinstance(mesh, TriMesh):
+        levels = 0
+        while mesh.n_vertices * 4**levels < min_cell * n and levels < 3:
+            levels += 1
+        mesh = mesh.subdivide(levels) if levels else mesh
+    base = mesh.mesh if isinstance(mesh, MeshMetric) else mesh
+    first = farthest_point_sampling(mesh, n, start=start)
+    attempts = [(first, relax), (first, 0), (farthest_point_sampling(mesh, n, start=int(first.points[1])), relax)]
+    problem = ""
+    for s, iterations in attempts:
+        if iterations:
+            s = geodesic_lloyd(s, iterations)
+        problem = _remesh_problem(base, s)
+        if isinstance(problem, TriMesh):
+            return problem
+    raise ValueError(f"n: the geodesic Delaunay triangulation of {n} samples {problem}; use more samples")
+
+
+def _remesh_problem(base: TriMesh, s: Sampling) -> TriMesh | str:
+    """The remeshed surface, or what is wrong with it."""
+    try:
+        out = TriMesh(base.vertices[s.points], geodesic_delaunay(s))
+    except ValueError as exc:
+        return f"is not a valid manifold mesh ({exc})"
+    if not out.is_oriented:
+        return "is not consistently oriented"
+    if base.is_closed and not out.is_closed:
+        return "has holes (cells that are not discs)"
+    if base.is_closed and len(np.unique(base.components[base.faces])) == 1 and out.euler_characteristic != base.euler_characteristic:
+        return f"has Euler characteristic {out.euler_characteristic}, not the surface's {base.euler_characteristic}"
+    return out
