@@ -4,23 +4,43 @@ from __future__ import annotations
 
 import argparse
 
+from ..metrics.names import METRIC_KINDS
 from . import batch, commands, demo
+from .inputs import METRIC_FLAGS
 
-METRICS = ("vesselness", "intensity", "gradient", "background", "structure-tensor", "image")
+#: The --metric choices: the kinds of geodesia.metrics.from_name.
+METRICS = tuple(METRIC_KINDS)
+
+
+def _used_by(flag: str) -> str:
+    """The kinds that take the option a flag sets, e.g. ``"gradient, edges, background"``."""
+    return ", ".join(k for k, e in METRIC_KINDS.items() if METRIC_FLAGS[flag] in e.options)
+
+
+def _default(flag: str) -> object:
+    """The table's default of the option a flag sets, when all its kinds agree (else None)."""
+    values = [e.options[METRIC_FLAGS[flag]] for e in METRIC_KINDS.values() if METRIC_FLAGS[flag] in e.options]
+    return values[0] if all(v == values[0] for v in values) else None
 
 
 def _metric_options(p: argparse.ArgumentParser, default: str) -> None:
     g = p.add_argument_group("metric")
+    kinds = "; ".join(f"{k}: {e.summary}" for k, e in METRIC_KINDS.items())
     g.add_argument("--metric", "--kind", dest="kind", choices=METRICS, default=default,
-                   help="how the image becomes a metric (default: %(default)s); 'image' uses the values as the cost")
-    g.add_argument("--sigmas", default="1,2,4", help="vesselness scales, physical units (default: %(default)s)")
-    g.add_argument("--sigma", type=float, default=1.0, help="gradient / background / structure-tensor scale (physical)")
-    g.add_argument("--rho", type=float, default=3.0, help="structure-tensor integration scale (physical)")
-    g.add_argument("--alpha", type=float, default=10.0, help="structure-tensor anisotropy (default: %(default)s)")
-    g.add_argument("--dark", action="store_true", help="vessels darker than the background (default: bright)")
-    g.add_argument("--target", default=None, help="intensity metric: target intensity or 'max'/'min'")
-    g.add_argument("-p", "--power", type=float, default=1.0, help="exponent p of the cost (default: %(default)s)")
-    g.add_argument("--eps", type=float, default=None, help="regularisation eps of the cost")
+                   help=f"how the image becomes a metric (default: %(default)s); {kinds}")
+    sigmas = ",".join(f"{s:g}" for s in _default("sigmas"))
+    g.add_argument("--sigmas", default=sigmas, help=f"{_used_by('sigmas')} scales, physical units (default: %(default)s)")
+    g.add_argument("--sigma", type=float, default=_default("sigma"),
+                   help=f"{_used_by('sigma')} scale, physical units (default: %(default)s)")
+    g.add_argument("--rho", type=float, default=_default("rho"),
+                   help=f"{_used_by('rho')} integration scale, physical units (default: %(default)s)")
+    g.add_argument("--alpha", type=float, default=_default("alpha"), help=f"{_used_by('alpha')} anisotropy (default: %(default)s)")
+    g.add_argument("--dark", action="store_true",
+                   help=f"{_used_by('dark')}: structures darker than the background (default: bright)")
+    g.add_argument("--target", default=None, help=f"{_used_by('target')}: target intensity or 'max'/'min' (default: by --dark)")
+    g.add_argument("-p", "--power", type=float, default=_default("power"),
+                   help=f"positive exponent p of the cost, {_used_by('power')} (default: %(default)s)")
+    g.add_argument("--eps", type=float, default=None, help=f"regularisation eps of the cost, {_used_by('eps')} (default: per kind)")
 
 
 def _points_options(p: argparse.ArgumentParser, name: str, what: str) -> None:

@@ -6,9 +6,11 @@ import argparse
 from pathlib import Path
 
 from ._progress import progress_bars
+from .inputs import METRIC_FLAGS
 from .tasks import distance_task, metric_task, segment_task, trace_task
 
-METRIC_KEYS = ("kind", "sigmas", "sigma", "rho", "alpha", "dark", "target", "power", "eps")
+#: The metric entries of a command's options: the kind and the flags that map onto its options.
+METRIC_KEYS = ("kind", *METRIC_FLAGS)
 
 
 def metric_options(args: argparse.Namespace) -> dict:

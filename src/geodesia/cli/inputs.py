@@ -11,10 +11,11 @@ import numpy as np
 
 from .. import metrics
 from ..grid.metric import IsotropicMetric
+from ..grid.riemannian import RiemannianMetric
 from ..io.images import Image, read_image
 from ._errors import UsageError
 
-__all__ = ["build_metric", "load_image", "parse_points", "read_points_file", "to_index"]
+__all__ = ["METRIC_FLAGS", "build_metric", "load_image", "parse_points", "read_points_file", "to_index"]
 
 
 def load_image(path: str | Path) -> Image:
@@ -34,35 +35,41 @@ def load_image(path: str | Path) -> Image:
     return Image(arr, im.spacing, im.origin, im.direction)
 
 
-def build_metric(image: Image, opts: dict, progress: Callable[[float], None] | None = None):
-    """The metric of ``opts["kind"]`` on ``image`` (its spacing and origin kept)."""
+#: The command line's metric flags (argparse dest names) and the option of
+#: :func:`geodesia.metrics.from_name` each one sets (``--dark`` sets ``bright=False``).
+METRIC_FLAGS: dict[str, str] = {
+    "sigmas": "sigmas", "sigma": "sigma", "rho": "rho", "alpha": "alpha",
+    "dark": "bright", "target": "target", "power": "p", "eps": "eps",
+}  # fmt: skip
+
+
+def build_metric(image: Image, opts: dict, progress: Callable[[float], None] | None = None) -> IsotropicMetric | RiemannianMetric:
+    """The metric of ``opts["kind"]`` on ``image`` (its spacing and origin kept), built by
+    :func:`geodesia.metrics.from_name` from the flags of :data:`METRIC_FLAGS` that the kind
+    takes (the others are the other kinds' and are left out)."""
     kind = opts.get("kind", "vesselness")
-    a, sp, org = image.array, image.spacing, image.origin
-    eps = opts.get("eps")
-    extra = {} if eps is None else {"eps": eps}
-    p = opts.get("power", 1.0)
-    if kind == "vesselness":
-        sigmas = _floats(opts.get("sigmas", "1,2,4"), "--sigmas")
-        return metrics.vesselness(a, sigmas, bright=not opts.get("dark"), spacing=sp, origin=org, p=p, progress=progress, **extra)
-    if kind == "intensity":
-        target = opts.get("target")
-        if target not in (None, "max", "min"):
-            try:
-                target = float(target)
-            except ValueError:
-                raise UsageError(f"--target: expected a number, 'max' or 'min', got {target!r}") from None
-        if target is None:
-            target = "min" if opts.get("dark") else "max"
-        return metrics.intensity_cost(a, target, p=p, spacing=sp, origin=org, **extra)
-    if kind == "gradient":
-        return metrics.gradient_cost(a, opts.get("sigma", 1.0), p=p, spacing=sp, origin=org, **extra)
-    if kind == "background":
-        return metrics.background_removal_cost(a, opts.get("sigma", 1.0), bright=not opts.get("dark"), p=p, spacing=sp, origin=org, **extra)
-    if kind == "structure-tensor":
-        return metrics.structure_tensor_metric(a, opts.get("sigma", 1.0), opts.get("rho", 3.0), alpha=opts.get("alpha", 10.0), spacing=sp, origin=org)
-    if kind == "image":
-        return IsotropicMetric(a, sp, org)
-    raise UsageError(f"--metric: unknown kind {kind!r}")
+    entry = metrics.METRIC_KINDS.get(kind)
+    if entry is None:
+        raise UsageError(f"--metric: unknown kind {kind!r}; known kinds: {', '.join(metrics.METRIC_KINDS)}")
+    options = {}
+    for flag, name in METRIC_FLAGS.items():
+        if name in entry.options and opts.get(flag) is not None:
+            options[name] = _flag_value(flag, opts[flag])
+    return metrics.from_name(kind, image.array, spacing=image.spacing, origin=image.origin, progress=progress, **options)
+
+
+def _flag_value(flag: str, value: object) -> object:
+    """A flag's value as the option of from_name it sets."""
+    if flag == "sigmas":
+        return _floats(value, "--sigmas") if isinstance(value, str) else value
+    if flag == "dark":
+        return not value
+    if flag == "target" and value not in ("max", "min") and isinstance(value, str):
+        try:
+            return float(value)
+        except ValueError:
+            raise UsageError(f"--target: expected a number, 'max' or 'min', got {value!r}") from None
+    return value
 
 
 def _floats(text: str, name: str) -> list[float]:
@@ -93,22 +100,33 @@ def read_points_file(path: str | Path, ndim: int) -> tuple[np.ndarray, np.ndarra
     if not p.is_file():
         raise FileNotFoundError(f"{p}: no such points file")
     if p.suffix.lower() == ".json":
-        try:
-            doc = json.loads(p.read_text())
-        except json.JSONDecodeError as exc:
-            raise ValueError(f"{p}: not valid JSON ({exc.msg}, line {exc.lineno})") from None
-        if isinstance(doc, list):
-            doc = {"points": doc}
-        if not isinstance(doc, dict) or "points" not in doc:
-            raise ValueError(f'{p}: expected {{"points": [[...], ...]}} or a list of points')
-        pts = np.asarray(doc["points"], dtype=np.float64)
-        if pts.ndim != 2 or pts.shape[1] != ndim:
-            raise ValueError(f"{p}: points must be a list of {ndim}-coordinate points, got shape {pts.shape}")
-        if doc.get("order") == "xyz":
-            pts = pts[:, ::-1]
-        labels = np.asarray(doc["labels"], dtype=np.int64) if "labels" in doc else None
-        meta = {k: doc[k] for k in ("space", "spacing") if k in doc}
-        return pts, labels, meta
+        return _read_points_json(p, ndim)
+    return _read_points_csv(p, ndim)
+
+
+def _read_points_json(p: Path, ndim: int) -> tuple[np.ndarray, np.ndarray | None, dict]:
+    """``{"points": [...], "labels", "order", "space", "spacing"}`` or a bare list of points."""
+    try:
+        doc = json.loads(p.read_text())
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{p}: not valid JSON ({exc.msg}, line {exc.lineno})") from None
+    if isinstance(doc, list):
+        doc = {"points": doc}
+    if not isinstance(doc, dict) or "points" not in doc:
+        raise ValueError(f'{p}: expected {{"points": [[...], ...]}} or a list of points')
+    pts = np.asarray(doc["points"], dtype=np.float64)
+    if pts.ndim != 2 or pts.shape[1] != ndim:
+        raise ValueError(f"{p}: points must be a list of {ndim}-coordinate points, got shape {pts.shape}")
+    if doc.get("order") == "xyz":
+        pts = pts[:, ::-1]
+    labels = np.asarray(doc["labels"], dtype=np.int64) if "labels" in doc else None
+    meta = {k: doc[k] for k in ("space", "spacing") if k in doc}
+    return pts, labels, meta
+
+
+def _read_points_csv(p: Path, ndim: int) -> tuple[np.ndarray, np.ndarray | None, dict]:
+    """A header naming the axes (x, y[, z], optional label) or bare rows (coordinates in
+    numpy order, then an optional label); ``#`` lines are comments."""
     with open(p, newline="", encoding="utf-8") as fh:
         rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
     if not rows:

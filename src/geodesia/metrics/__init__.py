@@ -15,7 +15,9 @@ Builders (all scales in physical units, numpy axis order, spacing honoured):
 * :func:`structure_tensor_metric`: Riemannian metrics along or across local orientation;
 * :func:`first_fundamental_form`, :func:`height_field_metric`: geodesics on parametric
   surfaces and height maps, marched on their parameter grid;
-* :func:`dti_metric`: diffusion tensors (dipy's order) to fibre-following metrics.
+* :func:`dti_metric`: diffusion tensors (dipy's order) to fibre-following metrics;
+* :func:`from_name` (module ``names``): any of the above that the command line and the
+  napari plugin offer, by name (:data:`METRIC_KINDS`: one table, one meaning per name).
 """
 
 from typing import TYPE_CHECKING
@@ -27,6 +29,7 @@ if TYPE_CHECKING:
     from ..grid.riemannian import RiemannianMetric, selling_decomposition
     from .dti import dti_metric, tensor_matrices
     from .image import background_removal_cost, gradient_cost, intensity_cost
+    from .names import METRIC_KINDS, MetricKind, from_name
     from .orientation import structure_tensor, structure_tensor_metric
     from .surface import first_fundamental_form, height_field_metric
     from .vessels import RADIUS_FACTOR, Vesselness, vesselness, vesselness_filter
@@ -35,12 +38,15 @@ __getattr__, __dir__, __all__ = attach(
     __name__,
     {
         "IsotropicMetric": "..grid.metric",
+        "METRIC_KINDS": "names",
+        "MetricKind": "names",
         "RADIUS_FACTOR": "vessels",
         "RiemannianMetric": "..grid.riemannian",
         "Vesselness": "vessels",
         "background_removal_cost": "image",
         "dti_metric": "dti",
         "first_fundamental_form": "surface",
+        "from_name": "names",
         "gradient_cost": "image",
         "height_field_metric": "surface",
         "intensity_cost": "image",

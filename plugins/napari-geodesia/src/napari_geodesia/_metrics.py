@@ -1,9 +1,10 @@
 """Metric choices offered by the widgets, and a small cache of computed metrics.
 
-Pure Python (no napari, no Qt): a :class:`MetricSpec` names a geodesia metric builder and
-its parameters; :class:`MetricCache` keeps the last few metrics per (layer, parameters,
-geometry), because vesselness on a 256^3 volume takes tens of seconds and a user clicks
-many times on the same image.
+Pure Python (no napari, no Qt): a :class:`MetricSpec` names a metric kind of
+:func:`geodesia.metrics.from_name` (the table the command line uses too, so a name means
+the same in both) and its parameters; :class:`MetricCache` keeps the last few metrics per
+(layer, parameters, geometry), because vesselness on a 256^3 volume takes tens of seconds
+and a user clicks many times on the same image.
 """
 
 from __future__ import annotations
@@ -12,16 +13,27 @@ import threading
 from collections import OrderedDict
 from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 
 import geodesia as geo
 from geodesia import metrics
 
-__all__ = ["METRIC_NAMES", "Cancelled", "MetricCache", "MetricSpec", "as_scalar_image", "parse_sigmas"]
+__all__ = ["KIND_BY_LABEL", "METRIC_NAMES", "Cancelled", "MetricCache", "MetricSpec", "as_scalar_image", "parse_sigmas"]
 
-#: Metric names offered by the widgets, cheapest first.
-METRIC_NAMES: tuple[str, ...] = ("intensity", "background removal", "vesselness", "gradient")
+#: Display labels of the kinds of :data:`geodesia.metrics.METRIC_KINDS` whose label is not their key.
+_LABELS: dict[str, str] = {"background": "background removal"}
+#: Kinds of the table the widgets leave out: "image" (the raw values as the cost) and the
+#: Riemannian ones (the tracing session and the segmentation take isotropic costs).
+_LEFT_OUT = ("image",)
+
+#: The kind (key of :data:`geodesia.metrics.METRIC_KINDS`) behind each label the widgets offer.
+KIND_BY_LABEL: dict[str, str] = {
+    _LABELS.get(k, k): k for k, entry in metrics.METRIC_KINDS.items() if not entry.riemannian and k not in _LEFT_OUT
+}
+#: Metric names (display labels) offered by the widgets, in the table's order (cheapest first).
+METRIC_NAMES: tuple[str, ...] = tuple(KIND_BY_LABEL)
 
 
 class Cancelled(KeyboardInterrupt):
@@ -84,10 +96,12 @@ class MetricSpec:
     Attributes
     ----------
     name : str
-        One of :data:`METRIC_NAMES`.
+        One of :data:`METRIC_NAMES`, the label of a kind of
+        :func:`geodesia.metrics.from_name` (:data:`KIND_BY_LABEL`): "gradient" avoids edges
+        (fronts stop at them: segmentation), "edges" follows them (paths trace contours).
     sigmas : tuple of float
-        Scales in physical units (vesselness: the radii range; background removal and
-        gradient use the first one).
+        Scales in physical units (vesselness: the radii range; background removal uses the
+        largest, gradient and edges the first one).
     bright : bool
         Structures are brighter than their surroundings (angiography, fluorescence).
     p : float
@@ -134,20 +148,29 @@ class MetricSpec:
         """
         spc = tuple(float(s) for s in spacing)
         org = None if origin is None else tuple(float(o) for o in origin)
-        kw = {} if self.eps is None else {"eps": float(self.eps)}
+        kind, options = self.options()
         if progress:
             progress(0.0)
-        if self.name == "intensity":
-            m = metrics.intensity_cost(image, "max" if self.bright else "min", p=self.p, spacing=spc, origin=org, **kw)
-        elif self.name == "background removal":
-            m = metrics.background_removal_cost(image, sigma=max(self.sigmas), bright=self.bright, p=self.p, spacing=spc, origin=org, **kw)
-        elif self.name == "gradient":
-            m = metrics.gradient_cost(image, sigma=self.sigmas[0], p=-self.p, spacing=spc, origin=org, **kw)
-        else:
-            m = metrics.vesselness(image, self.sigmas, bright=self.bright, p=self.p, spacing=spc, origin=org, progress=progress, **kw)
-        if progress:
-            progress(1.0)
-        return m
+        # the widgets offer isotropic kinds only
+        return cast(geo.IsotropicMetric, metrics.from_name(kind, image, spacing=spc, origin=org, progress=progress, **options))
+
+    def options(self) -> tuple[str, dict[str, object]]:
+        """The kind and the options of :func:`geodesia.metrics.from_name` this spec means.
+
+        Examples
+        --------
+        >>> MetricSpec("background removal", sigmas=(1, 3), bright=False).options()
+        ('background', {'sigma': 3.0, 'bright': False, 'p': 1.0, 'eps': None})
+        """
+        kind = KIND_BY_LABEL[self.name]
+        fields = {
+            "sigmas": self.sigmas,
+            "sigma": max(self.sigmas) if kind == "background" else self.sigmas[0],
+            "bright": self.bright,
+            "p": self.p,
+            "eps": None if self.eps is None else float(self.eps),
+        }
+        return kind, {k: fields[k] for k in metrics.METRIC_KINDS[kind].options if k in fields}
 
 
 class MetricCache:
