@@ -26,6 +26,7 @@
 
 #include "grid.hpp"
 #include "heap.hpp"
+#include "state.hpp"
 #include "upwind.hpp"
 
 namespace geodesia {
@@ -43,20 +44,14 @@ struct AStarInput {
     int order = 2;
 };
 
-struct AStarResult {
-    int64_t accepted = 0;
-    bool reached = false;
-};
-
 template <int D>
 class AStarMarcher {
-    static constexpr uint8_t kFar = 0, kTrial = 1, kAccepted = 2, kWall = 3;
-
    public:
     AStarMarcher(const Grid<D>& g, const AStarInput& in) : g_(g), in_(in) {}
 
-    // Fills distance (unpadded, inf where not accepted) and state (geodesia.State codes).
-    AStarResult run(double* distance, uint8_t* state) {
+    // Fills distance (unpadded, inf where not accepted) and state; stop: kTargets once
+    // every target is accepted, else kComplete.
+    MarchInfo run(double* distance, uint8_t* state) {
         u_.assign(static_cast<size_t>(g_.psize), kNaN);
         st_.assign(static_cast<size_t>(g_.psize), kWall);
         g_.for_each([&](int64_t i, int64_t p, const int64_t*) {
@@ -84,7 +79,7 @@ class AStarMarcher {
                 ++left;
             }
         }
-        AStarResult r;
+        MarchInfo r;
         double front = -kInf;
         while (!heap.empty() && left > 0) {
             const Entry<int64_t> e = heap.pop();
@@ -111,7 +106,8 @@ class AStarMarcher {
                     }
                 }
         }
-        r.reached = left == 0;
+        r.stop = left == 0 ? kTargets : kComplete;
+        r.queue_peak = static_cast<int64_t>(heap.peak());
         g_.for_each([&](int64_t i, int64_t p, const int64_t*) {
             distance[i] = st_[p] == kAccepted ? u_[p] : kInf;
             state[i] = st_[p];
@@ -213,8 +209,8 @@ class AStarMarcher {
     }
 };
 
-inline AStarResult march_astar(int d, const int64_t* shape, const double* spacing, const AStarInput& in,
-                               double* distance, uint8_t* state) {
+inline MarchInfo march_astar(int d, const int64_t* shape, const double* spacing, const AStarInput& in,
+                             double* distance, uint8_t* state) {
     switch (d) {
         case 1: {
             Grid<1> g(shape, spacing);

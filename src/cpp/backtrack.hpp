@@ -27,15 +27,13 @@
 #include <vector>
 
 #include "selling.hpp"
+#include "state.hpp"
 
 namespace geodesia {
 
-constexpr double kSeedRadius = 2.0;  // cells
-constexpr uint8_t kWallState = 3;         // geodesia.State.WALL
-
 struct BacktrackInput {
     const double* u = nullptr;       // distance, C order, inf where not reached
-    const uint8_t* state = nullptr;  // geodesia.State codes (3: wall), C order
+    const uint8_t* state = nullptr;  // state codes (state.hpp), C order
     const double* cost = nullptr;    // isotropic cost W (or nullptr)
     const double* tensors = nullptr; // physical metric tensors H, (N, d, d) (or nullptr)
     const double* spacing = nullptr;
@@ -54,6 +52,7 @@ struct BacktrackResult {
 template <int D>
 class Backtracker {
    public:
+    static constexpr double kEndRadius = 2.0;  // cells: the path ends with a segment to a seed this close
     Backtracker(const int64_t* shape, const BacktrackInput& in) : in_(in) {
         int64_t s = 1;
         for (int k = D - 1; k >= 0; --k) {
@@ -139,12 +138,12 @@ class Backtracker {
         return inside(c) ? in_.u[flat(c)] : std::numeric_limits<double>::infinity();
     }
 
-    // The nearest seed within kSeedRadius cells (Euclidean, index units), or -1. Closer
+    // The nearest seed within kEndRadius cells (Euclidean, index units), or -1. Closer
     // than that the distance is the cone of the metric frozen at the seed (what source
     // factoring assumes), whose geodesics are straight: the path ends with a segment.
     int64_t near_seed(const std::array<double, D>& p) const {
         int64_t best = -1;
-        double bd = kSeedRadius * kSeedRadius;
+        double bd = kEndRadius * kEndRadius;
         for (int64_t s = 0; s < in_.n_seeds; ++s) {
             double d2 = 0;
             for (int k = 0; k < D; ++k) {
@@ -196,7 +195,7 @@ class Backtracker {
         corners(p, [&](const std::array<int64_t, D>& c, double w) {
             if (!(w > 0)) return;
             const int64_t i = flat(c);
-            if (in_.state[i] == kWallState) return;
+            if (in_.state[i] == kWall) return;
             const double v = in_.u[i];
             if (!std::isfinite(v)) open = true;
             s += w * v;

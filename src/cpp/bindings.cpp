@@ -1,4 +1,4 @@
-// nanobind module geodesia._core. Python (geodesia.eikonal) validates arguments and
+// nanobind module geodesia._core. Python (geodesia.grid.march) validates arguments and
 // allocates the outputs; this layer re-checks what the core relies on (shapes, dtypes,
 // contiguity) and runs the solvers with the GIL released.
 #include <nanobind/nanobind.h>
@@ -96,7 +96,7 @@ nb::tuple march_isotropic(CArray<const double> cost, CArray<const double> spacin
     opt.bucket_width = bucket_width;
     opt.progress = progress;
 
-    geodesia::IsoInfo info;
+    geodesia::MarchInfo info;
     {
         nb::gil_scoped_release release;
         switch (d) {
@@ -254,22 +254,19 @@ nb::tuple march_riemann(const Stencils& st, CArray<const double> tensors, CArray
     in.tol = tol;
     in.max_sweeps = max_sweeps;
     in.progress = progress;
-    int64_t accepted = 0, sweeps = 0;
-    int stop = 0;
+    geodesia::MarchInfo info;
     {
         nb::gil_scoped_release release;
         auto go = [&](const auto& stencils) {
             using S = std::decay_t<decltype(stencils)>;
             geodesia::RiemannSolver<S::kDim> s(stencils, in, distance.data(), labels ? labels->data() : nullptr,
                                                state.data());
-            accepted = s.run();
-            stop = s.stop_;
-            sweeps = s.sweeps_;
+            info = s.run();
         };
         if (d == 2) go(*st.s2);
         else go(*st.s3);
     }
-    return nb::make_tuple(accepted, geodesia::bind::stop_name(stop), sweeps);
+    return nb::make_tuple(info.accepted, geodesia::bind::stop_name(info.stop), info.sweeps);
 }
 
 }  // namespace

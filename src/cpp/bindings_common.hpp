@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "state.hpp"
+
 namespace geodesia::bind {
 
 namespace nb = nanobind;
@@ -21,15 +23,14 @@ inline void require(bool ok, const std::string& msg) {
     if (!ok) throw std::invalid_argument(msg);
 }
 
-// Front.stop of a solver's stop code: 0 complete, 1 targets, 2 max_distance, 3 max_sweeps.
+// Front.stop of a solver's stop code (state.hpp).
 inline const char* stop_name(int stop) {
     static const char* names[] = {"complete", "targets", "max_distance", "max_sweeps"};
     return names[stop];
 }
 
-// The info dict of a march (IsoInfo, MeshInfo: the same fields).
-template <class Info>
-nb::dict info_dict(const Info& info) {
+// The info dict of a march.
+inline nb::dict info_dict(const MarchInfo& info) {
     nb::dict r;
     r["accepted"] = info.accepted;
     r["sweeps"] = info.sweeps;

@@ -1,4 +1,4 @@
-// nanobind bindings of the triangle-mesh solvers (geodesia.mesh_march validates the
+// nanobind bindings of the triangle-mesh solvers (geodesia.mesh.march validates the
 // arguments; this layer re-checks what the core relies on and releases the GIL).
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
@@ -66,7 +66,7 @@ nb::dict march_mesh(const geodesia::MeshGeometry& geo, CArray<const int32_t> see
     opt.max_sweeps = max_sweeps;
     opt.sweep_keys = sweep_keys ? sweep_keys->data() : nullptr;
     opt.progress = progress;
-    geodesia::MeshInfo info;
+    geodesia::MarchInfo info;
     {
         nb::gil_scoped_release release;
         geodesia::MeshSolver solver(geo, distance.data(), labels ? labels->data() : nullptr, state.data(), opt);

@@ -1,5 +1,6 @@
-// nanobind bindings of the path tools (geodesia._core.backtrack). geodesia.paths validates
-// the arguments; this layer re-checks what the core relies on and releases the GIL.
+// nanobind bindings of the path tools (backtrack: geodesia.grid.backtracking validates
+// its arguments; march_astar: geodesia.grid.astar); this layer re-checks what the core
+// relies on and releases the GIL.
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/optional.h>
@@ -121,7 +122,7 @@ nb::tuple march_astar(CArray<const double> cost, CArray<const double> spacing, s
     auto* state = new uint8_t[static_cast<size_t>(n)];
     nb::capsule own_d(dist, [](void* q) noexcept { delete[] static_cast<double*>(q); });
     nb::capsule own_s(state, [](void* q) noexcept { delete[] static_cast<uint8_t*>(q); });
-    geodesia::AStarResult r;
+    geodesia::MarchInfo r;
     {
         nb::gil_scoped_release release;
         r = geodesia::march_astar(d, shape, spacing.data(), in, dist, state);
@@ -129,7 +130,7 @@ nb::tuple march_astar(CArray<const double> cost, CArray<const double> spacing, s
     std::vector<size_t> shp(static_cast<size_t>(d));
     for (int k = 0; k < d; ++k) shp[k] = cost.shape(k);
     return nb::make_tuple(nb::ndarray<nb::numpy, double>(dist, d, shp.data(), own_d),
-                          nb::ndarray<nb::numpy, uint8_t>(state, d, shp.data(), own_s), r.accepted, r.reached);
+                          nb::ndarray<nb::numpy, uint8_t>(state, d, shp.data(), own_s), r.accepted, r.stop == geodesia::kTargets);
 }
 
 }  // namespace
@@ -137,9 +138,9 @@ nb::tuple march_astar(CArray<const double> cost, CArray<const double> spacing, s
 void bind_paths(nb::module_& m) {
     m.def("backtrack", &backtrack, "distance"_a, "state"_a, "cost"_a.none(), "tensors"_a.none(), "spacing"_a, "seeds"_a,
           "start"_a, "step"_a, "max_steps"_a,
-          "Descend a distance map along the upwind geodesic flow; see geodesia.paths. "
+          "Descend a distance map along the upwind geodesic flow; see geodesia.grid.backtracking. "
           "Returns (points, seed, discrete_steps).");
     m.def("march_astar", &march_astar, "cost"_a, "spacing"_a, "mask"_a.none(), "seeds"_a, "seed_values"_a, "goal"_a,
           "targets"_a, "weight"_a, "order"_a,
-          "Goal-directed fast marching for a leg; see geodesia.paths. Returns (distance, state, accepted, reached).");
+          "Goal-directed fast marching for a leg; see geodesia.grid.astar. Returns (distance, state, accepted, reached).");
 }

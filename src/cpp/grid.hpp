@@ -1,11 +1,14 @@
-// Grid geometry: index arithmetic, padding with sentinel walls, spacing.
+// Grid geometry: index arithmetic, padding, per-axis spacing.
 //
-// The solvers keep two index spaces:
-//  * the unpadded C-order index i into the user's arrays (cost, distance, labels);
-//  * the padded index p into a state array that carries kPad layers of kWall on
-//    every side, so that neighbour and second-neighbour lookups in the inner loop
-//    need no bounds checks: a wall sentinel stops them.
-// Moving to a neighbour adds stride[k] to i and pstride[k] to p.
+// A grid has two index spaces:
+//  * the C-order index i into the user's arrays (cost, distance, labels), stride[k];
+//  * the index p into an array padded with kPad layers on every side, pstride[k]. A
+//    solver that stores a sentinel in the padding (the isotropic march: NaN distances;
+//    A*: wall states) reads neighbours and second neighbours in its inner loop without
+//    bounds checks.
+// Moving to a neighbour along axis k adds stride[k] to i and pstride[k] to p. The
+// Riemannian solver uses the unpadded index only (its stencils record which neighbours
+// lie inside the grid).
 #pragma once
 
 #include <algorithm>
@@ -13,19 +16,8 @@
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
-#include <string>
-#include <vector>
 
 namespace geodesia {
-
-// Point states, shared with Python (see geodesia.front.State).
-enum : uint8_t {
-    kFar = 0,       // never touched
-    kTrial = 1,     // has a tentative value, in the queue
-    kAccepted = 2,  // final value
-    kWall = 3,      // outside the domain: mask, infinite cost or padding
-    kFrozen = 4,    // seed value given up front: queued, never updated
-};
 
 constexpr int kPad = 2;  // second-order stencils look two points away
 
@@ -143,16 +135,5 @@ struct Grid {
         }
     }
 };
-
-// The padded state array: walls everywhere, then interior points set to kFar unless
-// `wall(i)` says they are outside the domain.
-template <int D, class IsWall>
-std::vector<uint8_t> make_state(const Grid<D>& g, IsWall&& wall) {
-    std::vector<uint8_t> state(static_cast<size_t>(g.psize), kWall);
-    g.for_each([&](int64_t i, int64_t p, const int64_t*) {
-        state[p] = wall(i) ? kWall : kFar;
-    });
-    return state;
-}
 
 }  // namespace geodesia

@@ -1,10 +1,12 @@
 // Priority queues for fronts.
 //
 // Fast marching only ever lowers tentative values, so instead of an indexed heap with
-// decrease-key (an extra int per grid point) we push a new entry on every decrease and
-// drop stale entries when they surface ("lazy deletion"). Memory is proportional to the
-// front, not to the grid, and the 4-ary layout keeps the children of a node in one cache
-// line (16-byte entries when 32-bit indices suffice).
+// decrease-key (an extra int per grid point) the queues take a new entry on every decrease
+// and the marches drop stale entries when they surface ("lazy deletion"): memory is
+// proportional to the front, not to the grid. RadixHeap is the marches' exact queue (their
+// keys come out in increasing order); QuadHeap, a 4-ary heap (the children of a node in one
+// cache line), serves keys that are not monotone (A*: u + h); UntidyQueue is the bucket
+// queue of the bucket_width option.
 #pragma once
 
 #include <cstdint>
@@ -15,11 +17,13 @@
 
 namespace geodesia {
 
+// A queued point: its key, and two indices for the caller (the grid marches: the padded
+// and the C-order index; the Riemannian march: the push count and the index).
 template <class Idx>
 struct Entry {
     double key;
-    Idx p;  // padded index (state array)
-    Idx i;  // unpadded index (user arrays)
+    Idx p;
+    Idx i;
 };
 
 template <class Idx>
@@ -28,9 +32,7 @@ public:
     using E = Entry<Idx>;
 
     bool empty() const { return a_.empty(); }
-    size_t size() const { return a_.size(); }
     size_t peak() const { return peak_; }
-    const E& top() const { return a_.front(); }
 
     void push(double key, Idx p, Idx i) {
         size_t k = a_.size();
@@ -72,8 +74,6 @@ public:
         return out;
     }
 
-    void reserve(size_t n) { a_.reserve(n); }
-
 private:
     std::vector<E> a_;
     size_t peak_ = 0;
@@ -96,7 +96,6 @@ public:
     using E = Entry<Idx>;
 
     bool empty() const { return size_ == 0; }
-    size_t size() const { return size_; }
     size_t peak() const { return peak_; }
 
     void push(double key, Idx p, Idx i) {
@@ -216,7 +215,6 @@ public:
     explicit UntidyQueue(double delta) : inv_(1.0 / delta), buckets_(1024) {}
 
     bool empty() const { return size_ == 0; }
-    size_t size() const { return size_; }
     size_t peak() const { return peak_; }
 
     void push(double key, Idx p, Idx i) {

@@ -23,38 +23,21 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <limits>
 #include <memory>
-#include <sstream>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "grid.hpp"
 #include "heap.hpp"
+#include "progress.hpp"
+#include "state.hpp"
 #include "upwind.hpp"
 
 namespace geodesia {
-
-struct Cancelled : std::runtime_error {
-    Cancelled() : std::runtime_error("cancelled") {}
-};
-
-// Shared with the thread that waits for a solve: progress to report, and a request to stop.
-struct Progress {
-    std::atomic<int64_t> done{0};   // accepted points (fast marching) or sweeps (iterative)
-    std::atomic<int64_t> total{0};  // open grid points (fast marching) or 0
-    std::atomic<bool> cancel{false};
-
-    // Called by the solvers every so often: publish the count, stop if asked to.
-    void report(int64_t n) {
-        done.store(n, std::memory_order_relaxed);
-        if (cancel.load(std::memory_order_relaxed)) throw Cancelled();
-    }
-};
 
 struct IsoOptions {
     int order = 2;
@@ -62,18 +45,10 @@ struct IsoOptions {
     double max_distance = kInf;
     bool iterative = false;
     double tol = 1e-12;
-    int64_t max_sweeps = 10000;
+    int64_t max_sweeps = 1000;
     double bucket_width = 0;  // > 0: untidy queue with buckets of bucket_width * min(W) * min(h)
     double spacing_scale = 1;  // the grid's spacing was multiplied by this power of two
     Progress* progress = nullptr;
-};
-
-struct IsoInfo {
-    int64_t accepted = 0;
-    int64_t sweeps = 0;
-    int64_t queue_peak = 0;
-    double residual = 0.0;
-    int stop = 0;  // 0 exhausted/converged, 1 targets reached, 2 max_distance, 3 max_sweeps
 };
 
 struct IsoInput {
@@ -121,8 +96,8 @@ public:
         }
     }
 
-    IsoInfo run() {
-        IsoInfo info;
+    MarchInfo run() {
+        MarchInfo info;
         const bool f = opt_.factoring, l = need_labels_;
         if (opt_.order == 1) {
             info = f ? (l ? solve<1, true, true>() : solve<1, true, false>())
@@ -273,121 +248,154 @@ private:
     }
 
     // ---- local solver ---------------------------------------------------------------
+    // The label of the smallest neighbour of padded q with a value <= lim (-1: none).
+    GEODESIA_INLINE int32_t nearest_label(int64_t q, double lim) const {
+        const double* u = u_.get();
+        double best = kInf;
+        int32_t lbl = -1;
+        for (int k = 0; k < D; ++k)
+            for (int s = -1; s <= 1; s += 2) {
+                const int64_t q1 = q + s * g_.pstride[k];
+                if (u[q1] <= lim && u[q1] < best) {
+                    best = u[q1];
+                    lbl = lab_[q1];
+                }
+            }
+        return lbl;
+    }
+
+    // Source factoring at grid point c around seed lbl: u0 = W(s) |x - s|.
+    struct Source {
+        std::array<double, D> d{};  // x - s, physical
+        double r2 = 0, ws = 0;      // |x - s|^2, W(s)
+        double u0x = 0, ir = 0;     // u0(x), 1 / |x - s| (0 at the seed)
+    };
+    GEODESIA_INLINE Source source(int32_t lbl, const int64_t* c) const {
+        Source f;
+        f.ws = sw_[lbl];
+        for (int k = 0; k < D; ++k) {
+            f.d[k] = static_cast<double>(c[k]) * g_.h[k] - spos_[lbl * D + k];
+            f.r2 += f.d[k] * f.d[k];
+        }
+        const double r = std::sqrt(f.r2);
+        f.u0x = f.ws * r;
+        f.ir = r > 0 ? 1.0 / r : 0.0;
+        return f;
+    }
+
+    // The upwind term of axis k at padded q from the neighbours whose value is <= lim:
+    // w (inf when neither side is known), alpha, and the neighbour value u1 behind it.
+    struct AxisTerm {
+        double w, alpha, u1;
+    };
+    template <int Order, bool Fact, bool Loose>
+    GEODESIA_INLINE AxisTerm axis_term(int64_t q, int k, double lim, const Source& f) const {
+        const double* u = u_.get();
+        // unknown sides end as +inf; the data-dependent choices avoid branches
+        double bw = kInf, ba = 0, bu = 0;
+        for (int s = -1; s <= 1; s += 2) {
+            const int64_t q1 = q + s * g_.pstride[k];
+            const double u1 = u[q1];
+            const bool known = u1 <= lim;  // false for NaN walls and unreached points
+            double alpha = ih_[k], v = u1;
+            [[maybe_unused]] bool second = false;
+            if constexpr (Order == 2) {
+                // one-sided second order where the line is monotone; without factoring
+                // strictly so, not to difference across the kink between two seeds of
+                // equal value (the factored scheme corrects for the kink of the distance
+                // to its own point source, as between the corners of a sub-voxel seed's
+                // cell)
+                const double u2 = u[q1 + s * g_.pstride[k]];
+                second = Loose ? u2 <= u1 : u2 < u1;
+                alpha = second ? 1.5 * ih_[k] : alpha;
+                v = second ? (4.0 * u1 - u2) * (1.0 / 3.0) : v;
+            }
+            if constexpr (Fact) {
+                if (!known) continue;  // spare the square roots
+                v += factored_shift<Order>(f, k, s, second);
+            }
+            v = known ? v : kInf;
+            const bool take = v < bw;
+            bw = take ? v : bw;
+            ba = take ? alpha : ba;
+            bu = take ? u1 : bu;
+        }
+        return AxisTerm{bw, ba, bu};
+    }
+
+    // What factoring adds to the side s of axis k: u0(x) minus the difference of u0 that
+    // the term takes, minus the exact derivative of u0 along -s e_k divided by alpha.
+    template <int Order>
+    GEODESIA_INLINE double factored_shift(const Source& f, int k, int s, bool second) const {
+        const double h = g_.h[k], sh = s * h;
+        const double e1 = f.r2 + 2 * sh * f.d[k] + h * h;
+        const double v1 = f.ws * std::sqrt(e1 > 0 ? e1 : 0.0);
+        double v0 = v1;
+        if constexpr (Order == 2) {
+            const double e2 = f.r2 + 4 * sh * f.d[k] + 4 * h * h;
+            const double v2 = f.ws * std::sqrt(e2 > 0 ? e2 : 0.0);
+            v0 = second ? (4.0 * v1 - v2) * (1.0 / 3.0) : v1;
+        }
+        const double grad = -s * f.ws * f.d[k] * f.ir;
+        return (f.u0x - v0) - grad * (second ? (2.0 / 3.0) * g_.h[k] : g_.h[k]);
+    }
+
     // New value at padded q / unpadded j / coordinates c from the neighbours whose value
     // is <= lim (the known ones); label of the smallest known neighbour in *label.
     template <int Order, bool Fact, bool Lab, bool Loose = Fact>
     double local(int64_t q, int64_t j, const int64_t* c, double lim, int32_t* label) const {
-        const double* u = u_.get();
         int32_t lbl = 0;
         if constexpr (Lab) {
-            double best = kInf;
-            lbl = -1;
-            for (int k = 0; k < D; ++k)
-                for (int s = -1; s <= 1; s += 2) {
-                    const int64_t q1 = q + s * g_.pstride[k];
-                    if (u[q1] <= lim && u[q1] < best) {
-                        best = u[q1];
-                        lbl = lab_[q1];
-                    }
-                }
-            *label = lbl;
-            if (lbl < 0) return kInf;
-        } else {
-            *label = 0;
-        }
-        [[maybe_unused]] std::array<double, D> d{};
-        [[maybe_unused]] double r2 = 0, ws = 0, u0x = 0, ir = 0;
-        if constexpr (Fact) {
-            ws = sw_[lbl];
-            for (int k = 0; k < D; ++k) {
-                d[k] = static_cast<double>(c[k]) * g_.h[k] - spos_[lbl * D + k];
-                r2 += d[k] * d[k];
+            lbl = nearest_label(q, lim);
+            if (lbl < 0) {
+                *label = lbl;
+                return kInf;
             }
-            const double r = std::sqrt(r2);
-            u0x = ws * r;
-            ir = r > 0 ? 1.0 / r : 0.0;
         }
+        *label = lbl;
+        [[maybe_unused]] Source f;
+        if constexpr (Fact) f = source(lbl, c);
         Terms<D> t;
         [[maybe_unused]] double extra = 0;
         for (int k = 0; k < D; ++k) {
-            // unknown sides end as +inf; the data-dependent choices avoid branches
-            double bw = kInf, ba = 0, bu = 0;
-            for (int s = -1; s <= 1; s += 2) {
-                const int64_t q1 = q + s * g_.pstride[k];
-                const double u1 = u[q1];
-                const bool known = u1 <= lim;  // false for NaN walls and unreached points
-                double alpha = ih_[k], v = u1;
-                [[maybe_unused]] bool second = false;
-                if constexpr (Order == 2) {
-                    // one-sided second order where the line is monotone; without
-                    // factoring strictly so, not to difference across the kink between two
-                    // seeds of equal value (the factored scheme corrects for the kink of
-                    // the distance to its own point source, as between the corners of a
-                    // sub-voxel seed's cell)
-                    const double u2 = u[q1 + s * g_.pstride[k]];
-                    second = Loose ? u2 <= u1 : u2 < u1;
-                    alpha = second ? 1.5 * ih_[k] : alpha;
-                    v = second ? (4.0 * u1 - u2) * (1.0 / 3.0) : v;
-                }
-                if constexpr (Fact) {
-                    if (!known) continue;  // spare the square roots
-                    const double h = g_.h[k], sh = s * h;
-                    const double e1 = r2 + 2 * sh * d[k] + h * h;
-                    const double v1 = ws * std::sqrt(e1 > 0 ? e1 : 0.0);
-                    double v0 = v1;
-                    if constexpr (Order == 2) {
-                        const double e2 = r2 + 4 * sh * d[k] + 4 * h * h;
-                        const double v2 = ws * std::sqrt(e2 > 0 ? e2 : 0.0);
-                        v0 = second ? (4.0 * v1 - v2) * (1.0 / 3.0) : v1;
-                    }
-                    // exact derivative of u0 along -s e_k, divided by alpha
-                    const double grad = -s * ws * d[k] * ir;
-                    v += (u0x - v0) - grad * (second ? (2.0 / 3.0) * g_.h[k] : g_.h[k]);
-                }
-                v = known ? v : kInf;
-                const bool take = v < bw;
-                bw = take ? v : bw;
-                ba = take ? alpha : ba;
-                bu = take ? u1 : bu;
-            }
-            t.w[k] = bw;
-            t.a2[k] = ba * ba;
-            t.u1[k] = bu;
+            const AxisTerm a = axis_term<Order, Fact, Loose>(q, k, lim, f);
+            t.w[k] = a.w;
+            t.a2[k] = a.alpha * a.alpha;
+            t.u1[k] = a.u1;
             if constexpr (Fact) {
                 // No known neighbour on this axis, next to a sub-voxel seed: the point is
                 // a discrete minimum along k although u0 is not, so take d_k tau = 0 and
                 // keep the exact d_k u0 (otherwise its square is lost, an O(h) error).
-                if (bw == kInf && std::fabs(d[k]) < g_.h[k]) {
-                    const double gk = ws * d[k] * ir;
+                if (a.w == kInf && std::fabs(f.d[k]) < g_.h[k]) {
+                    const double gk = f.ws * f.d[k] * f.ir;
                     extra += gk * gk;
                 }
             }
         }
         const double W = in_.cost[j] * sc_;
+        double umax;
         if constexpr (Fact) {
             // The factored update is kept only when it is causal (not below the known
             // neighbours it uses): it is wherever the cost is smooth around the seed. A
             // cost that jumps near the seed makes u0 a poor model; the plain update then
             // takes over, so distances never decrease along the front.
-            double umax;
             const double r = solve_terms(t, std::max(0.0, W * W - extra), &umax);
             if (r >= umax) return r;
             int32_t unused;
             return local<Order, false, false, true>(q, j, c, lim, &unused);
         } else {
-            double umax;
             return solve_terms(t, W * W, &umax);
         }
     }
 
     template <int Order, bool Fact, bool Lab>
-    IsoInfo solve() {
+    MarchInfo solve() {
         return opt_.iterative ? iterate<Order, Fact, Lab>() : march<Order, Fact, Lab>();
     }
 
     // ---- fast marching ----------------------------------------------------------------
     template <int Order, bool Fact, bool Lab>
-    IsoInfo march() {
+    MarchInfo march() {
         if (opt_.bucket_width > 0) {
             double hmin = g_.h[0];
             for (int k = 1; k < D; ++k) hmin = std::min(hmin, g_.h[k]);
@@ -399,8 +407,8 @@ private:
     }
 
     template <int Order, bool Fact, bool Lab, class Queue>
-    IsoInfo march_with(Queue& queue) {
-        IsoInfo info;
+    MarchInfo march_with(Queue& queue) {
+        MarchInfo info;
         double* u = u_.get();
         std::array<int64_t, D> c{};
         for (int64_t p : seeds_p_) {
@@ -420,7 +428,7 @@ private:
             const int64_t p = e.p, i = e.i;
             if (e.key != u[p]) continue;  // stale: a lower value was queued since
             if (e.key > opt_.max_distance) {
-                info.stop = 2;
+                info.stop = kMaxDistance;
                 break;
             }
             if (e.key > front_) front_ = e.key;
@@ -430,7 +438,7 @@ private:
                 if (it != targets_.end() && *it == i && !hit[it - targets_.begin()]) {
                     hit[it - targets_.begin()] = 1;
                     if (--targets_left == 0) {
-                        info.stop = 1;
+                        info.stop = kTargets;
                         break;
                     }
                 }
@@ -459,7 +467,7 @@ private:
                     }
                 }
         }
-        if (info.stop == 0) front_ = kInf;  // everything reachable was reached
+        if (info.stop == kComplete) front_ = kInf;  // everything reachable was reached
         info.queue_peak = static_cast<int64_t>(queue.peak());
         return info;
     }
@@ -468,7 +476,7 @@ private:
     // The same local solver, with "known" meaning a neighbour value <= the current value
     // at the point, which at the fixed point is the set fast marching accepted first.
     template <int Order, bool Fact, bool Lab>
-    IsoInfo iterate() {
+    MarchInfo iterate() {
         double* u = u_.get();
         const SweepResult r = gauss_seidel<D>(
             opt_.tol, opt_.max_sweeps,
@@ -491,16 +499,16 @@ private:
                 if (opt_.progress) opt_.progress->report(sweeps);
             });
         front_ = opt_.max_distance;
-        IsoInfo info;
+        MarchInfo info;
         info.sweeps = r.sweeps;
         info.residual = r.residual;
-        info.stop = r.converged ? 0 : 3;
+        info.stop = r.converged ? kComplete : kMaxSweeps;
         return info;
     }
 
     // State export, unreached -> inf / label -1, then in-place compaction of the padded
     // buffers into C-order arrays (destination rows never overtake source rows).
-    void finish(IsoInfo& info) {
+    void finish(MarchInfo& info) {
         double* u = u_.get();
         int32_t* lab = lab_.get();
         const double lim = std::min(front_, opt_.max_distance);
@@ -536,7 +544,7 @@ private:
 };
 
 template <int D>
-IsoInfo solve_isotropic(const int64_t* shape, const double* spacing, const IsoInput& in,
+MarchInfo solve_isotropic(const int64_t* shape, const double* spacing, const IsoInput& in,
                         IsoOutput& out, const IsoOptions& opt) {
     // spacing far from 1 is scaled by a power of two, like the cost (see build())
     double hmin = spacing[0], hmax = spacing[0];

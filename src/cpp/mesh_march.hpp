@@ -39,7 +39,6 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <numeric>
@@ -49,13 +48,12 @@
 #include <vector>
 
 #include "heap.hpp"
-#include "isotropic.hpp"  // Progress, Cancelled
 #include "mesh_topology.hpp"
+#include "progress.hpp"
+#include "state.hpp"
 #include "upwind.hpp"
 
 namespace geodesia {
-
-enum MeshState : uint8_t { kMeshFar = 0, kMeshTrial = 1, kMeshAccepted = 2, kMeshWall = 3 };
 
 struct MeshOptions {
     double max_distance = kInf;
@@ -66,12 +64,6 @@ struct MeshOptions {
     int64_t max_sweeps = 1000;
     const double* sweep_keys = nullptr;  // (nv, 8) sort keys of the sweep orders (iterative)
     Progress* progress = nullptr;
-};
-
-struct MeshInfo {
-    int64_t accepted = 0, sweeps = 0, queue_peak = 0;
-    double residual = 0;
-    int stop = 0;  // 0 complete, 1 targets, 2 max_distance, 3 max_sweeps
 };
 
 // One march. u (nv) holds on entry an upper bound (inf, or a previous distance map that
@@ -90,12 +82,12 @@ public:
         for (int32_t v = 0; v < t_.nv; ++v) {
             bool open = false;
             for (int32_t i = t_.vstart[v]; i < t_.vstart[v + 1] && !open; ++i) open = !g_.wall(t_.vcorner[i] / 3);
-            state_[v] = open ? kMeshFar : kMeshWall;
+            state_[v] = open ? kFar : kWall;
         }
     }
 
     // seeds: vertex indices, values and labels; targets: vertex indices.
-    MeshInfo run(const int32_t* seeds, const double* values, const int32_t* seed_labels, int64_t n_seeds,
+    MarchInfo run(const int32_t* seeds, const double* values, const int32_t* seed_labels, int64_t n_seeds,
                  const int32_t* targets, int64_t n_targets, double v0) {
         v0_ = v0;
         if (opt_.factoring)  // a previous map (bounded march): circles around its seeds
@@ -104,7 +96,7 @@ public:
         std::vector<int32_t> frozen;
         for (int64_t s = 0; s < n_seeds; ++s) {
             const int32_t v = seeds[s];
-            if (state_[v] == kMeshWall)
+            if (state_[v] == kWall)
                 throw std::invalid_argument("seeds[" + std::to_string(s) + "] = " + std::to_string(v) +
                                             " is in no open face (unreferenced, or on faces of infinite cost only)");
             if (values[s] <= u_[v]) {
@@ -116,7 +108,7 @@ public:
         }
         fixed_.assign(static_cast<size_t>(t_.nv), 0);
         for (int32_t v : frozen) fixed_[v] = 1;
-        MeshInfo info = opt_.iterative ? sweep_all() : fast_march(frozen, targets, n_targets);
+        MarchInfo info = opt_.iterative ? sweep_all() : fast_march(frozen, targets, n_targets);
         return info;
     }
 
@@ -160,82 +152,93 @@ private:
         return den > 0 ? k0 / den : kFocal;
     }
 
+    // The edge update of the triangle (x; a, b) from a (use_a) or b.
+    GEODESIA_INLINE Val edge(bool use_a, double ua, double ub, int32_t la, int32_t lb, double ka, double kb, double gaa,
+                             double gbb, double K) const {
+        Val r;
+        const double len = std::sqrt(use_a ? gaa : gbb);
+        r.u = (use_a ? ua : ub) + len;
+        r.lab = use_a ? la : lb;
+        if (opt_.factoring) r.kap = riccati(use_a ? ka : kb, K, len);
+        return r;
+    }
+
+    // The front's curvature between a and b (harmonic mean of diverging fronts).
+    static double mean_curvature(double ka, double kb) {
+        const double kbar = (ka > 0 && kb > 0) ? 2.0 / (1.0 / ka + 1.0 / kb) : 0.5 * (ka + kb);
+        return std::isnan(kbar) ? 0.0 : kbar;
+    }
+
+    // Whether the source s of a circular front lies where it gives x its value: diverging,
+    // s in the cone at x spanned by a and b; converging, x in the cone at s spanned by
+    // a - s and b - s (x at the origin, a = (ax, 0), b = (bx, by)).
+    static bool source_in_cone(bool diverging, double ax, double bx, double by, double sx, double sy) {
+        if (diverging) return ax * sy >= 0 && sx * by - sy * bx >= 0;
+        const double pax = ax - sx, pay = -sy, pbx = bx - sx, pby = by - sy;
+        const double c0 = pax * pby - pay * pbx;
+        const double c1 = pax * (-sy) - pay * (-sx), c2 = (-sx) * pby - (-sy) * pbx;
+        return c0 != 0 && (c1 >= 0) == (c0 > 0) && (c2 >= 0) == (c0 > 0) && c1 != 0 && c2 != 0;
+    }
+
+    // The factored update (a and b share label la): the front is a circle of radius
+    // 1 / |kbar| around s, u = c + |p - s| (diverging) or c - |p - s| (converging, s on
+    // x's side). False where the front is flat or s does not give x its value.
+    GEODESIA_INLINE bool circle(double ua, double ub, int32_t la, double kbar, double gaa, double gab, double lab2,
+                                double det, double K, Val& r) const {
+        // x at the origin, a = (ax, 0), b = (bx, by) with by > 0
+        const double ax = std::sqrt(gaa), bx = gab / ax, by = std::sqrt(det) / ax;
+        const double ex = bx - ax, ey = by, l = std::sqrt(lab2);
+        const bool diverging = kbar * l > 1e-7;
+        if (!diverging && !(kbar * l < -1e-7)) return false;
+        const double um = 0.5 * (ua + ub);
+        const double R = std::fabs(1.0 / kbar), sg = diverging ? 1.0 : -1.0;
+        const double ra = R + sg * (ua - um), rb = R + sg * (ub - um);
+        const double tt = ((ra - rb) * (ra + rb) + lab2) / (2 * l);
+        const double h2 = (ra - tt) * (ra + tt);
+        if (!(ra > 0 && rb > 0 && h2 >= 0)) return false;
+        const double h = std::sqrt(h2);
+        double nx = -ey / l, ny = ex / l;
+        if ((nx * ax < 0) == diverging) nx = -nx, ny = -ny;  // far side, or x's side
+        const double sx = ax + tt * ex / l + h * nx, sy = tt * ey / l + h * ny;
+        if (!source_in_cone(diverging, ax, bx, by, sx, sy)) return false;
+        const double dist = std::sqrt(sx * sx + sy * sy);
+        r.u = diverging ? um - R + dist : um + R - dist;
+        r.lab = la;
+        r.kap = riccati(kbar, K, r.u - um);
+        return true;
+    }
+
+    // The update of u linear on the face; false when its characteristic does not come
+    // from inside the face.
+    GEODESIA_INLINE bool planar(double ua, double ub, int32_t la, int32_t lb, double kbar, double gaa, double gbb,
+                                double gab, double lab2, double det, double K, Val& r) const {
+        const double delta = ub - ua;
+        if (!(delta * delta < lab2 && det > 0)) return false;
+        const double t = (delta * (gaa - gab) + std::sqrt(det * (lab2 - delta * delta))) / lab2;
+        if (!(gbb * t - gab * (t - delta) >= 0 && gaa * (t - delta) - gab * t >= 0)) return false;
+        r.u = ua + t;
+        r.lab = ua <= ub ? la : lb;
+        if (opt_.factoring) r.kap = riccati(kbar, K, r.u - 0.5 * (ua + ub));
+        return true;
+    }
+
     // Best value at x from the triangle (x; a, b) with Gram matrix (gaa, gbb, gab), from
     // the known values ua, ub (inf: unknown), their labels and front curvatures; K is the
-    // Gaussian curvature around the triangle.
+    // Gaussian curvature around the triangle. The edge updates bound every update (the
+    // minimum over the segment ab includes its ends).
     inline Val tri(double ua, double ub, int32_t la, int32_t lb, double ka, double kb, double gaa, double gbb,
                    double gab, double K) const {
-        const bool fact = opt_.factoring;
-        Val r;
-        if (!(ua < kInf) && !(ub < kInf)) return r;
-        if (!(ub < kInf) || !(ua < kInf)) {
-            const bool use_a = ua < kInf;
-            const double len = std::sqrt(use_a ? gaa : gbb);
-            r.u = (use_a ? ua : ub) + len;
-            r.lab = use_a ? la : lb;
-            if (fact) r.kap = riccati(use_a ? ka : kb, K, len);
-            return r;
-        }
+        const bool known_a = ua < kInf, known_b = ub < kInf;
+        if (!known_a && !known_b) return Val{};
+        if (!known_a || !known_b) return edge(known_a, ua, ub, la, lb, ka, kb, gaa, gbb, K);
         const double lab2 = gaa + gbb - 2 * gab, det = gaa * gbb - gab * gab;
-        const double um = 0.5 * (ua + ub);
-        // the edge updates bound every update (the minimum over the segment ab includes its ends)
         const double va = ua + std::sqrt(gaa), vb = ub + std::sqrt(gbb), vmin = va <= vb ? va : vb;
-        double kbar = 0;
-        if (fact) {
-            kbar = (ka > 0 && kb > 0) ? 2.0 / (1.0 / ka + 1.0 / kb) : 0.5 * (ka + kb);
-            if (std::isnan(kbar)) kbar = 0;
-        }
-        if (fact && la == lb && det > 0) {
-            // x at the origin, a = (ax, 0), b = (bx, by) with by > 0
-            const double ax = std::sqrt(gaa), bx = gab / ax, by = std::sqrt(det) / ax;
-            const double ex = bx - ax, ey = by, l = std::sqrt(lab2);
-            const bool diverging = kbar * l > 1e-7;
-            if (diverging || kbar * l < -1e-7) {
-                // the front is a circle of radius R around s: u = c + |p - s| (diverging) or
-                // c - |p - s| (converging, s on x's side)
-                const double R = std::fabs(1.0 / kbar), sg = diverging ? 1.0 : -1.0;
-                const double ra = R + sg * (ua - um), rb = R + sg * (ub - um);
-                const double tt = ((ra - rb) * (ra + rb) + lab2) / (2 * l);
-                const double h2 = (ra - tt) * (ra + tt);
-                if (ra > 0 && rb > 0 && h2 >= 0) {
-                    const double h = std::sqrt(h2);
-                    double nx = -ey / l, ny = ex / l;
-                    if ((nx * ax < 0) == diverging) nx = -nx, ny = -ny;  // far side, or x's side
-                    const double sx = ax + tt * ex / l + h * nx, sy = tt * ey / l + h * ny;
-                    bool ok;
-                    if (diverging) {  // s in the cone at x spanned by a and b
-                        ok = ax * sy >= 0 && sx * by - sy * bx >= 0;
-                    } else {  // x in the cone at s spanned by a - s and b - s
-                        const double pax = ax - sx, pay = -sy, pbx = bx - sx, pby = by - sy;
-                        const double c0 = pax * pby - pay * pbx;
-                        const double c1 = pax * (-sy) - pay * (-sx), c2 = (-sx) * pby - (-sy) * pbx;
-                        ok = c0 != 0 && (c1 >= 0) == (c0 > 0) && (c2 >= 0) == (c0 > 0) && c1 != 0 && c2 != 0;
-                    }
-                    if (ok) {
-                        const double dist = std::sqrt(sx * sx + sy * sy);
-                        r.u = diverging ? um - R + dist : um + R - dist;
-                        r.lab = la;
-                        r.kap = riccati(kbar, K, r.u - um);
-                        if (r.u <= vmin) return r;
-                    }
-                }
-            }
-        }
-        const double delta = ub - ua;
-        if (delta * delta < lab2 && det > 0) {
-            const double t = (delta * (gaa - gab) + std::sqrt(det * (lab2 - delta * delta))) / lab2;
-            if (gbb * t - gab * (t - delta) >= 0 && gaa * (t - delta) - gab * t >= 0) {
-                r.u = ua + t;
-                r.lab = ua <= ub ? la : lb;
-                if (fact) r.kap = riccati(kbar, K, r.u - um);
-                if (r.u <= vmin) return r;
-            }
-        }
-        const bool use_a = va <= vb;
-        r.u = use_a ? va : vb;
-        r.lab = use_a ? la : lb;
-        if (fact) r.kap = riccati(use_a ? ka : kb, K, std::sqrt(use_a ? gaa : gbb));
-        return r;
+        const double kbar = opt_.factoring ? mean_curvature(ka, kb) : 0.0;
+        Val r;
+        if (opt_.factoring && la == lb && det > 0 && circle(ua, ub, la, kbar, gaa, gab, lab2, det, K, r) && r.u <= vmin)
+            return r;
+        if (planar(ua, ub, la, lb, kbar, gaa, gbb, gab, lab2, det, K, r) && r.u <= vmin) return r;
+        return edge(va <= vb, ua, ub, la, lb, ka, kb, gaa, gbb, K);
     }
 
     double known(int32_t v, double lim) const { return u_[v] <= lim ? u_[v] : kInf; }
@@ -285,21 +288,21 @@ private:
     template <class Heap>
     void relax(Heap& heap, int32_t c, double lim) {
         const int32_t x = t_.F[c];
-        if (state_[x] == kMeshAccepted || state_[x] == kMeshWall || fixed_[x]) return;
+        if (state_[x] == kAccepted || state_[x] == kWall || fixed_[x]) return;
         const Val r = corner(c, lim);
         if (r.u < u_[x]) {
             store(x, r);
-            state_[x] = kMeshTrial;
+            state_[x] = kTrial;
             heap.push(r.u, x, x);
         }
     }
 
-    MeshInfo fast_march(const std::vector<int32_t>& seeds, const int32_t* targets, int64_t n_targets) {
-        MeshInfo info;
+    MarchInfo fast_march(const std::vector<int32_t>& seeds, const int32_t* targets, int64_t n_targets) {
+        MarchInfo info;
         RadixHeap<int32_t> heap;
         for (int32_t v : seeds) {
-            if (state_[v] == kMeshTrial) continue;
-            state_[v] = kMeshTrial;
+            if (state_[v] == kTrial) continue;
+            state_[v] = kTrial;
             heap.push(u_[v], v, v);
         }
         std::vector<uint8_t> is_target;
@@ -307,19 +310,19 @@ private:
         if (n_targets) {
             is_target.assign(static_cast<size_t>(t_.nv), 0);
             for (int64_t i = 0; i < n_targets; ++i)
-                if (!is_target[targets[i]] && state_[targets[i]] != kMeshWall) is_target[targets[i]] = 1, ++left;
+                if (!is_target[targets[i]] && state_[targets[i]] != kWall) is_target[targets[i]] = 1, ++left;
         }
         if (opt_.progress) opt_.progress->total.store(t_.nv);
         int64_t count = 0;
         while (!heap.empty()) {
             const auto e = heap.pop();
             const int32_t v = e.i;
-            if (state_[v] == kMeshAccepted || e.key != u_[v]) continue;
+            if (state_[v] == kAccepted || e.key != u_[v]) continue;
             if (e.key > opt_.max_distance) {
-                info.stop = 2;
+                info.stop = kMaxDistance;
                 break;
             }
-            state_[v] = kMeshAccepted;
+            state_[v] = kAccepted;
             ++count;
             const double lim = e.key;
             if ((count & 4095) == 0 && opt_.progress) opt_.progress->report(count);
@@ -330,7 +333,7 @@ private:
             }
             for (int32_t i = g_.rstart[v]; i < g_.rstart[v + 1]; ++i) relax(heap, g_.rcorner[i], lim);
             if (left && is_target[v] && --left == 0) {
-                info.stop = 1;
+                info.stop = kTargets;
                 break;
             }
         }
@@ -339,7 +342,7 @@ private:
         // trial values past a stopping rule are not final: they read inf
         if (!opt_.bounded)
             for (int32_t v = 0; v < t_.nv; ++v)
-                if (state_[v] == kMeshTrial) {
+                if (state_[v] == kTrial) {
                     u_[v] = kInf;
                     if (lab_) lab_[v] = -1;
                 }
@@ -349,7 +352,7 @@ private:
 
     // Gauss-Seidel sweeps in 8 vertex orders (by the keys sweep_keys[:, dir]), the
     // unstructured fast sweeping of Qian, Zhang and Zhao (2007).
-    MeshInfo sweep_all() {
+    MarchInfo sweep_all() {
         std::vector<std::vector<int32_t>> orders(8);
         for (int dir = 0; dir < 8; ++dir) {
             auto& o = orders[dir];
@@ -365,7 +368,7 @@ private:
         auto sweep = [&](int dir) {
             double change = 0;
             for (int32_t x : orders[dir]) {
-                if (fixed_[x] || state_[x] == kMeshWall) continue;
+                if (fixed_[x] || state_[x] == kWall) continue;
                 Val best;
                 int32_t unused = 0;
                 const double old = u_[x];
@@ -379,18 +382,18 @@ private:
             if (opt_.progress) opt_.progress->report(sweeps);
         };
         SweepResult r = gauss_seidel<3>(opt_.tol, opt_.max_sweeps, sweep, after);
-        MeshInfo info;
+        MarchInfo info;
         info.sweeps = r.sweeps;
         info.residual = r.residual;
-        info.stop = r.converged ? 0 : 3;
+        info.stop = r.converged ? kComplete : kMaxSweeps;
         for (int32_t v = 0; v < t_.nv; ++v) {
-            if (state_[v] == kMeshWall) continue;
+            if (state_[v] == kWall) continue;
             if (u_[v] > opt_.max_distance) {
                 u_[v] = kInf;
                 if (lab_) lab_[v] = -1;
             }
             if (u_[v] < kInf) {
-                state_[v] = kMeshAccepted;
+                state_[v] = kAccepted;
                 ++info.accepted;
             }
         }

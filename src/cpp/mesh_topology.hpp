@@ -81,8 +81,16 @@ struct MeshTopology {
     };
     Report check() const {
         Report r;
-        const int32_t nc = 3 * nf;
-        // duplicate faces: sort the sorted triples
+        duplicate_faces(r);
+        overfull_edges(r);
+        if (r.bad_edges) return r;  // fans are only defined on manifold edges
+        fans(r);
+        return r;
+    }
+
+private:
+    // Duplicate faces: sort the sorted triples.
+    void duplicate_faces(Report& r) const {
         std::vector<std::array<int32_t, 4>> keys(static_cast<size_t>(nf));
         for (int32_t f = 0; f < nf; ++f) {
             std::array<int32_t, 3> t = {F[3 * f], F[3 * f + 1], F[3 * f + 2]};
@@ -96,7 +104,11 @@ struct MeshTopology {
                 r.duplicate[keys[i][3]] = 1;
                 ++r.duplicates;
             }
-        // edges in more than two faces
+    }
+
+    // Edges in more than two faces.
+    void overfull_edges(Report& r) const {
+        const int32_t nc = 3 * nf;
         std::vector<std::pair<uint64_t, int32_t>> edges(static_cast<size_t>(nc));
         for (int32_t c = 0; c < nc; ++c) {
             const int32_t f = c / 3, k = c % 3;
@@ -116,8 +128,12 @@ struct MeshTopology {
             }
             i = j;
         }
-        if (r.bad_edges) return r;  // fans are only defined on manifold edges
-        // fans: corners at a vertex linked across the edges at that vertex (union-find)
+    }
+
+    // Vertices in several fans: corners at a vertex linked across the edges at that vertex
+    // (union-find).
+    void fans(Report& r) const {
+        const int32_t nc = 3 * nf;
         std::vector<int32_t> parent(static_cast<size_t>(nc));
         std::iota(parent.begin(), parent.end(), 0);
         auto find = [&](int32_t x) {
@@ -146,7 +162,6 @@ struct MeshTopology {
                 r.fans = roots;
             }
         }
-        return r;
     }
 };
 

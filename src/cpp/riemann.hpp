@@ -21,19 +21,17 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <limits>
 #include <memory>
-#include <stdexcept>
-#include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "grid.hpp"
 #include "heap.hpp"
-#include "isotropic.hpp"  // Progress, Cancelled
+#include "progress.hpp"
 #include "riemann_seeds.hpp"
 #include "riemann_stencils.hpp"
-#include "selling.hpp"
+#include "state.hpp"
 #include "upwind.hpp"
 
 namespace geodesia {
@@ -48,7 +46,7 @@ struct RiemannInput {
     int64_t n_targets = 0;
     double max_distance = kInf;
     bool factoring = true;
-    int order = 1;
+    int order = 2;
     bool iterative = false;  // Gauss-Seidel sweeps of U = Gamma(U) instead of fast marching
     double tol = 1e-12;
     int64_t max_sweeps = 1000;
@@ -59,7 +57,6 @@ template <int D>
 class RiemannSolver {
 public:
     static constexpr int M = D * (D + 1) / 2;
-    int stop_ = 0;  // 0 complete, 1 targets, 2 max_distance, 3 max_sweeps
 
     RiemannSolver(const RiemannStencils<D>& st, const RiemannInput& in, double* u, int32_t* labels, uint8_t* state)
         : st_(st), g_(st.g), in_(in), u_(u), lab_(labels), state_(state) {
@@ -76,9 +73,8 @@ public:
         seed();
     }
 
-    int64_t sweeps_ = 0;
-
-    int64_t run() {
+    // Fast marching or sweeps: fills the distances, labels (when given) and states.
+    MarchInfo run() {
         if (st_.compact) return in_.iterative ? iterate(st_.rec8.data()) : march(st_.rec8.data());
         return in_.iterative ? iterate(st_.rec16.data()) : march(st_.rec16.data());
     }
@@ -91,9 +87,8 @@ private:
     // When a point is accepted its value is computed once with the full scheme, from the
     // accepted neighbours. Within kFullRadius grid units of a factored seed the queue value
     // is the full update itself (there the factoring terms are large, and ordering by the
-    // unfactored scheme costs accuracy: 3D conformal case, order 2, n = 65, L1 5.0e-5
-    // instead of 4.6e-5). In 2D the full update (3 terms) is cheaper than the extra layer
-    // (measured), and every update is a full one.
+    // unfactored scheme costs accuracy). In 2D the full update (3 terms) is cheaper than the
+    // extra layer, and every update is a full one. (Figures: benchmarks/RESULTS_riemann.md.)
     // The queue value and quadratic of a point live in its slot, beside its stencil record
     // (MarchScratch, riemann_stencils.hpp), and the queue looks one entry ahead, so that the
     // next point's slot and reverse stencil are fetched while the current one is processed.
@@ -133,124 +128,195 @@ private:
         return changed;
     }
 
+    // ---- fast marching ------------------------------------------------------------------
+    // What a fast march works on, over the slots S (stencil records, and in 3D the queue
+    // values and quadratics beside them).
     template <class S>
-    int64_t march(const S* slots) {
-        const int64_t n = g_.size;
-        RadixHeap<uint32_t> queue;
-        // the queue values: the slots' scratch in 3D (u_ then holds accepted values only), u_ in 2D
+    struct Marcher {
+        using Rec = std::remove_cv_t<std::remove_reference_t<decltype(record(std::declval<const S&>()))>>;
+        const S* slots;     // the stencils' slots
+        S* node = nullptr;  // 3D: the slots the march writes (MarchSlots: the stencils' own, or a copy)
+        double* u;          // the distances (2D: the queue values too)
         std::unique_ptr<MarchSlots<D, S>> lease;
-        if constexpr (kLayered) lease = std::make_unique<MarchSlots<D, S>>(st_, slots);
-        S* const node = kLayered ? lease->slots : nullptr;
-        using Rec = std::remove_cv_t<std::remove_reference_t<decltype(record(slots[0]))>>;
-        const auto key = [&](int64_t i) -> double& {
+        RadixHeap<uint32_t> queue;
+        // skip[x]: bits 0-2 wall, frozen, accepted (one byte array for the inner loop);
+        // bits 3-7 count the entries pushed for x (mod 32), and each entry carries the count
+        // at its push: a stale entry is told without reading the queue values
+        std::vector<uint8_t> skip;
+        std::vector<int64_t> targets;  // sorted, unique
+        std::vector<uint32_t> deps;    // the dependents of the point being accepted
+
+        Marcher(const RiemannStencils<D>& st, const S* s, double* dist) : slots(s), u(dist) {
+            if constexpr (kLayered) {
+                lease = std::make_unique<MarchSlots<D, S>>(st, slots);
+                node = lease->slots;
+            }
+        }
+        // the queue value of i: in its slot's scratch in 3D (u then holds accepted values only)
+        GEODESIA_INLINE double& key(int64_t i) {
             if constexpr (kLayered) return node[i].q.key;
-            else return u_[i];
-        };
-        const auto rec = [&](int64_t i) -> const Rec& {
+            else return u[i];
+        }
+        GEODESIA_INLINE const Rec& rec(int64_t i) const {
             if constexpr (kLayered) return node[i].r;
             else return slots[i];
-        };
+        }
         // the slot of i, where its queue value is in 3D (in 2D: its record)
-        const auto slot = [&](int64_t i) { return reinterpret_cast<const char*>(kLayered ? node + i : slots + i); };
+        GEODESIA_INLINE const char* slot(int64_t i) const {
+            return reinterpret_cast<const char*>(kLayered ? node + i : slots + i);
+        }
+        GEODESIA_INLINE bool stale(uint32_t count, uint32_t i) const { return (skip[i] >> 3) != count; }
+        GEODESIA_INLINE void push(int64_t x, double nv) {
+            key(x) = nv;
+            skip[x] = static_cast<uint8_t>(skip[x] + 8);
+            queue.push(nv, static_cast<uint32_t>(skip[x] >> 3), static_cast<uint32_t>(x));
+        }
+    };
+
+    template <class S>
+    MarchInfo march(const S* slots) {
+        Marcher<S> m(st_, slots, u_);
+        start(m);
+        MarchInfo info;
+        size_t left = m.targets.size();
+        double front = -kInf;
+        while (!m.queue.empty()) {
+            const Entry<uint32_t> e = m.queue.pop();
+            const int64_t p = e.i;
+            if (!live(m, e)) continue;
+            if (e.key > in_.max_distance) {
+                info.stop = kMaxDistance;
+                break;
+            }
+            accept(m, p, e.key, front);
+            if ((++info.accepted & 0x3fff) == 0 && in_.progress) in_.progress->report(info.accepted);
+            if (left && std::binary_search(m.targets.begin(), m.targets.end(), p) && --left == 0) {
+                info.stop = kTargets;
+                break;
+            }
+            relax_dependents(m, p, front);
+        }
+        info.queue_peak = static_cast<int64_t>(m.queue.peak());
+        info.accepted = export_march(m, info.accepted);
+        return info;
+    }
+
+    // The frozen points queued (3D: the others' distances reset, the queue values are in
+    // the slots), the skip bytes, the targets and the progress total.
+    template <class S>
+    void start(Marcher<S>& m) {
+        const int64_t n = g_.size;
         for (int64_t i : frozen_) {
-            key(i) = u_[i];
-            queue.push(u_[i], 0, static_cast<uint32_t>(i));
+            m.key(i) = u_[i];
+            m.queue.push(u_[i], 0, static_cast<uint32_t>(i));
         }
         if (kLayered)
             for (int64_t i = 0; i < n; ++i)
                 if (!frozen_flag_[i]) u_[i] = kInf;
-        // skip[x]: bits 0-2 wall, frozen, accepted (one byte array for the inner loop);
-        // bits 3-7 count the entries pushed for x (mod 32), and each entry carries the count
-        // at its push: a stale entry is told without reading the queue values
-        std::vector<uint8_t> skip(static_cast<size_t>(n));
-        for (int64_t i = 0; i < n; ++i) skip[i] = (wall_[i] ? 1 : 0) | (frozen_flag_[i] ? 2 : 0);
-        std::vector<int64_t> targets(in_.targets, in_.targets + in_.n_targets);
-        std::sort(targets.begin(), targets.end());
-        targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
-        size_t left = targets.size();
-        int64_t accepted = 0;
-        double front = -kInf;
-        stop_ = 0;
+        m.skip.resize(static_cast<size_t>(n));
+        for (int64_t i = 0; i < n; ++i) m.skip[i] = (wall_[i] ? 1 : 0) | (frozen_flag_[i] ? 2 : 0);
+        m.targets.assign(in_.targets, in_.targets + in_.n_targets);
+        std::sort(m.targets.begin(), m.targets.end());
+        m.targets.erase(std::unique(m.targets.begin(), m.targets.end()), m.targets.end());
         if (in_.progress) {
             int64_t open = 0;
             for (int64_t i = 0; i < n; ++i) open += !wall_[i];
             in_.progress->total.store(open, std::memory_order_relaxed);
         }
-        const auto stale = [&](uint32_t count, uint32_t i) { return (skip[i] >> 3) != count; };
-        // what accepting i reads first: its reverse stencil, its node (3D) or value (2D)
-        const auto prefetch_point = [&](int64_t i) {
-            __builtin_prefetch(&st_.rev[i]);
-            const char* line = kLayered ? slot(i) : reinterpret_cast<const char*>(u_ + i);
-            __builtin_prefetch(line);
-            if (kLayered && sizeof(S) > 64) __builtin_prefetch(line + 64);
-        };
-        std::vector<uint32_t> deps;
-        deps.reserve(64);
-        const auto push = [&](int64_t x, double nv) {
-            key(x) = nv;
-            skip[x] = static_cast<uint8_t>(skip[x] + 8);
-            queue.push(nv, static_cast<uint32_t>(skip[x] >> 3), static_cast<uint32_t>(x));
-        };
-        while (!queue.empty()) {
-            const Entry<uint32_t> e = queue.pop();
-            const int64_t p = e.i;
-            // stale entry: every decrease pushes a new one; the live one has the latest push
-            // count (and, against the count wrapping, the current value)
-            if ((skip[p] >> 3) != e.p) continue;
-            prefetch_point(p);  // (usually done already, below)
-            if (e.key != key(p)) continue;
-            Entry<uint32_t> next;  // the next live entry: its data arrives while p is processed
-            if (queue.top(&next, stale)) prefetch_point(next.i);
-            if (e.key > in_.max_distance) {
-                stop_ = 2;
-                break;
-            }
-            skip[p] |= 4;
-            front = std::max(front, e.key);
-            if (kLayered && !(skip[p] & 2)) {
-                int32_t lbl;
-                u_[p] = local(rec(p), p, front, &lbl);
-                if (lab_) lab_[p] = lbl;
-            }
-            if ((++accepted & 0x3fff) == 0 && in_.progress) in_.progress->report(accepted);
-            if (left && std::binary_search(targets.begin(), targets.end(), p) && --left == 0) {
-                stop_ = 1;
-                break;
-            }
-            const double up = u_[p];
-            const int32_t seed = lab_ ? lab_[p] : 0;
-            // a dependent can only be near the seed when p is (reach: the longest offset)
-            const bool near = near_seed(p, seed, kFullRadius + st_.reach);
-            // the dependents not yet accepted, scattered over the grid: start all their loads at once
-            deps.clear();
-            st_.for_each_dependent(p, [&](int64_t x) {
-                if (skip[x] & 7) return;
-                deps.push_back(static_cast<uint32_t>(x));
-                const char* line = slot(x);
-                __builtin_prefetch(line);
-                if (sizeof(S) > 64) __builtin_prefetch(line + 64);
-            });
-            for (const uint32_t x : deps) {
-                if (near && near_seed(x, seed, kFullRadius)) {
-                    int32_t lbl;
-                    const double nv = std::max(front, local(rec(x), x, front, &lbl));
-                    if (nv < key(x)) {
-                        if (!kLayered && lab_) lab_[x] = lbl;
-                        push(x, nv);
-                    }
-                    continue;
-                }
-                if constexpr (kLayered) {
-                    MarchScratch& Q = node[x].q;
-                    // p's term only lowers x's value if it is below it (at order 2, w >= up)
-                    if (Q.key <= up || !add_term(node[x].r, x, p, up, Q)) continue;
-                    const double nv = std::max(front, quadratic_root(Q.m, Q.a, Q.b, Q.c));
-                    if (nv < Q.key) push(x, nv);
-                }
-            }
+        m.deps.reserve(64);
+    }
+
+    // What accepting i reads first: its reverse stencil, its slot (3D) or value (2D).
+    template <class S>
+    GEODESIA_INLINE void prefetch_point(const Marcher<S>& m, int64_t i) const {
+        __builtin_prefetch(&st_.rev[i]);
+        const char* line = kLayered ? m.slot(i) : reinterpret_cast<const char*>(u_ + i);
+        __builtin_prefetch(line);
+        if (kLayered && sizeof(S) > 64) __builtin_prefetch(line + 64);
+    }
+
+    // Whether the popped entry e is live. Every decrease pushes a new entry; the live one
+    // has the latest push count (and, against the count wrapping, the current value). A
+    // live entry's point, and the next live entry's, are prefetched: the next one's data
+    // arrives while this one is processed.
+    template <class S>
+    GEODESIA_INLINE bool live(Marcher<S>& m, const Entry<uint32_t>& e) const {
+        const int64_t p = e.i;
+        if ((m.skip[p] >> 3) != e.p) return false;
+        prefetch_point(m, p);  // (usually done already, below)
+        if (e.key != m.key(p)) return false;
+        Entry<uint32_t> next;
+        if (m.queue.top(&next, [&](uint32_t count, uint32_t i) { return m.stale(count, i); })) prefetch_point(m, next.i);
+        return true;
+    }
+
+    // p is accepted at its queue value key; in 3D its distance is then the full update.
+    template <class S>
+    GEODESIA_INLINE void accept(Marcher<S>& m, int64_t p, double key, double& front) const {
+        m.skip[p] |= 4;
+        front = std::max(front, key);
+        if (kLayered && !(m.skip[p] & 2)) {
+            int32_t lbl;
+            u_[p] = local(m.rec(p), p, front, &lbl);
+            if (lab_) lab_[p] = lbl;
         }
-        for (int64_t i = 0; i < n; ++i) {
-            uint8_t s = wall_[i] ? kWall : ((skip[i] & 4) ? kAccepted : (key(i) < kInf ? kTrial : kFar));
+    }
+
+    // The dependents of the accepted p not yet accepted, into m.deps; scattered over the
+    // grid, so all their loads start at once.
+    template <class S>
+    GEODESIA_INLINE void gather_dependents(Marcher<S>& m, int64_t p) const {
+        m.deps.clear();
+        st_.for_each_dependent(p, [&](int64_t x) {
+            if (m.skip[x] & 7) return;
+            m.deps.push_back(static_cast<uint32_t>(x));
+            const char* line = m.slot(x);
+            __builtin_prefetch(line);
+            if (sizeof(S) > 64) __builtin_prefetch(line + 64);
+        });
+    }
+
+    // New queue values for the dependents of the accepted p: the full update near a
+    // factored seed (always in 2D), else p's term added to the quadratic (3D).
+    template <class S>
+    GEODESIA_INLINE void relax_dependents(Marcher<S>& m, int64_t p, double front) const {
+        const double up = u_[p];
+        const int32_t seed = lab_ ? lab_[p] : 0;
+        // a dependent can only be near the seed when p is (reach: the longest offset)
+        const bool near = near_seed(p, seed, kFullRadius + st_.reach);
+        gather_dependents(m, p);
+        for (const uint32_t x : m.deps) {
+            if (near && near_seed(x, seed, kFullRadius)) full_update(m, x, front);
+            else if constexpr (kLayered) incremental_update(m, x, p, up, front);
+        }
+    }
+
+    template <class S>
+    GEODESIA_INLINE void full_update(Marcher<S>& m, int64_t x, double front) const {
+        int32_t lbl;
+        const double nv = std::max(front, local(m.rec(x), x, front, &lbl));
+        if (nv < m.key(x)) {
+            if (!kLayered && lab_) lab_[x] = lbl;
+            m.push(x, nv);
+        }
+    }
+
+    // 3D: p's term joins x's quadratic; it only lowers x's value if it is below it (at
+    // order 2, w >= up).
+    template <class S>
+    GEODESIA_INLINE void incremental_update(Marcher<S>& m, int64_t x, int64_t p, double up, double front) const {
+        MarchScratch& Q = m.node[x].q;
+        if (Q.key <= up || !add_term(m.node[x].r, x, p, up, Q)) return;
+        const double nv = std::max(front, quadratic_root(Q.m, Q.a, Q.b, Q.c));
+        if (nv < Q.key) m.push(x, nv);
+    }
+
+    // The states; distances and labels of the points not accepted reset. Returns the
+    // accepted count (3D: without the points whose full value is past max_distance).
+    template <class S>
+    int64_t export_march(Marcher<S>& m, int64_t accepted) {
+        for (int64_t i = 0; i < g_.size; ++i) {
+            uint8_t s = wall_[i] ? kWall : ((m.skip[i] & 4) ? kAccepted : (m.key(i) < kInf ? kTrial : kFar));
             if (kLayered && s == kAccepted && u_[i] > in_.max_distance) s = kTrial, --accepted;  // its value is past it
             if (s != kAccepted) {
                 u_[i] = kInf;
@@ -261,10 +327,11 @@ private:
         return accepted;
     }
 
+    // ---- iterative scheme ------------------------------------------------------------------
     // Sweeps in the 2^D axis orders; "known" neighbours are those not above the point's
     // current value, as for the isotropic iterative scheme.
     template <class S>
-    int64_t iterate(const S* slots) {
+    MarchInfo iterate(const S* slots) {
         const SweepResult r = gauss_seidel<D>(
             in_.tol, in_.max_sweeps,
             [&](int dir) {
@@ -281,9 +348,10 @@ private:
             [&](int64_t sweeps) {
                 if (in_.progress) in_.progress->report(sweeps);
             });
-        sweeps_ = r.sweeps;
-        stop_ = r.converged ? 0 : 3;
-        int64_t reached = 0;
+        MarchInfo info;
+        info.sweeps = r.sweeps;
+        info.residual = r.residual;
+        info.stop = r.converged ? kComplete : kMaxSweeps;
         for (int64_t i = 0; i < g_.size; ++i) {
             const bool ok = !wall_[i] && u_[i] <= in_.max_distance;
             if (!ok) {
@@ -291,9 +359,9 @@ private:
                 if (lab_) lab_[i] = -1;
             }
             state_[i] = wall_[i] ? kWall : (ok ? kAccepted : kFar);
-            reached += ok;
+            info.accepted += ok;
         }
-        return reached;
+        return info;
     }
 
     const RiemannStencils<D>& st_;
@@ -310,7 +378,6 @@ private:
     RiemannSources<D> sources_;  // the seeds' metrics (source factoring) and their frozen values
 
     bool is_frozen(int64_t i) const { return frozen_flag_[i]; }
-
 
     void seed() {
         const int64_t n = g_.size;
@@ -335,107 +402,137 @@ private:
         cx[D - 1] = static_cast<double>(x);
     }
 
+    // ---- local update ------------------------------------------------------------------
+    // The known neighbours of x in its stencil (value <= lim), read once: per term k the
+    // values of its two sides (inf: unknown), the terms with a known side (live[0, n)), and
+    // the smallest known neighbour (arg, -1: none): its seed is x's label and factoring centre.
+    struct Known {
+        int64_t off[M];
+        double un[M][2];
+        int live[M], n = 0;
+        int64_t arg = -1;
+    };
+    template <class Rec>
+    GEODESIA_INLINE void known(const Rec& R, int64_t x, double lim, Known& K) const {
+        double best = kInf;
+        for (int k = 0; k < M; ++k) {
+            K.off[k] = st_.offset(R, k);
+            for (int t = 0; t < 2; ++t) {
+                K.un[k][t] = kInf;
+                if (!(R.bits(k) & (1u << t))) continue;
+                const int64_t y = t ? x + K.off[k] : x - K.off[k];
+                const double uy = u_[y];
+                if (!(uy <= lim)) continue;
+                K.un[k][t] = uy;
+                if (uy < best) best = uy, K.arg = y;
+            }
+            K.live[K.n] = k;
+            K.n += (K.un[k][0] < kInf) | (K.un[k][1] < kInf);
+        }
+    }
+
+    // Source factoring at x around seed lbl: u0 = |x - s|_A with A the seed's index-space
+    // metric; along an offset, |x + t v - s|_A^2 = q + 2 t <A d, v> + t^2 <v, A v> with
+    // d = x - s, q = <d, A d>.
+    struct Centre {
+        double q = 0, u0x = 0, inv_u0x = 0, Ad[D] = {};
+        const double* As = nullptr;  // A's upper triangle, off-diagonal doubled (v^T A v)
+    };
+    GEODESIA_INLINE void centre(int64_t x, int32_t lbl, Centre& f) const {
+        double cx[D], d[D];
+        coords(x, cx);
+        const double* A = sources_.metric(lbl);
+        for (int r = 0; r < D; ++r) d[r] = cx[r] - sources_.pos[lbl * D + r];
+        for (int r = 0; r < D; ++r) {
+            double g = 0;
+            for (int c = 0; c < D; ++c) g += A[r * D + c] * d[c];
+            f.Ad[r] = g;
+            f.q += d[r] * g;
+        }
+        f.q = std::max(0.0, f.q);
+        f.u0x = std::sqrt(f.q);
+        f.inv_u0x = f.u0x > 0 ? 1.0 / f.u0x : 0.0;
+        f.As = sources_.sym(lbl);
+    }
+    // <A d, v> and <v, A v> for offset k
+    template <class Rec>
+    GEODESIA_INLINE void along(const Rec& R, int k, const Centre& f, double& dv, double& vav) const {
+        double v[D];
+        const double* As = f.As;
+        for (int r = 0; r < D; ++r) v[r] = R.v[k][r], dv += f.Ad[r] * v[r];
+        if constexpr (D == 2) vav = v[0] * (As[0] * v[0] + As[1] * v[1]) + As[2] * v[1] * v[1];
+        else
+            vav = v[0] * (As[0] * v[0] + As[1] * v[1] + As[2] * v[2]) + v[1] * (As[3] * v[1] + As[4] * v[2]) +
+                  As[5] * v[2] * v[2];
+    }
+    // What factoring adds to a side sg of a term (alpha: 1, or 3/2 at second order): the
+    // difference is taken on tau = u - u0, plus the exact derivative of u0 along the offset.
+    GEODESIA_INLINE double factored_shift(const Centre& f, double sg, double dv, double vav, double alpha) const {
+        const double u0y = std::sqrt(std::max(0.0, f.q + 2 * sg * dv + vav));
+        double v0 = u0y, slope = sg * dv * f.inv_u0x;
+        if (alpha != 1.0) {
+            v0 = (4.0 * u0y - std::sqrt(std::max(0.0, f.q + 4 * sg * dv + 4 * vav))) * (1.0 / 3.0);
+            slope *= 2.0 / 3.0;
+        }
+        return (f.u0x - v0) + slope;
+    }
+
+    // Term k's upwind side: factored (w, a, up) and plain (wp, ap).
+    struct Term {
+        double w, a, up, wp, ap;
+    };
+    template <class Rec>
+    GEODESIA_INLINE Term term(const Rec& R, int k, int64_t x, const Known& K, bool fact, const Centre& f) const {
+        double dv = 0, vav = 0;
+        if (fact) along(R, k, f, dv, vav);
+        double bw = kInf, bp = kInf, aw = 1.0, apk = 1.0, bu = 0.0;
+        for (int t = 0; t < 2; ++t) {
+            const double uy = K.un[k][t];
+            if (uy == kInf) continue;
+            const double sg = t ? 1.0 : -1.0;
+            // second order along the offset where x + 2 sg v is inside, known and the
+            // values are monotone: alpha (u - v) with alpha = 3/2, v = (4 u(y) - u(z)) / 3
+            double alpha = 1.0, v = uy;
+            if (in_.order == 2 && (R.bits(k) & (4u << t))) {
+                const double uz = u_[t ? x + 2 * K.off[k] : x - 2 * K.off[k]];
+                if (uz <= uy) {
+                    alpha = 1.5;
+                    v = (4.0 * uy - uz) * (1.0 / 3.0);
+                }
+            }
+            if (v < bp) bp = v, apk = alpha;
+            if (fact) v += factored_shift(f, sg, dv, vav, alpha);
+            if (v < bw) bw = v, bu = uy, aw = alpha;
+        }
+        return Term{bw, R.rho[k] * aw * aw, bu, bp, R.rho[k] * apk * apk};
+    }
+
     // Local update of x from its known stencil neighbours (value <= lim). Walls are never
     // known: their value stays inf. Only the terms with a known side take part (n <= M).
     template <class Rec>
     double local(const Rec& R, int64_t x, double lim, int32_t* label) const {
-        // the known neighbour values, read once; label and factoring centre: the seed of
-        // the smallest
-        int64_t off[M];
-        double un[M][2];
-        int live[M], n = 0;
-        double best = kInf;
-        int64_t arg = -1;
-        for (int k = 0; k < M; ++k) {
-            off[k] = st_.offset(R, k);
-            for (int t = 0; t < 2; ++t) {
-                un[k][t] = kInf;
-                if (!(R.bits(k) & (1u << t))) continue;
-                const int64_t y = t ? x + off[k] : x - off[k];
-                const double uy = u_[y];
-                if (!(uy <= lim)) continue;
-                un[k][t] = uy;
-                if (uy < best) best = uy, arg = y;
-            }
-            live[n] = k;
-            n += (un[k][0] < kInf) | (un[k][1] < kInf);
-        }
-        if (arg < 0) {
+        Known K;
+        known(R, x, lim, K);
+        if (K.arg < 0) {
             *label = 0;
             return kInf;
         }
-        const int32_t lbl = lab_ ? lab_[arg] : 0;
+        const int32_t lbl = lab_ ? lab_[K.arg] : 0;
         *label = lbl;
         const bool fact = in_.factoring && lbl >= 0;
-        // factoring: u0 = |x - s|_A with A the seed's index-space metric; along an offset,
-        // |x + t v - s|_A^2 = q + 2 t <A d, v> + t^2 <v, A v> with d = x - s, q = <d, A d>
-        double q = 0, u0x = 0, inv_u0x = 0, Ad[D] = {};
-        const double* As = nullptr;
-        if (fact) {
-            double cx[D], d[D];
-            coords(x, cx);
-            const double* A = sources_.metric(lbl);
-            for (int r = 0; r < D; ++r) d[r] = cx[r] - sources_.pos[lbl * D + r];
-            for (int r = 0; r < D; ++r) {
-                double g = 0;
-                for (int c = 0; c < D; ++c) g += A[r * D + c] * d[c];
-                Ad[r] = g;
-                q += d[r] * g;
-            }
-            q = std::max(0.0, q);
-            u0x = std::sqrt(q);
-            inv_u0x = u0x > 0 ? 1.0 / u0x : 0.0;
-            As = sources_.sym(lbl);
-        }
-        // per live term: the upwind side, factored (w, a, up) and plain (wp, ap)
+        Centre f;
+        if (fact) centre(x, lbl, f);
         double w[M], a[M], up[M], wp[M], ap[M];
-        for (int j = 0; j < n; ++j) {
-            const int k = live[j];
-            double dv = 0, vav = 0;
-            if (fact) {
-                double v[D];
-                for (int r = 0; r < D; ++r) v[r] = R.v[k][r], dv += Ad[r] * v[r];
-                if constexpr (D == 2) vav = v[0] * (As[0] * v[0] + As[1] * v[1]) + As[2] * v[1] * v[1];
-                else
-                    vav = v[0] * (As[0] * v[0] + As[1] * v[1] + As[2] * v[2]) + v[1] * (As[3] * v[1] + As[4] * v[2]) +
-                          As[5] * v[2] * v[2];
-            }
-            double bw = kInf, bp = kInf, aw = 1.0, apk = 1.0, bu = 0.0;
-            for (int t = 0; t < 2; ++t) {
-                const double uy = un[k][t];
-                if (uy == kInf) continue;
-                const double sg = t ? 1.0 : -1.0;
-                // second order along the offset where x + 2 sg v is inside, known and the
-                // values are monotone: alpha (u - v) with alpha = 3/2, v = (4 u(y) - u(z)) / 3
-                double alpha = 1.0, v = uy;
-                if (in_.order == 2 && (R.bits(k) & (4u << t))) {
-                    const double uz = u_[t ? x + 2 * off[k] : x - 2 * off[k]];
-                    if (uz <= uy) {
-                        alpha = 1.5;
-                        v = (4.0 * uy - uz) * (1.0 / 3.0);
-                    }
-                }
-                if (v < bp) bp = v, apk = alpha;
-                if (fact) {
-                    // difference tau = u - u0, plus the exact derivative of u0 along the offset
-                    const double u0y = std::sqrt(std::max(0.0, q + 2 * sg * dv + vav));
-                    double v0 = u0y, slope = sg * dv * inv_u0x;
-                    if (alpha != 1.0) {
-                        v0 = (4.0 * u0y - std::sqrt(std::max(0.0, q + 4 * sg * dv + 4 * vav))) * (1.0 / 3.0);
-                        slope *= 2.0 / 3.0;
-                    }
-                    v += (u0x - v0) + slope;
-                }
-                if (v < bw) bw = v, bu = uy, aw = alpha;
-            }
-            w[j] = bw, up[j] = bu, a[j] = R.rho[k] * aw * aw;
-            wp[j] = bp, ap[j] = R.rho[k] * apk * apk;
+        for (int j = 0; j < K.n; ++j) {
+            const Term t = term(R, K.live[j], x, K, fact, f);
+            w[j] = t.w, up[j] = t.up, a[j] = t.a;
+            wp[j] = t.wp, ap[j] = t.ap;
         }
         double umax;
-        if (!fact) return solve_upwind(ap, wp, up, n, &umax);
-        const double r = solve_upwind(a, w, up, n, &umax);
+        if (!fact) return solve_upwind(ap, wp, up, K.n, &umax);
+        const double r = solve_upwind(a, w, up, K.n, &umax);
         if (r >= umax) return r;
-        return solve_upwind(ap, wp, up, n, &umax);
+        return solve_upwind(ap, wp, up, K.n, &umax);
     }
 };
 

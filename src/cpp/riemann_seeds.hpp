@@ -45,85 +45,102 @@ public:
                int64_t n, bool discs, const std::vector<uint8_t>& wall, double* u, int32_t* lab,
                std::vector<int64_t>& frozen, std::vector<uint8_t>& frozen_flag) {
         st_ = &st, tensors_ = tensors, seeds_ = seeds, values_ = values, n_ = n, wall_ = &wall;
+        u_ = u, lab_ = lab, frozen_ = &frozen, frozen_flag_ = &frozen_flag;
         pos.assign(seeds_, seeds_ + n_ * D);
         hidx.resize(n_ * D * D);
         hsym.resize(n_ * kSym);
-        const auto give = [&](int64_t s, const double* x, const int64_t* c) {
-            const int64_t i = st_->g.index(c);
-            double cx[D];
-            for (int r = 0; r < D; ++r) cx[r] = static_cast<double>(c[r]);
-            // Simpson's rule for the length of the segment s -> c, with the metric at the
-            // midpoint interpolated: O(|c - s|^3) from the distance for a smooth metric
-            // (the geodesic's deviation from the segment), where u0 is O(|c - s|^2)
-            double mid[D], Hm[D * D], Hc[D * D];
-            std::array<int64_t, D> mb{};
-            for (int r = 0; r < D; ++r) mid[r] = 0.5 * (x[r] + cx[r]);
-            st_->g.cell_base(mid, mb);
-            seed_metric(mid, mb, Hm);
-            const double* H = st_->tensor(tensors_, c);
-            for (int r = 0; r < D; ++r)
-                for (int k = 0; k < D; ++k) Hc[r * D + k] = H[r * D + k] * st_->g.h[r] * st_->g.h[k];
-            const auto norm = [&](const double* A) {
-                double q = 0;
-                for (int r = 0; r < D; ++r)
-                    for (int k = 0; k < D; ++k) q += (cx[r] - x[r]) * A[r * D + k] * (cx[k] - x[k]);
-                return std::sqrt(std::max(0.0, q));
-            };
-            const double len = (norm(metric(s)) + 4.0 * norm(Hm) + norm(Hc)) * (1.0 / 6.0);
-            const double v = (values_ ? values_[s] : 0.0) + len;
-            if (v < u[i]) {
-                if (!frozen_flag[i]) frozen.push_back(i);
-                frozen_flag[i] = 1;
-                u[i] = v;
-                if (lab) lab[i] = static_cast<int32_t>(s);
-            }
-        };
         for (int64_t s = 0; s < n_; ++s) {
             const double* x = seeds_ + s * D;
             std::array<int64_t, D> base{};
             if (!st_->g.cell_base(x, base))
                 throw std::invalid_argument("seeds[" + std::to_string(s) + "] lies outside the grid");
-            seed_metric(x, base, hidx.data() + s * D * D);
-            const double* A = metric(s);
-            for (int r = 0, t = 0; r < D; ++r)
-                for (int c = r; c < D; ++c, ++t) hsym[s * kSym + t] = (c == r ? 1.0 : 2.0) * A[r * D + c];
-            int placed = 0;
-            st_->g.for_each_cell_corner(x, base, [&](const int64_t* c) {
-                if ((*wall_)[st_->g.index(c)]) return;
-                ++placed;
-                give(s, x, c);
-            });
-            if (!placed)
+            set_metric(s, x, base);
+            if (!give_cell(s, x, base))
                 throw std::invalid_argument("seeds[" + std::to_string(s) + "] lies in a wall (outside the mask)");
-            if (!discs || !disc_is_own(s)) continue;
-            // the disc, only where it holds no wall (a wall would make u0 wrong behind it)
-            const int R = static_cast<int>(kSeedRadius) + 1;
-            std::array<int64_t, D> lo{}, c{};
-            bool clear = true;
-            for (int r = 0; r < D; ++r) lo[r] = base[r] - R + 1;
-            std::vector<std::array<int64_t, D>> disc;
-            const int side = 2 * R, count = D == 2 ? side * side : side * side * side;
-            for (int t = 0; t < count; ++t) {
-                int q = t;
-                double d2 = 0;
-                bool in = true;
-                for (int r = 0; r < D; ++r) {
-                    c[r] = lo[r] + q % side;
-                    q /= side;
-                    const double dr = static_cast<double>(c[r]) - x[r];
-                    d2 += dr * dr;
-                    if (c[r] < 0 || c[r] >= st_->g.n[r]) in = false;
-                }
-                if (!in || d2 > kSeedRadius * kSeedRadius) continue;
-                if ((*wall_)[st_->g.index(c.data())]) clear = false;
-                disc.push_back(c);
-            }
-            if (clear)
-                for (const auto& p : disc) give(s, x, p.data());
+            if (discs && disc_is_own(s)) give_disc(s, x, base);
         }
     }
 
 private:
+    // Seed s's metric, interpolated at x, and its upper triangle.
+    void set_metric(int64_t s, const double* x, const std::array<int64_t, D>& base) {
+        seed_metric(x, base, hidx.data() + s * D * D);
+        const double* A = metric(s);
+        for (int r = 0, t = 0; r < D; ++r)
+            for (int c = r; c < D; ++c, ++t) hsym[s * kSym + t] = (c == r ? 1.0 : 2.0) * A[r * D + c];
+    }
+
+    // Seed s (at x) gives the grid point c its value, unless c has a lower one: the length
+    // of the segment s -> c by Simpson's rule, with the metric at the midpoint
+    // interpolated: O(|c - s|^3) from the distance for a smooth metric (the geodesic's
+    // deviation from the segment), where u0 is O(|c - s|^2).
+    void give(int64_t s, const double* x, const int64_t* c) {
+        const int64_t i = st_->g.index(c);
+        double cx[D];
+        for (int r = 0; r < D; ++r) cx[r] = static_cast<double>(c[r]);
+        double mid[D], Hm[D * D], Hc[D * D];
+        std::array<int64_t, D> mb{};
+        for (int r = 0; r < D; ++r) mid[r] = 0.5 * (x[r] + cx[r]);
+        st_->g.cell_base(mid, mb);
+        seed_metric(mid, mb, Hm);
+        const double* H = st_->tensor(tensors_, c);
+        for (int r = 0; r < D; ++r)
+            for (int k = 0; k < D; ++k) Hc[r * D + k] = H[r * D + k] * st_->g.h[r] * st_->g.h[k];
+        const auto norm = [&](const double* A) {
+            double q = 0;
+            for (int r = 0; r < D; ++r)
+                for (int k = 0; k < D; ++k) q += (cx[r] - x[r]) * A[r * D + k] * (cx[k] - x[k]);
+            return std::sqrt(std::max(0.0, q));
+        };
+        const double len = (norm(metric(s)) + 4.0 * norm(Hm) + norm(Hc)) * (1.0 / 6.0);
+        const double v = (values_ ? values_[s] : 0.0) + len;
+        if (v < u_[i]) {
+            if (!(*frozen_flag_)[i]) frozen_->push_back(i);
+            (*frozen_flag_)[i] = 1;
+            u_[i] = v;
+            if (lab_) lab_[i] = static_cast<int32_t>(s);
+        }
+    }
+
+    // The corners of the seed's cell outside walls; false when there is none.
+    bool give_cell(int64_t s, const double* x, const std::array<int64_t, D>& base) {
+        int placed = 0;
+        st_->g.for_each_cell_corner(x, base, [&](const int64_t* c) {
+            if ((*wall_)[st_->g.index(c)]) return;
+            ++placed;
+            give(s, x, c);
+        });
+        return placed > 0;
+    }
+
+    // The disc of kSeedRadius grid units around the seed, only where it holds no wall (a
+    // wall would make u0 wrong behind it).
+    void give_disc(int64_t s, const double* x, const std::array<int64_t, D>& base) {
+        const int R = static_cast<int>(kSeedRadius) + 1;
+        std::array<int64_t, D> lo{}, c{};
+        bool clear = true;
+        for (int r = 0; r < D; ++r) lo[r] = base[r] - R + 1;
+        std::vector<std::array<int64_t, D>> disc;
+        const int side = 2 * R, count = D == 2 ? side * side : side * side * side;
+        for (int t = 0; t < count; ++t) {
+            int q = t;
+            double d2 = 0;
+            bool in = true;
+            for (int r = 0; r < D; ++r) {
+                c[r] = lo[r] + q % side;
+                q /= side;
+                const double dr = static_cast<double>(c[r]) - x[r];
+                d2 += dr * dr;
+                if (c[r] < 0 || c[r] >= st_->g.n[r]) in = false;
+            }
+            if (!in || d2 > kSeedRadius * kSeedRadius) continue;
+            if ((*wall_)[st_->g.index(c.data())]) clear = false;
+            disc.push_back(c);
+        }
+        if (clear)
+            for (const auto& p : disc) give(s, x, p.data());
+    }
+
     // Multilinear interpolation of the index-space metric S H S over the corners of the
     // seed's cell (walls excluded): the metric frozen at the seed itself, not at a grid
     // point half a cell away.
@@ -193,6 +210,11 @@ private:
     const double* values_ = nullptr;   // (n_) initial distances, or none
     int64_t n_ = 0;
     const std::vector<uint8_t>* wall_ = nullptr;
+    // the march's arrays, while place() fills them
+    double* u_ = nullptr;
+    int32_t* lab_ = nullptr;
+    std::vector<int64_t>* frozen_ = nullptr;
+    std::vector<uint8_t>* frozen_flag_ = nullptr;
 };
 
 }  // namespace geodesia

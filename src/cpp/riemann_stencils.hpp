@@ -9,16 +9,17 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
-#include <system_error>
 #include <thread>
 #include <type_traits>
 #include <utility>
 #include <vector>
 
 #include "grid.hpp"
+#include "progress.hpp"  // for_blocks
 #include "selling.hpp"
 #include "upwind.hpp"  // format_index
 
@@ -87,30 +88,6 @@ struct UninitAllocator : std::allocator<T> {
 };
 template <class T>
 using RecordVector = std::vector<T, UninitAllocator<T>>;
-
-// Runs work(b) for b in [0, blocks) on up to max_threads threads (fewer when the machine has
-// fewer cores or no thread can be started); work returns false to stop the others early.
-template <class Work>
-void for_blocks(int64_t blocks, unsigned max_threads, Work&& work) {
-    std::atomic<int64_t> next{0};
-    std::atomic<bool> stop{false};
-    const auto run = [&] {
-        for (int64_t b; !stop.load(std::memory_order_relaxed) && (b = next.fetch_add(1)) < blocks;)
-            if (!work(b)) stop = true;
-    };
-    const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-    const unsigned nt = static_cast<unsigned>(std::min<int64_t>({hw, max_threads, blocks}));
-    std::vector<std::thread> pool;
-    for (unsigned t = 1; t < nt; ++t) {
-        try {
-            pool.emplace_back(run);
-        } catch (const std::system_error&) {
-            break;
-        }
-    }
-    run();
-    for (auto& t : pool) t.join();
-}
 
 // The inverse of a D x D matrix (D = 2, 3), by cofactors.
 template <int D>
@@ -200,8 +177,8 @@ struct RiemannStencils {
     // fixed place (line p), so that accepting p can load it together with p's own data
     // instead of after a list start. The line holds up to kLine - 1 of them and, last,
     // their count; a point with more keeps kLine - 2 there and the others in `spill`,
-    // from the index in slot kLine - 2 on (grids < 2^32 points; a few % of the points in a
-    // strongly anisotropic 3D field).
+    // from the index in slot kLine - 2 on (grids < 2^32 points; how many spill:
+    // benchmarks/RESULTS_riemann.md).
     static constexpr int kLine = D == 2 ? 8 : 16;  // uint32 slots: 32 or 64 bytes
     struct alignas(4 * kLine) RevLine {
         uint32_t slot[kLine];

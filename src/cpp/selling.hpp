@@ -35,63 +35,62 @@ Superbase<D> canonical_superbase() {  // (e_1, ..., e_d, -sum e_k)
     return b;
 }
 
-// From the superbase b (any superbase: a field's neighbouring tensors are close, so the
-// superbase found for one point is a good start for the next), which ends D-obtuse.
-// Returns the number of flips, or -1 if the iteration did not settle within max_flips
-// (which only happens for non-positive-definite or wildly anisotropic input). The test
-// b_i . D b_j > tol with tol a tiny multiple of trace(D) keeps rounding from cycling;
-// weights in [-tol, 0] are set to 0.
+namespace selling_detail {
+
+// dots[i][j] = b_i . D b_j (i < j), from the superbase in doubles.
 template <int D>
-int selling(const double* m, SellingStencil<D>& out, Superbase<D>& b, int max_flips = 10000) {
-    static_assert(D == 2 || D == 3, "Selling's decomposition is implemented for d = 2, 3");
+inline void products(const double* m, const Superbase<D>& b, double (&dots)[D + 1][D + 1]) {
     constexpr int B = D + 1;
-    double trace = 0;
-    for (int k = 0; k < D; ++k) trace += m[k * D + k];
-    const double tol = 1e-13 * trace;
-    // dots[i][j] = b_i . D b_j, from the superbase in doubles (recomputed after each flip)
-    double dots[B][B];
-    const auto products = [&] {
-        double bd[B][D], Db[B][D];
-        for (int i = 0; i < B; ++i)
-            for (int r = 0; r < D; ++r) bd[i][r] = static_cast<double>(b[i][r]);
-        for (int i = 0; i < B; ++i)
-            for (int r = 0; r < D; ++r) {
-                double x = 0;
-                for (int c = 0; c < D; ++c) x += m[r * D + c] * bd[i][c];
-                Db[i][r] = x;
-            }
-        for (int i = 0; i < B; ++i)
-            for (int j = i + 1; j < B; ++j) {
-                double x = 0;
-                for (int r = 0; r < D; ++r) x += bd[i][r] * Db[j][r];
-                dots[i][j] = x;
-            }
-    };
-    int flips = 0;
-    for (;;) {
-        products();
-        bool acute = false;
-        for (int i = 0; i < B && !acute; ++i)
-            for (int j = i + 1; j < B && !acute; ++j) {
-                if (dots[i][j] <= tol) continue;
-                acute = true;
-                if (++flips > max_flips) return -1;
-                if constexpr (D == 2) {
-                    const int k = 3 - i - j;  // (b_i, b_j, b_k) -> (-b_i, b_j, b_i - b_j)
-                    for (int r = 0; r < 2; ++r) {
-                        b[k][r] = b[i][r] - b[j][r];
-                        b[i][r] = -b[i][r];
-                    }
-                } else {
-                    for (int k = 0; k < B; ++k) {  // b_k += b_i for the two others; b_i = -b_i
-                        if (k == i || k == j) continue;
-                        for (int r = 0; r < 3; ++r) b[k][r] += b[i][r];
-                    }
-                    for (int r = 0; r < 3; ++r) b[i][r] = -b[i][r];
-                }
-            }
-        if (!acute) break;
+    double bd[B][D], Db[B][D];
+    for (int i = 0; i < B; ++i)
+        for (int r = 0; r < D; ++r) bd[i][r] = static_cast<double>(b[i][r]);
+    for (int i = 0; i < B; ++i)
+        for (int r = 0; r < D; ++r) {
+            double x = 0;
+            for (int c = 0; c < D; ++c) x += m[r * D + c] * bd[i][c];
+            Db[i][r] = x;
+        }
+    for (int i = 0; i < B; ++i)
+        for (int j = i + 1; j < B; ++j) {
+            double x = 0;
+            for (int r = 0; r < D; ++r) x += bd[i][r] * Db[j][r];
+            dots[i][j] = x;
+        }
+}
+
+// The first pair (i, j) in order with b_i . D b_j > tol (or NaN); false when the superbase
+// is obtuse.
+template <int D>
+inline bool acute_pair(const double (&dots)[D + 1][D + 1], double tol, int& i, int& j) {
+    for (i = 0; i < D + 1; ++i)
+        for (j = i + 1; j < D + 1; ++j)
+            if (!(dots[i][j] <= tol)) return true;
+    return false;
+}
+
+// Selling's flip of the acute pair (i, j).
+template <int D>
+inline void flip(Superbase<D>& b, int i, int j) {
+    if constexpr (D == 2) {
+        const int k = 3 - i - j;  // (b_i, b_j, b_k) -> (-b_i, b_j, b_i - b_j)
+        for (int r = 0; r < 2; ++r) {
+            b[k][r] = b[i][r] - b[j][r];
+            b[i][r] = -b[i][r];
+        }
+    } else {
+        for (int k = 0; k < D + 1; ++k) {  // b_k += b_i for the two others; b_i = -b_i
+            if (k == i || k == j) continue;
+            for (int r = 0; r < 3; ++r) b[k][r] += b[i][r];
+        }
+        for (int r = 0; r < 3; ++r) b[i][r] = -b[i][r];
     }
+}
+
+// The stencil of an obtuse superbase: per pair (i, j), rho = -b_i . D b_j (0 in [-tol, 0])
+// and the offset orthogonal to the other superbase vectors.
+template <int D>
+inline void stencil(const Superbase<D>& b, const double (&dots)[D + 1][D + 1], SellingStencil<D>& out) {
+    constexpr int B = D + 1;
     int t = 0;
     for (int i = 0; i < B; ++i)
         for (int j = i + 1; j < B; ++j, ++t) {
@@ -111,6 +110,32 @@ int selling(const double* m, SellingStencil<D>& out, Superbase<D>& b, int max_fl
                             static_cast<int32_t>(x[0] * y[1] - x[1] * y[0])};
             }
         }
+}
+
+}  // namespace selling_detail
+
+// From the superbase b (any superbase: a field's neighbouring tensors are close, so the
+// superbase found for one point is a good start for the next), which ends D-obtuse.
+// Returns the number of flips, or -1 if the iteration did not settle within max_flips
+// (which only happens for non-positive-definite or wildly anisotropic input). The test
+// b_i . D b_j > tol with tol a tiny multiple of trace(D) keeps rounding from cycling;
+// weights in [-tol, 0] are set to 0.
+template <int D>
+int selling(const double* m, SellingStencil<D>& out, Superbase<D>& b, int max_flips = 10000) {
+    static_assert(D == 2 || D == 3, "Selling's decomposition is implemented for d = 2, 3");
+    double trace = 0;
+    for (int k = 0; k < D; ++k) trace += m[k * D + k];
+    const double tol = 1e-13 * trace;
+    double dots[D + 1][D + 1];  // b_i . D b_j, recomputed after each flip
+    int flips = 0;
+    for (;;) {
+        selling_detail::products<D>(m, b, dots);
+        int i, j;
+        if (!selling_detail::acute_pair<D>(dots, tol, i, j)) break;
+        if (++flips > max_flips) return -1;
+        selling_detail::flip<D>(b, i, j);
+    }
+    selling_detail::stencil<D>(b, dots, out);
     return flips;
 }
 

@@ -9,6 +9,14 @@
 #include <sstream>
 #include <string>
 
+// The named steps of the solvers' inner loops are forced inline: splitting a hot function
+// into steps must not add calls.
+#if defined(__GNUC__) || defined(__clang__)
+#define GEODESIA_INLINE inline __attribute__((always_inline))
+#else
+#define GEODESIA_INLINE inline
+#endif
+
 namespace geodesia {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();

@@ -1,0 +1,56 @@
+// What a solve shares with the threads around it: Progress (counts to report, a request to
+// stop, answered by throwing Cancelled) and for_blocks (work shared among a few threads).
+#pragma once
+
+#include <algorithm>
+#include <atomic>
+#include <cstdint>
+#include <stdexcept>
+#include <system_error>
+#include <thread>
+#include <vector>
+
+namespace geodesia {
+
+struct Cancelled : std::runtime_error {
+    Cancelled() : std::runtime_error("cancelled") {}
+};
+
+// Shared with the thread that waits for a solve: progress to report, and a request to stop.
+struct Progress {
+    std::atomic<int64_t> done{0};   // accepted points (fast marching) or sweeps (iterative)
+    std::atomic<int64_t> total{0};  // open grid points (fast marching) or 0
+    std::atomic<bool> cancel{false};
+
+    // Called by the solvers every so often: publish the count, stop if asked to.
+    void report(int64_t n) {
+        done.store(n, std::memory_order_relaxed);
+        if (cancel.load(std::memory_order_relaxed)) throw Cancelled();
+    }
+};
+
+// Runs work(b) for b in [0, blocks) on up to max_threads threads (fewer when the machine has
+// fewer cores or no thread can be started); work returns false to stop the others early.
+template <class Work>
+void for_blocks(int64_t blocks, unsigned max_threads, Work&& work) {
+    std::atomic<int64_t> next{0};
+    std::atomic<bool> stop{false};
+    const auto run = [&] {
+        for (int64_t b; !stop.load(std::memory_order_relaxed) && (b = next.fetch_add(1)) < blocks;)
+            if (!work(b)) stop = true;
+    };
+    const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+    const unsigned nt = static_cast<unsigned>(std::min<int64_t>({hw, max_threads, blocks}));
+    std::vector<std::thread> pool;
+    for (unsigned t = 1; t < nt; ++t) {
+        try {
+            pool.emplace_back(run);
+        } catch (const std::system_error&) {
+            break;
+        }
+    }
+    run();
+    for (auto& t : pool) t.join();
+}
+
+}  // namespace geodesia
