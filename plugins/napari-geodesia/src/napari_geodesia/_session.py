@@ -24,6 +24,7 @@ from scipy import ndimage
 
 import geodesia as geo
 from geodesia import snap_points
+from geodesia.grid import trace_leg
 
 __all__ = ["Leg", "TracingSession"]
 
@@ -331,7 +332,7 @@ class TracingSession:
         RuntimeError
             No metric is set.
         ValueError
-            From :func:`geodesia.minimal_path`: a point in a wall, unreachable, or outside.
+            From :func:`geodesia.grid.trace_leg`: a point in a wall, unreachable, or outside.
         """
         metric, key = self.metric, self.leg_key(a, b)
         if metric is None:
@@ -341,8 +342,8 @@ class TracingSession:
             if leg is not None:
                 self._legs.move_to_end(key)
                 return leg
-        path = geo.minimal_path(
-            metric, [a, b], order=self.order, roi=self.roi, heuristic=self.heuristic,
+        path = trace_leg(
+            metric, a, b, order=self.order, roi=self.roi, heuristic=self.heuristic,
             progress=progress if not self.heuristic else None,
         )
         leg = Leg(_frozen(path.points), float(path.geodesic_length))
