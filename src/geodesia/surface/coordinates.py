@@ -1,0 +1,392 @@
+"""Generalized barycentric coordinates of a planar cage: mean value and harmonic coordinates.
+
+A *cage* is a simple polygon given by its ``k`` vertices ``(k, 2)`` in order (either
+orientation; the last vertex connects back to the first). Coordinates ``w (p, k)`` of
+points ``x (p, 2)`` sum to one and reproduce the points, ``w @ cage = x``: moving the cage
+vertices then moves the points (:mod:`geodesia.surface.warp`).
+
+- :func:`mean_value_coordinates` (Floater 2003), in the closed form of Hormann and Floater
+  (2006, "Mean value coordinates for arbitrary planar polygons", eq. 11 with signed
+  angles): defined everywhere in the plane for any simple polygon, convex or not, inside
+  and outside; smooth away from the vertices, linear on the edges, a Kronecker delta at
+  the vertices. They can be negative (inside a non-convex cage and outside).
+- :func:`harmonic_coordinates` (Joshi, Meyer, DeRose, Green and Sanocki 2007): each
+  coordinate function solves Laplace's equation inside the cage with piecewise-linear
+  boundary data (1 at its vertex, 0 at the others). They are non-negative and defined
+  inside the cage only; here they are piecewise-linear finite elements on a constrained
+  Delaunay triangulation of the interior (Shewchuk's Triangle), so that linear precision
+  holds up to the discretisation error, which shrinks with ``max_area``.
+
+The coordinates are invariant under a swap of the two axes: cages and points may be in
+numpy ``(row, col)`` order, as everywhere in geodesia, or in ``(x, y)``, as long as both
+use the same order.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._validate import as_numeric, first_index
+from ..mesh.trimesh import TriMesh
+
+__all__ = ["HarmonicCoordinates", "as_cage", "cage_contains", "harmonic_coordinates", "mean_value_coordinates"]
+
+_EDGE_TOL = 1e-14  # |sin| of the angle an edge subtends below which a point lies on it
+_CHUNK = 2**20  # entries (points x cage vertices) per vectorised block
+
+
+def as_cage(name: str, cage: object) -> np.ndarray:
+    """A simple polygon as a C-contiguous ``(k, 2)`` float64 array, checked.
+
+    ``k >= 3`` finite vertices, no zero-length edge, no two edges crossing or touching
+    other than consecutive edges at their shared vertex, and a non-zero area. Raises
+    ``ValueError`` (``TypeError`` for non-numeric input) whose message starts with
+    ``name``.
+
+    Examples
+    --------
+    >>> as_cage("cage", [[0, 0], [1, 0], [0, 1]]).shape
+    (3, 2)
+    >>> as_cage("cage", [[0, 0], [1, 1], [1, 0], [0, 1]])
+    Traceback (most recent call last):
+    ...
+    ValueError: cage: the polygon intersects itself (edges 0 and 2 cross); a cage must be a simple polygon
+    """
+    c = as_numeric(name, cage).astype(np.float64)
+    if c.ndim != 2 or c.shape[1] != 2 or c.shape[0] < 3:
+        raise ValueError(f"{name}: expected shape (k, 2) with k >= 3 polygon vertices, got {c.shape}")
+    bad = ~np.isfinite(c).all(axis=1)
+    if bad.any():
+        i = first_index(bad)
+        raise ValueError(f"{name}: {int(bad.sum())} vertex(es) are not finite, the first is {name}[{i}] = {c[i].tolist()}")
+    edge = np.roll(c, -1, axis=0) - c
+    zero = ~np.any(edge != 0, axis=1)
+    if zero.any():
+        i = first_index(zero)
+        raise ValueError(f"{name}: {int(zero.sum())} zero-length edge(s), the first joins vertices {i} and {(i + 1) % len(c)} (repeated vertex)")
+    pair = _crossing_edges(c)
+    if pair is not None:
+        raise ValueError(f"{name}: the polygon intersects itself (edges {pair[0]} and {pair[1]} cross); a cage must be a simple polygon")
+    return np.ascontiguousarray(c)
+
+
+def _crossing_edges(c: np.ndarray) -> tuple[int, int] | None:
+    """The first pair of edges of the polygon that intersect improperly, or None."""
+    k = len(c)
+    a, b = c, np.roll(c, -1, axis=0)
+    i, j = np.triu_indices(k, 1)
+    adjacent = (j == i + 1) | ((i == 0) & (j == k - 1))
+
+    def orient(p: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.ndarray:
+        return np.sign((q[:, 0] - p[:, 0]) * (r[:, 1] - p[:, 1]) - (q[:, 1] - p[:, 1]) * (r[:, 0] - p[:, 0]))
+
+    def on_segment(p: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.ndarray:  # r on segment pq, given collinear
+        return np.all((np.minimum(p, q) <= r) & (r <= np.maximum(p, q)), axis=1)
+
+    o1, o2 = orient(a[i], b[i], a[j]), orient(a[i], b[i], b[j])
+    o3, o4 = orient(a[j], b[j], a[i]), orient(a[j], b[j], b[i])
+    cross = (o1 * o2 < 0) & (o3 * o4 < 0)
+    touch = ((o1 == 0) & on_segment(a[i], b[i], a[j])) | ((o2 == 0) & on_segment(a[i], b[i], b[j]))
+    touch |= ((o3 == 0) & on_segment(a[j], b[j], a[i])) | ((o4 == 0) & on_segment(a[j], b[j], b[i]))
+    # consecutive edges meet at their shared vertex; they overlap only when they fold back
+    fold = (o1 == 0) & (o2 == 0) & (np.einsum("ij,ij->i", b[i] - a[i], b[j] - a[j]) < 0)
+    bad = np.where(adjacent, fold, cross | touch)
+    if not bad.any():
+        return None
+    f = first_index(bad)
+    return int(i[f]), int(j[f])
+
+
+def _as_query(points: object) -> np.ndarray:
+    p = as_numeric("points", points).astype(np.float64)
+    if p.ndim == 1 and p.shape == (2,):
+        p = p[None, :]
+    if p.ndim != 2 or p.shape[1] != 2:
+        raise ValueError(f"points: expected shape (p, 2), got {p.shape}")
+    bad = ~np.isfinite(p).all(axis=1)
+    if bad.any():
+        i = first_index(bad)
+        raise ValueError(f"points: {int(bad.sum())} point(s) are not finite, the first is points[{i}] = {p[i].tolist()}")
+    return p
+
+
+def _chunks(p: int, k: int) -> list[slice]:
+    step = max(1, _CHUNK // k)
+    return [slice(s, min(s + step, p)) for s in range(0, p, step)]
+
+
+def _polar(cage: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Per point and edge i = (v_i, v_i+1): r_i, r_i+1, 2 A_i (signed area x 2), D_i (dot)."""
+    s = cage[None, :, :] - x[:, None, :]
+    s1 = np.roll(s, -1, axis=1)
+    r = np.hypot(s[..., 0], s[..., 1])
+    r1 = np.roll(r, -1, axis=1)
+    a2 = s[..., 0] * s1[..., 1] - s[..., 1] * s1[..., 0]
+    d = s[..., 0] * s1[..., 0] + s[..., 1] * s1[..., 1]
+    return r, r1, a2, d
+
+
+def _boundary(cage: np.ndarray, r: np.ndarray, r1: np.ndarray, a2: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Boolean (p, k) masks: the point is cage vertex i; the point is inside edge i."""
+    scale = float(np.max(np.ptp(cage, axis=0)))
+    at_vertex = r <= 1e-14 * scale
+    on_edge = (d < 0) & (np.abs(a2) <= _EDGE_TOL * r * r1)
+    return at_vertex, on_edge
+
+
+def mean_value_coordinates(cage: object, points: object) -> np.ndarray:
+    """Mean value coordinates of points with respect to a polygon (any simple polygon).
+
+    With ``s_i = v_i - x``, ``r_i = |s_i|`` and ``alpha_i`` the *signed* angle from
+    ``s_i`` to ``s_i+1``, the weights are ``w_i = (tan(alpha_i-1 / 2) + tan(alpha_i / 2)) /
+    r_i`` and the coordinates ``w / sum(w)`` (Hormann and Floater 2006, which prove that
+    the sum never vanishes off the boundary). ``tan(alpha / 2)`` is computed as ``2 A /
+    (r_i r_i+1 + D)`` or ``(r_i r_i+1 - D) / (2 A)`` (``A`` the signed area, ``D`` the dot
+    product), whichever has no cancellation. A point at a cage vertex gets that vertex's
+    Kronecker delta, a point on an edge the linear interpolation of its two end points.
+
+    Parameters
+    ----------
+    cage : array_like, shape (k, 2)
+        Polygon vertices in order, either orientation, convex or not (see :func:`as_cage`).
+    points : array_like, shape (p, 2)
+        Query points, anywhere in the plane, in the cage's coordinate order.
+
+    Returns
+    -------
+    ndarray, shape (p, k)
+        Coordinates: each row sums to one and ``w @ cage`` equals ``points`` (to rounding).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> square = [[0, 0], [1, 0], [1, 1], [0, 1]]
+    >>> w = mean_value_coordinates(square, [[0.5, 0.5], [0.25, 0.0], [1, 1], [2.0, 0.5]])
+    >>> np.round(w, 6).tolist()[:3]
+    [[0.25, 0.25, 0.25, 0.25], [0.75, 0.25, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]]
+    >>> bool(np.allclose(w @ np.asarray(square, float), [[0.5, 0.5], [0.25, 0], [1, 1], [2, 0.5]]))
+    True
+    """
+    c = as_cage("cage", cage)
+    x = _as_query(points)
+    out = np.empty((len(x), len(c)))
+    for sl in _chunks(len(x), len(c)):
+        out[sl] = _mvc_block(c, x[sl])
+    return out
+
+
+def _mvc_block(c: np.ndarray, x: np.ndarray) -> np.ndarray:
+    r, r1, a2, d = _polar(c, x)
+    at_vertex, on_edge = _boundary(c, r, r1, a2, d)
+    rr = r * r1
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(d >= 0, a2 / (rr + d), (rr - d) / a2)  # tan(alpha_i / 2), signed
+        w = (np.roll(t, 1, axis=1) + t) / r
+        w /= w.sum(axis=1, keepdims=True)
+    edge_rows = np.flatnonzero(on_edge.any(axis=1) & ~at_vertex.any(axis=1))
+    if edge_rows.size:
+        e = np.argmax(on_edge[edge_rows], axis=1)
+        ra, rb = r[edge_rows, e], r1[edge_rows, e]
+        w[edge_rows] = 0.0
+        w[edge_rows, e] = rb / (ra + rb)
+        w[edge_rows, (e + 1) % c.shape[0]] = ra / (ra + rb)
+    vertex_rows = np.flatnonzero(at_vertex.any(axis=1))
+    if vertex_rows.size:
+        w[vertex_rows] = 0.0
+        w[vertex_rows, np.argmax(at_vertex[vertex_rows], axis=1)] = 1.0
+    return w
+
+
+def cage_contains(cage: object, points: object) -> np.ndarray:
+    """True for the points inside the polygon or on its boundary.
+
+    The winding number (the sum of the signed angles the edges subtend, over ``2 pi``) is
+    1 or -1 inside a simple polygon and 0 outside; points on an edge or at a vertex (to
+    rounding) count as inside.
+
+    Examples
+    --------
+    >>> cage_contains([[0, 0], [2, 0], [2, 2], [1, 1], [0, 2]], [[1, 0.5], [1, 1.5], [2, 1]]).tolist()
+    [True, False, True]
+    """
+    c = as_cage("cage", cage)
+    x = _as_query(points)
+    out = np.empty(len(x), dtype=bool)
+    for sl in _chunks(len(x), len(c)):
+        r, r1, a2, d = _polar(c, x[sl])
+        at_vertex, on_edge = _boundary(c, r, r1, a2, d)
+        winding = np.arctan2(a2, d).sum(axis=1) / (2 * np.pi)
+        out[sl] = (np.abs(winding) > 0.5) | at_vertex.any(axis=1) | on_edge.any(axis=1)
+    return out
+
+
+class HarmonicCoordinates:
+    """Harmonic coordinates of a cage, solved once on a triangulation of its interior.
+
+    The interior is triangulated by Triangle (constrained Delaunay, minimum angle
+    ``min_angle``, no triangle larger than ``max_area``), so that the cotangent
+    Laplacian's weights on interior edges are non-negative and the discrete maximum
+    principle holds: the coordinates lie in [0, 1]. One Laplace problem per cage vertex,
+    with the piecewise-linear boundary data (1 at the vertex, falling linearly to 0 at its
+    neighbours along the two edges), is solved with one factorisation of the Dirichlet
+    Laplacian (:class:`~geodesia.surface.factor.DirichletSolver`, ``k`` right-hand sides).
+    Calling the object interpolates the solution linearly in the triangle containing each
+    point.
+
+    Parameters
+    ----------
+    cage : array_like, shape (k, 2)
+        A simple polygon (see :func:`as_cage`).
+    max_area : float, optional
+        Largest triangle area of the triangulation; default ``area(cage) / 4000`` (a few
+        thousand vertices). The error of linear precision falls about linearly with it.
+    min_angle : float
+        Smallest triangle angle in degrees (Triangle's quality bound, at most 33).
+
+    Attributes
+    ----------
+    cage : ndarray (k, 2)
+    mesh : TriMesh
+        The triangulation, in the plane ``z = 0``; its first ``k`` vertices are the cage's.
+    values : ndarray (n, k)
+        The coordinate functions at the mesh vertices.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> h = HarmonicCoordinates([[0, 0], [2, 0], [2, 2], [1, 1], [0, 2]], max_area=0.01)
+    >>> w = h([[1.0, 0.5], [0.5, 1.0]])
+    >>> bool(np.allclose(w.sum(axis=1), 1)), bool(w.min() >= 0)
+    (True, True)
+    >>> h([[1.0, 1.5]])
+    Traceback (most recent call last):
+    ...
+    ValueError: points: 1 point(s) lie outside the cage (harmonic coordinates are defined inside only), the first is points[0] = [1.0, 1.5]
+    """
+
+    def __init__(self, cage: object, *, max_area: float | None = None, min_angle: float = 30.0) -> None:
+        import triangle
+
+        from .factor import DirichletSolver
+        from .laplacian import laplacian
+
+        c = as_cage("cage", cage)
+        area = 0.5 * abs(float(np.sum(c[:, 0] * np.roll(c[:, 1], -1) - np.roll(c[:, 0], -1) * c[:, 1])))
+        if max_area is None:
+            max_area = area / 4000
+        if isinstance(max_area, bool) or not isinstance(max_area, int | float | np.integer | np.floating) or not max_area > 0:
+            raise ValueError(f"max_area: expected a number > 0, got {max_area!r}")
+        if max_area < area * 1e-7:
+            raise ValueError(f"max_area: {max_area:g} would make over 10**7 triangles (cage area {area:g})")
+        if isinstance(min_angle, bool) or not isinstance(min_angle, int | float | np.integer | np.floating) or not 0 <= min_angle <= 33:
+            raise ValueError(f"min_angle: expected degrees in [0, 33] (Triangle's quality bound), got {min_angle!r}")
+        k = len(c)
+        segments = np.stack([np.arange(k), (np.arange(k) + 1) % k], axis=1)
+        tri = triangle.triangulate({"vertices": c, "segments": segments}, f"pq{_decimal(min_angle)}a{_decimal(max_area)}Q")
+        v2 = np.asarray(tri["vertices"], dtype=np.float64)
+        self.cage: np.ndarray = c
+        self.mesh: TriMesh = TriMesh(np.column_stack([v2, np.zeros(len(v2))]), np.asarray(tri["triangles"], dtype=np.int64))
+        fixed = np.flatnonzero(np.asarray(tri["vertex_markers"]).reshape(-1) != 0)
+        boundary_values = mean_value_coordinates(c, v2[fixed])  # linear along the edges, delta at vertices
+        solver = DirichletSolver(laplacian(self.mesh, kind="cotan"), fixed)
+        self.values: np.ndarray = np.asarray(solver.solve(boundary_values))
+
+    def __repr__(self) -> str:
+        return f"HarmonicCoordinates(k={len(self.cage)}, n_vertices={self.mesh.n_vertices}, n_faces={self.mesh.n_faces})"
+
+    def __call__(self, points: object) -> np.ndarray:
+        """Coordinates ``(p, k)`` of points inside the cage (``ValueError`` naming ``points`` outside)."""
+        x = _as_query(points)
+        outside = ~cage_contains(self.cage, x)
+        if outside.any():
+            i = first_index(outside)
+            raise ValueError(
+                f"points: {int(outside.sum())} point(s) lie outside the cage (harmonic coordinates are defined inside "
+                f"only), the first is points[{i}] = {x[i].tolist()}"
+            )
+        face, bary = _locate_points(self.mesh, x)
+        f = self.mesh.faces[face]
+        return np.einsum("pj,pjk->pk", bary, self.values[f])
+
+
+def _decimal(x: float) -> str:
+    """A number as Triangle's switches read it (digits and a point: no exponent)."""
+    return np.format_float_positional(float(x), trim="-")
+
+
+def _locate_points(mesh: TriMesh, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The face of a planar mesh (``z = 0``) containing each point, and its barycentric
+    coordinates ``(p, 3)``; ``ValueError`` naming ``points`` for a point in no face.
+
+    Candidates are the faces whose centroids are nearest (a k-d tree), 8, then 64; the
+    points still unplaced (graded meshes) are tested against every face, in blocks.
+    """
+    from scipy.spatial import cKDTree
+
+    v, f = mesh.vertices[:, :2], mesh.faces
+    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+    det = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    tol = 1e-12
+
+    def bary(cand: np.ndarray, x: np.ndarray) -> np.ndarray:  # cand (q, j) faces, x (q, 2) -> (q, j, 3)
+        ax = a[cand] - x[:, None, :]
+        bx = b[cand] - x[:, None, :]
+        cx = c[cand] - x[:, None, :]
+        la = (bx[..., 0] * cx[..., 1] - bx[..., 1] * cx[..., 0]) / det[cand]
+        lb = (cx[..., 0] * ax[..., 1] - cx[..., 1] * ax[..., 0]) / det[cand]
+        return np.stack([la, lb, 1 - la - lb], axis=-1)
+
+    face = np.full(len(points), -1, dtype=np.int64)
+    coords = np.zeros((len(points), 3))
+    tree = cKDTree((a + b + c) / 3)
+    for kk in (8, 64, len(f)):
+        todo = np.flatnonzero(face < 0)
+        if todo.size == 0:
+            break
+        kk = min(kk, len(f))
+        step = max(1, _CHUNK // kk)
+        for s in range(0, todo.size, step):
+            rows = todo[s : s + step]
+            cand = tree.query(points[rows], k=kk)[1].reshape(len(rows), kk) if kk < len(f) else np.broadcast_to(np.arange(len(f)), (len(rows), kk))
+            lam = bary(cand, points[rows])
+            worst = lam.min(axis=2)
+            best = np.argmax(worst, axis=1)
+            ok = worst[np.arange(len(rows)), best] >= -tol
+            face[rows[ok]] = cand[np.arange(len(rows)), best][ok]
+            coords[rows[ok]] = lam[np.arange(len(rows)), best][ok]
+    missing = face < 0
+    if missing.any():
+        i = first_index(missing)
+        raise ValueError(f"points: {int(missing.sum())} point(s) lie in no face of the mesh, the first is points[{i}] = {points[i].tolist()}")
+    return face, coords
+
+
+def harmonic_coordinates(cage: object, points: object, *, max_area: float | None = None) -> np.ndarray:
+    """Harmonic coordinates (Joshi et al. 2007) of points inside a polygon.
+
+    A shortcut for ``HarmonicCoordinates(cage, max_area=max_area)(points)``; build the
+    :class:`HarmonicCoordinates` once to query many point sets.
+
+    Parameters
+    ----------
+    cage : array_like, shape (k, 2)
+        A simple polygon (see :func:`as_cage`).
+    points : array_like, shape (p, 2)
+        Points inside the cage or on its boundary; ``ValueError`` naming ``points`` for a
+        point outside.
+    max_area : float, optional
+        Largest triangle of the discretisation (default ``area(cage) / 4000``).
+
+    Returns
+    -------
+    ndarray, shape (p, k)
+        Non-negative coordinates summing to one.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> w = harmonic_coordinates([[0, 0], [1, 0], [1, 1], [0, 1]], [[0.5, 0.5], [1.0, 0.25]], max_area=0.001)
+    >>> np.round(w, 2).tolist()
+    [[0.25, 0.25, 0.25, 0.25], [0.0, 0.75, 0.25, 0.0]]
+    """
+    return HarmonicCoordinates(cage, max_area=max_area)(points)
