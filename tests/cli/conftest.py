@@ -17,7 +17,7 @@ DIRECTION = np.array([[np.cos(TH), -np.sin(TH), 0], [np.sin(TH), np.cos(TH), 0],
 
 def run_cli(*args, cwd=None):
     """Run the real ``geodesia`` executable; (returncode, stdout, stderr)."""
-    r = subprocess.run([sys.executable, "-m", "geodesia.cli", "-q", *map(str, args)], capture_output=True, text=True, cwd=cwd, check=False)
+    r = subprocess.run([sys.executable, "-m", "geodesia.cli", "-q", *map(str, args)], capture_output=True, text=True, cwd=cwd, check=False, timeout=600)
     return r.returncode, r.stdout, r.stderr
 
 

@@ -155,3 +155,12 @@ def test_valid_images_keep_the_documented_bounds(img, eps, p, alpha):
     st_m = structure_tensor_metric(img, 1.0, 1.0, alpha=alpha)
     ev = np.linalg.eigvalsh(st_m.tensors)
     assert np.all(ev > 0) and np.all(np.sqrt(ev[..., -1] / ev[..., 0]) <= alpha * (1 + 1e-9))
+
+
+def test_scales_that_overflow_in_samples_are_value_errors():
+    """sigma / spacing overflows to inf for a subnormal spacing: a ValueError naming sigma
+    (scipy would raise OverflowError)."""
+    with pytest.raises(ValueError, match="sigma: 1.0 is inf samples along axis 0"):
+        structure_tensor_metric(np.zeros((1, 1)), 1.0, 1.0, spacing=2.2e-311)
+    with pytest.raises(ValueError, match="sigma"):
+        vesselness(np.random.default_rng(0).random((4, 4)), [1.0], spacing=(1e-320, 1.0))

@@ -196,7 +196,7 @@ def test_core_and_model_import_without_napari_or_qt():
     )
     src = str(__import__("pathlib").Path(__file__).resolve().parents[1] / "src")
     env = dict(__import__("os").environ, PYTHONPATH=src)
-    subprocess.run([sys.executable, "-c", code], check=True, env=env)
+    subprocess.run([sys.executable, "-c", code], check=True, env=env, timeout=300)
 
 
 def test_leg_box_size_estimates_the_crop():

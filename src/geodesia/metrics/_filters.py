@@ -131,7 +131,13 @@ def finish_cost(cost: np.ndarray) -> np.ndarray:
 
 
 def _axis_sigmas(sigma: float, spacing: Sequence[float]) -> list[float]:
-    return [sigma / h for h in spacing]
+    """``sigma / spacing[i]``: the scale in samples per axis, which must be finite."""
+    out = [sigma / h for h in spacing]
+    bad = [i for i, x in enumerate(out) if not math.isfinite(x)]
+    if bad:
+        i = bad[0]
+        raise ValueError(f"sigma: {sigma} is {out[i]} samples along axis {i} (spacing {spacing[i]}); rescale the spacing")
+    return out
 
 
 def gaussian_smooth(image: np.ndarray, sigma: float, spacing: Sequence[float], *, dtype: type = np.float64) -> np.ndarray:
