@@ -121,94 +121,159 @@ def trace_mesh_path(
     >>> path.complete, bool(abs(path.length - np.pi) < 0.02)
     (True, True)
     """
-    mesh = front.metric.mesh
-    F = mesh.faces
-    u = front.distance
-    vstart, vcorners = mesh.vertex_corners
-    if barycentric is None:
-        if isinstance(start, bool) or not isinstance(start, int | np.integer):
-            raise TypeError(f"start: expected a vertex index (int), got {type(start).__name__}")
-        if not 0 <= int(start) < mesh.n_vertices:
-            raise ValueError(f"start: vertex {int(start)} is out of range [0, {mesh.n_vertices})")
-        v = int(start)
-        if vstart[v] == vstart[v + 1]:
-            raise ValueError(f"start: vertex {v} is in no face")
-        c = int(vcorners[vstart[v]])
-        face, bary = c // 3, np.eye(3)[c % 3]
-    else:
+    face, bary = _start_point(front.metric.mesh, start, barycentric)
+    d0 = float(np.where(bary > 0, front.distance[front.metric.mesh.faces[face]], 0.0) @ bary)
+    if not np.isfinite(d0):
+        raise ValueError("start: the front did not reach this point (its distance is inf)")
+    trace = _Trace(front, face, bary)
+    trace.run(4 * trace.mesh.n_faces if max_steps is None else int(max_steps))
+    return _as_path(front, trace, d0, straighten)
+
+
+def _start_point(mesh: TriMesh, start: object, barycentric: object) -> tuple[int, np.ndarray]:
+    """The face and barycentric coordinates of the start (a vertex: one of its corners)."""
+    if barycentric is not None:
         if isinstance(start, bool) or not isinstance(start, int | np.integer):
             raise TypeError(f"start: expected a face index (int) with barycentric, got {type(start).__name__}")
         fi, b = as_surface_points(mesh, [start], [barycentric])
-        face, bary = int(fi[0]), b[0]
-    d0 = float(np.where(bary > 0, u[F[face]], 0.0) @ bary)
-    if not np.isfinite(d0):
-        raise ValueError("start: the front did not reach this point (its distance is inf)")
-    seeds = set(front.seeds.tolist())
-    if front.labels is not None:
-        lab = int(front.labels[F[face]][np.argmax(bary)])
-        seeds = {int(front.seeds[lab])} if lab >= 0 else seeds
-    S, grad, lay = front.face_flows  # computed once per front, for many paths
-    opposite = mesh.topology.opposite.reshape(-1)
-    lookup, svert, sgram = front.metric.split_table
-    out_f, out_b = [face], [bary.copy()]
-    max_steps = 4 * mesh.n_faces if max_steps is None else int(max_steps)
-    reached = -1
-    forced = None  # a direction imposed for the next step (leaving a vertex)
+        return int(fi[0]), b[0]
+    if isinstance(start, bool) or not isinstance(start, int | np.integer):
+        raise TypeError(f"start: expected a vertex index (int), got {type(start).__name__}")
+    if not 0 <= int(start) < mesh.n_vertices:
+        raise ValueError(f"start: vertex {int(start)} is out of range [0, {mesh.n_vertices})")
+    v = int(start)
+    vstart, vcorners = mesh.vertex_corners
+    if vstart[v] == vstart[v + 1]:
+        raise ValueError(f"start: vertex {v} is in no face")
+    c = int(vcorners[vstart[v]])
+    return c // 3, np.eye(3)[c % 3]
 
-    def push(f: int, b: np.ndarray) -> None:
-        out_f.append(f)
-        out_b.append(b.copy())
 
-    def seed_in(f: int) -> int:
+def _as_path(front: FrontBase, trace: _Trace, d0: float, straighten: bool) -> MeshPath:
+    """The traced points as a MeshPath, pulled taut first where asked (unit metric)."""
+    mesh, metric = trace.mesh, front.metric
+    fa = np.asarray(trace.out_f, dtype=np.int64)
+    ba = np.asarray(trace.out_b)
+    if straighten and metric.cost is None and metric.tensors is None and len(fa) > 2:
+        ba = _straighten(mesh, fa, ba)
+    pts = np.einsum("kj,kjd->kd", ba, mesh.vertices[mesh.faces[fa]])
+    reached = trace.reached
+    end_value = float(front.seed_values[int(np.flatnonzero(front.seeds == reached)[0])]) if reached >= 0 else 0.0
+    return MeshPath(faces=fa, barycentric=ba, points=pts, seed=reached, geodesic_length=d0 - end_value)
+
+
+class _Trace:
+    """The state of one descent: the current face and barycentric point, the direction
+    imposed on the next step (``forced``, when leaving a vertex), the points so far
+    (``out_f``, ``out_b``) and the seed reached (-1 until then)."""
+
+    def __init__(self, front: FrontBase, face: int, bary: np.ndarray) -> None:
+        self.mesh = mesh = front.metric.mesh
+        self.F, self.u = mesh.faces, front.distance
+        self.vstart, self.vcorners = mesh.vertex_corners
+        self.S, self.grad, self.lay = front.face_flows  # computed once per front, for many paths
+        self.opposite = mesh.topology.opposite.reshape(-1)
+        self.split = front.metric.split_table
+        seeds = set(front.seeds.tolist())
+        if front.labels is not None:  # the labelled seed only
+            lab = int(front.labels[self.F[face]][np.argmax(bary)])
+            seeds = {int(front.seeds[lab])} if lab >= 0 else seeds
+        self.seeds = seeds
+        self.face, self.bary = face, bary
+        self.out_f, self.out_b = [face], [bary.copy()]
+        self.forced: np.ndarray | None = None
+        self.reached = -1
+
+    def run(self, max_steps: int) -> None:
+        for _ in range(max_steps):
+            if not self.step():
+                break
+
+    def push(self, f: int, b: np.ndarray) -> None:
+        self.out_f.append(f)
+        self.out_b.append(b.copy())
+
+    def seed_in(self, f: int) -> int:
+        """The corner of face f that is a seed, or -1."""
         for k in range(3):
-            if int(F[f, k]) in seeds:
+            if int(self.F[f, k]) in self.seeds:
                 return k
         return -1
 
-    for _ in range(max_steps):
-        k = seed_in(face)
-        if k >= 0:
-            if bary[k] < 1 - 1e-12:
-                push(face, np.eye(3)[k])
-            reached = int(F[face, k])
-            break
-        nz = np.flatnonzero(bary > 1e-12)
-        if len(nz) == 1 and forced is None:  # at a vertex: choose the face to leave through
-            v = int(F[face, nz[0]])
-            star = [(int(c) // 3, int(c) % 3) for c in vcorners[vstart[v] : vstart[v + 1]]]
-            hit = next(((g, j) for g, j in star if seed_in(g) >= 0), None)
-            if hit is not None:
-                face, bary = hit[0], np.eye(3)[hit[1]]
+    def direction(self, g: int, b: np.ndarray) -> np.ndarray:
+        return _direction(g, b, self.S, self.grad, self.lay)
+
+    def step(self) -> bool:
+        """One step of the descent; False once it ends (at a seed, or stuck)."""
+        k = self.seed_in(self.face)
+        if k >= 0:  # straight to the seed
+            if self.bary[k] < 1 - 1e-12:
+                self.push(self.face, np.eye(3)[k])
+            self.reached = int(self.F[self.face, k])
+            return False
+        nz = np.flatnonzero(self.bary > 1e-12)
+        if len(nz) == 1 and self.forced is None:
+            moved = self.leave_vertex(int(self.F[self.face, nz[0]]))
+            if moved is not None:
+                return moved
+        return self.move_in_face()
+
+    def leave_vertex(self, v: int) -> bool | None:
+        """At vertex v, choose the face to leave through. None: the face and the direction
+        of this step are set (``forced``); True: moved to a corner (of a face holding a
+        seed, or down the steepest edge); False: a local minimum that is not a seed."""
+        star = [(int(c) // 3, int(c) % 3) for c in self.vcorners[self.vstart[v] : self.vstart[v + 1]]]
+        hit = next(((g, j) for g, j in star if self.seed_in(g) >= 0), None)
+        if hit is not None:
+            self.face, self.bary = hit[0], np.eye(3)[hit[1]]
+            return True
+        best = self.flowing_exit(star)
+        if best is None:
+            best = _virtual_exit(v, star, *self.split, self.lay, self.u)
+        if best is None:
+            return self.down_steepest_edge(v, star)
+        g, j, self.forced = best
+        self.face, self.bary = g, np.eye(3)[j]
+        return None
+
+    def flowing_exit(self, star: list) -> tuple | None:
+        """The face of the star whose flow at v points into it, the fastest descent of
+        these: (face, corner, direction), or None."""
+        u, F, lay = self.u, self.F, self.lay
+        best, best_rate = None, 0.0
+        for g, j in star:
+            dr = self.direction(g, np.eye(3)[j])
+            if not np.isfinite(dr).all():
                 continue
-            best, best_rate = None, 0.0
-            for g, j in star:
-                dr = _direction(g, np.eye(3)[j], S, grad, lay)
-                if not np.isfinite(dr).all():
-                    continue
-                o1, o2 = (j + 1) % 3, (j + 2) % 3
-                if dr[j] < 0 and dr[o1] >= -1e-12 * abs(dr[j]) and dr[o2] >= -1e-12 * abs(dr[j]):
-                    # rate: decrease of u per unit metric length along the direction
-                    w = dr @ lay[g]
-                    rate = -(dr @ u[F[g]]) / max(np.hypot(*w), 1e-300)
-                    if rate > best_rate:
-                        best, best_rate = (g, j, np.clip(dr, [-np.inf] * 3, None)), rate
-            if best is None:
-                best = _virtual_exit(v, star, lookup, svert, sgram, lay, u)
-            if best is None:  # steepest edge down
-                cand = [(float((u[v] - u[F[g, o]]) / np.hypot(*(lay[g, o] - lay[g, j]))), g, o)
-                        for g, j in star for o in ((j + 1) % 3, (j + 2) % 3)]
-                slope, g, o = max(cand)
-                if not slope > 0:
-                    break  # a local minimum that is not a seed
-                face, bary = g, np.eye(3)[o]
-                push(face, bary)
-                continue
-            g, j, forced = best
-            face, bary = g, np.eye(3)[j]
-        dr = forced if forced is not None else _direction(face, bary, S, grad, lay)
-        forced = None
+            o1, o2 = (j + 1) % 3, (j + 2) % 3
+            if dr[j] < 0 and dr[o1] >= -1e-12 * abs(dr[j]) and dr[o2] >= -1e-12 * abs(dr[j]):
+                # rate: decrease of u per unit metric length along the direction
+                w = dr @ lay[g]
+                rate = -(dr @ u[F[g]]) / max(np.hypot(*w), 1e-300)
+                if rate > best_rate:
+                    best, best_rate = (g, j, np.clip(dr, [-np.inf] * 3, None)), rate
+        return best
+
+    def down_steepest_edge(self, v: int, star: list) -> bool:
+        """Move from v to the far end of its steepest edge down; False if none goes down."""
+        u, F, lay = self.u, self.F, self.lay
+        cand = [(float((u[v] - u[F[g, o]]) / np.hypot(*(lay[g, o] - lay[g, j]))), g, o)
+                for g, j in star for o in ((j + 1) % 3, (j + 2) % 3)]
+        slope, g, o = max(cand)
+        if not slope > 0:
+            return False  # a local minimum that is not a seed
+        self.face, self.bary = g, np.eye(3)[o]
+        self.push(self.face, self.bary)
+        return True
+
+    def move_in_face(self) -> bool:
+        """Go straight along the flow (or the forced direction) to the face's boundary,
+        then across the edge met, or along it; False where the flow stops."""
+        dr = self.forced if self.forced is not None else self.direction(self.face, self.bary)
+        self.forced = None
         if not np.isfinite(dr).all() or not np.abs(dr).max() > 0:
-            break
+            return False
+        bary = self.bary
         tiny = (np.abs(dr) < 1e-9 * np.abs(dr).max()) & (bary <= 1e-12)
         if tiny.any():  # along an edge: rounding must not leave it through a zero coordinate
             dr = np.where(tiny, 0.0, dr)
@@ -216,39 +281,37 @@ def trace_mesh_path(
             dr[m] -= dr.sum()
         neg = dr < -1e-15 * np.abs(dr).max()
         if not neg.any():
-            break
+            return False
         t = np.where(neg, -bary / np.where(neg, dr, -1.0), np.inf)
         i = int(np.argmin(t))
         nb = np.clip(bary + t[i] * dr, 0.0, None)
         nb[i] = 0.0
         nb /= nb.sum()
         if t[i] > 0:
-            push(face, nb)
-        bary = nb
-        if (nb > 1e-12).sum() == 1:
-            continue  # arrived at a vertex
-        c = opposite[3 * face + i]
+            self.push(self.face, nb)
+        self.bary = nb
+        if (nb > 1e-12).sum() != 1:  # not arrived at a vertex: on an edge
+            self.cross_edge(i, nb)
+        return True
+
+    def cross_edge(self, i: int, nb: np.ndarray) -> None:
+        """At the point nb on the edge opposite corner i: into the next face if its flow
+        leads away from the edge (or it holds a seed), else (a boundary edge, or a valley:
+        both faces flow into the edge) along the edge to its lower end."""
+        F, face = self.F, self.face
+        c = self.opposite[3 * face + i]
         p, q = (i + 1) % 3, (i + 2) % 3
         if c >= 0:
             g, j = int(c) // 3, int(c) % 3
             gb = np.zeros(3)
             for kk in (p, q):
                 gb[int(np.flatnonzero(F[g] == F[face, kk])[0])] = nb[kk]
-            if seed_in(g) >= 0 or _direction(g, gb, S, grad, lay)[j] > 0:
-                face, bary = g, gb
-                continue
-        # a boundary edge, or a valley (both faces flow into the edge): along it, down
-        end = p if u[F[face, p]] <= u[F[face, q]] else q
-        bary = np.eye(3)[end]
-        push(face, bary)
-    fa = np.asarray(out_f, dtype=np.int64)
-    ba = np.asarray(out_b)
-    metric = front.metric
-    if straighten and metric.cost is None and metric.tensors is None and len(fa) > 2:
-        ba = _straighten(mesh, fa, ba)
-    pts = np.einsum("kj,kjd->kd", ba, mesh.vertices[F[fa]])
-    end_value = float(front.seed_values[int(np.flatnonzero(front.seeds == reached)[0])]) if reached >= 0 else 0.0
-    return MeshPath(faces=fa, barycentric=ba, points=pts, seed=reached, geodesic_length=d0 - end_value)
+            if self.seed_in(g) >= 0 or self.direction(g, gb)[j] > 0:
+                self.face, self.bary = g, gb
+                return
+        end = p if self.u[F[face, p]] <= self.u[F[face, q]] else q
+        self.bary = np.eye(3)[end]
+        self.push(face, self.bary)
 
 
 def _straighten(mesh: TriMesh, fa: np.ndarray, ba: np.ndarray, sweeps: int = 200) -> np.ndarray:

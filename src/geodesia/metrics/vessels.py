@@ -22,12 +22,13 @@ scales by a parabola through the three best responses on ``log(sigma)``.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 
+from ..grid.metric import IsotropicMetric
 from ._filters import (
     as_image,
     as_positive,
@@ -37,7 +38,6 @@ from ._filters import (
     gaussian_hessian,
     sym_eigvals,
 )
-from ..grid.metric import IsotropicMetric
 
 __all__ = ["RADIUS_FACTOR", "Vesselness", "vesselness", "vesselness_filter"]
 
@@ -232,7 +232,6 @@ def vesselness_filter(
     a = as_positive("alpha", alpha)
     b = as_positive("beta", beta)
     report = check_progress(progress)
-    nd = img.ndim
     if float(img.min()) == float(img.max()):  # no structure: skip round-off responses
         zero = np.zeros(img.shape)
         if report:
@@ -246,38 +245,70 @@ def vesselness_filter(
     # fits in _KEEP_BYTES, so the Hessians are computed once; otherwise a first pass over
     # the scales finds gamma and a second one computes the responses.
     keep = auto_gamma and 2 * 4 * img.size * len(sig) <= _KEEP_BYTES
-    passes = 2 if auto_gamma and not keep else 1
-    steps = passes * len(sig)
-    done = 0
-    kept: list[tuple[np.ndarray, np.ndarray | None]] = []
+    tick = _ticker(report, (2 if auto_gamma and not keep else 1) * len(sig))
+    kept: list[tuple[np.ndarray, np.ndarray | None]] | None = [] if keep else None
     g = 1.0 if gamma is None or method == "sato" else as_positive("gamma", gamma)
     if auto_gamma:
-        smax = 0.0
-        for s in sig:
-            comps = _hessian_components(img, float(s), spc)
-            if keep:
-                kept.append(_terms(comps, nd, method, a, b))
-                smax = max(smax, float(np.sqrt(kept[-1][1].max())))
-            else:
-                smax = max(smax, _max_norm(comps, nd))
-            del comps
-            done += 1
-            if report:
-                report(done / steps)
-        g = smax / 2 if smax > 0 else 1.0
+        g = _auto_gamma(img, sig, spc, method, a, b, kept, tick)
+    responses = _responses(img, sig, spc, method, a, b, g, kept, tick)
+    best, scale = _best_scale(sig, responses, img.size)
+    shape = img.shape
+    return Vesselness(best.reshape(shape), scale.reshape(shape), (RADIUS_FACTOR[img.ndim] * scale).reshape(shape))
 
-    n = img.size
+
+def _ticker(report: Callable[[float], None] | None, steps: int) -> Callable[[], None]:
+    """A callable that counts one step done and reports the fraction done, if asked."""
+    done = 0
+
+    def tick() -> None:
+        nonlocal done
+        done += 1
+        if report:
+            report(done / steps)
+
+    return tick
+
+
+def _auto_gamma(img: np.ndarray, sig: np.ndarray, spc: Sequence[float], method: str, alpha: float, beta: float,
+                kept: list | None, tick: Callable[[], None]) -> float:
+    """Frangi's default gamma, half the largest Hessian norm over the grid and the scales;
+    the gamma-free terms of each scale are appended to ``kept`` unless it is None."""
+    nd = img.ndim
+    smax = 0.0
+    for s in sig:
+        comps = _hessian_components(img, float(s), spc)
+        if kept is not None:
+            kept.append(_terms(comps, nd, method, alpha, beta))
+            smax = max(smax, float(np.sqrt(kept[-1][1].max())))
+        else:
+            smax = max(smax, _max_norm(comps, nd))
+        del comps
+        tick()
+    return smax / 2 if smax > 0 else 1.0
+
+
+def _responses(img: np.ndarray, sig: np.ndarray, spc: Sequence[float], method: str, alpha: float, beta: float,
+               gamma: float, kept: list | None, tick: Callable[[], None]) -> Iterator[np.ndarray]:
+    """The flattened response at each scale in turn, from the kept terms (freed as they are
+    used) or from the Hessians (one progress step each)."""
+    for k, s in enumerate(sig):
+        if kept is not None:
+            yield _combine(*kept[k], gamma)
+            kept[k] = (np.empty(0, np.float32), None)  # free as we go
+        else:
+            yield _response(_hessian_components(img, float(s), spc), img.ndim, method, alpha, beta, gamma)
+            tick()
+
+
+def _best_scale(sig: np.ndarray, responses: Iterable[np.ndarray], n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The best response per voxel over the scales and its scale, refined on ``log(sigma)``
+    between the neighbouring scales' responses (0 where no scale responds)."""
     best = np.zeros(n, dtype=np.float32)
     k_best = np.zeros(n, dtype=np.int32)
     before = np.full(n, np.nan, dtype=np.float32)
     after = np.full(n, np.nan, dtype=np.float32)
     prev: np.ndarray | None = None
-    for k, s in enumerate(sig):
-        if keep:
-            v = _combine(*kept[k], g)
-            kept[k] = (np.empty(0, np.float32), None)  # free as we go
-        else:
-            v = _response(_hessian_components(img, float(s), spc), nd, method, a, b, g)
+    for k, v in enumerate(responses):
         if prev is not None:
             just = k_best == k - 1
             after[just] = v[just]
@@ -287,16 +318,11 @@ def vesselness_filter(
         after[up] = np.nan
         before[up] = np.nan if prev is None else prev[up]
         prev = v
-        if not keep:
-            done += 1
-            if report:
-                report(done / steps)
     del prev
     logsig = np.log(sig)
     scale = np.exp(_refine(logsig, before, best, after, k_best))
     scale[best <= 0] = 0.0
-    shape = img.shape
-    return Vesselness(best.reshape(shape), scale.reshape(shape), (RADIUS_FACTOR[nd] * scale).reshape(shape))
+    return best, scale
 
 
 def vesselness(

@@ -50,17 +50,7 @@ def geodesic_lloyd(
         raise ValueError(f"centre: expected 'centroid' or 'minimax', got {centre!r}")
     domain, points, labels = sampling.domain, sampling.points.copy(), sampling.labels
     mesh_case = isinstance(domain, MeshMetric)
-    if mesh_case:
-        mesh = domain.mesh
-        weight = np.zeros(mesh.n_vertices)
-        for k in range(3):
-            np.add.at(weight, mesh.faces[:, k], mesh.face_areas / 3)
-        coords = mesh.vertices
-    else:
-        spacing = march_kwargs.get("spacing", getattr(domain, "spacing", None))
-        scale = np.ones(labels.ndim) if spacing is None else np.broadcast_to(np.asarray(spacing, float), (labels.ndim,))
-        coords = np.indices(labels.shape).reshape(labels.ndim, -1).T * scale
-        weight = np.ones(len(coords))
+    weight, coords = _weights_and_coords(domain, labels, march_kwargs)
     n = len(points)
     front = None
     best = (sampling.covering_radius, sampling)
@@ -69,35 +59,13 @@ def geodesic_lloyd(
         idx = np.flatnonzero(lab >= 0)
         li = lab[idx]
         if centre == "centroid":
-            w = weight[idx]
-            total = np.bincount(li, weights=w, minlength=n)
-            c = np.stack([np.bincount(li, weights=w * coords[idx, d], minlength=n) for d in range(coords.shape[1])], 1)
-            c /= np.maximum(total, 1e-300)[:, None]
+            c = _centroids(li, weight[idx], coords[idx], n)
         else:
             seed_flat = points if mesh_case else np.ravel_multi_index(tuple(points.T), labels.shape)
-            c = coords[seed_flat].astype(float)
-            order = np.argsort(li, kind="stable")
-            ls, ps = li[order], coords[idx[order]]
-            starts = np.flatnonzero(np.r_[True, ls[1:] != ls[:-1]])
-            owner = ls[starts]
-            pos = np.arange(len(ls))
-            for t in range(1, 41):  # Badoiu-Clarkson: step towards the farthest point of the cell
-                gap = np.linalg.norm(ps - c[ls], axis=1)
-                top = np.repeat(np.maximum.reduceat(gap, starts), np.diff(np.r_[starts, len(ls)]))
-                far = np.minimum.reduceat(np.where(gap == top, pos, len(ls)), starts)
-                c[owner] += (ps[far] - c[owner]) / (t + 1)
-        gap = np.linalg.norm(coords[idx] - c[li], axis=1)
-        first = _first_per_label(li, gap)
-        moved = points.copy()
-        cells = li[first]
-        if mesh_case:
-            moved[cells] = idx[first]
-            front = march(domain, moved, labels=True)
-        else:
-            moved[cells] = np.array(np.unravel_index(idx[first], labels.shape)).T
-            front = march(domain, moved.astype(float), labels=True, **march_kwargs)
-        points, labels = moved, front.labels
-        radius = float(np.max(np.where(np.isfinite(front.distance), front.distance, -1.0)))
+            c = _minimax_centres(li, coords[idx], coords[seed_flat].astype(float))
+        points, front = _move_and_march(domain, points, labels.shape, idx, li, c, coords, march_kwargs)
+        labels = front.labels
+        radius = _covering_radius(front)
         if centre == "minimax" and radius < best[0]:
             best = (radius, (points, front))
     if front is None:
@@ -106,9 +74,67 @@ def geodesic_lloyd(
         if best[1] is sampling:
             return sampling
         points, front = best[1]
-    radius = float(np.max(np.where(np.isfinite(front.distance), front.distance, -1.0)))
-    radii = np.append(sampling.radii[:-1], radius)
+    radii = np.append(sampling.radii[:-1], _covering_radius(front))
     return Sampling(points, np.asarray(front.distance), front.labels, radii, domain)
+
+
+def _weights_and_coords(domain: object, labels: np.ndarray, march_kwargs: dict) -> tuple[np.ndarray, np.ndarray]:
+    """Per point of the domain (flat order): its weight in a centroid (meshes: a third of
+    the areas of the faces around a vertex; grids: 1) and its coordinates (meshes: the
+    vertices; grids: the index times the spacing)."""
+    if isinstance(domain, MeshMetric):
+        mesh = domain.mesh
+        weight = np.zeros(mesh.n_vertices)
+        for k in range(3):
+            np.add.at(weight, mesh.faces[:, k], mesh.face_areas / 3)
+        return weight, mesh.vertices
+    spacing = march_kwargs.get("spacing", getattr(domain, "spacing", None))
+    scale = np.ones(labels.ndim) if spacing is None else np.broadcast_to(np.asarray(spacing, float), (labels.ndim,))
+    coords = np.indices(labels.shape).reshape(labels.ndim, -1).T * scale
+    return np.ones(len(coords)), coords
+
+
+def _centroids(li: np.ndarray, w: np.ndarray, pts: np.ndarray, n: int) -> np.ndarray:
+    """Weighted mean of each cell's points (``li``: the cell of each point) (n, d)."""
+    total = np.bincount(li, weights=w, minlength=n)
+    c = np.stack([np.bincount(li, weights=w * pts[:, d], minlength=n) for d in range(pts.shape[1])], 1)
+    c /= np.maximum(total, 1e-300)[:, None]
+    return c
+
+
+def _minimax_centres(li: np.ndarray, pts: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Centre of the smallest ball around each cell's points, by Badoiu and Clarkson's
+    iteration from the current samples ``c`` (n, d), updated in place."""
+    order = np.argsort(li, kind="stable")
+    ls, ps = li[order], pts[order]
+    starts = np.flatnonzero(np.r_[True, ls[1:] != ls[:-1]])
+    owner = ls[starts]
+    pos = np.arange(len(ls))
+    for t in range(1, 41):  # step towards the farthest point of the cell
+        gap = np.linalg.norm(ps - c[ls], axis=1)
+        top = np.repeat(np.maximum.reduceat(gap, starts), np.diff(np.r_[starts, len(ls)]))
+        far = np.minimum.reduceat(np.where(gap == top, pos, len(ls)), starts)
+        c[owner] += (ps[far] - c[owner]) / (t + 1)
+    return c
+
+
+def _move_and_march(domain: object, points: np.ndarray, shape: tuple, idx: np.ndarray, li: np.ndarray,
+                    c: np.ndarray, coords: np.ndarray, march_kwargs: dict) -> tuple[np.ndarray, object]:
+    """Move each sample to the point of its cell nearest to the cell's centre (``idx``:
+    the flat indices of the labelled points, ``li`` their cells) and march from them."""
+    gap = np.linalg.norm(coords[idx] - c[li], axis=1)
+    first = _first_per_label(li, gap)
+    moved = points.copy()
+    cells = li[first]
+    if isinstance(domain, MeshMetric):
+        moved[cells] = idx[first]
+        return moved, march(domain, moved, labels=True)
+    moved[cells] = np.array(np.unravel_index(idx[first], shape)).T
+    return moved, march(domain, moved.astype(float), labels=True, **march_kwargs)
+
+
+def _covering_radius(front: object) -> float:
+    return float(np.max(np.where(np.isfinite(front.distance), front.distance, -1.0)))
 
 
 def _first_per_label(labels: np.ndarray, key: np.ndarray) -> np.ndarray:
