@@ -102,8 +102,17 @@ def test_cage_contains_agrees_with_ray_casting_and_counts_the_boundary_as_inside
     for cage in (star(), C_SHAPE, star()[::-1]):
         x = rng.uniform(cage.min(axis=0) - 0.5, cage.max(axis=0) + 0.5, size=(3000, 2))
         assert np.array_equal(cage_contains(cage, x), even_odd(cage, x))
-        mid = 0.5 * (cage + np.roll(cage, -1, axis=0))
-        assert cage_contains(cage, np.vstack([cage, mid])).all()
+        # points on the edges, some close to a vertex (rounding there is absolute, not
+        # relative to the distance to the vertex), and far from the origin
+        k = len(cage)
+        e = rng.integers(0, k, 2000)
+        t = np.concatenate([rng.uniform(0, 1, 1000), 10.0 ** rng.uniform(-9, -1, 500), 1 - 10.0 ** rng.uniform(-9, -1, 500)])
+        for shift in (0.0, 500.0):
+            c = cage + shift
+            p = (1 - t)[:, None] * c[e] + t[:, None] * c[(e + 1) % k]
+            assert cage_contains(c, np.vstack([c, p])).all()
+            w = mean_value_coordinates(c, p)
+            assert np.abs(w @ c - p).max() < 1e-12 * (1 + shift)
 
 
 @pytest.mark.parametrize(

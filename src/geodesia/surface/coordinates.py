@@ -31,7 +31,7 @@ from ..mesh.trimesh import TriMesh
 
 __all__ = ["HarmonicCoordinates", "as_cage", "cage_contains", "harmonic_coordinates", "mean_value_coordinates"]
 
-_EDGE_TOL = 1e-14  # |sin| of the angle an edge subtends below which a point lies on it
+_TOL = 1e-13  # distance to a vertex or an edge, relative to the cage's coordinates, counted as zero
 _CHUNK = 2**20  # entries (points x cage vertices) per vectorised block
 
 
@@ -117,20 +117,29 @@ def _chunks(p: int, k: int) -> list[slice]:
 
 def _polar(cage: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, ...]:
     """Per point and edge i = (v_i, v_i+1): r_i, r_i+1, 2 A_i (signed area x 2), D_i (dot)."""
-    s = cage[None, :, :] - x[:, None, :]
-    s1 = np.roll(s, -1, axis=1)
-    r = np.hypot(s[..., 0], s[..., 1])
-    r1 = np.roll(r, -1, axis=1)
-    a2 = s[..., 0] * s1[..., 1] - s[..., 1] * s1[..., 0]
-    d = s[..., 0] * s1[..., 0] + s[..., 1] * s1[..., 1]
-    return r, r1, a2, d
+    nxt = np.roll(np.arange(len(cage)), -1)
+    sx = cage[None, :, 0] - x[:, 0, None]
+    sy = cage[None, :, 1] - x[:, 1, None]
+    sx1, sy1 = sx[:, nxt], sy[:, nxt]
+    r = np.hypot(sx, sy)
+    a2 = sx * sy1
+    a2 -= sy * sx1
+    d = sx * sx1
+    d += sy * sy1
+    return r, r[:, nxt], a2, d
 
 
 def _boundary(cage: np.ndarray, r: np.ndarray, r1: np.ndarray, a2: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Boolean (p, k) masks: the point is cage vertex i; the point is inside edge i."""
-    scale = float(np.max(np.ptp(cage, axis=0)))
-    at_vertex = r <= 1e-14 * scale
-    on_edge = (d < 0) & (np.abs(a2) <= _EDGE_TOL * r * r1)
+    """Boolean (p, k) masks: the point is cage vertex i; the point is inside edge i.
+
+    Both tests compare a distance with ``_TOL`` times the size of the cage's coordinates
+    (the rounding of ``v_i - x`` is absolute): the distance to the vertex, and the
+    distance to the edge's line (``|2 A_i| / |edge|``) with the edge seen at an obtuse angle.
+    """
+    scale = _TOL * float(max(np.abs(cage).max(), np.ptp(cage, axis=0).max()))
+    length = np.linalg.norm(np.roll(cage, -1, axis=0) - cage, axis=1)
+    at_vertex = r <= scale
+    on_edge = (d < 0) & (np.abs(a2) <= scale * length)
     return at_vertex, on_edge
 
 
@@ -319,7 +328,9 @@ def _locate_points(mesh: TriMesh, points: np.ndarray) -> tuple[np.ndarray, np.nd
     coordinates ``(p, 3)``; ``ValueError`` naming ``points`` for a point in no face.
 
     Candidates are the faces whose centroids are nearest (a k-d tree), 8, then 64; the
-    points still unplaced (graded meshes) are tested against every face, in blocks.
+    points still unplaced (graded meshes) are tested against every face, in blocks, and
+    take the best face when within rounding of it (barycentric coordinates clipped at 0:
+    the callers pass points already found inside the cage, to rounding).
     """
     from scipy.spatial import cKDTree
 
@@ -340,20 +351,20 @@ def _locate_points(mesh: TriMesh, points: np.ndarray) -> tuple[np.ndarray, np.nd
     coords = np.zeros((len(points), 3))
     tree = cKDTree((a + b + c) / 3)
     for kk in (8, 64, len(f)):
+        kk, last = min(kk, len(f)), kk >= len(f)
         todo = np.flatnonzero(face < 0)
-        if todo.size == 0:
-            break
-        kk = min(kk, len(f))
-        step = max(1, _CHUNK // kk)
-        for s in range(0, todo.size, step):
-            rows = todo[s : s + step]
-            cand = tree.query(points[rows], k=kk)[1].reshape(len(rows), kk) if kk < len(f) else np.broadcast_to(np.arange(len(f)), (len(rows), kk))
+        for s in range(0, todo.size, max(1, _CHUNK // kk)):
+            rows = todo[s : s + max(1, _CHUNK // kk)]
+            cand = np.broadcast_to(np.arange(kk), (len(rows), kk)) if last else tree.query(points[rows], k=kk)[1].reshape(len(rows), kk)
             lam = bary(cand, points[rows])
-            worst = lam.min(axis=2)
-            best = np.argmax(worst, axis=1)
-            ok = worst[np.arange(len(rows)), best] >= -tol
-            face[rows[ok]] = cand[np.arange(len(rows)), best][ok]
-            coords[rows[ok]] = lam[np.arange(len(rows)), best][ok]
+            pick = np.argmax(lam.min(axis=2), axis=1)
+            lam = lam[np.arange(len(rows)), pick]
+            ok = lam.min(axis=1) >= (-1e-6 if last else -tol)
+            if last:  # within rounding of its nearest face: clip onto it
+                lam = np.maximum(lam, 0.0)
+                lam /= lam.sum(axis=1, keepdims=True)
+            face[rows[ok]] = cand[np.arange(len(rows)), pick][ok]
+            coords[rows[ok]] = lam[ok]
     missing = face < 0
     if missing.any():
         i = first_index(missing)
