@@ -118,6 +118,8 @@ def cotan_weights_from_lengths(faces: np.ndarray, corner_lengths: np.ndarray, n_
     scipy.sparse.csr_matrix, shape (n, n)
         Symmetric, zero diagonal; an edge in one face (on the boundary) gets one
         cotangent. Weights are negative where the two opposite angles sum above pi.
+        Parallel edges (two edges joining the same vertices, as intrinsic triangulations
+        may have) add up; self-edges are left out.
 
     Examples
     --------
@@ -133,6 +135,8 @@ def cotan_weights_from_lengths(faces: np.ndarray, corner_lengths: np.ndarray, n_
     i = f[:, [1, 2, 0]].reshape(-1)
     j = f[:, [2, 0, 1]].reshape(-1)
     w = half.reshape(-1)
+    keep = i != j  # an intrinsic triangulation may hold self-edges: (f_i - f_i)^2 = 0
+    i, j, w = i[keep], j[keep], w[keep]
     W = sp.coo_matrix((np.concatenate([w, w]), (np.concatenate([i, j]), np.concatenate([j, i]))), shape=(n_vertices,) * 2)
     return W.tocsr()
 
