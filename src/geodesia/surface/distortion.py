@@ -1,0 +1,320 @@
+"""How much a map of a surface into the plane distorts it: per-face singular values, flips,
+conformal and area distortion (:func:`distortion`), and the MIPS energy that the
+``"conformal"`` parameterization minimises (:class:`MIPSEnergy`).
+
+Each face is laid out isometrically in its plane (:func:`face_frames`); the map sends it
+to its image in ``uv``, an affine map of Jacobian ``J`` (2 x 2) with singular values
+``sigma1 >= sigma2``. The face is *flipped* when ``det J <= 0`` (its image turns the other
+way, or collapses). Its *conformal distortion* is ``sigma1 / sigma2`` (1 for a similarity:
+angles are kept) and its *area distortion* ``sigma1 sigma2`` relative to the ratio of the
+total areas (1 when the face keeps its share of the area). The summaries are area-weighted
+means over the 3-D faces, the measure of libigl's figures ("area-weighted mean
+sigma1/sigma2").
+
+The MIPS energy (Hormann and Greiner 2000) of a face is ``sigma1/sigma2 + sigma2/sigma1``
+(at least 2, equal for a similarity), weighted by the face's area: it is smooth, invariant
+under similarities of the plane, and infinite as a face collapses, so a descent that
+never lets a face's orientation flip (:meth:`MIPSEnergy.max_step`, after Smith and
+Schaefer 2015) stays a valid map.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from .._validate import as_numeric
+from ..mesh.trimesh import TriMesh
+
+__all__ = ["Distortion", "MIPSEnergy", "distortion", "face_frames", "signed_areas"]
+
+
+def face_frames(mesh: TriMesh) -> np.ndarray:
+    """Each face's corners in an orthonormal frame of its plane, shape (m, 3, 2).
+
+    Corner 0 at the origin, corner 1 on the positive x axis, corner 2 above it: the
+    layout keeps the edge lengths and the face's orientation.
+
+    Examples
+    --------
+    >>> from geodesia import TriMesh
+    >>> m = TriMesh([[0, 0, 0], [0, 0, 2], [0, 1, 0]], [[0, 1, 2]])
+    >>> face_frames(m).round(12).tolist()
+    [[[0.0, 0.0], [2.0, 0.0], [0.0, 1.0]]]
+    """
+    v, f = mesh.vertices, mesh.faces
+    e1, e2 = v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]]
+    length = np.linalg.norm(e1, axis=1)
+    p = np.zeros((mesh.n_faces, 3, 2))
+    p[:, 1, 0] = length
+    p[:, 2, 0] = np.einsum("ij,ij->i", e1, e2) / length
+    p[:, 2, 1] = 2 * mesh.face_areas / length
+    return p
+
+
+def _as_uv(uv: object, n: int) -> np.ndarray:
+    x = as_numeric("uv", uv)
+    if x.shape != (n, 2):
+        raise ValueError(f"uv: expected shape ({n}, 2) (one 2-D point per vertex), got {x.shape}")
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    if not np.isfinite(x).all():
+        raise ValueError(f"uv: {int((~np.isfinite(x).all(axis=1)).sum())} point(s) are not finite")
+    return x
+
+
+def signed_areas(uv: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Signed area of each face's image in the plane (positive counter-clockwise).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> signed_areas(np.array([[0.0, 0], [1, 0], [0, 1]]), np.array([[0, 1, 2], [0, 2, 1]])).tolist()
+    [0.5, -0.5]
+    """
+    a, b, c = uv[faces[:, 0]], uv[faces[:, 1]], uv[faces[:, 2]]
+    e1, e2 = b - a, c - a
+    return 0.5 * (e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+
+
+@dataclass(frozen=True, eq=False)
+class Distortion:
+    """The distortion of a map of a mesh into the plane, per face and on average.
+
+    Attributes
+    ----------
+    flipped : ndarray of int64
+        Faces whose image is inverted or collapsed (``det J <= 0``).
+    sigma : ndarray, shape (m, 2)
+        Singular values ``sigma1 >= sigma2 >= 0`` of each face's Jacobian.
+    conformal : ndarray, shape (m,)
+        ``sigma1 / sigma2`` (``inf`` for a collapsed face).
+    area : ndarray, shape (m,)
+        ``sigma1 sigma2`` divided by the ratio of the total image area to the total 3-D
+        area (1 where a face keeps its share of the area).
+    mean_conformal : float
+        Area-weighted mean of ``conformal`` (1 for a conformal map).
+    mean_area : float
+        Area-weighted mean of ``max(area, 1 / area)`` (1 for an equiareal map, up to scale).
+    """
+
+    flipped: np.ndarray
+    sigma: np.ndarray
+    conformal: np.ndarray
+    area: np.ndarray
+    mean_conformal: float
+    mean_area: float
+
+    @property
+    def n_flipped(self) -> int:
+        """Number of flipped faces."""
+        return len(self.flipped)
+
+    def __repr__(self) -> str:
+        return (
+            f"Distortion(faces={len(self.conformal)}, flipped={self.n_flipped}, "
+            f"mean_conformal={self.mean_conformal:.6g}, mean_area={self.mean_area:.6g})"
+        )
+
+
+def distortion(mesh: TriMesh, uv: object) -> Distortion:
+    """Per-face singular values, flips, conformal and area distortion of ``uv`` on ``mesh``.
+
+    Parameters
+    ----------
+    mesh : TriMesh
+        The surface.
+    uv : array_like, shape (n, 2)
+        A point of the plane per vertex.
+
+    Returns
+    -------
+    Distortion
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesia import TriMesh
+    >>> m = TriMesh([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], [[0, 1, 2], [0, 2, 3]])
+    >>> d = distortion(m, 3 * m.vertices[:, :2])  # a similarity: no distortion
+    >>> d
+    Distortion(faces=2, flipped=0, mean_conformal=1, mean_area=1)
+    >>> d.sigma.round(12).tolist()
+    [[3.0, 3.0], [3.0, 3.0]]
+    >>> distortion(m, m.vertices[:, :2] * [2, 1]).conformal.round(12).tolist()  # stretched twice along x
+    [2.0, 2.0]
+    >>> distortion(m, m.vertices[:, :2] * [-1, 1]).flipped.tolist()  # a mirror image
+    [0, 1]
+    """
+    if not isinstance(mesh, TriMesh):
+        raise TypeError(f"mesh: expected a geodesia.TriMesh, got {type(mesh).__name__}")
+    x = _as_uv(uv, mesh.n_vertices)
+    p = face_frames(mesh)
+    q = x[mesh.faces]
+    # J = Q P^-1 with P, Q the columns (corner 1 - corner 0, corner 2 - corner 0)
+    p11, p12, p22 = p[:, 1, 0], p[:, 2, 0], p[:, 2, 1]  # P is upper triangular
+    q1, q2 = q[:, 1] - q[:, 0], q[:, 2] - q[:, 0]
+    col1 = q1 / p11[:, None]
+    col2 = (q2 - col1 * p12[:, None]) / p22[:, None]
+    a, c, b, d = col1[:, 0], col1[:, 1], col2[:, 0], col2[:, 1]
+    big = np.hypot(0.5 * (a + d), 0.5 * (c - b))
+    small = np.hypot(0.5 * (a - d), 0.5 * (c + b))
+    det = a * d - b * c
+    s1, s2 = big + small, np.abs(big - small)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        conformal = np.where(s2 > 0, s1 / np.where(s2 > 0, s2, 1.0), np.inf)
+    area3 = mesh.face_areas
+    w = area3 / area3.sum()
+    ratio = float(np.sum(np.abs(det) * area3)) / float(area3.sum())  # total image area / total 3-D area
+    with np.errstate(divide="ignore"):
+        rel = np.abs(det) / ratio if ratio > 0 else np.zeros_like(det)
+        both = np.where(rel > 0, np.maximum(rel, 1.0 / np.where(rel > 0, rel, 1.0)), np.inf)
+    return Distortion(
+        flipped=np.flatnonzero(det <= 0),
+        sigma=np.stack([s1, s2], axis=1),
+        conformal=conformal,
+        area=rel,
+        mean_conformal=float(np.sum(w * conformal)),
+        mean_area=float(np.sum(w * both)),
+    )
+
+
+class MIPSEnergy:
+    """The area-weighted MIPS energy of maps of one mesh, its gradient, and safe steps.
+
+    ``E(uv) = sum_f A_f (sigma1/sigma2 + sigma2/sigma1)``, computed as
+    ``A_f D_f / a_f`` with ``D_f`` the face's cotangent Dirichlet energy of the map (times
+    2) and ``a_f`` its signed image area: ``E >= 2 sum_f A_f``, with equality exactly for a
+    similarity of every face. Infinite when a face is flipped.
+
+    Parameters
+    ----------
+    mesh : TriMesh
+        The surface; its cotangents and areas are computed once.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesia import TriMesh
+    >>> m = TriMesh([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], [[0, 1, 2], [0, 2, 3]])
+    >>> energy = MIPSEnergy(m)
+    >>> round(energy.value(m.vertices[:, :2] * 5), 12)  # a similarity: 2 * total area
+    2.0
+    >>> value, grad = energy.value_and_gradient(m.vertices[:, :2] * [2, 1])
+    >>> value, bool(np.allclose(grad.sum(axis=0), 0))  # 2.5 per unit area; translations keep E
+    (2.5, True)
+    >>> energy.max_step(m.vertices[:, :2], np.array([[0, 0], [0, 0], [-2.0, -2], [0, 0]]))  # corner 2 crosses 0-1-3 at t=1/2
+    0.5
+    """
+
+    def __init__(self, mesh: TriMesh) -> None:
+        if not isinstance(mesh, TriMesh):
+            raise TypeError(f"mesh: expected a geodesia.TriMesh, got {type(mesh).__name__}")
+        self.faces = mesh.faces
+        self.n_vertices = mesh.n_vertices
+        self.areas = mesh.face_areas
+        sq = mesh.corner_lengths**2
+        # cot of corner k = (a^2 + b^2 - c^2) / (4 A), c the opposite side
+        self.cot = (sq[:, [1, 2, 0]] + sq[:, [2, 0, 1]] - sq) / (4 * self.areas[:, None])
+        p = face_frames(mesh)
+        e = p[:, [2, 0, 1]] - p[:, [1, 2, 0]]  # edge opposite corner k, in the face's frame
+        #: gradient (m, 3, 2) of each corner's hat function in the face's frame: rot90(e_k) / (2 A)
+        self.grads = np.stack([-e[..., 1], e[..., 0]], axis=-1) / (2 * self.areas[:, None, None])
+        m, n = len(self.faces), self.n_vertices
+        rows = np.arange(3 * m)
+        #: (3m, n): ``edge_operator @ uv`` is each face's edge opposite corner k (row 3 f + k),
+        #: from corner k + 1 to corner k + 2; ``corner_operator @ uv`` the corners' points
+        self.edge_operator = sp.csr_matrix(
+            (np.tile([1.0, -1.0], 3 * m), (np.repeat(rows, 2), np.stack([self.faces[:, [2, 0, 1]].ravel(), self.faces[:, [1, 2, 0]].ravel()], 1).ravel())),
+            shape=(3 * m, n),
+        )
+        self.corner_operator = sp.csr_matrix((np.ones(3 * m), (rows, self.faces.ravel())), shape=(3 * m, n))
+        self._scatter_edges, self._scatter_corners = self.edge_operator.T.tocsr(), self.corner_operator.T.tocsr()
+
+    def _parts(self, uv: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        edge = (self.edge_operator @ uv).reshape(-1, 3, 2)  # edge k: from corner k+1 to corner k+2
+        dirichlet = 0.5 * np.einsum("fk,fkd->f", self.cot, edge * edge)
+        e1, e2 = edge[:, 1], edge[:, 2]  # a = cross(q1 - q0, q2 - q0) / 2, q1 - q0 = e2, q2 - q0 = -e1
+        area = 0.5 * (e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+        return edge, dirichlet, area
+
+    def value(self, uv: np.ndarray) -> float:
+        """The energy of ``uv`` (n, 2); ``inf`` if a face is flipped or collapsed."""
+        _, dirichlet, area = self._parts(uv)
+        if not (area > 0).all():
+            return float("inf")
+        return float(np.sum(self.areas * dirichlet / area))
+
+    def value_and_gradient(self, uv: np.ndarray) -> tuple[float, np.ndarray]:
+        """The energy and its gradient (n, 2) at a map with no flipped face."""
+        edge, dirichlet, area = self._parts(uv)
+        if not (area > 0).all():
+            raise ValueError(f"uv: {int((area <= 0).sum())} flipped face(s); the MIPS energy is infinite there")
+        w = self.areas / area
+        # E_f = w D_f: d D / d edge_k = cot_k edge_k; d a / d corner k = -rot(edge_k) / 2, rot(x, y) = (y, -x)
+        ce = (self.cot * w[:, None])[:, :, None] * edge
+        rot = np.stack([edge[..., 1], -edge[..., 0]], axis=-1)
+        da = (0.5 * w * dirichlet / area)[:, None, None] * rot
+        grad = self._scatter_edges @ ce.reshape(-1, 2) + self._scatter_corners @ da.reshape(-1, 2)
+        return float(np.sum(w * dirichlet)), grad
+
+    def hessian(self, uv: np.ndarray) -> sp.csr_matrix:
+        """The energy's Hessian at ``uv``, each face's part projected onto the positive
+        semi-definite matrices (projected Newton): 2n x 2n, on the stacked coordinates
+        ``[u; v]`` (vertex i's u at row i, its v at row n + i)."""
+        m, n = len(self.faces), self.n_vertices
+        q = uv[self.faces]
+        jac = (q.transpose(0, 2, 1) @ self.grads).reshape(m, 4)  # J = [[a, b], [c, d]] row-major
+        a, b, c, d = jac.T
+        det = a * d - b * c
+        if not (det > 0).all():
+            raise ValueError(f"uv: {int((det <= 0).sum())} flipped face(s); the MIPS energy is infinite there")
+        norm2 = np.einsum("fj,fj->f", jac, jac)
+        gdet = np.stack([d, -c, -b, a], axis=1)
+        inv, inv2 = 1.0 / det, 1.0 / det**2
+        h = 2.0 * inv[:, None, None] * np.eye(4)
+        h -= 2.0 * inv2[:, None, None] * (jac[:, :, None] * gdet[:, None, :] + gdet[:, :, None] * jac[:, None, :])
+        h += (2.0 * norm2 * inv2 * inv)[:, None, None] * gdet[:, :, None] * gdet[:, None, :]
+        hdet = np.zeros((4, 4))
+        hdet[0, 3] = hdet[3, 0] = 1.0
+        hdet[1, 2] = hdet[2, 1] = -1.0
+        h -= (norm2 * inv2)[:, None, None] * hdet
+        w, vec = np.linalg.eigh(h)
+        h = (vec * np.maximum(w, 0.0)[:, None, :]) @ vec.transpose(0, 2, 1)
+        # J_rc = sum_i q_ir grad_i,c: d J_rc / d q_is = delta_rs grad_i,c
+        dj = np.zeros((m, 2, 2, 3, 2))  # (r, c) by (i, s)
+        for r in range(2):
+            dj[:, r, :, :, r] = self.grads.transpose(0, 2, 1)
+        dj = dj.reshape(m, 4, 6)
+        hq = self.areas[:, None, None] * (dj.transpose(0, 2, 1) @ h @ dj)
+        dof = (self.faces[:, :, None] + n * np.arange(2)).reshape(m, 6)  # (i, s) -> s n + v_i
+        rows = np.broadcast_to(dof[:, :, None], hq.shape).ravel()
+        cols = np.broadcast_to(dof[:, None, :], hq.shape).ravel()
+        return sp.csr_matrix((hq.ravel(), (rows, cols)), shape=(2 * n, 2 * n))
+
+    def max_step(self, uv: np.ndarray, direction: np.ndarray) -> float:
+        """The first ``t > 0`` at which a face of ``uv + t direction`` collapses (``inf`` if none).
+
+        The signed area of each face is a quadratic in ``t``; this is its smallest
+        positive root over the faces (Smith and Schaefer 2015). Steps shorter than it keep
+        every face's orientation.
+        """
+        edge = (self.edge_operator @ uv).reshape(-1, 3, 2)
+        step = (self.edge_operator @ direction).reshape(-1, 3, 2)
+        e1, e2, f1, f2 = edge[:, 1], edge[:, 2], step[:, 1], step[:, 2]  # the area is cross(e1, e2) / 2
+
+        def cross(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+            return x[:, 0] * y[:, 1] - x[:, 1] * y[:, 0]
+
+        a, b, c = cross(f1, f2), cross(e1, f2) + cross(f1, e2), cross(e1, e2)
+        disc = b * b - 4 * a * c
+        real = disc >= 0
+        sq = np.sqrt(np.where(real, disc, 0.0))
+        qq = -0.5 * (b + np.copysign(sq, b))  # the stable pair of roots: qq / a and c / qq
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r1 = np.where(real & (a != 0), qq / a, np.inf)
+            r2 = np.where(real & (qq != 0), c / qq, np.inf)
+        roots = np.concatenate([r1, r2])
+        roots = roots[roots > 0]
+        return float(roots.min()) if roots.size else float("inf")

@@ -1,0 +1,461 @@
+"""Parameterization of disk-topology meshes: a map of the surface onto the plane.
+
+:func:`parameterize` maps a mesh that is a topological disk (:func:`disk_boundary`) to 2-D
+coordinates ``uv``, by one of five methods:
+
+- ``"tutte"``: Tutte's barycentric embedding (combinatorial weights), the boundary
+  pinned onto a circle or a square. Every face keeps its orientation (Tutte 1963, Floater
+  1997: a convex boundary and positive weights give an embedding).
+- ``"harmonic"``: the same with cotangent weights (Pinkall and Polthier 1993, Eck et al.
+  1995): the discrete harmonic map, closer to conformal, but negative cotangent weights
+  (obtuse meshes) can fold faces.
+- ``"lscm"``: least-squares conformal maps (Levy, Petitjean, Ray and Maillot 2002), free
+  boundary: the piecewise-linear map closest to satisfying the Cauchy-Riemann equations
+  on every face, two boundary vertices pinned (the pair farthest apart in 3-D). The
+  quadratic form is :func:`lscm_matrix`; its minimiser is found by one sparse
+  factorisation (the normal equations). It can fold faces.
+- ``"spectral"``: spectral conformal parameterization (Mullen, Tong, Alliez and Desbrun
+  2008): the LSCM energy's generalized eigenvector (against the boundary's mass), with no
+  pinned vertex, found by ``eigsh`` in shift-invert mode. It is free of the pins' bias,
+  but not of folds: on long thin meshes (strips, tubes cut open) the eigenvector can fold
+  the boundary back over itself, and nothing in the method prevents flipped faces.
+- ``"conformal"`` (default): a map with **no flipped face** and LSCM's conformality or
+  better. It starts from a map with no flipped face: LSCM (free boundary) or the harmonic
+  map (pinned boundary) when they have none, else the harmonic map on the circle, else
+  Tutte's (which never has one). It then minimises the MIPS energy
+  (:class:`~geodesia.surface.distortion.MIPSEnergy`: the area-weighted
+  ``sigma1/sigma2 + sigma2/sigma1``, infinite when a face collapses) with every step
+  shorter than the first at which a face would collapse (Smith and Schaefer 2015) and an
+  Armijo backtracking line search, so that every iterate is a valid map: from LSCM or
+  the harmonic map, L-BFGS steps preconditioned by that start's own factorisation (no
+  new one); from a start far from conformal, projected Newton steps (one factorisation
+  each). :attr:`Parameterization.iterations` reports the iterations.
+
+Fixed boundaries are laid out by :mod:`geodesia.surface.boundary`; the Laplacians come
+from :mod:`geodesia.surface.laplacian`, the factorisations from
+:mod:`geodesia.surface.factor`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from ..mesh.trimesh import TriMesh
+from .boundary import disk_boundary, farthest_boundary_pair, map_to_circle, map_to_square
+from .distortion import Distortion, MIPSEnergy, distortion, face_frames, signed_areas
+from .factor import DirichletSolver, SparseSolver
+from .laplacian import laplacian
+
+__all__ = ["Parameterization", "lscm_matrix", "minimize_mips", "parameterize"]
+
+Method = Literal["tutte", "harmonic", "lscm", "spectral", "conformal"]
+BoundaryShape = Literal["circle", "square", "free"]
+_METHODS = ("tutte", "harmonic", "lscm", "spectral", "conformal")
+_BOUNDARIES = {
+    "tutte": ("circle", "square"),
+    "harmonic": ("circle", "square"),
+    "lscm": ("free",),
+    "spectral": ("free",),
+    "conformal": ("free", "circle", "square"),
+}
+
+
+@dataclass(frozen=True, eq=False)
+class Parameterization:
+    """A map of a disk-topology mesh onto the plane, with its distortion.
+
+    Attributes
+    ----------
+    uv : ndarray, shape (n, 2)
+        The plane coordinates of each vertex.
+    method : str
+        The method that made it (see :func:`parameterize`).
+    boundary : str
+        ``"circle"``, ``"square"`` (pinned boundary) or ``"free"``.
+    distortion : Distortion
+        Flips, per-face singular values, conformal and area distortion of the map.
+    start : str
+        For ``"conformal"``: the map it started from (``"lscm"``, ``"harmonic"`` or
+        ``"tutte"``); the method itself otherwise.
+    iterations : int
+        For ``"conformal"``: the L-BFGS iterations done (0 when the start was already
+        conformal); 0 otherwise.
+    """
+
+    uv: np.ndarray
+    method: str
+    boundary: str
+    distortion: Distortion
+    start: str
+    iterations: int
+
+    def __repr__(self) -> str:
+        d = self.distortion
+        return (
+            f"Parameterization(method={self.method!r}, boundary={self.boundary!r}, n_vertices={len(self.uv)}, "
+            f"flipped={d.n_flipped}, mean_conformal={d.mean_conformal:.6g}, iterations={self.iterations})"
+        )
+
+
+def lscm_matrix(mesh: TriMesh) -> sp.csr_matrix:
+    """The LSCM energy's matrix ``Q`` (2n x 2n, symmetric positive semi-definite).
+
+    For ``x = [u; v]`` (the u coordinates of the n vertices, then the v ones),
+    ``0.5 x^T Q x = sum_f (A_f / 2) |grad v - rot90(grad u)|^2`` (Levy et al. 2002): zero
+    exactly when every face is mapped by a similarity that keeps its orientation. It
+    equals the Dirichlet energy of the map minus its signed area. ``Q = 2 C^T C`` with
+    ``C`` the per-face residual of the Cauchy-Riemann equations (two rows per face, in
+    the face's own frame, :func:`~geodesia.surface.distortion.face_frames`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesia import TriMesh
+    >>> m = TriMesh([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], [[0, 1, 2], [0, 2, 3]])
+    >>> Q = lscm_matrix(m)
+    >>> Q.shape
+    (8, 8)
+    >>> x = np.concatenate([m.vertices[:, 0], m.vertices[:, 1]])  # the identity: conformal
+    >>> abs(float(x @ Q @ x)) < 1e-12
+    True
+    >>> mirror = np.concatenate([m.vertices[:, 0], -m.vertices[:, 1]])  # reverses orientation
+    >>> round(float(0.5 * mirror @ Q @ mirror), 12)  # Dirichlet energy 1 + area 1
+    2.0
+    """
+    if not isinstance(mesh, TriMesh):
+        raise TypeError(f"mesh: expected a geodesia.TriMesh, got {type(mesh).__name__}")
+    n, f = mesh.n_vertices, mesh.faces
+    m = len(f)
+    p = face_frames(mesh)
+    area = mesh.face_areas[:, None]
+    e = p[:, [2, 0, 1]] - p[:, [1, 2, 0]]  # edge opposite corner k
+    gx, gy = -e[..., 1] / (2 * area), e[..., 0] / (2 * area)  # gradient of corner k's hat function
+    s = np.sqrt(area / 2)
+    # residual rows: (v_x + u_y, v_y - u_x) * sqrt(A / 2); data[f, row, block (u or v), corner]
+    data = np.stack([np.stack([s * gy, s * gx], 1), np.stack([-s * gx, s * gy], 1)], 1)
+    rows = np.broadcast_to((2 * np.arange(m)[:, None] + np.arange(2))[:, :, None, None], data.shape)
+    cols = np.broadcast_to(f[:, None, None, :] + n * np.arange(2)[None, None, :, None], data.shape)
+    C = sp.csr_matrix((data.ravel(), (rows.ravel(), cols.ravel())), shape=(2 * m, 2 * n))
+    return (2.0 * (C.T @ C)).tocsr()
+
+
+def _choice(name: str, value: object, choices: tuple[str, ...]) -> str:
+    if not isinstance(value, str) or value not in choices:
+        raise ValueError(f"{name}: expected one of {', '.join(map(repr, choices))}, got {value!r}")
+    return value
+
+
+def _fixed_boundary(mesh: TriMesh, loop: np.ndarray, weights: str, boundary: str, speed: str) -> tuple[np.ndarray, DirichletSolver]:
+    """Tutte (combinatorial) or harmonic (cotangent) map, the loop pinned on a circle or square;
+    with the factorisation (of the free block of the Laplacian) that made it."""
+    pos = map_to_circle(mesh, loop, speed=speed) if boundary == "circle" else map_to_square(mesh, loop, speed=speed)  # type: ignore[arg-type]
+    solver = DirichletSolver(laplacian(mesh, weights), loop, symmetric=True)  # type: ignore[arg-type]
+    return solver.solve(pos), solver
+
+
+def _lscm(mesh: TriMesh, loop: np.ndarray) -> tuple[np.ndarray, DirichletSolver]:
+    """LSCM, the pins the farthest boundary pair at (0, 0) and (d, 0); with the factorisation
+    of the normal equations' free block (stacked coordinates, the pins' four values fixed)."""
+    n = mesh.n_vertices
+    i, j = farthest_boundary_pair(mesh, loop)
+    d = float(np.linalg.norm(mesh.vertices[i] - mesh.vertices[j]))
+    solver = DirichletSolver(lscm_matrix(mesh), [i, j, n + i, n + j], symmetric=True)
+    x = solver.solve([0.0, d, 0.0, 0.0])
+    return np.ascontiguousarray(x.reshape(2, n).T), solver
+
+
+def _place(uv: np.ndarray, i: int, j: int, d: float) -> np.ndarray:
+    """The similarity of ``uv`` that puts vertex i at (0, 0) and vertex j at (d, 0)."""
+    z = uv[:, 0] + 1j * uv[:, 1]
+    z = (z - z[i]) * (d / (z[j] - z[i]))
+    return np.stack([z.real, z.imag], axis=1)
+
+
+def _to_area(mesh: TriMesh, uv: np.ndarray) -> np.ndarray:
+    """``uv`` centred and scaled so that its area is the mesh's, turned counter-clockwise."""
+    total = float(signed_areas(uv, mesh.faces).sum())
+    if total < 0:
+        uv = uv * [1.0, -1.0]
+    uv = uv - uv.mean(axis=0)
+    return uv * np.sqrt(mesh.face_areas.sum() / abs(total))
+
+
+def _spectral(mesh: TriMesh, loop: np.ndarray) -> np.ndarray:
+    """Mullen et al. 2008: min x^T Q x / x^T B x over maps orthogonal (in B) to translations."""
+    n = mesh.n_vertices
+    Q = lscm_matrix(mesh)
+    seg = np.linalg.norm(mesh.vertices[np.roll(loop, -1)] - mesh.vertices[loop], axis=1)
+    mass = np.zeros(n)
+    mass[loop] = 0.5 * (seg + np.roll(seg, 1))  # boundary length lumped at the boundary vertices
+    B = sp.diags(np.concatenate([mass, mass])).tocsr()
+    sigma = -1e-6 * float(Q.diagonal().mean()) / float(mass[loop].mean())  # Q - sigma B is positive definite
+    solver = SparseSolver((Q - sigma * B).tocsc(), symmetric=True)
+    op = spla.LinearOperator(Q.shape, matvec=solver.solve, dtype=np.float64)
+    v0 = np.random.default_rng(0).standard_normal(2 * n)
+    _, vecs = spla.eigsh(Q, k=6, M=B, sigma=sigma, OPinv=op, v0=v0)
+    # Rayleigh-Ritz on the eigenvectors less the translations (eigenvalues come in pairs: x and rot90 x)
+    T = np.zeros((2 * n, 2))
+    T[:n, 0] = T[n:, 1] = 1.0
+    BT = B @ T
+    V = vecs - T @ np.linalg.solve(T.T @ BT, BT.T @ vecs)
+    bw, bv = np.linalg.eigh(V.T @ (B @ V))
+    W = V @ (bv[:, bw > 1e-9 * bw.max()] / np.sqrt(bw[bw > 1e-9 * bw.max()]))
+    _, y = np.linalg.eigh(W.T @ (Q @ W))
+    return _to_area(mesh, np.ascontiguousarray((W @ y[:, 0]).reshape(2, n).T))
+
+
+def _lbfgs_direction(g: np.ndarray, pairs: list[tuple[np.ndarray, np.ndarray]], precondition: object) -> np.ndarray:
+    """The L-BFGS two-loop product ``H g``, ``H0`` the preconditioner scaled by the last pair."""
+    q = g.copy()
+    alphas = []
+    for s, y in reversed(pairs):
+        a = float(np.sum(s * q)) / float(np.sum(s * y))
+        alphas.append(a)
+        q -= a * y
+    r = precondition(q)  # type: ignore[operator]
+    if pairs:
+        s, y = pairs[-1]
+        r *= float(np.sum(s * y)) / float(np.sum(y * precondition(y)))  # type: ignore[operator]
+    for (s, y), a in zip(pairs, reversed(alphas)):
+        b = float(np.sum(y * r)) / float(np.sum(s * y))
+        r += (a - b) * s
+    return r
+
+
+def _preconditioner(mesh: TriMesh, fixed: np.ndarray, solver: DirichletSolver | None) -> object:
+    """``g -> P^-1 g`` (zero at the fixed vertices) for a solver on one coordinate (n) or on
+    the stacked ``[u; v]`` (2n); the cotangent Laplacian with ``fixed`` pinned by default."""
+    n = mesh.n_vertices
+    pre = DirichletSolver(laplacian(mesh, "cotan"), fixed, symmetric=True) if solver is None else solver
+    if pre.n == n:
+        zeros = np.zeros((len(pre.fixed), 2))
+        return lambda g: pre.solve(zeros, g)
+    if pre.n != 2 * n:
+        raise ValueError(f"preconditioner: expected a solver of size {n} or {2 * n}, got {pre.n}")
+    zeros1 = np.zeros(len(pre.fixed))
+    return lambda g: np.ascontiguousarray(pre.solve(zeros1, g.T.ravel()).reshape(2, n).T)
+
+
+def _newton_direction(energy: MIPSEnergy, x: np.ndarray, g: np.ndarray, fixed: np.ndarray) -> np.ndarray:
+    """``-H^-1 g`` with H the projected Hessian (a tiny diagonal shift), ``fixed`` held."""
+    n = len(x)
+    H = energy.hessian(x)
+    H = H + sp.diags(np.full(2 * n, 1e-10 * float(H.diagonal().mean())))
+    dofs = np.concatenate([fixed, n + fixed])
+    d = DirichletSolver(H, dofs, symmetric=True).solve(np.zeros(len(dofs)), -g.T.ravel())
+    return np.ascontiguousarray(d.reshape(2, n).T)
+
+
+def _line_search(energy: MIPSEnergy, x: np.ndarray, f: float, d: np.ndarray, slope: float) -> tuple[float, float]:
+    """Step ``t`` (and the energy there): at most 0.9 times the first collapse, Armijo-backtracked
+    (a step whose change is within the energy's rounding is taken: the last one, see
+    :func:`minimize_mips`)."""
+    t = min(1.0, 0.9 * energy.max_step(x, d))
+    f_new = energy.value(x + t * d)
+    noise = 1e-14 * abs(f)  # near the minimum the decrease is below the energy's rounding: take the step
+    while not f_new <= f + 1e-4 * t * slope + noise and t > 1e-16:
+        t *= 0.5
+        f_new = energy.value(x + t * d)
+    return t, f_new
+
+
+def minimize_mips(
+    mesh: TriMesh,
+    uv: np.ndarray,
+    fixed: object,
+    *,
+    newton: bool = False,
+    preconditioner: DirichletSolver | None = None,
+    max_iterations: int = 200,
+    tolerance: float = 1e-3,
+    memory: int = 8,
+) -> tuple[np.ndarray, int]:
+    """Minimise the MIPS energy from a map with no flipped face, ``uv[fixed]`` held.
+
+    Each step goes along a descent direction for at most 0.9 times the first step at
+    which a face would collapse (:meth:`MIPSEnergy.max_step`), backtracked until the
+    energy decreases enough (Armijo): no iterate has a flipped face. The direction is
+    L-BFGS's (``memory`` pairs), its initial Hessian the ``preconditioner``'s factorised
+    matrix (a :class:`~geodesia.surface.factor.DirichletSolver` on one coordinate, size n,
+    or on the stacked coordinates ``[u; v]``, size 2n; the cotangent Laplacian with
+    ``fixed`` pinned by default), or with ``newton=True`` projected Newton's (the Hessian
+    of each face made positive semi-definite, one factorisation per iteration: fewer
+    iterations from a start far from conformal). Hold at least two vertices with a free
+    boundary (the energy does not change under similarities).
+
+    Stops after ``max_iterations``, when an iteration removes less than ``tolerance``
+    times the energy's excess over its floor ``2 * area`` (a conformal map's value), or at
+    the floor.
+
+    Returns
+    -------
+    uv : ndarray, shape (n, 2)
+    iterations : int
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesia import TriMesh
+    >>> m = TriMesh([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0.5, 0.5, 0]],
+    ...             [[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]])
+    >>> start = m.vertices[:, :2] + [[0, 0], [0, 0], [0, 0], [0, 0], [0.2, 0.1]]
+    >>> uv, iterations = minimize_mips(m, start, [0, 1, 2, 3], tolerance=1e-9)
+    >>> uv[4].round(6).tolist()  # the centre goes back: the identity is conformal
+    [0.5, 0.5]
+    """
+    energy = MIPSEnergy(mesh)
+    held = np.asarray(fixed, dtype=np.int64)
+    precondition = None if newton else _preconditioner(mesh, held, preconditioner)
+    floor = 2.0 * float(mesh.face_areas.sum())
+    x = np.array(uv, dtype=np.float64)
+    f, g = energy.value_and_gradient(x)
+    g[held] = 0.0
+    pairs: list[tuple[np.ndarray, np.ndarray]] = []
+    it = 0
+    while it < max_iterations and f - floor > 1e-14 * floor:
+        d = _newton_direction(energy, x, g, held) if precondition is None else -_lbfgs_direction(g, pairs, precondition)
+        slope = float(np.sum(g * d))
+        if not slope < 0 and pairs:  # L-BFGS lost its way: drop the memory
+            pairs, d = [], -precondition(g)  # type: ignore[misc]
+            slope = float(np.sum(g * d))
+        if not slope < 0:
+            break
+        t, f_new = _line_search(energy, x, f, d, slope)
+        if not f_new <= f + 1e-14 * abs(f):
+            break
+        x_new = x + t * d
+        f_new, g_new = energy.value_and_gradient(x_new)
+        g_new[held] = 0.0
+        s, y = x_new - x, g_new - g
+        if float(np.sum(s * y)) > 1e-30:
+            pairs = (pairs + [(s, y)])[-memory:]
+        it += 1
+        done = f - f_new <= tolerance * (f - floor)
+        x, f, g = x_new, f_new, g_new
+        if done:
+            break
+    return x, it
+
+
+def _conformal(
+    mesh: TriMesh, loop: np.ndarray, boundary: str, speed: str, max_iterations: int, tolerance: float
+) -> tuple[np.ndarray, str, int]:
+    """The start (LSCM or harmonic, else Tutte), then the MIPS descent: L-BFGS preconditioned
+    by the start's own factorisation from a flip-free LSCM or harmonic map, projected
+    Newton from Tutte's (far from conformal)."""
+
+    def flips(x: np.ndarray) -> bool:
+        return not (signed_areas(x, mesh.faces) > 0).all()
+
+    ring = "circle" if boundary == "free" else boundary
+    if boundary == "free":
+        uv, solver = _lscm(mesh, loop)
+        fixed = solver.fixed[:2]
+        start = "lscm"
+    else:
+        uv, solver = _fixed_boundary(mesh, loop, "cotan", ring, speed)
+        fixed, start = loop, "harmonic"
+    newton = flips(uv)
+    if newton and boundary == "free":
+        uv, start = _fixed_boundary(mesh, loop, "cotan", ring, speed)[0], "harmonic"
+    if flips(uv):
+        uv, start = _fixed_boundary(mesh, loop, "combinatorial", ring, speed)[0], "tutte"
+    if flips(uv):
+        bad = int((signed_areas(uv, mesh.faces) <= 0).sum())
+        raise ValueError(f"mesh: Tutte's embedding has {bad} collapsed face(s) in floating point (a degenerate mesh)")
+    uv, iterations = minimize_mips(
+        mesh, uv, fixed, preconditioner=None if newton else solver, newton=newton, max_iterations=max_iterations, tolerance=tolerance
+    )
+    if boundary == "free" and start != "lscm":
+        i, j = int(fixed[0]), int(fixed[1])
+        uv = _place(uv, i, j, float(np.linalg.norm(mesh.vertices[i] - mesh.vertices[j])))
+    return uv, start, iterations
+
+
+def parameterize(
+    mesh: TriMesh,
+    method: Method = "conformal",
+    *,
+    boundary: BoundaryShape | None = None,
+    speed: Literal["uniform", "chord"] = "chord",
+    max_iterations: int = 200,
+    tolerance: float = 1e-3,
+) -> Parameterization:
+    """Map a disk-topology mesh onto the plane (see the module's description of the methods).
+
+    Parameters
+    ----------
+    mesh : TriMesh
+        A topological disk: connected, one boundary loop, Euler characteristic 1,
+        consistently oriented faces.
+    method : {"tutte", "harmonic", "lscm", "spectral", "conformal"}
+        ``"conformal"`` (default) guarantees that no face is flipped.
+    boundary : {"circle", "square", "free"}, optional
+        ``"circle"`` (unit circle) or ``"square"`` (unit square) pin the boundary loop
+        (``"tutte"``, ``"harmonic"``, default ``"circle"``; ``"conformal"`` too);
+        ``"free"`` lets it move (``"lscm"``, ``"spectral"`` and, by default, ``"conformal"``).
+    speed : {"chord", "uniform"}
+        Spacing of a pinned boundary: by 3-D edge length, or even.
+    max_iterations, tolerance
+        ``"conformal"``: the most L-BFGS iterations, and the stopping rule (an iteration
+        that removes less than ``tolerance`` times the MIPS energy's excess over its
+        conformal floor is the last).
+
+    Returns
+    -------
+    Parameterization
+        ``uv`` with its :class:`~geodesia.surface.distortion.Distortion`. Scale and place:
+        unit circle or square for a pinned boundary; LSCM's pins at ``(0, 0)`` and
+        ``(d, 0)``, ``d`` their 3-D distance; spectral and conformal maps started from a
+        circle are centred with the surface's area (their own shape is free).
+
+    Raises
+    ------
+    TypeError
+        ``mesh`` is not a TriMesh.
+    ValueError
+        ``mesh`` is not a disk (the message says what it is), or an unknown ``method``,
+        ``boundary``, ``speed``, or a boundary the method does not take.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesia import TriMesh
+    >>> cap = TriMesh.icosphere(3)
+    >>> keep = (cap.vertices[cap.faces][:, :, 2] > 0.2).all(axis=1)  # a spherical cap
+    >>> used, faces = np.unique(cap.faces[keep], return_inverse=True)
+    >>> disk = TriMesh(cap.vertices[used], faces.reshape(-1, 3))
+    >>> p = parameterize(disk)
+    >>> p.uv.shape, p.distortion.n_flipped, p.start, round(p.distortion.mean_conformal, 3)
+    ((259, 2), 0, 'lscm', 1.041)
+    >>> [round(parameterize(disk, m).distortion.mean_conformal, 3) for m in ("tutte", "harmonic", "lscm")]
+    [1.186, 1.103, 1.041]
+    >>> parameterize(TriMesh.icosphere(1))
+    Traceback (most recent call last):
+    ...
+    ValueError: mesh: a closed surface (no boundary, Euler characteristic 2); cut it to a disk first
+    """
+    _choice("method", method, _METHODS)
+    loop = disk_boundary(mesh)
+    shape = _choice("boundary", _BOUNDARIES[method][0] if boundary is None else boundary, _BOUNDARIES[method])
+    _choice("speed", speed, ("uniform", "chord"))
+    if isinstance(max_iterations, bool) or not isinstance(max_iterations, int | np.integer) or max_iterations < 0:
+        raise ValueError(f"max_iterations: expected a non-negative integer, got {max_iterations!r}")
+    if not (isinstance(tolerance, float | int) and 0 <= tolerance < 1):
+        raise ValueError(f"tolerance: expected a number in [0, 1), got {tolerance!r}")
+    start, iterations = method, 0
+    if method in ("tutte", "harmonic"):
+        uv = _fixed_boundary(mesh, loop, "combinatorial" if method == "tutte" else "cotan", shape, speed)[0]
+    elif method == "lscm":
+        uv = _lscm(mesh, loop)[0]
+    elif method == "spectral":
+        uv = _spectral(mesh, loop)
+    else:
+        uv, start, iterations = _conformal(mesh, loop, shape, speed, int(max_iterations), float(tolerance))
+    uv.setflags(write=False)
+    return Parameterization(uv, method, shape, distortion(mesh, uv), start, iterations)
