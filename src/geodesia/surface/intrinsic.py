@@ -18,8 +18,9 @@ two sheets glued along the boundary, a closed surface whose every edge can flip;
 Laplacian and areas, halved, are the mesh's. Flips may make parallel edges, self-edges
 and vertices of degree 1 or 2: intrinsic triangulations allow them.
 
-The flip loop runs in Python on lists (a few microseconds per flip; 0.15 s for the
-6,500 flips of a 22,704-face mesh).
+The flip loop runs in Python on lists: about 20 microseconds per flip, 0.3 s for the
+13,004 flips of camelhead's tufted cover (22,704 faces), 1 s for an 82k-face perturbed
+sphere; robust-laplacian's C++ is 3 to 7 times faster (benchmarks/RESULTS_surface.md).
 """
 
 from __future__ import annotations
