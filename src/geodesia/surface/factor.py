@@ -87,10 +87,11 @@ class SparseSolver:
     A : sparse matrix or array_like, shape (n, n)
         The matrix (converted to CSC float64; the factor keeps no reference to ``A``).
     symmetric : bool, optional
-        Whether ``A`` is symmetric; detected (to a relative ``1e-13``) when not given.
-        A symmetric matrix is factorised by CHOLMOD (scikit-sparse) when that is
-        installed and the matrix is positive definite, else by SuperLU in its symmetric
-        mode.
+        Whether ``A`` is symmetric; detected (to a relative ``1e-13``) when not given,
+        trusted when given (CHOLMOD reads one triangle only). A symmetric matrix is
+        factorised by CHOLMOD (scikit-sparse) when that is installed and the matrix is
+        positive definite, else by SuperLU in its symmetric mode (minimum degree on
+        ``A + A^T``, diagonal pivots), falling back to partial pivoting.
 
     Attributes
     ----------

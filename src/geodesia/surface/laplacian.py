@@ -19,6 +19,7 @@ from typing import Literal
 import numpy as np
 import scipy.sparse as sp
 
+from .._validate import as_numeric
 from ..mesh.trimesh import TriMesh
 
 __all__ = [
@@ -326,7 +327,7 @@ def dirichlet_energy(mesh: TriMesh, f: object, kind: WeightKind = "cotan") -> fl
     0.5
     """
     check_mesh(mesh)
-    values = np.asarray(f, dtype=np.float64) if not isinstance(f, np.ndarray) else f.astype(np.float64, copy=False)
+    values = as_numeric("f", f).astype(np.float64, copy=False)
     if values.ndim not in (1, 2) or values.shape[0] != mesh.n_vertices:
         raise ValueError(f"f: expected shape ({mesh.n_vertices},) or ({mesh.n_vertices}, k), got {values.shape}")
     L = laplacian(mesh, kind)

@@ -27,12 +27,11 @@ import scipy.sparse as sp
 from .._validate import as_numeric
 from ..mesh.trimesh import TriMesh
 from .factor import SparseSolver
-from .laplacian import averaging_operator, check_mesh, laplacian, mass_matrix
+from .laplacian import WeightKind, averaging_operator, check_mesh, laplacian, mass_matrix
 
 __all__ = ["smooth_function", "smooth_mesh"]
 
 Method = Literal["explicit", "implicit"]
-WeightKind = Literal["combinatorial", "distance", "cotan"]
 
 
 def _check_options(iterations: object, method: object, kind: object) -> tuple[int, str, str]:
