@@ -8,7 +8,13 @@ import numpy as np
 import pytest
 
 from geodesia import TriMesh
-from geodesia.surface.distortion import Distortion, MIPSEnergy, distortion, face_frames, signed_areas
+from geodesia.surface.distortion import (
+    Distortion,
+    MIPSEnergy,
+    distortion,
+    face_frames,
+    signed_areas,
+)
 from geodesia.surface.parameterize import parameterize
 from tests.surface.test_parameterize import flat_disk, hemisphere
 
@@ -100,7 +106,7 @@ def test_mips_gradient_and_hessian_match_finite_differences():
     energy = MIPSEnergy(mesh)
     rng = np.random.default_rng(1)
     uv = _harmonic(mesh) + 0.001 * rng.normal(size=(mesh.n_vertices, 2))
-    f, g = energy.value_and_gradient(uv)
+    _, g = energy.value_and_gradient(uv)
     d = rng.normal(size=uv.shape)
     h = 1e-6
     fd = (energy.value(uv + h * d) - energy.value(uv - h * d)) / (2 * h)

@@ -15,9 +15,15 @@ from geodesia.surface.boundary import (
     map_to_circle,
     map_to_square,
 )
-from geodesia.surface.distortion import distortion, signed_areas
+from geodesia.surface.distortion import signed_areas
 from geodesia.surface.laplacian import laplacian
-from geodesia.surface.parameterize import Parameterization, lscm_matrix, minimize_mips, parameterize
+from geodesia.surface.parameterize import (
+    Parameterization,
+    lscm_matrix,
+    lscm_residual,
+    minimize_mips,
+    parameterize,
+)
 from tests.mesh.cases import DATASETS, dataset_mesh
 
 DATASET_DISKS = ["nefertiti", "mannequin", "venus", "camelhead", "lion"]
@@ -203,6 +209,9 @@ def test_lscm_matrix_is_the_dirichlet_energy_minus_the_area():
     dirichlet = 0.5 * (uv[:, 0] @ L @ uv[:, 0] + uv[:, 1] @ L @ uv[:, 1])
     np.testing.assert_allclose(0.5 * x @ Q @ x, dirichlet - signed_areas(uv, mesh.faces).sum(), rtol=1e-12)
     assert abs(Q - Q.T).max() < 1e-12
+    C = lscm_residual(mesh)  # Levy's least squares: the same energy, face by face
+    assert abs(2 * (C.T @ C) - Q).max() < 1e-12 * abs(Q).max()
+    assert np.isclose(np.sum((C @ x) ** 2), 0.5 * x @ Q @ x, rtol=1e-12)
 
 
 # ---- conformality on the data sets ----------------------------------------------------------

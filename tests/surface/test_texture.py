@@ -7,7 +7,12 @@ import pytest
 
 from geodesia import TriMesh
 from geodesia.surface.parameterize import parameterize
-from geodesia.surface.texture import checker_pattern, checkerboard, geometry_image, rasterize
+from geodesia.surface.texture import (
+    checker_pattern,
+    checkerboard,
+    geometry_image,
+    rasterize,
+)
 from tests.surface.test_parameterize import flat_disk, hemisphere
 
 

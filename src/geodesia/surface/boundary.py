@@ -70,12 +70,12 @@ def disk_boundary(mesh: TriMesh) -> np.ndarray:
             f"mesh: {len(unused)} vertex(es) in no face, the first is vertex {int(unused[0])}; "
             "parameterize needs every vertex in a face (drop them first)"
         )
-    n_comp = len(np.unique(mesh.components))
+    n_comp, oriented, chi = _topology(mesh)
     if n_comp > 1:
         raise ValueError(f"mesh: {n_comp} connected components; parameterize needs one (a disk): split the mesh first")
-    if not mesh.is_oriented:
+    if not oriented:
         raise ValueError("mesh: the faces are not consistently oriented; parameterize needs an oriented disk (reorient the faces first)")
-    loops, chi = mesh.boundary_loops, mesh.euler_characteristic
+    loops = mesh.boundary_loops
     need = "parameterize needs a disk (one boundary loop, Euler characteristic 1)"
     if not loops:
         raise ValueError(f"mesh: a closed surface (no boundary, Euler characteristic {chi}); cut it to a disk first")
@@ -85,6 +85,30 @@ def disk_boundary(mesh: TriMesh) -> np.ndarray:
         genus = (1 - chi) // 2
         raise ValueError(f"mesh: one boundary loop but Euler characteristic {chi} (genus {genus}); {need}: cut it to a disk first")
     return loops[0]
+
+
+def _topology(mesh: TriMesh) -> tuple[int, bool, int]:
+    """Connected components, consistent orientation and Euler characteristic, from the core's
+    corner adjacency (``mesh.topology.opposite``: the corner across each corner's edge)."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    f = mesh.faces
+    m = len(f)
+    opp = np.asarray(mesh.topology.opposite).reshape(-1).astype(np.int64)
+    inner = np.flatnonzero(opp >= 0)
+    across = opp[inner]
+    graph = csr_matrix((np.ones(len(inner)), (inner // 3, across // 3)), shape=(m, m))
+    n_comp = int(connected_components(graph, directed=False)[0])
+    # the edge opposite corner k runs from corner k+1 to corner k+2; across, the other way
+    flat = f.reshape(-1)
+
+    def nxt(c: np.ndarray) -> np.ndarray:  # the next corner of the same face
+        return 3 * (c // 3) + (c % 3 + 1) % 3
+
+    oriented = bool(np.array_equal(flat[nxt(inner)], flat[nxt(nxt(across))]))
+    n_edges = (3 * m + (len(opp) - len(inner))) // 2
+    return n_comp, oriented, mesh.n_vertices - n_edges + m
 
 
 def _as_loop(mesh: TriMesh, loop: object) -> np.ndarray:

@@ -1,6 +1,7 @@
 """How much a map of a surface into the plane distorts it: per-face singular values, flips,
-conformal and area distortion (:func:`distortion`), and the MIPS energy that the
-``"conformal"`` parameterization minimises (:class:`MIPSEnergy`).
+conformal and area distortion (:func:`distortion`); the MIPS energy (:class:`MIPSEnergy`)
+and its descent without flips (:func:`minimize_mips`), which the ``"conformal"``
+parameterization runs.
 
 Each face is laid out isometrically in its plane (:func:`face_frames`); the map sends it
 to its image in ``uv``, an affine map of Jacobian ``J`` (2 x 2) with singular values
@@ -27,8 +28,10 @@ import scipy.sparse as sp
 
 from .._validate import as_numeric
 from ..mesh.trimesh import TriMesh
+from .factor import DirichletSolver
+from .laplacian import laplacian
 
-__all__ = ["Distortion", "MIPSEnergy", "distortion", "face_frames", "signed_areas"]
+__all__ = ["Distortion", "MIPSEnergy", "distortion", "face_frames", "minimize_mips", "signed_areas"]
 
 
 def face_frames(mesh: TriMesh) -> np.ndarray:
@@ -318,3 +321,136 @@ class MIPSEnergy:
         roots = np.concatenate([r1, r2])
         roots = roots[roots > 0]
         return float(roots.min()) if roots.size else float("inf")
+
+
+def _lbfgs_direction(g: np.ndarray, pairs: list[tuple[np.ndarray, np.ndarray]], precondition: object, scale: float) -> np.ndarray:
+    """The L-BFGS two-loop product ``H g``, ``H0 = scale * P^-1`` (the preconditioner)."""
+    q = g.copy()
+    alphas = []
+    for s, y in reversed(pairs):
+        a = float(np.sum(s * q)) / float(np.sum(s * y))
+        alphas.append(a)
+        q -= a * y
+    r = scale * precondition(q)  # type: ignore[operator]
+    for (s, y), a in zip(pairs, reversed(alphas)):
+        b = float(np.sum(y * r)) / float(np.sum(s * y))
+        r += (a - b) * s
+    return r
+
+
+def _preconditioner(mesh: TriMesh, fixed: np.ndarray, solver: DirichletSolver | None) -> object:
+    """``g -> P^-1 g`` (zero at the fixed vertices) for a solver on one coordinate (n) or on
+    the stacked ``[u; v]`` (2n); the cotangent Laplacian with ``fixed`` pinned by default."""
+    n = mesh.n_vertices
+    pre = DirichletSolver(laplacian(mesh, "cotan"), fixed, symmetric=True) if solver is None else solver
+    if pre.n == n:
+        zeros = np.zeros((len(pre.fixed), 2))
+        return lambda g: pre.solve(zeros, g)
+    if pre.n != 2 * n:
+        raise ValueError(f"preconditioner: expected a solver of size {n} or {2 * n}, got {pre.n}")
+    zeros1 = np.zeros(len(pre.fixed))
+    return lambda g: np.ascontiguousarray(pre.solve(zeros1, g.T.ravel()).reshape(2, n).T)
+
+
+def _newton_direction(energy: MIPSEnergy, x: np.ndarray, g: np.ndarray, fixed: np.ndarray) -> np.ndarray:
+    """``-H^-1 g`` with H the projected Hessian (a tiny diagonal shift), ``fixed`` held."""
+    n = len(x)
+    H = energy.hessian(x)
+    H = H + sp.diags(np.full(2 * n, 1e-10 * float(H.diagonal().mean())))
+    dofs = np.concatenate([fixed, n + fixed])
+    d = DirichletSolver(H, dofs, symmetric=True).solve(np.zeros(len(dofs)), -g.T.ravel())
+    return np.ascontiguousarray(d.reshape(2, n).T)
+
+
+def _line_search(energy: MIPSEnergy, x: np.ndarray, f: float, d: np.ndarray, slope: float) -> tuple[float, float]:
+    """Step ``t`` (and the energy there): at most 0.9 times the first collapse, Armijo-backtracked
+    (a step whose change is within the energy's rounding is taken: the last one, see
+    :func:`minimize_mips`)."""
+    t = min(1.0, 0.9 * energy.max_step(x, d))
+    f_new = energy.value(x + t * d)
+    noise = 1e-14 * abs(f)  # near the minimum the decrease is below the energy's rounding: take the step
+    while not f_new <= f + 1e-4 * t * slope + noise and t > 1e-16:
+        t *= 0.5
+        f_new = energy.value(x + t * d)
+    return t, f_new
+
+
+def minimize_mips(
+    mesh: TriMesh,
+    uv: np.ndarray,
+    fixed: object,
+    *,
+    newton: bool = False,
+    preconditioner: DirichletSolver | None = None,
+    max_iterations: int = 200,
+    tolerance: float = 1e-3,
+    memory: int = 8,
+) -> tuple[np.ndarray, int]:
+    """Minimise the MIPS energy from a map with no flipped face, ``uv[fixed]`` held.
+
+    Each step goes along a descent direction for at most 0.9 times the first step at
+    which a face would collapse (:meth:`MIPSEnergy.max_step`), backtracked until the
+    energy decreases enough (Armijo): no iterate has a flipped face. The direction is
+    L-BFGS's (``memory`` pairs), its initial Hessian the ``preconditioner``'s factorised
+    matrix (a :class:`~geodesia.surface.factor.DirichletSolver` on one coordinate, size n,
+    or on the stacked coordinates ``[u; v]``, size 2n; the cotangent Laplacian with
+    ``fixed`` pinned by default), or with ``newton=True`` projected Newton's (the Hessian
+    of each face made positive semi-definite, one factorisation per iteration: fewer
+    iterations from a start far from conformal). Hold at least two vertices with a free
+    boundary (the energy does not change under similarities).
+
+    Stops after ``max_iterations``, when an iteration removes less than ``tolerance``
+    times the energy's excess over its floor ``2 * area`` (a conformal map's value), or at
+    the floor.
+
+    Returns
+    -------
+    uv : ndarray, shape (n, 2)
+    iterations : int
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesia import TriMesh
+    >>> m = TriMesh([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0.5, 0.5, 0]],
+    ...             [[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]])
+    >>> start = m.vertices[:, :2] + [[0, 0], [0, 0], [0, 0], [0, 0], [0.2, 0.1]]
+    >>> uv, iterations = minimize_mips(m, start, [0, 1, 2, 3], tolerance=1e-9)
+    >>> uv[4].round(6).tolist()  # the centre goes back: the identity is conformal
+    [0.5, 0.5]
+    """
+    energy = MIPSEnergy(mesh)
+    held = np.asarray(fixed, dtype=np.int64)
+    precondition = None if newton else _preconditioner(mesh, held, preconditioner)
+    floor = 2.0 * float(mesh.face_areas.sum())
+    x = np.array(uv, dtype=np.float64)
+    f, g = energy.value_and_gradient(x)
+    g[held] = 0.0
+    pairs: list[tuple[np.ndarray, np.ndarray]] = []
+    it, scale = 0, 1.0
+    while it < max_iterations and f - floor > 1e-14 * floor:
+        d = _newton_direction(energy, x, g, held) if precondition is None else -_lbfgs_direction(g, pairs, precondition, scale)
+        slope = float(np.sum(g * d))
+        if not slope < 0 and pairs:  # L-BFGS lost its way: drop the memory
+            pairs, d = [], -scale * precondition(g)  # type: ignore[misc]
+            slope = float(np.sum(g * d))
+        if not slope < 0:
+            break
+        t, f_new = _line_search(energy, x, f, d, slope)
+        if not f_new <= f + 1e-14 * abs(f):
+            break
+        x_new = x + t * d
+        f_new, g_new = energy.value_and_gradient(x_new)
+        g_new[held] = 0.0
+        s, y = x_new - x, g_new - g
+        sy = float(np.sum(s * y))
+        if sy > 1e-30:
+            if not pairs and precondition is not None:  # H0's scale, once: s^T y / y^T P^-1 y of the first pair
+                scale = sy / float(np.sum(y * precondition(y)))  # type: ignore[operator]
+            pairs = (pairs + [(s, y)])[-memory:]
+        it += 1
+        done = f - f_new <= tolerance * (f - floor)
+        x, f, g = x_new, f_new, g_new
+        if done:
+            break
+    return x, it

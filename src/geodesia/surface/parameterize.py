@@ -12,13 +12,15 @@ coordinates ``uv``, by one of five methods:
 - ``"lscm"``: least-squares conformal maps (Levy, Petitjean, Ray and Maillot 2002), free
   boundary: the piecewise-linear map closest to satisfying the Cauchy-Riemann equations
   on every face, two boundary vertices pinned (the pair farthest apart in 3-D). The
-  quadratic form is :func:`lscm_matrix`; its minimiser is found by one sparse
-  factorisation (the normal equations). It can fold faces.
+  least-squares matrix is :func:`lscm_residual`, its normal equations :func:`lscm_matrix`;
+  the minimiser is found by one sparse factorisation. It can fold faces.
 - ``"spectral"``: spectral conformal parameterization (Mullen, Tong, Alliez and Desbrun
-  2008): the LSCM energy's generalized eigenvector (against the boundary's mass), with no
-  pinned vertex, found by ``eigsh`` in shift-invert mode. It is free of the pins' bias,
-  but not of folds: on long thin meshes (strips, tubes cut open) the eigenvector can fold
-  the boundary back over itself, and nothing in the method prevents flipped faces.
+  2008): the LSCM energy's generalized eigenvector against the boundary's mass, with no
+  pinned vertex (no pins' bias), found by ``eigsh`` in shift-invert mode. Its failure
+  mode: nothing in it prevents folds. It flips faces where LSCM does (the 4 of the
+  mannequin data set), and on long, thin, curved meshes the eigenvector can fold the
+  map over itself (the lowest mode of an elongated domain varies along its length
+  only); use ``"conformal"`` when the map must be valid.
 - ``"conformal"`` (default): a map with **no flipped face** and LSCM's conformality or
   better. It starts from a map with no flipped face: LSCM (free boundary) or the harmonic
   map (pinned boundary) when they have none, else the harmonic map on the circle, else
@@ -38,7 +40,8 @@ from :mod:`geodesia.surface.laplacian`, the factorisations from
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Literal
 
 import numpy as np
@@ -46,12 +49,17 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ..mesh.trimesh import TriMesh
-from .boundary import disk_boundary, farthest_boundary_pair, map_to_circle, map_to_square
-from .distortion import Distortion, MIPSEnergy, distortion, face_frames, signed_areas
+from .boundary import (
+    disk_boundary,
+    farthest_boundary_pair,
+    map_to_circle,
+    map_to_square,
+)
+from .distortion import Distortion, distortion, face_frames, minimize_mips, signed_areas
 from .factor import DirichletSolver, SparseSolver
 from .laplacian import laplacian
 
-__all__ = ["Parameterization", "lscm_matrix", "minimize_mips", "parameterize"]
+__all__ = ["Parameterization", "lscm_matrix", "lscm_residual", "parameterize"]
 
 Method = Literal["tutte", "harmonic", "lscm", "spectral", "conformal"]
 BoundaryShape = Literal["circle", "square", "free"]
@@ -72,27 +80,35 @@ class Parameterization:
     Attributes
     ----------
     uv : ndarray, shape (n, 2)
-        The plane coordinates of each vertex.
+        The plane coordinates of each vertex (read-only).
     method : str
         The method that made it (see :func:`parameterize`).
     boundary : str
         ``"circle"``, ``"square"`` (pinned boundary) or ``"free"``.
-    distortion : Distortion
-        Flips, per-face singular values, conformal and area distortion of the map.
     start : str
         For ``"conformal"``: the map it started from (``"lscm"``, ``"harmonic"`` or
         ``"tutte"``); the method itself otherwise.
     iterations : int
-        For ``"conformal"``: the L-BFGS iterations done (0 when the start was already
+        For ``"conformal"``: the MIPS descent's iterations (0 when the start was already
         conformal); 0 otherwise.
+    mesh : TriMesh
+        The surface.
+    distortion : Distortion
+        Flips, per-face singular values, conformal and area distortion of the map
+        (computed on first use).
     """
 
     uv: np.ndarray
     method: str
     boundary: str
-    distortion: Distortion
     start: str
     iterations: int
+    mesh: TriMesh = field(repr=False)
+
+    @cached_property
+    def distortion(self) -> Distortion:
+        """:func:`~geodesia.surface.distortion.distortion` of ``uv`` on ``mesh``."""
+        return distortion(self.mesh, self.uv)
 
     def __repr__(self) -> str:
         d = self.distortion
@@ -102,15 +118,51 @@ class Parameterization:
         )
 
 
+def lscm_residual(mesh: TriMesh) -> sp.csr_matrix:
+    """Levy et al.'s least-squares matrix ``C`` (2m x 2n): the Cauchy-Riemann residual per face.
+
+    For ``x = [u; v]`` (the u coordinates of the n vertices, then the v ones), rows
+    ``2f, 2f + 1`` of ``C x`` are ``sqrt(A_f / 2) (v_x + u_y, v_y - u_x)`` on face f, the
+    derivatives taken in the face's own frame
+    (:func:`~geodesia.surface.distortion.face_frames`): ``|C x|^2`` is the LSCM energy, zero
+    exactly when every face is mapped by a similarity that keeps its orientation.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesia import TriMesh
+    >>> m = TriMesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])
+    >>> C = lscm_residual(m)
+    >>> (C @ np.array([0.0, 1, 0, 0, 0, 1])).round(12).tolist()  # (u, v) = (x, y): conformal
+    [0.0, 0.0]
+    >>> (C @ np.array([0.0, 1, 0, 0, 0, -1])).round(12).tolist()  # (x, -y): v_y - u_x = -2
+    [0.0, -1.0]
+    """
+    if not isinstance(mesh, TriMesh):
+        raise TypeError(f"mesh: expected a geodesia.TriMesh, got {type(mesh).__name__}")
+    n, f = mesh.n_vertices, mesh.faces
+    m = len(f)
+    p = face_frames(mesh)
+    area = mesh.face_areas[:, None]
+    e = p[:, [2, 0, 1]] - p[:, [1, 2, 0]]  # edge opposite corner k
+    gx, gy = -e[..., 1] / (2 * area), e[..., 0] / (2 * area)  # gradient of corner k's hat function
+    s = np.sqrt(area / 2)
+    data = np.stack([np.stack([s * gy, s * gx], 1), np.stack([-s * gx, s * gy], 1)], 1)  # [f, row, u or v, corner]
+    rows = np.broadcast_to((2 * np.arange(m)[:, None] + np.arange(2))[:, :, None, None], data.shape)
+    cols = np.broadcast_to(f[:, None, None, :] + n * np.arange(2)[None, None, :, None], data.shape)
+    return sp.csr_matrix((data.ravel(), (rows.ravel(), cols.ravel())), shape=(2 * m, 2 * n))
+
+
 def lscm_matrix(mesh: TriMesh) -> sp.csr_matrix:
     """The LSCM energy's matrix ``Q`` (2n x 2n, symmetric positive semi-definite).
 
-    For ``x = [u; v]`` (the u coordinates of the n vertices, then the v ones),
-    ``0.5 x^T Q x = sum_f (A_f / 2) |grad v - rot90(grad u)|^2`` (Levy et al. 2002): zero
-    exactly when every face is mapped by a similarity that keeps its orientation. It
-    equals the Dirichlet energy of the map minus its signed area. ``Q = 2 C^T C`` with
-    ``C`` the per-face residual of the Cauchy-Riemann equations (two rows per face, in
-    the face's own frame, :func:`~geodesia.surface.distortion.face_frames`).
+    ``0.5 x^T Q x = |C x|^2`` (:func:`lscm_residual`), assembled as the Dirichlet energy
+    of the map minus its signed area (Desbrun, Meyer and Alliez 2002; Mullen et al. 2008):
+    ``Q = [[L, -B/2], [B/2, L]]`` with ``L`` the cotangent Laplacian and ``B`` the
+    antisymmetric adjacency of the boundary edges in their faces' direction (``+1`` from
+    i to j). This is ``2 C^T C`` without the u-v couplings of interior edges, which cancel
+    exactly: half the non-zeros, a cheaper factorisation. The faces must be consistently
+    oriented (the signed area needs it).
 
     Examples
     --------
@@ -129,19 +181,15 @@ def lscm_matrix(mesh: TriMesh) -> sp.csr_matrix:
     """
     if not isinstance(mesh, TriMesh):
         raise TypeError(f"mesh: expected a geodesia.TriMesh, got {type(mesh).__name__}")
-    n, f = mesh.n_vertices, mesh.faces
-    m = len(f)
-    p = face_frames(mesh)
-    area = mesh.face_areas[:, None]
-    e = p[:, [2, 0, 1]] - p[:, [1, 2, 0]]  # edge opposite corner k
-    gx, gy = -e[..., 1] / (2 * area), e[..., 0] / (2 * area)  # gradient of corner k's hat function
-    s = np.sqrt(area / 2)
-    # residual rows: (v_x + u_y, v_y - u_x) * sqrt(A / 2); data[f, row, block (u or v), corner]
-    data = np.stack([np.stack([s * gy, s * gx], 1), np.stack([-s * gx, s * gy], 1)], 1)
-    rows = np.broadcast_to((2 * np.arange(m)[:, None] + np.arange(2))[:, :, None, None], data.shape)
-    cols = np.broadcast_to(f[:, None, None, :] + n * np.arange(2)[None, None, :, None], data.shape)
-    C = sp.csr_matrix((data.ravel(), (rows.ravel(), cols.ravel())), shape=(2 * m, 2 * n))
-    return (2.0 * (C.T @ C)).tocsr()
+    n = mesh.n_vertices
+    corner = np.flatnonzero(np.asarray(mesh.topology.opposite).reshape(-1) < 0)  # the edge opposite is on the boundary
+    flat = mesh.faces.reshape(-1)
+    i = flat[3 * (corner // 3) + (corner % 3 + 1) % 3]  # the edge runs from corner k+1 to corner k+2
+    j = flat[3 * (corner // 3) + (corner % 3 + 2) % 3]
+    sign = np.concatenate([np.full(len(i), 0.5), np.full(len(i), -0.5)])  # B / 2: +1/2 at (i, j), -1/2 at (j, i)
+    half = sp.csr_matrix((sign, (np.concatenate([i, j]), np.concatenate([j, i]))), shape=(n, n))
+    L = laplacian(mesh)
+    return sp.bmat([[L, -half], [half, L]], format="csr")
 
 
 def _choice(name: str, value: object, choices: tuple[str, ...]) -> str:
@@ -197,7 +245,7 @@ def _spectral(mesh: TriMesh, loop: np.ndarray) -> np.ndarray:
     solver = SparseSolver((Q - sigma * B).tocsc(), symmetric=True)
     op = spla.LinearOperator(Q.shape, matvec=solver.solve, dtype=np.float64)
     v0 = np.random.default_rng(0).standard_normal(2 * n)
-    _, vecs = spla.eigsh(Q, k=6, M=B, sigma=sigma, OPinv=op, v0=v0)
+    _, vecs = spla.eigsh(Q, k=4, M=B, sigma=sigma, OPinv=op, v0=v0)
     # Rayleigh-Ritz on the eigenvectors less the translations (eigenvalues come in pairs: x and rot90 x)
     T = np.zeros((2 * n, 2))
     T[:n, 0] = T[n:, 1] = 1.0
@@ -207,139 +255,6 @@ def _spectral(mesh: TriMesh, loop: np.ndarray) -> np.ndarray:
     W = V @ (bv[:, bw > 1e-9 * bw.max()] / np.sqrt(bw[bw > 1e-9 * bw.max()]))
     _, y = np.linalg.eigh(W.T @ (Q @ W))
     return _to_area(mesh, np.ascontiguousarray((W @ y[:, 0]).reshape(2, n).T))
-
-
-def _lbfgs_direction(g: np.ndarray, pairs: list[tuple[np.ndarray, np.ndarray]], precondition: object) -> np.ndarray:
-    """The L-BFGS two-loop product ``H g``, ``H0`` the preconditioner scaled by the last pair."""
-    q = g.copy()
-    alphas = []
-    for s, y in reversed(pairs):
-        a = float(np.sum(s * q)) / float(np.sum(s * y))
-        alphas.append(a)
-        q -= a * y
-    r = precondition(q)  # type: ignore[operator]
-    if pairs:
-        s, y = pairs[-1]
-        r *= float(np.sum(s * y)) / float(np.sum(y * precondition(y)))  # type: ignore[operator]
-    for (s, y), a in zip(pairs, reversed(alphas)):
-        b = float(np.sum(y * r)) / float(np.sum(s * y))
-        r += (a - b) * s
-    return r
-
-
-def _preconditioner(mesh: TriMesh, fixed: np.ndarray, solver: DirichletSolver | None) -> object:
-    """``g -> P^-1 g`` (zero at the fixed vertices) for a solver on one coordinate (n) or on
-    the stacked ``[u; v]`` (2n); the cotangent Laplacian with ``fixed`` pinned by default."""
-    n = mesh.n_vertices
-    pre = DirichletSolver(laplacian(mesh, "cotan"), fixed, symmetric=True) if solver is None else solver
-    if pre.n == n:
-        zeros = np.zeros((len(pre.fixed), 2))
-        return lambda g: pre.solve(zeros, g)
-    if pre.n != 2 * n:
-        raise ValueError(f"preconditioner: expected a solver of size {n} or {2 * n}, got {pre.n}")
-    zeros1 = np.zeros(len(pre.fixed))
-    return lambda g: np.ascontiguousarray(pre.solve(zeros1, g.T.ravel()).reshape(2, n).T)
-
-
-def _newton_direction(energy: MIPSEnergy, x: np.ndarray, g: np.ndarray, fixed: np.ndarray) -> np.ndarray:
-    """``-H^-1 g`` with H the projected Hessian (a tiny diagonal shift), ``fixed`` held."""
-    n = len(x)
-    H = energy.hessian(x)
-    H = H + sp.diags(np.full(2 * n, 1e-10 * float(H.diagonal().mean())))
-    dofs = np.concatenate([fixed, n + fixed])
-    d = DirichletSolver(H, dofs, symmetric=True).solve(np.zeros(len(dofs)), -g.T.ravel())
-    return np.ascontiguousarray(d.reshape(2, n).T)
-
-
-def _line_search(energy: MIPSEnergy, x: np.ndarray, f: float, d: np.ndarray, slope: float) -> tuple[float, float]:
-    """Step ``t`` (and the energy there): at most 0.9 times the first collapse, Armijo-backtracked
-    (a step whose change is within the energy's rounding is taken: the last one, see
-    :func:`minimize_mips`)."""
-    t = min(1.0, 0.9 * energy.max_step(x, d))
-    f_new = energy.value(x + t * d)
-    noise = 1e-14 * abs(f)  # near the minimum the decrease is below the energy's rounding: take the step
-    while not f_new <= f + 1e-4 * t * slope + noise and t > 1e-16:
-        t *= 0.5
-        f_new = energy.value(x + t * d)
-    return t, f_new
-
-
-def minimize_mips(
-    mesh: TriMesh,
-    uv: np.ndarray,
-    fixed: object,
-    *,
-    newton: bool = False,
-    preconditioner: DirichletSolver | None = None,
-    max_iterations: int = 200,
-    tolerance: float = 1e-3,
-    memory: int = 8,
-) -> tuple[np.ndarray, int]:
-    """Minimise the MIPS energy from a map with no flipped face, ``uv[fixed]`` held.
-
-    Each step goes along a descent direction for at most 0.9 times the first step at
-    which a face would collapse (:meth:`MIPSEnergy.max_step`), backtracked until the
-    energy decreases enough (Armijo): no iterate has a flipped face. The direction is
-    L-BFGS's (``memory`` pairs), its initial Hessian the ``preconditioner``'s factorised
-    matrix (a :class:`~geodesia.surface.factor.DirichletSolver` on one coordinate, size n,
-    or on the stacked coordinates ``[u; v]``, size 2n; the cotangent Laplacian with
-    ``fixed`` pinned by default), or with ``newton=True`` projected Newton's (the Hessian
-    of each face made positive semi-definite, one factorisation per iteration: fewer
-    iterations from a start far from conformal). Hold at least two vertices with a free
-    boundary (the energy does not change under similarities).
-
-    Stops after ``max_iterations``, when an iteration removes less than ``tolerance``
-    times the energy's excess over its floor ``2 * area`` (a conformal map's value), or at
-    the floor.
-
-    Returns
-    -------
-    uv : ndarray, shape (n, 2)
-    iterations : int
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from geodesia import TriMesh
-    >>> m = TriMesh([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0.5, 0.5, 0]],
-    ...             [[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]])
-    >>> start = m.vertices[:, :2] + [[0, 0], [0, 0], [0, 0], [0, 0], [0.2, 0.1]]
-    >>> uv, iterations = minimize_mips(m, start, [0, 1, 2, 3], tolerance=1e-9)
-    >>> uv[4].round(6).tolist()  # the centre goes back: the identity is conformal
-    [0.5, 0.5]
-    """
-    energy = MIPSEnergy(mesh)
-    held = np.asarray(fixed, dtype=np.int64)
-    precondition = None if newton else _preconditioner(mesh, held, preconditioner)
-    floor = 2.0 * float(mesh.face_areas.sum())
-    x = np.array(uv, dtype=np.float64)
-    f, g = energy.value_and_gradient(x)
-    g[held] = 0.0
-    pairs: list[tuple[np.ndarray, np.ndarray]] = []
-    it = 0
-    while it < max_iterations and f - floor > 1e-14 * floor:
-        d = _newton_direction(energy, x, g, held) if precondition is None else -_lbfgs_direction(g, pairs, precondition)
-        slope = float(np.sum(g * d))
-        if not slope < 0 and pairs:  # L-BFGS lost its way: drop the memory
-            pairs, d = [], -precondition(g)  # type: ignore[misc]
-            slope = float(np.sum(g * d))
-        if not slope < 0:
-            break
-        t, f_new = _line_search(energy, x, f, d, slope)
-        if not f_new <= f + 1e-14 * abs(f):
-            break
-        x_new = x + t * d
-        f_new, g_new = energy.value_and_gradient(x_new)
-        g_new[held] = 0.0
-        s, y = x_new - x, g_new - g
-        if float(np.sum(s * y)) > 1e-30:
-            pairs = (pairs + [(s, y)])[-memory:]
-        it += 1
-        done = f - f_new <= tolerance * (f - floor)
-        x, f, g = x_new, f_new, g_new
-        if done:
-            break
-    return x, it
 
 
 def _conformal(
@@ -458,4 +373,4 @@ def parameterize(
     else:
         uv, start, iterations = _conformal(mesh, loop, shape, speed, int(max_iterations), float(tolerance))
     uv.setflags(write=False)
-    return Parameterization(uv, method, shape, distortion(mesh, uv), start, iterations)
+    return Parameterization(uv, method, shape, start, iterations, mesh)
