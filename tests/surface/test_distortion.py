@@ -137,3 +137,26 @@ def test_max_step_is_where_the_first_face_collapses():
     assert (after <= 0).sum() >= 1
     assert np.isinf(energy.max_step(uv, uv))  # a pure scaling never collapses a face
     assert np.isinf(energy.max_step(uv, np.ones_like(uv)))  # nor does a translation
+
+
+def test_projected_hessian_only_adds_the_negative_modes_back():
+    """One triangle mapped by a stretch and shear: the projected Hessian is PSD, and it differs
+    from the true one (finite differences of the gradient) by a PSD matrix of rank at most 2
+    (the twist mode and one scaling mode, the negative ones of sigma1/sigma2 + sigma2/sigma1)."""
+    mesh = TriMesh([[0, 0, 0], [1, 0, 0.2], [0.3, 0.9, 0]], [[0, 1, 2]])
+    energy = MIPSEnergy(mesh)
+    uv = np.array([[0.0, 0.0], [1.7, 0.2], [0.4, 0.6]])
+    n = 3
+    h = 1e-6
+    true = np.zeros((2 * n, 2 * n))
+    for k in range(2 * n):
+        e = np.zeros(2 * n)
+        e[k] = h
+        step = e.reshape(2, n).T
+        true[:, k] = ((energy.value_and_gradient(uv + step)[1] - energy.value_and_gradient(uv - step)[1]) / (2 * h)).T.ravel()
+    proj = energy.hessian(uv).toarray()
+    scale = np.abs(true).max()
+    assert np.linalg.eigvalsh(true).min() < -1e-3 * scale  # a non-conformal face: the true Hessian is indefinite
+    assert np.linalg.eigvalsh(proj).min() > -1e-9 * scale
+    added = np.linalg.eigvalsh(proj - true)
+    assert added.min() > -1e-6 * scale and (added > 1e-6 * scale).sum() <= 2

@@ -162,6 +162,17 @@ def test_conformal_with_a_pinned_boundary_keeps_it_and_improves_on_harmonic(boun
     assert p.distortion.mean_conformal < harmonic.distortion.mean_conformal
 
 
+def test_a_square_collapses_ears_away_from_its_corners():
+    """A 2 x 1 grid: its two one-face corners fall on sides of the square (the corners go to
+    the quarter points of the boundary length), so those faces collapse; the circle is fine."""
+    pts, faces = _grid(9, 5, width=2.0)
+    mesh = TriMesh(pts, faces)
+    assert parameterize(mesh, "tutte", boundary="square").distortion.n_flipped == 2
+    assert parameterize(mesh, "tutte").distortion.n_flipped == 0
+    with pytest.raises(ValueError, match=r"^mesh: 2 face\(s\) with their three vertices on one side of the square"):
+        parameterize(mesh, "conformal", boundary="square")
+
+
 # ---- exactness on flat and developable meshes --------------------------------------------
 @pytest.mark.parametrize("method", ["harmonic", "lscm", "conformal", "spectral"])
 def test_a_flat_disk_is_reproduced_up_to_a_similarity(method):
@@ -254,11 +265,12 @@ def test_the_result_is_frozen_with_a_one_line_repr():
     np.testing.assert_allclose(np.linalg.norm(p.uv[disk_boundary(mesh)], axis=1), 1.0)
 
 
-def _grid(n: int = 7) -> tuple[np.ndarray, np.ndarray]:
-    t = np.arange(n, dtype=float)
-    x, y = np.meshgrid(t, t, indexing="ij")
-    pts = np.stack([x.ravel(), y.ravel(), np.zeros(n * n)], axis=1)
-    idx = np.arange(n * n).reshape(n, n)
+def _grid(n: int = 7, ny: int | None = None, width: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """A flat n x ny grid of vertices (spacing 1, or ``width`` across x), two triangles per cell."""
+    ny = n if ny is None else ny
+    x, y = np.meshgrid(np.linspace(0, n - 1 if width is None else width, n), np.linspace(0, ny - 1 if width is None else width * (ny - 1) / (n - 1), ny), indexing="ij")
+    pts = np.stack([x.ravel(), y.ravel(), np.zeros(n * ny)], axis=1)
+    idx = np.arange(n * ny).reshape(n, ny)
     a, b, c, d = idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[:-1, 1:].ravel(), idx[1:, 1:].ravel()
     return pts, np.stack([np.stack([a, b, d], 1), np.stack([a, d, c], 1)], 1).reshape(-1, 3)
 

@@ -22,13 +22,14 @@ Schaefer 2015) stays a valid map.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
 
 from .._validate import as_numeric
 from ..mesh.trimesh import TriMesh
-from .factor import DirichletSolver
+from .factor import DirichletSolver, SparseSolver
 from .laplacian import laplacian
 
 __all__ = ["Distortion", "MIPSEnergy", "distortion", "face_frames", "minimize_mips", "signed_areas"]
@@ -183,6 +184,37 @@ def distortion(mesh: TriMesh, uv: object) -> Distortion:
     )
 
 
+def _rotations(angle: np.ndarray) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
+
+
+def _projected_mips_hessian(jac: np.ndarray) -> np.ndarray:
+    """Per face, the Hessian (4 x 4, J row-major) of ``sigma1/sigma2 + sigma2/sigma1`` with its
+    negative eigenvalues set to 0, from the analytic eigensystem of 2-D isotropic energies
+    (Smith, De Goes and Kim 2019): ``J = U diag(s1, s2) V^T``; the twist and flip modes
+    ``U [[0, -+1], [1, 0]] V^T / sqrt 2`` have eigenvalues ``-(s1 - s2)^2 / (s1 s2)^2`` and
+    ``(s1 + s2)^2 / (s1 s2)^2``, the two scaling modes ``U diag(e) V^T`` those of the 2 x 2
+    Hessian in (s1, s2)."""
+    a, b, c, d = jac.T
+    e, f, g, h = (a + d) / 2, (a - d) / 2, (c + b) / 2, (c - b) / 2
+    s1, s2 = np.hypot(e, h) + np.hypot(f, g), np.hypot(e, h) - np.hypot(f, g)  # s2 > 0: not flipped
+    a1, a2 = np.arctan2(g, f), np.arctan2(h, e)
+    U, Vt = _rotations((a2 + a1) / 2), _rotations((a2 - a1) / 2)
+    p1, p2 = s1 * s1, s2 * s2
+    h11, h22, h12 = 2 * s2 / (p1 * s1), 2 * s1 / (p2 * s2), -(1 / p1 + 1 / p2)
+    mid, rad = 0.5 * (h11 + h22), np.hypot(0.5 * (h11 - h22), h12)
+    theta = 0.5 * np.arctan2(2 * h12, h11 - h22)
+    lam = np.stack([-((s1 - s2) ** 2) / (p1 * p2), (s1 + s2) ** 2 / (p1 * p2), mid + rad, mid - rad], axis=1)
+    modes = np.zeros((len(jac), 4, 2, 2))
+    modes[:, 0, 0, 1], modes[:, 0, 1, 0] = -np.sqrt(0.5), np.sqrt(0.5)
+    modes[:, 1, 0, 1] = modes[:, 1, 1, 0] = np.sqrt(0.5)
+    modes[:, 2, 0, 0], modes[:, 2, 1, 1] = np.cos(theta), np.sin(theta)
+    modes[:, 3, 0, 0], modes[:, 3, 1, 1] = -np.sin(theta), np.cos(theta)
+    q = (U[:, None] @ modes @ Vt[:, None]).reshape(len(jac), 4, 4)  # row k: vec(U D_k V^T)
+    return (q.transpose(0, 2, 1) * np.maximum(lam, 0.0)[:, None, :]) @ q
+
+
 class MIPSEnergy:
     """The area-weighted MIPS energy of maps of one mesh, its gradient, and safe steps.
 
@@ -273,28 +305,32 @@ class MIPSEnergy:
         det = a * d - b * c
         if not (det > 0).all():
             raise ValueError(f"uv: {int((det <= 0).sum())} flipped face(s); the MIPS energy is infinite there")
-        norm2 = np.einsum("fj,fj->f", jac, jac)
-        gdet = np.stack([d, -c, -b, a], axis=1)
-        inv, inv2 = 1.0 / det, 1.0 / det**2
-        h = 2.0 * inv[:, None, None] * np.eye(4)
-        h -= 2.0 * inv2[:, None, None] * (jac[:, :, None] * gdet[:, None, :] + gdet[:, :, None] * jac[:, None, :])
-        h += (2.0 * norm2 * inv2 * inv)[:, None, None] * gdet[:, :, None] * gdet[:, None, :]
-        hdet = np.zeros((4, 4))
-        hdet[0, 3] = hdet[3, 0] = 1.0
-        hdet[1, 2] = hdet[2, 1] = -1.0
-        h -= (norm2 * inv2)[:, None, None] * hdet
-        w, vec = np.linalg.eigh(h)
-        h = (vec * np.maximum(w, 0.0)[:, None, :]) @ vec.transpose(0, 2, 1)
-        # J_rc = sum_i q_ir grad_i,c: d J_rc / d q_is = delta_rs grad_i,c
-        dj = np.zeros((m, 2, 2, 3, 2))  # (r, c) by (i, s)
+        h = _projected_mips_hessian(jac)
+        dj = self._jacobian_map
+        hq = self.areas[:, None, None] * (dj.transpose(0, 2, 1) @ h @ dj)
+        indptr, indices, slot = self._hessian_pattern
+        data = np.bincount(slot, weights=hq.ravel(), minlength=len(indices))
+        return sp.csr_matrix((data, indices, indptr), shape=(2 * n, 2 * n))
+
+    @cached_property
+    def _jacobian_map(self) -> np.ndarray:
+        """(m, 4, 6): d J / d (corner points), J_rc = sum_i q_ir grad_i,c."""
+        m = len(self.faces)
+        dj = np.zeros((m, 2, 2, 3, 2))  # (r, c) by (i, s): delta_rs grad_i,c
         for r in range(2):
             dj[:, r, :, :, r] = self.grads.transpose(0, 2, 1)
-        dj = dj.reshape(m, 4, 6)
-        hq = self.areas[:, None, None] * (dj.transpose(0, 2, 1) @ h @ dj)
+        return dj.reshape(m, 4, 6)
+
+    @cached_property
+    def _hessian_pattern(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The Hessian's CSR structure on ``[u; v]`` and the slot of each face's 36 entries."""
+        m, n = len(self.faces), self.n_vertices
         dof = (self.faces[:, :, None] + n * np.arange(2)).reshape(m, 6)  # (i, s) -> s n + v_i
-        rows = np.broadcast_to(dof[:, :, None], hq.shape).ravel()
-        cols = np.broadcast_to(dof[:, None, :], hq.shape).ravel()
-        return sp.csr_matrix((hq.ravel(), (rows, cols)), shape=(2 * n, 2 * n))
+        keys = (dof[:, :, None] * (2 * n) + dof[:, None, :]).ravel()
+        unique, slot = np.unique(keys, return_inverse=True)
+        rows = unique // (2 * n)
+        indptr = np.searchsorted(rows, np.arange(2 * n + 1))
+        return indptr, unique % (2 * n), slot
 
     def max_step(self, uv: np.ndarray, direction: np.ndarray) -> float:
         """The first ``t > 0`` at which a face of ``uv + t direction`` collapses (``inf`` if none).
@@ -352,13 +388,14 @@ def _preconditioner(mesh: TriMesh, fixed: np.ndarray, solver: DirichletSolver | 
     return lambda g: np.ascontiguousarray(pre.solve(zeros1, g.T.ravel()).reshape(2, n).T)
 
 
-def _newton_direction(energy: MIPSEnergy, x: np.ndarray, g: np.ndarray, fixed: np.ndarray) -> np.ndarray:
-    """``-H^-1 g`` with H the projected Hessian (a tiny diagonal shift), ``fixed`` held."""
+def _newton_direction(energy: MIPSEnergy, x: np.ndarray, g: np.ndarray, free: np.ndarray) -> np.ndarray:
+    """``-H^-1 g`` on the ``free`` stacked coordinates (zero elsewhere), H the projected
+    Hessian with a tiny diagonal shift."""
     n = len(x)
-    H = energy.hessian(x)
-    H = H + sp.diags(np.full(2 * n, 1e-10 * float(H.diagonal().mean())))
-    dofs = np.concatenate([fixed, n + fixed])
-    d = DirichletSolver(H, dofs, symmetric=True).solve(np.zeros(len(dofs)), -g.T.ravel())
+    H = energy.hessian(x)[free][:, free]
+    H = H + sp.diags(np.full(len(free), 1e-10 * float(H.diagonal().mean())))
+    d = np.zeros(2 * n)
+    d[free] = SparseSolver(H.tocsc(), symmetric=True).solve(-g.T.ravel()[free])
     return np.ascontiguousarray(d.reshape(2, n).T)
 
 
@@ -422,6 +459,7 @@ def minimize_mips(
     energy = MIPSEnergy(mesh)
     held = np.asarray(fixed, dtype=np.int64)
     precondition = None if newton else _preconditioner(mesh, held, preconditioner)
+    free = np.setdiff1d(np.arange(2 * mesh.n_vertices), np.concatenate([held, mesh.n_vertices + held]))
     floor = 2.0 * float(mesh.face_areas.sum())
     x = np.array(uv, dtype=np.float64)
     f, g = energy.value_and_gradient(x)
@@ -429,7 +467,7 @@ def minimize_mips(
     pairs: list[tuple[np.ndarray, np.ndarray]] = []
     it, scale = 0, 1.0
     while it < max_iterations and f - floor > 1e-14 * floor:
-        d = _newton_direction(energy, x, g, held) if precondition is None else -_lbfgs_direction(g, pairs, precondition, scale)
+        d = _newton_direction(energy, x, g, free) if precondition is None else -_lbfgs_direction(g, pairs, precondition, scale)
         slope = float(np.sum(g * d))
         if not slope < 0 and pairs:  # L-BFGS lost its way: drop the memory
             pairs, d = [], -scale * precondition(g)  # type: ignore[misc]

@@ -282,7 +282,12 @@ def _conformal(
         uv, start = _fixed_boundary(mesh, loop, "combinatorial", ring, speed)[0], "tutte"
     if flips(uv):
         bad = int((signed_areas(uv, mesh.faces) <= 0).sum())
-        raise ValueError(f"mesh: Tutte's embedding has {bad} collapsed face(s) in floating point (a degenerate mesh)")
+        if ring == "square":
+            raise ValueError(
+                f"mesh: {bad} face(s) with their three vertices on one side of the square (two boundary edges meeting "
+                "away from a corner) collapse in any map onto it; use boundary='circle' or 'free'"
+            )
+        raise ValueError(f"mesh: Tutte's embedding has {bad} collapsed face(s) in floating point (nearly degenerate faces)")
     uv, iterations = minimize_mips(
         mesh, uv, fixed, preconditioner=None if newton else solver, newton=newton, max_iterations=max_iterations, tolerance=tolerance
     )
