@@ -44,8 +44,10 @@ def test_cancel_stops_the_core():
     cost = np.ones(n)
     with pytest.raises(_core.Cancelled):
         _core.march_isotropic(
-            cost, np.ones(1), np.zeros((1, 1)), np.zeros(1), None, np.empty(0, np.int64),
-            np.empty(n, np.uint8), False, 2, True, np.inf, False, 1e-12, 10, 0.0, handle,
+            cost=cost, spacing=np.ones(1), seeds=np.zeros((1, 1)), seed_values=np.zeros(1), mask=None,
+            targets=np.empty(0, np.int64), distance=np.empty(n), labels=None, state=np.empty(n, np.uint8), order=2,
+            factoring=True, max_distance=np.inf, iterative=False, tol=1e-12, max_sweeps=10, bucket_width=0.0,
+            progress=handle,
         )
 
 

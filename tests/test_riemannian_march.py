@@ -47,8 +47,10 @@ def test_cancel_stops_the_core():
     metric = RiemannianMetric(rotating_field(n, 4.0), spacing=1 / (n - 1), edges="wall").precompute()
     with pytest.raises(_core.Cancelled):
         _core.march_riemann(
-            metric.stencil_set, metric.tensors, np.array([[150.0, 150.0]]), np.zeros(1), np.empty(0, np.int64), None,
-            np.empty((n, n)), None, np.empty((n, n), np.uint8), np.inf, True, 2, False, 1e-12, 10, handle,
+            stencils=metric.stencil_set, tensors=metric.tensors, seeds=np.array([[150.0, 150.0]]),
+            seed_values=np.zeros(1), mask=None, targets=np.empty(0, np.int64), distance=np.empty((n, n)), labels=None,
+            state=np.empty((n, n), np.uint8), order=2, factoring=True, max_distance=np.inf, iterative=False, tol=1e-12,
+            max_sweeps=10, progress=handle,
         )
 
 

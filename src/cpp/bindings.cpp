@@ -5,7 +5,6 @@
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/optional.h>
 #include <nanobind/stl/string.h>
-#include <nanobind/stl/tuple.h>
 
 #include <cmath>
 #include <cstdint>
@@ -29,51 +28,58 @@ namespace {
 using geodesia::bind::CArray;
 using geodesia::bind::require;
 
+// a has the shape of the grid (shape[0, d)).
 template <class A>
-void same_shape(const A& a, const CArray<const double>& ref, const char* name) {
-    require(a.ndim() == ref.ndim(), std::string(name) + " must have the shape of cost");
-    for (size_t k = 0; k < ref.ndim(); ++k)
-        require(a.shape(k) == ref.shape(k), std::string(name) + " must have the shape of cost");
+void grid_shaped(const A& a, const std::vector<size_t>& shape, const char* name) {
+    require(a.ndim() == shape.size(), std::string(name) + " must have the grid shape");
+    for (size_t k = 0; k < shape.size(); ++k)
+        require(a.shape(k) == shape[k], std::string(name) + " must have the grid shape");
 }
 
-template <class T>
-nb::ndarray<nb::numpy, T> to_numpy(std::unique_ptr<T[]> buf, const CArray<const double>& like) {
-    T* data = buf.release();
-    nb::capsule owner(data, [](void* q) noexcept { delete[] static_cast<T*>(q); });
-    std::vector<size_t> shape(like.ndim());
-    for (size_t k = 0; k < like.ndim(); ++k) shape[k] = like.shape(k);
-    return nb::ndarray<nb::numpy, T>(data, like.ndim(), shape.data(), owner);
+template <class A>
+std::vector<size_t> shape_of(const A& a) {
+    std::vector<size_t> shape(a.ndim());
+    for (size_t k = 0; k < a.ndim(); ++k) shape[k] = a.shape(k);
+    return shape;
 }
 
-// Returns (distance, labels or None, info); fills `state` in place.
-nb::tuple march_isotropic(CArray<const double> cost, CArray<const double> spacing,
-                          CArray<const double> seeds, CArray<const double> seed_values,
-                          std::optional<CArray<const uint8_t>> mask, CArray<const int64_t> targets,
-                          CArray<uint8_t> state, bool want_labels, int order, bool factoring,
-                          double max_distance, bool iterative, double tol, int64_t max_sweeps,
-                          double bucket_width, geodesia::Progress* progress) {
-    const int d = static_cast<int>(cost.ndim());
-    require(d >= 1 && d <= 3, "cost must be 1-, 2- or 3-dimensional");
-    require(spacing.ndim() == 1 && static_cast<int>(spacing.shape(0)) == d,
-            "spacing must have one value per axis");
+// Seeds (n, d) with one value each, n >= 1; flat targets inside a grid of n points.
+void check_points(const CArray<const double>& seeds, const CArray<const double>& seed_values,
+                  const CArray<const int64_t>& targets, int d, int64_t n) {
     require(seeds.ndim() == 2 && static_cast<int>(seeds.shape(1)) == d && seeds.shape(0) > 0,
             "seeds must have shape (n, ndim) with n >= 1");
     require(seed_values.ndim() == 1 && seed_values.shape(0) == seeds.shape(0),
             "seed_values must have one value per seed");
     require(targets.ndim() == 1, "targets must be a flat index array");
-    require(order == 1 || order == 2, "order must be 1 or 2");
-    require(max_sweeps > 0, "max_sweeps must be > 0");
-    same_shape(state, cost, "state");
-    if (mask) same_shape(*mask, cost, "mask");
-    require(cost.size() < (size_t(1) << 62), "grid too large");
-    require(seeds.shape(0) < (size_t(1) << 31), "too many seeds");
-
-    int64_t shape[3];
-    for (int k = 0; k < d; ++k) shape[k] = static_cast<int64_t>(cost.shape(k));
-    const int64_t n = static_cast<int64_t>(cost.size());
     for (size_t t = 0; t < targets.shape(0); ++t)
         require(targets.data()[t] >= 0 && targets.data()[t] < n, "targets index out of range");
+}
 
+// Fast marching or sweeps for an isotropic cost, into the caller's distance, labels
+// (optional) and state, each of the grid shape and fully written. Returns the info dict.
+nb::dict march_isotropic(CArray<const double> cost, CArray<const double> spacing, CArray<const double> seeds,
+                         CArray<const double> seed_values, std::optional<CArray<const uint8_t>> mask,
+                         CArray<const int64_t> targets, CArray<double> distance, std::optional<CArray<int32_t>> labels,
+                         CArray<uint8_t> state, int order, bool factoring, double max_distance, bool iterative,
+                         double tol, int64_t max_sweeps, double bucket_width, geodesia::Progress* progress) {
+    const int d = static_cast<int>(cost.ndim());
+    require(d >= 1 && d <= 3, "cost must be 1-, 2- or 3-dimensional");
+    require(spacing.ndim() == 1 && static_cast<int>(spacing.shape(0)) == d, "spacing must have one value per axis");
+    require(cost.size() < (size_t(1) << 62), "grid too large");
+    const int64_t n = static_cast<int64_t>(cost.size());
+    check_points(seeds, seed_values, targets, d, n);
+    require(seeds.shape(0) < (size_t(1) << 31), "too many seeds");
+    require(order == 1 || order == 2, "order must be 1 or 2");
+    require(max_sweeps > 0, "max_sweeps must be > 0");
+    require(bucket_width >= 0 && std::isfinite(bucket_width), "bucket_width must be finite and >= 0");
+    const std::vector<size_t> grid = shape_of(cost);
+    grid_shaped(distance, grid, "distance");
+    grid_shaped(state, grid, "state");
+    if (labels) grid_shaped(*labels, grid, "labels");
+    if (mask) grid_shaped(*mask, grid, "mask");
+
+    int64_t shape[3];
+    for (int k = 0; k < d; ++k) shape[k] = static_cast<int64_t>(grid[k]);
     geodesia::IsoInput in;
     in.cost = cost.data();
     in.mask = mask ? mask->data() : nullptr;
@@ -83,8 +89,9 @@ nb::tuple march_isotropic(CArray<const double> cost, CArray<const double> spacin
     in.targets = targets.data();
     in.n_targets = static_cast<int64_t>(targets.shape(0));
     geodesia::IsoOutput out;
+    out.distance = distance.data();
+    out.labels = labels ? labels->data() : nullptr;
     out.state = state.data();
-    out.want_labels = want_labels;
     geodesia::IsoOptions opt;
     opt.order = order;
     opt.factoring = factoring;
@@ -92,7 +99,6 @@ nb::tuple march_isotropic(CArray<const double> cost, CArray<const double> spacin
     opt.iterative = iterative;
     opt.tol = tol;
     opt.max_sweeps = max_sweeps;
-    require(bucket_width >= 0 && std::isfinite(bucket_width), "bucket_width must be finite and >= 0");
     opt.bucket_width = bucket_width;
     opt.progress = progress;
 
@@ -105,10 +111,7 @@ nb::tuple march_isotropic(CArray<const double> cost, CArray<const double> spacin
             default: info = geodesia::solve_isotropic<3>(shape, spacing.data(), in, out, opt); break;
         }
     }
-    nb::dict r = geodesia::bind::info_dict(info);
-    nb::object labels = nb::none();
-    if (want_labels) labels = nb::cast(to_numpy(std::move(out.labels), cost));
-    return nb::make_tuple(to_numpy(std::move(out.distance), cost), labels, r);
+    return geodesia::bind::info_dict(info);
 }
 
 template <int D>
@@ -208,48 +211,37 @@ Stencils* build_stencils(CArray<const double> tensors, CArray<const double> spac
     return guard.release();
 }
 
-// Riemannian fast marching or sweeps; fills distance, labels (optional) and state in place.
-nb::tuple march_riemann(const Stencils& st, CArray<const double> tensors, CArray<const double> seeds,
-                        CArray<const double> seed_values, CArray<const int64_t> targets,
-                        std::optional<CArray<const uint8_t>> mask, CArray<double> distance,
-                        std::optional<CArray<int32_t>> labels, CArray<uint8_t> state, double max_distance,
-                        bool factoring, int order, bool iterative, double tol, int64_t max_sweeps,
-                        geodesia::Progress* progress) {
+// Riemannian fast marching or sweeps, into the caller's distance, labels (optional) and
+// state, each of the solver's grid shape (ghost cells included) and fully written. Returns
+// the info dict.
+nb::dict march_riemann(const Stencils& st, CArray<const double> tensors, CArray<const double> seeds,
+                       CArray<const double> seed_values, std::optional<CArray<const uint8_t>> mask,
+                       CArray<const int64_t> targets, CArray<double> distance, std::optional<CArray<int32_t>> labels,
+                       CArray<uint8_t> state, int order, bool factoring, double max_distance, bool iterative,
+                       double tol, int64_t max_sweeps, geodesia::Progress* progress) {
     const int d = st.d;
-    require(static_cast<int>(distance.ndim()) == d && tensors.ndim() == static_cast<size_t>(d + 2),
-            "distance and tensors must match the stencils");
-    for (int k = 0; k < d; ++k)
-        require(distance.shape(k) == st.shape[k] && tensors.shape(k) == st.inner[k],
-                "distance (ghost cells included) and tensors must match the stencils");
-    require(tensors.shape(d) == static_cast<size_t>(d) && tensors.shape(d + 1) == static_cast<size_t>(d),
-            "tensors must have shape (*shape, d, d)");
-    require(seeds.ndim() == 2 && static_cast<int>(seeds.shape(1)) == d && seeds.shape(0) > 0,
-            "seeds must have shape (n, ndim) with n >= 1");
-    auto same = [&](size_t nd, auto shape_of, const char* name) {
-        require(nd == static_cast<size_t>(d), std::string(name) + " must have the grid shape");
-        for (int k = 0; k < d; ++k) require(shape_of(k) == distance.shape(k), std::string(name) + " must have the grid shape");
-    };
-    same(state.ndim(), [&](int k) { return state.shape(k); }, "state");
-    if (mask) same(mask->ndim(), [&](int k) { return mask->shape(k); }, "mask");
-    if (labels) same(labels->ndim(), [&](int k) { return labels->shape(k); }, "labels");
+    require(tensors.ndim() == static_cast<size_t>(d + 2) && tensors.shape(d) == static_cast<size_t>(d) &&
+                tensors.shape(d + 1) == static_cast<size_t>(d),
+            "tensors must have shape (*shape, d, d) and match the stencils");
+    for (int k = 0; k < d; ++k) require(tensors.shape(k) == st.inner[k], "tensors must match the stencils");
+    grid_shaped(distance, st.shape, "distance (ghost cells included)");
+    grid_shaped(state, st.shape, "state");
+    if (labels) grid_shaped(*labels, st.shape, "labels");
+    if (mask) grid_shaped(*mask, st.shape, "mask");
+    check_points(seeds, seed_values, targets, d, static_cast<int64_t>(distance.size()));
+    require(order == 1 || order == 2, "order must be 1 or 2");
+    require(max_sweeps > 0, "max_sweeps must be > 0");
     geodesia::RiemannInput in;
     in.tensors = tensors.data();
     in.mask = mask ? mask->data() : nullptr;
     in.seeds = seeds.data();
     in.n_seeds = static_cast<int64_t>(seeds.shape(0));
-    require(seed_values.ndim() == 1 && seed_values.shape(0) == seeds.shape(0), "seed_values must have one value per seed");
     in.seed_values = seed_values.data();
-    require(targets.ndim() == 1, "targets must be a flat index array");
-    for (size_t t = 0; t < targets.shape(0); ++t)
-        require(targets.data()[t] >= 0 && targets.data()[t] < static_cast<int64_t>(distance.size()),
-                "targets index out of range");
     in.targets = targets.data();
     in.n_targets = static_cast<int64_t>(targets.shape(0));
     in.max_distance = max_distance;
     in.factoring = factoring;
-    require(order == 1 || order == 2, "order must be 1 or 2");
     in.order = order;
-    require(max_sweeps > 0, "max_sweeps must be > 0");
     in.iterative = iterative;
     in.tol = tol;
     in.max_sweeps = max_sweeps;
@@ -266,7 +258,7 @@ nb::tuple march_riemann(const Stencils& st, CArray<const double> tensors, CArray
         if (d == 2) go(*st.s2);
         else go(*st.s3);
     }
-    return nb::make_tuple(info.accepted, geodesia::bind::stop_name(info.stop), info.sweeps);
+    return geodesia::bind::info_dict(info);
 }
 
 }  // namespace
@@ -292,17 +284,21 @@ NB_MODULE(_core, m) {
         .def_prop_ro("nbytes", &Stencils::bytes, "memory held, in bytes");
     m.def("build_stencils", &build_stencils, "tensors"_a, "spacing"_a, "pad"_a, nb::rv_policy::take_ownership,
           "Selling stencils of a tensor field (physical step metric H, index-space dual).");
-    m.def("march_riemann", &march_riemann, "stencils"_a, "tensors"_a, "seeds"_a, "seed_values"_a, "targets"_a,
-          "mask"_a.none(), "distance"_a,
-          "labels"_a.none(), "state"_a, "max_distance"_a, "factoring"_a, "order"_a = 1, "iterative"_a = false,
-          "tol"_a = 1e-12, "max_sweeps"_a = 1000, "progress"_a.none() = nb::none(),
-          "Riemannian fast marching (in place); returns (accepted points, stop reason, sweeps).");
+    // the outputs are written in place: no implicit conversion (a converted copy would lose them)
+    m.def("march_riemann", &march_riemann, nb::kw_only(), "stencils"_a, "tensors"_a, "seeds"_a, "seed_values"_a,
+          "mask"_a.none(), "targets"_a, "distance"_a.noconvert(), "labels"_a.noconvert().none(), "state"_a.noconvert(),
+          "order"_a, "factoring"_a, "max_distance"_a, "iterative"_a, "tol"_a, "max_sweeps"_a,
+          "progress"_a.none() = nb::none(),
+          "Riemannian fast marching or sweeps into the caller's distance, labels and state (the solver's grid, "
+          "ghost cells included); see geodesia.march. Returns the info dict.");
     m.def("edge_reach", &edge_reach, "tensors"_a, "spacing"_a, "pad"_a,
           "Ghost cells: how far the Selling offsets of each face reach out (in place); false if one does not settle.");
     m.def("selling_decomposition", &selling_decomposition, "tensors"_a, "rho"_a, "offsets"_a,
           "Selling's decomposition D = sum rho_i v_i v_i^T of each SPD tensor (in place).");
-    m.def("march_isotropic", &march_isotropic, "cost"_a, "spacing"_a, "seeds"_a, "seed_values"_a,
-          "mask"_a.none(), "targets"_a, "state"_a, "want_labels"_a, "order"_a,
-          "factoring"_a, "max_distance"_a, "iterative"_a, "tol"_a, "max_sweeps"_a, "bucket_width"_a = 0.0, "progress"_a.none() = nb::none(),
-          "Isotropic eikonal solver; see geodesia.march. Returns (distance, labels, info).");
+    m.def("march_isotropic", &march_isotropic, nb::kw_only(), "cost"_a, "spacing"_a, "seeds"_a, "seed_values"_a,
+          "mask"_a.none(), "targets"_a, "distance"_a.noconvert(), "labels"_a.noconvert().none(), "state"_a.noconvert(),
+          "order"_a, "factoring"_a, "max_distance"_a, "iterative"_a, "tol"_a, "max_sweeps"_a, "bucket_width"_a,
+          "progress"_a.none() = nb::none(),
+          "Isotropic eikonal solver into the caller's distance, labels and state; see geodesia.march. "
+          "bucket_width 0: the exact queue. Returns the info dict.");
 }

@@ -141,8 +141,10 @@ void bind_mesh(nb::module_& m) {
           "Adjacency of a triangle mesh (faces: (m, 3) int32).");
     m.def("mesh_geometry", &build_geometry, "topology"_a, "lengths"_a, "unfolding"_a, nb::rv_policy::take_ownership,
           nb::keep_alive<0, 1>(), "Metric edge lengths (m, 3) and the unfolding splits of obtuse corners.");
-    m.def("march_mesh", &march_mesh, "geometry"_a, "seeds"_a, "seed_values"_a, "seed_labels"_a, "targets"_a,
-          "distance"_a, "labels"_a.none(), "state"_a, "max_distance"_a, "factoring"_a, "factor_offset"_a,
-          "bounded"_a, "iterative"_a, "tol"_a, "max_sweeps"_a, "sweep_keys"_a.none(), "progress"_a.none() = nb::none(),
-          "Eikonal solve on a triangle mesh, in place on distance/labels/state; see geodesia.march.");
+    m.def("march_mesh", &march_mesh, nb::kw_only(), "geometry"_a, "seeds"_a, "seed_values"_a, "seed_labels"_a,
+          "targets"_a, "distance"_a.noconvert(), "labels"_a.noconvert().none(), "state"_a.noconvert(),
+          "max_distance"_a, "factoring"_a, "factor_offset"_a, "bounded"_a, "iterative"_a, "tol"_a, "max_sweeps"_a,
+          "sweep_keys"_a.none(), "progress"_a.none() = nb::none(),
+          "Eikonal solve on a triangle mesh, in place on distance/labels/state (no conversion: float64, int32, "
+          "uint8); see geodesia.march. Returns the info dict.");
 }

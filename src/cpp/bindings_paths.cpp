@@ -85,10 +85,12 @@ nb::tuple backtrack(CArray<const double> u, CArray<const uint8_t> state, std::op
     return nb::make_tuple(nb::ndarray<nb::numpy, double>(data, 2, shp, owner), r.seed, r.discrete_steps);
 }
 
-// Goal-directed march for a leg; returns (distance, state, accepted, reached).
-nb::tuple march_astar(CArray<const double> cost, CArray<const double> spacing, std::optional<CArray<const uint8_t>> mask,
-                      CArray<const double> seeds, CArray<const double> seed_values, CArray<const double> goal,
-                      CArray<const int64_t> targets, double weight, int order) {
+// Goal-directed march for a leg, into the caller's distance and state (the grid shape,
+// fully written). Returns the info dict (stop: "targets" once every target is accepted).
+nb::dict march_astar(CArray<const double> cost, CArray<const double> spacing, std::optional<CArray<const uint8_t>> mask,
+                     CArray<const double> seeds, CArray<const double> seed_values, CArray<const double> goal,
+                     CArray<const int64_t> targets, double weight, int order, CArray<double> distance,
+                     CArray<uint8_t> state) {
     const int d = static_cast<int>(cost.ndim());
     require(d >= 1 && d <= 3, "cost must be 1-, 2- or 3-dimensional");
     require(spacing.ndim() == 1 && spacing.shape(0) == size_t(d), "spacing must have one value per axis");
@@ -98,10 +100,13 @@ nb::tuple march_astar(CArray<const double> cost, CArray<const double> spacing, s
     require(targets.ndim() == 1, "targets must be flat indices");
     require(std::isfinite(weight) && weight >= 0 && weight <= 1, "weight must be in [0, 1]");
     require(order == 1 || order == 2, "order must be 1 or 2");
-    if (mask) {
-        require(mask->ndim() == cost.ndim(), "mask must have the shape of cost");
-        for (int k = 0; k < d; ++k) require(mask->shape(k) == cost.shape(k), "mask must have the shape of cost");
-    }
+    const auto same = [&](const auto& a, const char* name) {
+        require(a.ndim() == cost.ndim(), std::string(name) + " must have the shape of cost");
+        for (int k = 0; k < d; ++k) require(a.shape(k) == cost.shape(k), std::string(name) + " must have the shape of cost");
+    };
+    if (mask) same(*mask, "mask");
+    same(distance, "distance");
+    same(state, "state");
     int64_t shape[3];
     for (int k = 0; k < d; ++k) shape[k] = static_cast<int64_t>(cost.shape(k));
     const int64_t n = static_cast<int64_t>(cost.size());
@@ -118,29 +123,24 @@ nb::tuple march_astar(CArray<const double> cost, CArray<const double> spacing, s
     in.n_targets = static_cast<int64_t>(targets.shape(0));
     in.weight = weight;
     in.order = order;
-    auto* dist = new double[static_cast<size_t>(n)];
-    auto* state = new uint8_t[static_cast<size_t>(n)];
-    nb::capsule own_d(dist, [](void* q) noexcept { delete[] static_cast<double*>(q); });
-    nb::capsule own_s(state, [](void* q) noexcept { delete[] static_cast<uint8_t*>(q); });
-    geodesia::MarchInfo r;
+    geodesia::MarchInfo info;
     {
         nb::gil_scoped_release release;
-        r = geodesia::march_astar(d, shape, spacing.data(), in, dist, state);
+        info = geodesia::march_astar(d, shape, spacing.data(), in, distance.data(), state.data());
     }
-    std::vector<size_t> shp(static_cast<size_t>(d));
-    for (int k = 0; k < d; ++k) shp[k] = cost.shape(k);
-    return nb::make_tuple(nb::ndarray<nb::numpy, double>(dist, d, shp.data(), own_d),
-                          nb::ndarray<nb::numpy, uint8_t>(state, d, shp.data(), own_s), r.accepted, r.stop == geodesia::kTargets);
+    return geodesia::bind::info_dict(info);
 }
 
 }  // namespace
 
 void bind_paths(nb::module_& m) {
-    m.def("backtrack", &backtrack, "distance"_a, "state"_a, "cost"_a.none(), "tensors"_a.none(), "spacing"_a, "seeds"_a,
-          "start"_a, "step"_a, "max_steps"_a,
+    m.def("backtrack", &backtrack, nb::kw_only(), "distance"_a, "state"_a, "cost"_a.none(), "tensors"_a.none(),
+          "spacing"_a, "seeds"_a, "start"_a, "step"_a, "max_steps"_a,
           "Descend a distance map along the upwind geodesic flow; see geodesia.grid.backtracking. "
           "Returns (points, seed, discrete_steps).");
-    m.def("march_astar", &march_astar, "cost"_a, "spacing"_a, "mask"_a.none(), "seeds"_a, "seed_values"_a, "goal"_a,
-          "targets"_a, "weight"_a, "order"_a,
-          "Goal-directed fast marching for a leg; see geodesia.grid.astar. Returns (distance, state, accepted, reached).");
+    m.def("march_astar", &march_astar, nb::kw_only(), "cost"_a, "spacing"_a, "mask"_a.none(), "seeds"_a,
+          "seed_values"_a, "goal"_a, "targets"_a, "weight"_a, "order"_a, "distance"_a.noconvert(),
+          "state"_a.noconvert(),
+          "Goal-directed fast marching for a leg into the caller's distance and state; see geodesia.grid.astar. "
+          "Returns the info dict.");
 }

@@ -14,11 +14,12 @@
 //   cost the scheme is then exact; otherwise it keeps its order near point sources.
 //   With several seeds, the factoring centre at x is the seed that labels x.
 //
-// Memory layout: the distance buffer is padded with kPad layers on every side and walls
-// (mask, infinite cost, padding) hold NaN. A neighbour is "known" when its value is <= the
-// current front value (fast marching: exactly the accepted points; NaN and inf compare
-// false), so the inner loop reads one array and needs neither bounds checks nor a state
-// array. At the end the buffer is compacted in place into a C-order array.
+// Memory layout: the solver's distance buffer is padded with kPad layers on every side and
+// walls (mask, infinite cost, padding) hold NaN. A neighbour is "known" when its value is
+// <= the current front value (fast marching: exactly the accepted points; NaN and inf
+// compare false), so the inner loop reads one array and needs neither bounds checks nor a
+// state array. At the end the distances, labels and states go to the caller's C-order
+// arrays.
 #pragma once
 
 #include <algorithm>
@@ -61,22 +62,20 @@ struct IsoInput {
     int64_t n_targets = 0;
 };
 
-// Outputs. distance and labels are allocated by the solver (padded, then compacted so
-// that their first `size` entries are the C-order result); state is the caller's.
+// The caller's outputs, C order, the size of the grid, every entry written.
 struct IsoOutput {
-    std::unique_ptr<double[]> distance;
-    std::unique_ptr<int32_t[]> labels;
-    uint8_t* state = nullptr;  // size of the grid, filled with kFar/kTrial/kAccepted/kWall
-    bool want_labels = false;
+    double* distance = nullptr;  // inf where not accepted
+    int32_t* labels = nullptr;   // optional: the nearest seed, -1 where not accepted
+    uint8_t* state = nullptr;    // kFar / kTrial / kAccepted / kWall
 };
 
 template <int D, class Idx>
 class IsoSolver {
 public:
-    IsoSolver(const Grid<D>& g, const IsoInput& in, IsoOutput& out, const IsoOptions& opt)
+    IsoSolver(const Grid<D>& g, const IsoInput& in, const IsoOutput& out, const IsoOptions& opt)
         : g_(g), in_(in), out_(out), opt_(opt) {
         for (int k = 0; k < D; ++k) ih_[k] = 1.0 / g_.h[k];
-        need_labels_ = out_.want_labels || (opt_.factoring && in_.n_seeds > 1);
+        need_labels_ = out_.labels || (opt_.factoring && in_.n_seeds > 1);
         u_.reset(new double[static_cast<size_t>(g_.psize)]);
         if (need_labels_) lab_.reset(new int32_t[static_cast<size_t>(g_.psize)]);
         frozen_.assign(static_cast<size_t>((g_.psize + 63) / 64), 0);
@@ -113,7 +112,7 @@ public:
 private:
     const Grid<D>& g_;
     IsoInput in_;
-    IsoOutput& out_;
+    IsoOutput out_;
     IsoOptions opt_;
     std::unique_ptr<double[]> u_;    // padded distances; NaN = wall
     std::unique_ptr<int32_t[]> lab_;  // padded labels (when needed)
@@ -506,11 +505,11 @@ private:
         return info;
     }
 
-    // State export, unreached -> inf / label -1, then in-place compaction of the padded
-    // buffers into C-order arrays (destination rows never overtake source rows).
+    // The caller's arrays from the padded buffers: states, distances (unreached: inf) and
+    // labels (unreached: -1).
     void finish(MarchInfo& info) {
-        double* u = u_.get();
-        int32_t* lab = lab_.get();
+        const double* u = u_.get();
+        const int32_t* lab = lab_.get();
         const double lim = std::min(front_, opt_.max_distance);
         const double inv = 1.0 / scale_;  // exact: a power of two
         int64_t accepted = 0;
@@ -532,20 +531,18 @@ private:
                     s = v < kInf ? kTrial : kFar;
                     v = kInf;
                 }
-                if (out_.state) out_.state[i + x] = s;
-                u[i + x] = v * inv;  // i + x <= p + x: reads stay ahead of writes
-                if (lab) lab[i + x] = s == kAccepted ? lab[p + x] : -1;
+                out_.state[i + x] = s;
+                out_.distance[i + x] = v * inv;
+                if (out_.labels) out_.labels[i + x] = s == kAccepted ? lab[p + x] : -1;
             }
         }
         info.accepted = accepted;
-        out_.distance = std::move(u_);
-        if (out_.want_labels) out_.labels = std::move(lab_);
     }
 };
 
 template <int D>
 MarchInfo solve_isotropic(const int64_t* shape, const double* spacing, const IsoInput& in,
-                        IsoOutput& out, const IsoOptions& opt) {
+                        const IsoOutput& out, const IsoOptions& opt) {
     // spacing far from 1 is scaled by a power of two, like the cost (see build())
     double hmin = spacing[0], hmax = spacing[0];
     for (int k = 1; k < D; ++k) hmin = std::min(hmin, spacing[k]), hmax = std::max(hmax, spacing[k]);

@@ -64,18 +64,16 @@ def march_toward(
     goal_pt = as_points("goal", goal, shape)[0]
     tgt = np.rint(as_points("targets", targets, shape)).astype(np.int64)
     idx = np.ravel_multi_index(tuple(tgt.T), shape)
-    dist, state, accepted, _ = _core.march_astar(
-        metric.cost,
-        np.asarray(metric.spacing, dtype=np.float64),
-        as_mask(mask, shape),
-        seeds,
-        np.zeros(len(seeds)),
-        np.ascontiguousarray(goal_pt),
-        np.ascontiguousarray(idx, dtype=np.int64),
-        float(weight),
-        int(order),
+    distance = np.empty(shape)
+    state = np.empty(shape, dtype=np.uint8)
+    info = _core.march_astar(
+        cost=metric.cost, spacing=np.asarray(metric.spacing, dtype=np.float64), mask=as_mask(mask, shape),
+        seeds=seeds, seed_values=np.zeros(len(seeds)), goal=np.ascontiguousarray(goal_pt),
+        targets=np.ascontiguousarray(idx, dtype=np.int64), weight=float(weight), order=int(order), distance=distance,
+        state=state,
     )
     return Front(
-        distance=dist, labels=None, state=state, metric=metric, seeds=seeds.copy(), seed_values=np.zeros(len(seeds)),
-        order=int(order), method="astar", stop="targets", accepted=int(accepted),
+        distance=distance, labels=None, state=state, metric=metric, seeds=seeds.copy(),
+        seed_values=np.zeros(len(seeds)), order=int(order), method="astar", stop=info["stop"],
+        accepted=int(info["accepted"]),
     )

@@ -65,15 +65,15 @@ def backtrack(front: FrontBase, point: object, *, step: float = 0.25) -> Path:
     m = front.metric
     seeds = front.seeds if len(front.seeds) <= 4096 else np.empty((0, front.distance.ndim))
     pts, seed, nd = _core.backtrack(
-        front.distance,
-        front.state,
-        m.cost if isinstance(m, IsotropicMetric) else None,
-        m.tensors if isinstance(m, RiemannianMetric) else None,
-        np.asarray(m.spacing, dtype=np.float64),
-        np.ascontiguousarray(seeds, dtype=np.float64),
-        np.ascontiguousarray(start, dtype=np.float64),
-        step,
-        int(20 * sum(shape) / step) + 1000,
+        distance=front.distance,
+        state=front.state,
+        cost=m.cost if isinstance(m, IsotropicMetric) else None,
+        tensors=m.tensors if isinstance(m, RiemannianMetric) else None,
+        spacing=np.asarray(m.spacing, dtype=np.float64),
+        seeds=np.ascontiguousarray(seeds, dtype=np.float64),
+        start=np.ascontiguousarray(start, dtype=np.float64),
+        step=step,
+        max_steps=int(20 * sum(shape) / step) + 1000,
     )
     end_value = float(front.seed_values[seed]) if seed >= 0 else float(interpolate(front.distance, pts[-1:])[0])
     return Path(

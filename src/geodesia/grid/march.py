@@ -44,22 +44,21 @@ def march_grid(
     factoring = isolated_point_sources(pts, values) if options.factoring is None else options.factoring
     mask8 = as_mask(mask, shape)
     tgt = target_indices(targets, shape)
+    distance = np.empty(shape)
+    labels = np.empty(shape, dtype=np.int32) if options.labels else None
     state = np.empty(shape, dtype=np.uint8)
-    outputs: dict[str, np.ndarray | None] = {}
 
     def solve(progress: object) -> dict:
-        distance, labels, info = _core.march_isotropic(
+        return _core.march_isotropic(
             cost=metric.cost, spacing=np.asarray(metric.spacing, dtype=np.float64), seeds=pts, seed_values=values,
-            mask=mask8, targets=tgt, state=state, want_labels=options.labels, order=order, factoring=factoring,
+            mask=mask8, targets=tgt, distance=distance, labels=labels, state=state, order=order, factoring=factoring,
             max_distance=options.max_distance, iterative=options.iterative, tol=options.tol,
             max_sweeps=options.max_sweeps, bucket_width=options.bucket_width or 0.0, progress=progress,
         )
-        outputs.update(distance=distance, labels=labels)
-        return info
 
     info = run_solve(solve, options.progress, options.method, big=state.size >= THREAD_MIN_SIZE)
     return Front(
-        distance=outputs["distance"], labels=outputs["labels"], state=state, metric=metric, seeds=pts, seed_values=values,
+        distance=distance, labels=labels, state=state, metric=metric, seeds=pts, seed_values=values,
         order=order, method=options.method, stop=info["stop"], accepted=int(info["accepted"]), sweeps=int(info["sweeps"]),
         residual=float(info["residual"]),
     )
@@ -97,13 +96,12 @@ def _march_riemann(
     labels = np.empty(shape, dtype=np.int32) if options.labels else None
 
     def solve(progress: object) -> dict:
-        accepted, stop, sweeps = _core.march_riemann(
-            stencils=m.stencil_set, tensors=m.tensors, seeds=pts, seed_values=values,
-            targets=np.ascontiguousarray(target_idx, dtype=np.int64), mask=walls, distance=distance, labels=labels,
-            state=state, max_distance=options.max_distance, factoring=factoring, order=order,
-            iterative=options.iterative, tol=options.tol, max_sweeps=options.max_sweeps, progress=progress,
+        return _core.march_riemann(
+            stencils=m.stencil_set, tensors=m.tensors, seeds=pts, seed_values=values, mask=walls,
+            targets=np.ascontiguousarray(target_idx, dtype=np.int64), distance=distance, labels=labels, state=state,
+            order=order, factoring=factoring, max_distance=options.max_distance, iterative=options.iterative,
+            tol=options.tol, max_sweeps=options.max_sweeps, progress=progress,
         )
-        return {"accepted": accepted, "stop": stop, "sweeps": sweeps, "residual": 0.0}
 
     info = run_solve(solve, options.progress, options.method, big=distance.size >= THREAD_MIN_SIZE)
     accepted = int(info["accepted"])
