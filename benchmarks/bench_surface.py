@@ -18,6 +18,11 @@ mass is barycentric, so ours is taken barycentric there too). Times are the medi
 arrays (geodesia: a TriMesh made before the clock starts, so that its cached geometry
 is computed inside); ratios are peer time / geodesia time in the same run (> 1:
 geodesia is faster).
+
+parameterize: tutte, harmonic, lscm and the flip-free conformal map against libigl's
+``igl.harmonic`` (boundary on the unit circle) and ``igl.lscm`` on the five disk data sets:
+time, the area-weighted mean sigma1/sigma2 and the flipped faces of each map, once per
+factorisation backend available (CHOLMOD when scikit-sparse is importable, and SuperLU).
 """
 
 from __future__ import annotations
@@ -199,7 +204,157 @@ def section_laplacian(args, log) -> str:
     ])
 
 
-SECTIONS: dict[str, Callable] = {"laplacian": section_laplacian}
+# ---- section: parameterize --------------------------------------------------------------
+PARAM_MESHES = ("camelhead", "lion", "mannequin", "nefertiti", "venus")
+
+
+def _without_cholmod():
+    """A context in which scikit-sparse cannot be imported (factor.py then uses SuperLU)."""
+    import contextlib
+
+    @contextlib.contextmanager
+    def ctx():
+        saved = {k: sys.modules[k] for k in ("sksparse", "sksparse.cholmod") if k in sys.modules}
+        sys.modules["sksparse"] = sys.modules["sksparse.cholmod"] = None  # import raises ImportError
+        try:
+            yield
+        finally:
+            for k in ("sksparse", "sksparse.cholmod"):
+                del sys.modules[k]
+            sys.modules.update(saved)
+
+    return ctx()
+
+
+def _igl_maps(igl, V, F, pins):
+    """libigl's harmonic map on the unit circle and its LSCM with the same two pins as geodesia's."""
+    def harmonic():
+        bnd = igl.boundary_loop(F)
+        return igl.harmonic(V, F, bnd, igl.map_vertices_to_circle(V, bnd), 1)
+
+    def lscm():
+        i, j = pins
+        bc = np.array([[0.0, 0.0], [float(np.linalg.norm(V[i] - V[j])), 0.0]])
+        out = igl.lscm(V, F, np.array([i, j]), bc)
+        return out[0] if isinstance(out, tuple) else out  # (uv, Q)
+
+    return {"harmonic": harmonic, "lscm": lscm}
+
+
+def _interleaved(ours, peer, repeat, setup):
+    """Median times of ``ours(setup())`` and ``peer()`` run in turn (the same load on both), and their last results."""
+    t_ours, t_peer, out, out_peer = [], [], None, None
+    for _ in range(repeat):
+        arg = setup()
+        t0 = time.perf_counter()
+        out = ours(arg)
+        t_ours.append(time.perf_counter() - t0)
+        if peer is not None:
+            t0 = time.perf_counter()
+            out_peer = peer()
+            t_peer.append(time.perf_counter() - t0)
+    return statistics.median(t_ours), out, (statistics.median(t_peer) if t_peer else None), out_peer
+
+
+def _param_rows(label, mesh, repeat, backend, log):
+    from geodesia.surface.boundary import disk_boundary, farthest_boundary_pair
+    from geodesia.surface.distortion import distortion
+    from geodesia.surface.parameterize import parameterize
+
+    igl = _peer("igl")
+    V, F = np.array(mesh.vertices), np.array(mesh.faces, dtype=np.int64)
+    pins = farthest_boundary_pair(mesh, disk_boundary(mesh))
+    peer = _igl_maps(igl, V, F, pins) if igl is not None else {}
+    rows, times = [], {}
+    for method in ("tutte", "harmonic", "lscm", "conformal"):
+        t, p, t_igl, uv = _interleaved(lambda m, method=method: parameterize(m, method), peer.get(method), repeat, fresh(mesh))
+        times[method] = t
+        d = p.distortion
+        row = [label, f"{mesh.n_faces:,}", backend, method, f"{1000 * t:.1f}", f"{d.mean_conformal:.4f}", f"{d.n_flipped}"]
+        note = f"from {p.start}, {p.iterations} iterations ({t / times['lscm']:.2f}x lscm)" if method == "conformal" else ""
+        if t_igl is not None:
+            di = distortion(mesh, np.asarray(uv, dtype=np.float64)[:, :2])
+            row += [f"{1000 * t_igl:.1f}", f"{t_igl / t:.2f}", f"{di.mean_conformal:.4f}", f"{di.n_flipped}"]
+        else:
+            row += ["-"] * 4
+        rows.append(row + [note])
+        log(f"parameterize {' | '.join(rows[-1])}")
+    return rows
+
+
+def _param_summary(rows) -> list[str]:
+    """The issue's targets, checked on the rows of each backend."""
+    out = []
+    for backend in dict.fromkeys(r[2] for r in rows):
+        by = {(r[0], r[3]): r for r in rows if r[2] == backend}
+        meshes = list(dict.fromkeys(k[0] for k in by))
+        flips = [m for m in meshes for meth in ("tutte", "conformal") if by[m, meth][6] != "0"]
+        worse = [m for m in meshes if float(by[m, "conformal"][5]) > float(by[m, "lscm"][5])]
+        slow = [f"{m} ({float(by[m, 'conformal'][4]) / float(by[m, 'lscm'][4]):.1f}x)" for m in meshes
+                if float(by[m, "conformal"][4]) > 3 * float(by[m, "lscm"][4])]  # fmt: skip
+        behind = [f"{m} ({by[m, 'harmonic'][8]})" for m in meshes if by[m, "harmonic"][8] != "-" and float(by[m, "harmonic"][8]) < 1]
+        out.append(
+            f"- {backend}: tutte and conformal flip {'no face on any mesh' if not flips else 'faces on ' + ', '.join(flips)}; "
+            f"conformal's sigma1/sigma2 is at most LSCM's on {len(meshes) - len(worse)} of {len(meshes)} meshes"
+            f"{' (not on ' + ', '.join(worse) + ')' if worse else ''}; conformal within 3x LSCM's time on "
+            f"{len(meshes) - len(slow)} of {len(meshes)}{' (not on ' + ', '.join(slow) + ')' if slow else ''}; "
+            f"harmonic at most libigl's time on {len(meshes) - len(behind)} of {len(meshes)}"
+            f"{' (slower on ' + ', '.join(behind) + ', libigl ratio)' if behind else ''}."
+        )
+    return out
+
+
+def section_parameterize(args, log) -> str:
+    import scipy.sparse as sp
+
+    from geodesia.surface.factor import SparseSolver
+
+    meshes = load_meshes(PARAM_MESHES, log)
+    backends = [("superlu", _without_cholmod)]
+    if SparseSolver(sp.identity(2, format="csc")).backend == "cholmod":
+        import contextlib
+
+        backends.insert(0, ("cholmod", contextlib.nullcontext))
+    rows = []
+    for backend, context in backends:
+        with context():
+            for label, mesh in meshes:
+                rows += _param_rows(label, mesh, args.repeat, backend, log)
+    return "\n".join([
+        "## Parameterization (`surface/parameterize.py`, `surface/distortion.py`)",
+        "",
+        "`parameterize(mesh, method)` on a fresh TriMesh (its cached geometry and topology checks inside the clock; "
+        "the distortion report, computed on first use, outside it) vs libigl 2.6.3 from the arrays: "
+        "`igl.harmonic(V, F, bnd, igl.map_vertices_to_circle(V, bnd), 1)` with `bnd = igl.boundary_loop(F)`, and "
+        "`igl.lscm` pinned at the same two boundary vertices as geodesia's LSCM (the farthest pair, at (0, 0) and "
+        "(d, 0)). Time: median of --repeat runs, ms, geodesia's and libigl's runs taking turns; ratio = libigl time / "
+        "geodesia time (> 1: geodesia faster). "
+        "sigma1/sigma2: area-weighted mean over the faces of each map's Jacobian singular-value ratio, "
+        "flips: faces with a non-positive signed uv area, both measured by `geodesia.surface.distortion.distortion`. "
+        "backend: the sparse factorisation of `surface/factor.py` (CHOLMOD from scikit-sparse when importable, "
+        "else SuperLU).",
+        "",
+        _table(["mesh", "faces", "backend", "method", "geodesia ms", "geodesia sigma1/sigma2", "geodesia flips",
+                "libigl ms", "libigl ratio", "libigl sigma1/sigma2", "libigl flips", "conformal"], rows),  # fmt: skip
+        "",
+        "Targets (from this run's rows):",
+        "",
+        *_param_summary(rows),
+        "",
+        "Reading: geodesia's harmonic and LSCM maps are libigl's (the same sigma1/sigma2 and the same flips, 4 on the "
+        "mannequin for both). The conformal map never flips and is more conformal than LSCM: where LSCM has no flip it "
+        "starts there and a few L-BFGS iterations on the MIPS energy reuse LSCM's own factorisation; on the mannequin, "
+        "where LSCM and the harmonic map fold, it starts from Tutte's map, far from conformal, and needs tens of "
+        "projected-Newton iterations (one factorisation each), many times LSCM's time. On the large meshes the sparse "
+        "factorisation is most of the fixed-boundary and LSCM times (LSCM's system is twice the size: about three "
+        "times the work); below a few thousand faces a fixed few ms of Python and scipy.sparse overhead dominates. "
+        "CHOLMOD (scikit-sparse, optional) was importable here only as scikit-sparse 0.4.15 built against Debian's "
+        "SuiteSparse 5.12 on PYTHONPATH. The machine is shared (2 cores, other jobs running): times moved by up to 2x "
+        "between runs, so the ratios of one run are the meaningful numbers.",
+    ])
+
+
+SECTIONS: dict[str, Callable] = {"laplacian": section_laplacian, "parameterize": section_parameterize}
 
 
 # ---- results file --------------------------------------------------------------------------
