@@ -28,10 +28,12 @@ coordinates ``uv``, by one of five methods:
   (:class:`~geodesia.surface.distortion.MIPSEnergy`: the area-weighted
   ``sigma1/sigma2 + sigma2/sigma1``, infinite when a face collapses) with every step
   shorter than the first at which a face would collapse (Smith and Schaefer 2015) and an
-  Armijo backtracking line search, so that every iterate is a valid map: from LSCM or
-  the harmonic map, L-BFGS steps preconditioned by that start's own factorisation (no
-  new one); from a start far from conformal, projected Newton steps (one factorisation
-  each). :attr:`Parameterization.iterations` reports the iterations.
+  Armijo backtracking line search, so that every iterate is a valid map. From the first
+  choice (LSCM, or the harmonic map for a pinned boundary), L-BFGS steps preconditioned
+  by that map's own factorisation (no new one); from a fallback (the harmonic map on the
+  circle, or Tutte's: far from conformal), projected Newton steps (one factorisation
+  each), tens of them on a mesh like the mannequin. :attr:`Parameterization.start` and
+  :attr:`Parameterization.iterations` say which and how many.
 
 Fixed boundaries are laid out by :mod:`geodesia.surface.boundary`; the Laplacians come
 from :mod:`geodesia.surface.laplacian`, the factorisations from
@@ -260,9 +262,9 @@ def _spectral(mesh: TriMesh, loop: np.ndarray) -> np.ndarray:
 def _conformal(
     mesh: TriMesh, loop: np.ndarray, boundary: str, speed: str, max_iterations: int, tolerance: float
 ) -> tuple[np.ndarray, str, int]:
-    """The start (LSCM or harmonic, else Tutte), then the MIPS descent: L-BFGS preconditioned
-    by the start's own factorisation from a flip-free LSCM or harmonic map, projected
-    Newton from Tutte's (far from conformal)."""
+    """The start, then the MIPS descent: L-BFGS on the first choice's own factorisation (LSCM,
+    or the harmonic map for a pinned boundary) when it has no flip, else projected Newton
+    from the harmonic map on the circle or from Tutte's."""
 
     def flips(x: np.ndarray) -> bool:
         return not (signed_areas(x, mesh.faces) > 0).all()
