@@ -13,6 +13,7 @@ from geodesia.surface.distortion import (
     MIPSEnergy,
     distortion,
     face_frames,
+    minimize_mips,
     signed_areas,
 )
 from geodesia.surface.parameterize import parameterize
@@ -160,3 +161,16 @@ def test_projected_hessian_only_adds_the_negative_modes_back():
     assert np.linalg.eigvalsh(proj).min() > -1e-9 * scale
     added = np.linalg.eigvalsh(proj - true)
     assert added.min() > -1e-6 * scale and (added > 1e-6 * scale).sum() <= 2
+
+
+def test_minimize_mips_checks_its_start():
+    mesh = flat_disk()
+    xy = mesh.vertices[:, :2]
+    with pytest.raises(ValueError, match="^uv: 264 flipped face"):
+        minimize_mips(mesh, xy * [-1.0, 1.0], [0, 1])
+    with pytest.raises(ValueError, match="^uv: expected shape"):
+        minimize_mips(mesh, xy[:-1], [0, 1])
+    with pytest.raises(ValueError, match="^fixed"):
+        minimize_mips(mesh, xy, [0, mesh.n_vertices])
+    uv, iterations = minimize_mips(mesh, xy, [0, 1])  # already conformal: nothing to do
+    assert iterations == 0 and np.array_equal(uv, xy)

@@ -27,7 +27,7 @@ from functools import cached_property
 import numpy as np
 import scipy.sparse as sp
 
-from .._validate import as_numeric
+from .._validate import as_numeric, as_vertex_indices
 from ..mesh.trimesh import TriMesh
 from .factor import DirichletSolver, SparseSolver
 from .laplacian import laplacian
@@ -457,11 +457,11 @@ def minimize_mips(
     [0.5, 0.5]
     """
     energy = MIPSEnergy(mesh)
-    held = np.asarray(fixed, dtype=np.int64)
+    held = np.unique(as_vertex_indices("fixed", fixed, mesh.n_vertices, allow_mask=True))
+    x = _as_uv(uv, mesh.n_vertices).copy()
     precondition = None if newton else _preconditioner(mesh, held, preconditioner)
     free = np.setdiff1d(np.arange(2 * mesh.n_vertices), np.concatenate([held, mesh.n_vertices + held]))
     floor = 2.0 * float(mesh.face_areas.sum())
-    x = np.array(uv, dtype=np.float64)
     f, g = energy.value_and_gradient(x)
     g[held] = 0.0
     pairs: list[tuple[np.ndarray, np.ndarray]] = []
