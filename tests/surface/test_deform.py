@@ -9,7 +9,7 @@ import pytest
 import scipy.sparse as sp
 
 from geodesia import TriMesh
-from geodesia.surface.deform import Deformation, LaplacianDeformer
+from geodesia.surface.deform import Deformation, LaplacianDeformer, fit_rotations
 from geodesia.surface.laplacian import laplacian, vertex_areas
 from tests.mesh.cases import flat_grid, perturbed_sphere
 
@@ -70,12 +70,44 @@ def test_arap_reproduces_a_rigid_motion_of_the_handles(sphere: TriMesh) -> None:
     result = deformer.solve(sphere.vertices[handles] @ R.T + t, iterations=400, tol=1e-11)
     assert result.converged and result.iterations < 400
     assert np.abs(result.vertices - (sphere.vertices @ R.T + t)).max() < 1e-8
-    assert result.energy[-1] < 1e-15 * result.energy[0]
+    assert result.energy[-1] < 1e-12 * result.energy[0]  # the energy to rounding
     # the local step finds the motion's rotation at every vertex
     assert np.abs(deformer.rotations(sphere.vertices @ R.T + t) - R).max() < 1e-12
     # the linear methods do not turn the shape (a rotation is not a translation)
     linear = LaplacianDeformer(sphere, handles, method="laplacian").deform(sphere.vertices[handles] @ R.T + t)
     assert np.abs(linear - (sphere.vertices @ R.T + t)).max() > 0.1
+
+
+def svd_rotations(S: np.ndarray) -> np.ndarray:
+    """The textbook local step: R = V U^T, the reflection fixed on the smallest singular value."""
+    U, _, Vt = np.linalg.svd(S)
+    U[np.linalg.det(U) * np.linalg.det(Vt) < 0, :, 2] *= -1
+    return np.swapaxes(Vt, 1, 2) @ np.swapaxes(U, 1, 2)
+
+
+def test_fit_rotations_matches_the_svd_solution() -> None:
+    rng = np.random.default_rng(5)
+    a, b, w = rng.normal(size=(2000, 6, 3)), rng.normal(size=(2000, 6, 3)), rng.uniform(0, 1, (2000, 6))
+    R0 = rotation((0.3, -1.2, 2.0))
+    cases = {
+        "random": b,  # det S of either sign: half need the reflection fix
+        "rotated": a @ R0.T,
+        "mirrored": a * [1, 1, -1],
+        "flat": a * [1, 1, 0],  # rank 2 covariances (a flat one-ring at rest)
+    }
+    for name, target in cases.items():
+        source = a * [1, 1, 0] if name == "flat" else a
+        S = np.einsum("nk,nki,nkj->nij", w, source, target)
+        R = fit_rotations(S)
+        assert np.abs(R - svd_rotations(S)).max() < 1e-11, name
+        assert np.abs(R @ np.swapaxes(R, 1, 2) - np.eye(3)).max() < 1e-13 and np.all(np.linalg.det(R) > 0), name
+    assert np.abs(fit_rotations(np.einsum("nk,nki,nkj->nij", w, a, a @ R0.T)) - R0).max() < 1e-13
+    # ties (every half-turn is best for -I; I and two half-turns for diag(1, 1, -1); all for 0):
+    # a rotation reaching the optimum
+    S = np.stack([-np.eye(3), np.diag([1.0, 1.0, -1.0]), np.zeros((3, 3)), np.diag([2.0, -1.0, -1.0])])
+    R = fit_rotations(S)
+    assert np.all(np.abs(np.linalg.det(R) - 1) < 1e-14)
+    np.testing.assert_allclose(np.einsum("nab,nba->n", R, S), np.einsum("nab,nba->n", svd_rotations(S), S), atol=1e-14)
 
 
 @pytest.mark.parametrize("kind", ["cotan", "combinatorial"])

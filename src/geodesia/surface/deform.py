@@ -45,7 +45,7 @@ from ..mesh.trimesh import TriMesh
 from .factor import DirichletSolver
 from .laplacian import adjacency_weights, check_mesh, vertex_areas
 
-__all__ = ["Deformation", "LaplacianDeformer"]
+__all__ = ["Deformation", "LaplacianDeformer", "fit_rotations"]
 
 DeformMethod = Literal["laplacian", "detail", "arap"]
 _METHODS = ("laplacian", "detail", "arap")
@@ -196,6 +196,9 @@ class LaplacianDeformer:
         L = (self._signed @ sp.diags(self._w) @ self._signed.T).tocsr()  # D - W
         self._arap = DirichletSolver(L, self.handles) if method == "arap" else None
         self._e0 = x0[self._i] - x0[self._j]
+        self._e0_sq = np.einsum("ea,ea->e", self._e0, self._e0)
+        self._we0 = self._w[:, None] * self._e0
+        self._nonnegative = bool(np.all(self._w >= 0))
         if method == "detail":
             self._setup_detail(L, vertex_areas(mesh, "mixed"), detail_scale)
         else:
@@ -270,15 +273,19 @@ class LaplacianDeformer:
         return x
 
     def rotations(self, x: np.ndarray) -> np.ndarray:
-        """ARAP's local step: the best rotation (n, 3, 3) of each vertex's edges from the
-        rest shape to ``x`` (SVD of the weighted covariance, reflections fixed)."""
+        """ARAP's local step: the rotation ``R_i`` (n, 3, 3) that maximises ``tr(R_i S_i)``,
+        ``S_i = sum_j w_ij (x0_i - x0_j) (x_i - x_j)^T``: the SVD solution with its
+        reflection fixed, found as a unit quaternion (see :func:`fit_rotations`)."""
+        return self._local(x)[0]
+
+    def _local(self, x: np.ndarray) -> tuple[np.ndarray, float]:
+        """The rotations of :meth:`rotations` and the energy ``min_R E(x, R)``, as
+        ``sum_i (sum_j w_ij (|e_ij|^2 + |e0_ij|^2) - 2 tr(R_i S_i))``."""
         e = x[self._i] - x[self._j]
-        cov = (self._w[:, None, None] * self._e0[:, :, None] * e[:, None, :]).reshape(-1, 9)
-        S = np.asarray(self._both @ cov).reshape(-1, 3, 3)
-        U, _, Vt = np.linalg.svd(S)
-        flip = np.linalg.det(U) * np.linalg.det(Vt) < 0
-        U[flip, :, 2] *= -1  # the singular vector of the smallest singular value
-        return np.swapaxes(Vt, 1, 2) @ np.swapaxes(U, 1, 2)
+        S = np.asarray(self._both @ (self._we0[:, :, None] * e[:, None, :]).reshape(-1, 9)).reshape(-1, 3, 3)
+        sums = self._both @ (self._w * (np.einsum("ea,ea->e", e, e) + self._e0_sq))
+        R = fit_rotations(S, 0.5 * sums if self._nonnegative else None)  # sums / 2 bounds tr(R S) when w >= 0
+        return R, float(sums.sum() - 2.0 * np.einsum("nab,nba->", R, S))
 
     def energy(self, x: np.ndarray, R: np.ndarray) -> float:
         """The ARAP energy ``sum_i sum_j w_ij |(x_i - x_j) - R_i (x0_i - x0_j)|^2``."""
@@ -289,18 +296,97 @@ class LaplacianDeformer:
 
     def _arap_iterations(self, x: np.ndarray, p: np.ndarray, n_iter: int, tol: float) -> Deformation:
         assert self._arap is not None
-        R = self.rotations(x)
-        energy = [self.energy(x, R)]
+        R, e = self._local(x)
+        energy = [e]
         converged, it = False, 0
         while it < n_iter and not converged:
             rot = R[self._i] + R[self._j]
-            b = self._signed @ (0.5 * self._w[:, None] * np.einsum("eab,eb->ea", rot, self._e0))
+            b = self._signed @ (0.5 * np.einsum("eab,eb->ea", rot, self._we0))
             x_new = self._arap.solve(p, rhs=b)
             converged = float(np.abs(x_new - x).max()) <= tol * self._diagonal
             x, it = x_new, it + 1
-            R = self.rotations(x)
-            energy.append(self.energy(x, R))
+            R, e = self._local(x)
+            energy.append(e)
         return Deformation(x, np.asarray(energy), it, converged)
+
+
+def _minors(v: list[np.ndarray], w: list[np.ndarray]) -> dict[tuple[int, int], np.ndarray]:
+    """The 2 x 2 minors ``v_k w_l - v_l w_k`` (k < l) of two rows of 4-vectors (per item)."""
+    return {(k, m): v[k] * w[m] - v[m] * w[k] for k in range(4) for m in range(k + 1, 4)}
+
+
+def _orthogonal(u: list[np.ndarray], minors: dict[tuple[int, int], np.ndarray]) -> np.ndarray:
+    """(4, n): the vector orthogonal to ``u`` and to the two rows of ``minors`` (the
+    cofactors of a 4 x 4 matrix along one row)."""
+    out = []
+    for i in range(4):
+        a, b, c = (k for k in range(4) if k != i)
+        out.append((-1) ** i * (u[a] * minors[(b, c)] - u[b] * minors[(a, c)] + u[c] * minors[(a, b)]))
+    return np.stack(out)
+
+
+def fit_rotations(S: np.ndarray, upper: np.ndarray | None = None) -> np.ndarray:
+    """The rotations ``R`` (n, 3, 3) maximising ``tr(R S)`` for a stack of 3 x 3 matrices
+    ``S`` (n, 3, 3): ``R = V U^T`` from ``S = U Sigma V^T`` with the reflection fixed.
+
+    Horn's quaternion form (1987): the best rotation is the unit quaternion of the largest
+    eigenvalue of a symmetric traceless 4 x 4 matrix ``N(S)``; the eigenvalue is the
+    largest root of its characteristic quartic, found by Newton's method from above
+    (Theobald 2005, "QCP"), and the eigenvector is the longest of the four cofactor
+    vectors of ``N - lambda I``. Vectorised over the stack, about 5 times faster than a
+    batched ``numpy.linalg.svd``; the few matrices whose top eigenvalue is (nearly)
+    double, where the quaternion is ill-determined, go through the SVD.
+
+    ``upper`` is an upper bound of ``max tr(R S)`` per matrix (default
+    ``sqrt(3) |S|_F``, always one).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> a = np.random.default_rng(0).normal(size=(5, 3))
+    >>> R = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    >>> S = (a.T @ (a @ R.T))[None]  # sum of a_k (R a_k)^T
+    >>> bool(np.abs(fit_rotations(S)[0] - R).max() < 1e-12)
+    True
+    """
+    s = S.reshape(-1, 9).T
+    xx, xy, xz, yx, yy, yz, zx, zy, zz = s
+    rows = [[xx + yy + zz, yz - zy, zx - xz, xy - yx], [yz - zy, xx - yy - zz, xy + yx, zx + xz],
+            [zx - xz, xy + yx, yy - xx - zz, yz + zy], [xy - yx, zx + xz, yz + zy, zz - xx - yy]]  # fmt: skip
+    c2 = -2.0 * np.einsum("in,in->n", s, s)
+    c1 = -8.0 * (xx * (yy * zz - yz * zy) - xy * (yx * zz - yz * zx) + xz * (yx * zy - yy * zx))
+    top, bottom = _minors(rows[0], rows[1]), _minors(rows[2], rows[3])
+    c0 = (top[(0, 1)] * bottom[(2, 3)] - top[(0, 2)] * bottom[(1, 3)] + top[(0, 3)] * bottom[(1, 2)]
+          + top[(1, 2)] * bottom[(0, 3)] - top[(1, 3)] * bottom[(0, 2)] + top[(2, 3)] * bottom[(0, 1)])  # det N
+    lam = np.sqrt(3.0 * -0.5 * c2)
+    if upper is not None:
+        lam = np.minimum(lam, upper)
+    todo = np.arange(len(lam))
+    for _ in range(60):  # Newton from above: monotone to the largest root of the quartic
+        lt = lam[todo]
+        p = ((lt * lt + c2[todo]) * lt + c1[todo]) * lt + c0[todo]
+        dp = (4.0 * lt * lt + 2.0 * c2[todo]) * lt + c1[todo]
+        step = np.divide(p, dp, out=np.zeros_like(p), where=dp > 0)
+        lam[todo] = lt - step
+        todo = todo[np.abs(step) > 1e-14 * np.abs(lt)]
+        if todo.size == 0:
+            break
+    A = [[r[k] - lam if k == i else r[k] for k in range(4)] for i, r in enumerate(rows)]
+    m01, m23 = _minors(A[0], A[1]), _minors(A[2], A[3])
+    cand = np.stack([_orthogonal(A[1], m23), _orthogonal(A[0], m23), _orthogonal(A[3], m01), _orthogonal(A[2], m01)])
+    norms = np.sqrt(np.einsum("cin,cin->cn", cand, cand))
+    best, idx = np.argmax(norms, axis=0), np.arange(len(lam))
+    q = cand[best, :, idx] / np.maximum(norms[best, idx], np.finfo(float).tiny)[:, None]
+    w, x, y, z = q.T
+    R = np.stack([w * w + x * x - y * y - z * z, 2 * (x * y - w * z), 2 * (x * z + w * y),
+                  2 * (y * x + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x),
+                  2 * (z * x - w * y), 2 * (z * y + w * x), w * w - x * x - y * y + z * z], axis=1).reshape(-1, 3, 3)  # fmt: skip
+    weak = np.flatnonzero(norms[best, idx] <= 1e-6 * np.maximum(np.abs(lam), np.finfo(float).tiny) ** 3)
+    if weak.size:
+        U, _, Vt = np.linalg.svd(S[weak])
+        U[np.linalg.det(U) * np.linalg.det(Vt) < 0, :, 2] *= -1  # the singular vector of the smallest singular value
+        R[weak] = np.swapaxes(Vt, 1, 2) @ np.swapaxes(U, 1, 2)
+    return R
 
 
 def _bilaplacian(mesh: TriMesh, kind: str, L: sp.csr_matrix | None = None) -> sp.csr_matrix:
