@@ -6,12 +6,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from geodesia import TriMesh
 from geodesia.surface.coordinates import (
     HarmonicCoordinates,
     as_cage,
     cage_contains,
     harmonic_coordinates,
     mean_value_coordinates,
+    mean_value_coordinates_3d,
 )
 
 
@@ -199,3 +201,56 @@ def test_harmonic_coordinates_check_their_arguments() -> None:
         HarmonicCoordinates(C_SHAPE, min_angle=40)
     with pytest.raises(ValueError, match="^cage: the polygon intersects itself"):
         HarmonicCoordinates([[0, 0], [2, 0], [0, 2], [2, 2]])
+
+
+# ---- 3-D mean value coordinates ----------------------------------------------------------
+def dented_ball() -> TriMesh:
+    """An icosphere with a third of its vertices pulled in to radius 0.55 (non-convex)."""
+    base = TriMesh.icosphere(1)
+    v = base.vertices.copy()
+    v[::3] *= 0.55
+    return TriMesh(v, base.faces)
+
+
+def test_mvc3d_partition_of_unity_and_linear_precision() -> None:
+    cage = dented_ball()
+    rng = np.random.default_rng(7)
+    d = rng.normal(size=(3000, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    inside = 0.5 * d * rng.uniform(0, 1, (3000, 1)) ** (1 / 3)  # inside the smallest radius (0.55 at the dents)
+    w = mean_value_coordinates_3d(cage, inside)
+    assert np.abs(w.sum(axis=1) - 1).max() < 1e-13
+    assert np.abs(w @ cage.vertices - inside).max() < 1e-12  # measured 6.2e-13
+    # outside, the closed form loses digits with the distance (faces seen at small solid
+    # angles, or edge-on, cancel): measured 1.3e-11 at 1.5 radii
+    outside = 1.5 * d[:1000]
+    w = mean_value_coordinates_3d(cage, outside)
+    assert np.abs(w.sum(axis=1) - 1).max() < 1e-13
+    assert np.abs(w @ cage.vertices - outside).max() < 1.5 * 1.3e-11
+
+
+def test_mvc3d_interpolate_the_cage() -> None:
+    cage = dented_ball()
+    v, f = cage.vertices, cage.faces
+    assert np.array_equal(mean_value_coordinates_3d(cage, v), np.eye(len(v)))
+    rng = np.random.default_rng(8)
+    bary, face = rng.dirichlet([1, 1, 1], 300), rng.integers(0, len(f), 300)
+    w = mean_value_coordinates_3d(cage, np.einsum("pi,pid->pd", bary, v[f[face]]))
+    expected = np.zeros_like(w)
+    np.add.at(expected, (np.arange(300)[:, None], f[face]), bary)
+    assert np.abs(w - expected).max() < 1e-12  # the face's barycentric coordinates
+    e, t = cage.edges[rng.integers(0, len(cage.edges), 300)], rng.uniform(0, 1, 300)
+    w = mean_value_coordinates_3d(cage, (1 - t)[:, None] * v[e[:, 0]] + t[:, None] * v[e[:, 1]])
+    expected = np.zeros_like(w)
+    expected[np.arange(300), e[:, 0]], expected[np.arange(300), e[:, 1]] = 1 - t, t
+    assert np.abs(w - expected).max() < 1e-12  # linear on the edges
+
+
+def test_mvc3d_checks_its_cage() -> None:
+    disk = TriMesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])
+    with pytest.raises(ValueError, match="^cage: a 3-D cage must be a closed, consistently oriented triangle mesh"):
+        mean_value_coordinates_3d(disk, [[0.1, 0.1, 0.1]])
+    with pytest.raises(TypeError, match="^cage: expected a geodesia.TriMesh"):
+        mean_value_coordinates_3d(np.zeros((4, 3)), [[0.1, 0.1, 0.1]])
+    with pytest.raises(ValueError, match=r"^points: expected shape \(p, 3\)"):
+        mean_value_coordinates_3d(dented_ball(), [[0.1, 0.1]])

@@ -76,6 +76,21 @@ def test_warp_mesh_moves_the_first_two_coordinates_and_keeps_the_faces() -> None
         warp_mesh(np.zeros((4, 4)), STAR, STAR)
 
 
+def test_warp_mesh_with_a_3d_cage_follows_an_affine_move_of_the_cage() -> None:
+    ball = TriMesh.icosphere(2)
+    cage = TriMesh.icosphere(1, radius=1.6)  # a coarse closed cage around the ball
+    A, t = np.array([[1.2, 0.3, 0.0], [-0.2, 0.9, 0.4], [0.1, 0.0, 1.5]]), np.array([1.0, -2.0, 0.5])
+    moved = warp_mesh(ball, cage, cage.vertices @ A.T + t)
+    assert isinstance(moved, TriMesh) and np.array_equal(moved.faces, ball.faces)
+    assert np.abs(moved.vertices - (ball.vertices @ A.T + t)).max() < 1e-12
+    with pytest.raises(ValueError, match="^method: a 3-D cage .* 'mean_value' coordinates only"):
+        warp_mesh(ball, cage, cage.vertices, method="harmonic")
+    with pytest.raises(ValueError, match=r"^new_cage: expected finite positions of shape \(42, 3\)"):
+        warp_mesh(ball, cage, cage.vertices[:, :2])
+    with pytest.raises(ValueError, match="^mesh: a 3-D cage needs 3-D vertices"):
+        warp_mesh(np.zeros((5, 2)), cage, cage.vertices)
+
+
 # ---- images ------------------------------------------------------------------------------
 def image_cage(h: int, w: int) -> np.ndarray:
     """A non-convex cage over an image, (row, col) pixel coordinates."""

@@ -25,11 +25,19 @@ use the same order.
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse as sp
 
 from .._validate import as_numeric, first_index
 from ..mesh.trimesh import TriMesh
 
-__all__ = ["HarmonicCoordinates", "as_cage", "cage_contains", "harmonic_coordinates", "mean_value_coordinates"]
+__all__ = [
+    "HarmonicCoordinates",
+    "as_cage",
+    "cage_contains",
+    "harmonic_coordinates",
+    "mean_value_coordinates",
+    "mean_value_coordinates_3d",
+]
 
 _TOL = 1e-13  # distance to a vertex or an edge, relative to the cage's coordinates, counted as zero
 _CHUNK = 2**20  # entries (points x cage vertices) per vectorised block
@@ -97,12 +105,12 @@ def _crossing_edges(c: np.ndarray) -> tuple[int, int] | None:
     return int(i[f]), int(j[f])
 
 
-def _as_query(points: object) -> np.ndarray:
+def _as_query(points: object, dim: int = 2) -> np.ndarray:
     p = as_numeric("points", points).astype(np.float64)
-    if p.ndim == 1 and p.shape == (2,):
+    if p.ndim == 1 and p.shape == (dim,):
         p = p[None, :]
-    if p.ndim != 2 or p.shape[1] != 2:
-        raise ValueError(f"points: expected shape (p, 2), got {p.shape}")
+    if p.ndim != 2 or p.shape[1] != dim:
+        raise ValueError(f"points: expected shape (p, {dim}), got {p.shape}")
     bad = ~np.isfinite(p).all(axis=1)
     if bad.any():
         i = first_index(bad)
@@ -226,6 +234,87 @@ def cage_contains(cage: object, points: object) -> np.ndarray:
         at_vertex, on_edge = _boundary(c, r, r1, a2, d)
         winding = np.arctan2(a2, d).sum(axis=1) / (2 * np.pi)
         out[sl] = (np.abs(winding) > 0.5) | at_vertex.any(axis=1) | on_edge.any(axis=1)
+    return out
+
+
+def mean_value_coordinates_3d(cage: TriMesh, points: object) -> np.ndarray:
+    """Mean value coordinates of points with respect to a closed triangle mesh (Ju, Schaefer
+    and Warren 2005, "Mean value coordinates for closed triangular meshes", their robust
+    form), inside or outside.
+
+    Each face adds to its three vertices the integral of ``1 / |p - x|`` over its central
+    projection on the unit sphere around ``x``; angles are taken as ``2 atan2(|u - v|,
+    |u + v|)`` (accurate at every angle). A point at a cage vertex gets its Kronecker
+    delta, a point on a face the face's barycentric coordinates (linear on the edges).
+    Inside the cage linear precision holds to rounding (1e-12); outside, the closed form
+    loses digits with the distance, as faces seen at small solid angles or edge-on cancel
+    (an icosphere cage of radius 1: 4e-12 at radius 1.1, 2e-10 at 2, 4e-7 at 8).
+
+    Parameters
+    ----------
+    cage : TriMesh
+        A closed, consistently oriented triangle mesh (its vertices are the cage's).
+    points : array_like, shape (p, 3)
+
+    Returns
+    -------
+    ndarray, shape (p, k)
+        ``k = cage.n_vertices``; rows sum to one and ``w @ cage.vertices = points``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesia import TriMesh
+    >>> cube = TriMesh.icosphere(0)
+    >>> w = mean_value_coordinates_3d(cube, [[0.1, 0.2, -0.3], [3.0, 0.0, 0.0]])
+    >>> bool(np.allclose(w.sum(axis=1), 1)), bool(np.allclose(w @ cube.vertices, [[0.1, 0.2, -0.3], [3, 0, 0]]))
+    (True, True)
+    """
+    if not isinstance(cage, TriMesh):
+        raise TypeError(f"cage: expected a geodesia.TriMesh (a closed triangle cage), got {type(cage).__name__}")
+    if not cage.is_closed or not cage.is_oriented:
+        raise ValueError("cage: a 3-D cage must be a closed, consistently oriented triangle mesh")
+    x = _as_query(points, 3)
+    v, f = cage.vertices, cage.faces
+    out = np.empty((len(x), len(v)))
+    for sl in _chunks(len(x), 9 * len(f)):
+        out[sl] = _mvc3_block(v, f, x[sl])
+    return out
+
+
+def _mvc3_block(v: np.ndarray, f: np.ndarray, x: np.ndarray) -> np.ndarray:
+    scale = _TOL * float(max(np.abs(v).max(), np.ptp(v, axis=0).max()))
+    s = v[None, :, :] - x[:, None, :]
+    d = np.linalg.norm(s, axis=2)  # (p, k)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = (s / d[..., None])[:, f]  # (p, m, 3 corners, 3)
+        dc = d[:, f]
+        a, b = np.roll(u, -1, axis=2), np.roll(u, 1, axis=2)  # the two other corners: theta_i faces corner i
+        theta = 2 * np.arctan2(np.linalg.norm(a - b, axis=3), np.linalg.norm(a + b, axis=3))
+        h = 0.5 * theta.sum(axis=2)
+        sin = np.sin(theta)
+        sin1, sin2 = np.roll(sin, -1, axis=2), np.roll(sin, 1, axis=2)
+        c = 2 * np.sin(h)[..., None] * np.sin(h[..., None] - theta) / (sin1 * sin2) - 1
+        sign = np.sign(np.einsum("pmi,pmi->pm", u[:, :, 0], np.cross(u[:, :, 1], u[:, :, 2])))
+        sc = sign[..., None] * np.sqrt(np.maximum(1 - c * c, 0))
+        c1, c2 = np.roll(c, -1, axis=2), np.roll(c, 1, axis=2)
+        t1, t2 = np.roll(theta, -1, axis=2), np.roll(theta, 1, axis=2)
+        w = (theta - c1 * t2 - c2 * t1) / (dc * sin1 * np.roll(sc, 1, axis=2))
+    on_face = np.pi - h <= 1e-12
+    in_plane = ~np.isfinite(w).all(axis=2) | (np.abs(sc) <= 1e-12).any(axis=2)  # x in the face's plane, outside it
+    w[in_plane | on_face] = 0.0
+    corners = sp.csr_matrix((np.ones(f.size), (np.arange(f.size), f.reshape(-1))), shape=(f.size, len(v)))
+    out = np.asarray((corners.T @ w.reshape(len(x), -1).T).T)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out /= out.sum(axis=1, keepdims=True)
+    rows, faces = np.nonzero(on_face)
+    if rows.size:  # on a face: its barycentric coordinates, sin(theta_i) d_i-1 d_i+1
+        bary = sin[rows, faces] * np.roll(dc[rows, faces], -1, axis=1) * np.roll(dc[rows, faces], 1, axis=1)
+        out[rows] = 0.0
+        out[rows[:, None], f[faces]] = bary / bary.sum(axis=1, keepdims=True)
+    vr, vc = np.nonzero(d <= scale)
+    out[vr] = 0.0
+    out[vr, vc] = 1.0
     return out
 
 

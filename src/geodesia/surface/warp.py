@@ -1,5 +1,5 @@
-"""Cage-based warping of points, planar meshes and images (Floater 2003; Hormann and
-Floater 2006; Joshi et al. 2007).
+"""Cage-based warping of points, meshes and images (Floater 2003; Hormann and Floater
+2006; Joshi et al. 2007; Ju, Schaefer and Warren 2005 for 3-D cages).
 
 A point ``x`` with coordinates ``w`` (:mod:`geodesia.surface.coordinates`) with respect to
 a cage goes to ``w @ new_cage`` when the cage's vertices move to ``new_cage``. The
@@ -25,7 +25,7 @@ import numpy as np
 
 from .._validate import as_numeric
 from ..mesh.trimesh import TriMesh
-from .coordinates import HarmonicCoordinates, as_cage, cage_contains, mean_value_coordinates
+from .coordinates import HarmonicCoordinates, as_cage, cage_contains, mean_value_coordinates, mean_value_coordinates_3d
 
 __all__ = ["warp_image", "warp_mesh", "warp_points"]
 
@@ -98,20 +98,27 @@ def warp_mesh(
     method: Method = "mean_value",
     max_area: float | None = None,
 ) -> TriMesh | np.ndarray:
-    """Move a planar mesh (or vertex array) with a 2-D cage.
+    """Move a mesh (or vertex array) with a 2-D polygon cage or a 3-D triangle cage.
 
-    The cage lives in the plane of the vertices' first two coordinates: those are warped
-    (:func:`warp_points`), a third coordinate is kept as it is (a planar mesh in that
-    plane, or a height field over it, keeps its heights).
+    - A polygon ``cage`` (k, 2) lives in the plane of the vertices' first two coordinates:
+      those are warped (:func:`warp_points`), a third coordinate is kept as it is (a
+      planar mesh in that plane, or a height field over it, keeps its heights).
+    - A closed triangle mesh ``cage`` (a :class:`TriMesh` with k vertices) warps all
+      three coordinates with its 3-D mean value coordinates
+      (:func:`~geodesia.surface.coordinates.mean_value_coordinates_3d`, Ju et al. 2005);
+      ``new_cage`` (k, 3) are its moved vertices, the faces are the cage's. Only
+      ``method="mean_value"`` exists in 3-D.
 
     Parameters
     ----------
     mesh : TriMesh or array_like, shape (n, 2) or (n, 3)
-        The mesh (its faces are kept) or its vertices.
-    cage, new_cage : array_like, shape (k, 2)
-        The rest cage and its moved vertices, in the plane of the first two coordinates.
+        The mesh (its faces are kept) or its vertices ((n, 3) for a 3-D cage).
+    cage : array_like (k, 2) or TriMesh
+        The rest cage.
+    new_cage : array_like, shape (k, 2) or (k, 3)
+        The moved cage vertices.
     method, max_area
-        As in :func:`warp_points`.
+        As in :func:`warp_points` (2-D cages).
 
     Returns
     -------
@@ -128,6 +135,9 @@ def warp_mesh(
     >>> moved = warp_mesh(square, cage, [[-2, -1], [4, -1], [4, 2], [-2, 2]])  # stretch x by 2
     >>> (moved.vertices.round(12) + 0.0).tolist()
     [[0.0, 0.0, 5.0], [2.0, 0.0, 5.0], [2.0, 1.0, 5.0], [0.0, 1.0, 5.0]]
+    >>> ball = TriMesh.icosphere(1, radius=3.0)  # a 3-D cage around the square, stretched along z
+    >>> float(warp_mesh(square, ball, ball.vertices * [1, 1, 2]).vertices[:, 2].round(9).max())
+    10.0
     """
     if isinstance(mesh, TriMesh):
         v = mesh.vertices
@@ -136,7 +146,17 @@ def warp_mesh(
         if v.ndim != 2 or v.shape[1] not in (2, 3):
             raise ValueError(f"mesh: expected a TriMesh or vertices of shape (n, 2) or (n, 3), got shape {v.shape}")
     out = np.array(v, dtype=np.float64)
-    out[:, :2] = warp_points(v[:, :2], cage, new_cage, method=method, max_area=max_area)
+    if isinstance(cage, TriMesh):
+        if method != "mean_value":
+            raise ValueError(f"method: a 3-D cage (a TriMesh) warps with 'mean_value' coordinates only, got {method!r}")
+        moved = as_numeric("new_cage", new_cage).astype(np.float64)
+        if moved.shape != cage.vertices.shape or not np.isfinite(moved).all():
+            raise ValueError(f"new_cage: expected finite positions of shape {cage.vertices.shape} (one per cage vertex), got {moved.shape}")
+        if v.shape[1] != 3:
+            raise ValueError(f"mesh: a 3-D cage needs 3-D vertices, got shape {v.shape}")
+        out = mean_value_coordinates_3d(cage, v) @ moved
+    else:
+        out[:, :2] = warp_points(v[:, :2], cage, new_cage, method=method, max_area=max_area)
     return TriMesh(out, mesh.faces) if isinstance(mesh, TriMesh) else out
 
 
