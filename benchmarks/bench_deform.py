@@ -119,8 +119,10 @@ def igl_rows(name, mesh, handles, poses, results, diag, args) -> list[str]:
     disp = poses[-1] - V[handles]
     t_h, d = median_time(lambda: igl.harmonic(V, F, b, disp, 2), args.repeat)
     dev_h = float(np.abs(V + d - results["laplacian"]).max()) / diag
-    rows = [f"| {name} | {mesh.n_vertices} | libigl harmonic k=2 | - | {1e3 * t_h:.1f} | refactorised per call; "
-            f"max dev. from ours {dev_h:.1e} diag |"]
+    rows = [
+        (f"| {name} | {mesh.n_vertices} | libigl harmonic k=2 | - | {1e3 * t_h:.1f} | refactorised per call; "
+         f"max dev. from ours {dev_h:.1e} diag |")
+    ]
     data = igl.ARAPData()
     data.energy = igl.ARAP_ENERGY_TYPE_SPOKES
     data.max_iter = args.iterations
@@ -173,10 +175,10 @@ def main() -> None:
     lines = [
         "# Deformation: geodesia.surface.deform vs libigl",
         "",
-        f"`python benchmarks/bench_deform.py{' --quick' if args.quick else ''}` on {_dt.date.today()}, "
-        f"{platform.processor() or platform.machine()}, Python {platform.python_version()}, numpy {np.__version__}, "
-        f"scipy {scipy.__version__}; factorisations: {backend}. {args.frames} frames, {args.iterations} ARAP iterations "
-        f"per frame, median of {args.repeat}. See the script's docstring for the scenario.",
+        (f"`python benchmarks/bench_deform.py{' --quick' if args.quick else ''}` on {_dt.date.today()}, "
+         f"{platform.processor() or platform.machine()}, Python {platform.python_version()}, numpy {np.__version__}, "
+         f"scipy {scipy.__version__}; factorisations: {backend}. {args.frames} frames, {args.iterations} ARAP iterations "
+         f"per frame, median of {args.repeat}. See the script's docstring for the scenario."),
         "",
         "| mesh | vertices | method | construct (ms) | per frame (ms) | notes |",
         "|---|---|---|---|---|---|",

@@ -51,7 +51,7 @@ def test_mvc_partition_of_unity_and_linear_precision_inside_and_outside(cage: np
     assert np.abs(w.sum(axis=1) - 1).max() < 1e-12
     assert np.abs(w @ cage - x).max() < 1e-12
     # a linear function is reproduced: sum w_i f(c_i) = f(x)
-    f = lambda p: 2.0 * p[:, 0] - 3.0 * p[:, 1] + 0.5  # noqa: E731
+    f = lambda p: 2.0 * p[:, 0] - 3.0 * p[:, 1] + 0.5
     assert np.abs(w @ f(cage) - f(x)).max() < 1e-11
     # negative weights exist inside a non-convex cage and outside: signed angles at work
     assert w[~inside].min() < 0

@@ -129,7 +129,7 @@ def test_affine_cage_move_maps_a_linear_ramp_exactly(method: str) -> None:
     # bilinear interpolation reproduces a linear image, and the coordinates reproduce
     # the affine map: the warped ramp is the ramp composed with the inverse map
     h, w = 60, 70
-    ramp = lambda p: 0.3 * p[:, 0] + 0.7 * p[:, 1] + 5.0  # noqa: E731
+    ramp = lambda p: 0.3 * p[:, 0] + 0.7 * p[:, 1] + 5.0
     image = ramp(pixels((h, w))).reshape(h, w)
     A, t = np.array([[0.8, 0.2], [-0.15, 0.9]]), np.array([4.0, 3.0])
     cage = image_cage(48, 52)

@@ -43,7 +43,7 @@ import scipy.sparse as sp
 from .._validate import as_numeric, as_vertex_indices
 from ..mesh.trimesh import TriMesh
 from .factor import DirichletSolver
-from .laplacian import adjacency_weights, check_mesh, vertex_areas
+from .laplacian import WeightKind, adjacency_weights, check_mesh, vertex_areas
 
 __all__ = ["Deformation", "LaplacianDeformer", "fit_rotations"]
 
@@ -167,7 +167,7 @@ class LaplacianDeformer:
         handles: object,
         *,
         method: DeformMethod = "arap",
-        kind: str = "cotan",
+        kind: WeightKind = "cotan",
         iterations: int = 50,
         tol: float = 1e-5,
         detail_scale: float | None = None,
@@ -193,8 +193,10 @@ class LaplacianDeformer:
         self._both = sp.csr_matrix((np.ones(2 * ne), (rows, cols)), shape=(n, ne))
         self._signed = sp.csr_matrix((np.concatenate([np.ones(ne), -np.ones(ne)]), (rows, cols)), shape=(n, ne))
         self._kind = kind
-        L = (self._signed @ sp.diags(self._w) @ self._signed.T).tocsr()  # D - W
-        self._arap = DirichletSolver(L, self.handles) if method == "arap" else None
+        L = (self._signed @ sp.diags(W.data) @ self._signed.T).tocsr()  # D - W
+        self._arap = None
+        if method == "arap":
+            self._arap = DirichletSolver((self._signed @ sp.diags(self._w) @ self._signed.T).tocsr(), self.handles)
         self._e0 = x0[self._i] - x0[self._j]
         self._e0_sq = np.einsum("ea,ea->e", self._e0, self._e0)
         self._we0 = self._w[:, None] * self._e0
@@ -214,7 +216,12 @@ class LaplacianDeformer:
         x0, f = self.mesh.vertices, self.mesh.faces
         smooth = DirichletSolver((sp.diags(area) + scale**2 * L).tocsr(), self.handles)
         self._base = smooth.solve(x0[self.handles], rhs=area[:, None] * x0)
-        base = TriMesh(self._base, f, repair=False)
+        try:
+            base = TriMesh(self._base, f)
+        except ValueError as exc:
+            raise ValueError(
+                f"detail_scale: the smooth base of scale {scale:g} collapses faces ({exc}); take a smaller scale"
+            ) from None
         self._biharmonic = DirichletSolver(_bilaplacian(base, self._kind), self.handles)
         m = len(f)
         self._incidence = sp.csr_matrix((np.ones(3 * m), (f.reshape(-1), np.repeat(np.arange(m), 3))), shape=(len(x0), m))
@@ -389,7 +396,7 @@ def fit_rotations(S: np.ndarray, upper: np.ndarray | None = None) -> np.ndarray:
     return R
 
 
-def _bilaplacian(mesh: TriMesh, kind: str, L: sp.csr_matrix | None = None) -> sp.csr_matrix:
+def _bilaplacian(mesh: TriMesh, kind: WeightKind, L: sp.csr_matrix | None = None) -> sp.csr_matrix:
     """``L M^-1 L``: the thin-plate (biharmonic) operator, ``M`` the mixed Voronoi areas."""
     if L is None:
         W = adjacency_weights(mesh, kind)

@@ -25,7 +25,13 @@ import numpy as np
 
 from .._validate import as_numeric
 from ..mesh.trimesh import TriMesh
-from .coordinates import HarmonicCoordinates, as_cage, cage_contains, mean_value_coordinates, mean_value_coordinates_3d
+from .coordinates import (
+    HarmonicCoordinates,
+    as_cage,
+    cage_contains,
+    mean_value_coordinates,
+    mean_value_coordinates_3d,
+)
 
 __all__ = ["warp_image", "warp_mesh", "warp_points"]
 
