@@ -10,6 +10,9 @@ contributions:
     - id: napari-geodesia.segment_widget
       python_name: napari_geodesia._segmentation_widget:SegmentationWidget
       title: Geodesic segmentation (distance map and Voronoi labels)
+    - id: napari-geodesia.flatten_widget
+      python_name: napari_geodesia._flatten_widget:FlattenWidget
+      title: Flatten a surface (parameterization and checkerboard texture)
     - id: napari-geodesia.get_reader
       python_name: napari_geodesia._io:get_reader
       title: Open images and volumes with their spacing (geodesia.io)
@@ -43,6 +46,8 @@ contributions:
       display_name: Trace vessels
     - command: napari-geodesia.segment_widget
       display_name: Geodesic segmentation
+    - command: napari-geodesia.flatten_widget
+      display_name: Flatten surface
   sample_data:
     - key: vessels2d
       display_name: Vessels (2D)
