@@ -110,7 +110,7 @@ def _rel(a, b) -> float:
 
 # ---- section: laplacian -----------------------------------------------------------------
 def _cotan_rows(meshes, repeat, log):
-    from geodesia.surface.laplacian import laplacian, mass_matrix
+    from geodesia.surface.operators import laplacian, mass_matrix
 
     igl, rl = _peer("igl"), _peer("robust_laplacian")
     rows = []
@@ -173,7 +173,7 @@ def section_laplacian(args, log) -> str:
     cot = _cotan_rows(meshes, args.repeat, log)
     intr = _intrinsic_rows(meshes, args.repeat, log)
     return "\n".join([
-        "## Laplacians (`surface/laplacian.py`, `surface/intrinsic.py`)",
+        "## Laplacians (`surface/operators.py`, `surface/intrinsic.py`)",
         "",
         "### Cotangent Laplacian + mixed mass matrix vs libigl (and robust-laplacian's time)",
         "",
@@ -258,8 +258,8 @@ def _interleaved(ours, peer, repeat, setup):
 
 def _param_rows(label, mesh, repeat, backend, log):
     from geodesia.surface.boundary import disk_boundary, farthest_boundary_pair
-    from geodesia.surface.distortion import distortion
-    from geodesia.surface.parameterize import parameterize
+    from geodesia.surface.measures import distortion
+    from geodesia.surface.parameterization import parameterize
 
     igl = _peer("igl")
     V, F = np.array(mesh.vertices), np.array(mesh.faces, dtype=np.int64)
@@ -321,7 +321,7 @@ def section_parameterize(args, log) -> str:
             for label, mesh in meshes:
                 rows += _param_rows(label, mesh, args.repeat, backend, log)
     return "\n".join([
-        "## Parameterization (`surface/parameterize.py`, `surface/distortion.py`)",
+        "## Parameterization (`surface/parameterization.py`, `surface/measures.py`)",
         "",
         "`parameterize(mesh, method)` on a fresh TriMesh (its cached geometry and topology checks inside the clock; "
         "the distortion report, computed on first use, outside it) vs libigl 2.6.3 from the arrays: "
@@ -330,7 +330,7 @@ def section_parameterize(args, log) -> str:
         "(d, 0)). Time: median of --repeat runs, ms, geodesia's and libigl's runs taking turns; ratio = libigl time / "
         "geodesia time (> 1: geodesia faster). "
         "sigma1/sigma2: area-weighted mean over the faces of each map's Jacobian singular-value ratio, "
-        "flips: faces with a non-positive signed uv area, both measured by `geodesia.surface.distortion.distortion`. "
+        "flips: faces with a non-positive signed uv area, both measured by `geodesia.surface.measures.distortion`. "
         "backend: the sparse factorisation of `surface/factor.py` (CHOLMOD from scikit-sparse when importable, "
         "else SuperLU).",
         "",

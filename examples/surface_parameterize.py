@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from geodesia.io import read_mesh, write_image
-from geodesia.surface.parameterize import parameterize
+from geodesia.surface.parameterization import parameterize
 from geodesia.surface.texture import checkerboard
 
 DATASETS = Path(__file__).resolve().parents[1] / ".." / "shared" / "datasets"

@@ -3,7 +3,8 @@
 The public surface is small: :func:`march` solves the eikonal equation on a grid or a
 triangle mesh and returns a front; :func:`minimal_path` traces geodesics through points and
 returns a :class:`Path`; metrics are built in :mod:`geodesia.metrics`, file formats live in
-:mod:`geodesia.io`, geodesic sampling and remeshing in :mod:`geodesia.sampling`. The
+:mod:`geodesia.io`, geodesic sampling and remeshing in :mod:`geodesia.sampling`,
+Laplacians, parameterization and deformation of triangle meshes in :mod:`geodesia.surface`. The
 subpackages by domain are :mod:`geodesia.grid` and :mod:`geodesia.mesh`
 (``docs/architecture.md`` draws the layers).
 
@@ -16,7 +17,7 @@ from typing import TYPE_CHECKING
 from ._lazy import attach
 
 if TYPE_CHECKING:
-    from . import cli, data, grid, io, mesh, metrics, sampling, viz
+    from . import cli, data, grid, io, mesh, metrics, sampling, surface, viz
     from ._result import State
     from .eikonal import march
     from .grid.backtracking import backtrack
@@ -75,6 +76,7 @@ __getattr__, __dir__, _names = attach(
         "minimal_path": "grid.trace",
         "sampling": "",
         "snap_points": "grid.snap",
+        "surface": "",
         "viz": "",
     },
 )

@@ -76,7 +76,7 @@ def _graph() -> dict[str, set[str]]:
     """
     edges: dict[str, set[str]] = {m: set() for m in MODULES}
     for m, path in MODULES.items():
-        for node in ast.walk(ast.parse(path.read_text())):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
             if isinstance(node, ast.Import | ast.ImportFrom):
                 edges[m] |= _targets(m, node)
     return edges
@@ -131,7 +131,7 @@ def test_children_do_not_import_their_package():
     bad = []
     for m, path in MODULES.items():
         ancestors = {".".join(m.split(".")[:k]) for k in range(2, m.count(".") + 1)}
-        for node in ast.walk(ast.parse(path.read_text())):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
             if isinstance(node, ast.ImportFrom):
                 for a in node.names:
                     if a.name in ("_core",):
@@ -157,7 +157,7 @@ def test_no_private_name_crosses_a_module():
     ``self``/``cls`` (or a copy of ``self`` in its own class), are private uses."""
     bad = []
     for m, path in MODULES.items():
-        tree = ast.parse(path.read_text())
+        tree = ast.parse(path.read_text(encoding="utf-8"))
         for node in ast.walk(tree):
             if isinstance(node, ast.ImportFrom):
                 for a in node.names:
@@ -171,8 +171,21 @@ def test_no_private_name_crosses_a_module():
     assert not bad, "\n".join(bad)
 
 
+def test_no_deferred_imports_inside_the_package():
+    """Imports of geodesia's own modules sit at the top of a module: an import inside a
+    function hides a dependency (or a cycle). Optional third-party imports may be deferred."""
+    bad = []
+    for m, path in MODULES.items():
+        for func in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(func, ast.FunctionDef | ast.AsyncFunctionDef):
+                for node in ast.walk(func):
+                    if isinstance(node, ast.Import | ast.ImportFrom) and _targets(m, node):
+                        bad.append(f"{m}:{node.lineno} imports {sorted(_targets(m, node))} inside {func.name}()")
+    assert not bad, "\n".join(bad)
+
+
 def test_no_writes_into_other_objects_dicts():
-    bad = [f"{m}: {line.strip()}" for m, p in MODULES.items() for line in p.read_text().splitlines() if ".__dict__[" in line]
+    bad = [f"{m}: {line.strip()}" for m, p in MODULES.items() for line in p.read_text(encoding="utf-8").splitlines() if ".__dict__[" in line]
     assert not bad, "caches belong to their owners (functools.cached_property):\n" + "\n".join(bad)
 
 
@@ -180,7 +193,7 @@ def test_modules_and_functions_stay_small():
     lizard = pytest.importorskip("lizard")
     bad = []
     for m, path in MODULES.items():
-        n = len(path.read_text().splitlines())
+        n = len(path.read_text(encoding="utf-8").splitlines())
         if n > MAX_LINES:
             bad.append(f"{m}: {n} lines (at most {MAX_LINES})")
         for f in lizard.analyze_file(str(path)).function_list:
@@ -190,7 +203,7 @@ def test_modules_and_functions_stay_small():
 
 
 def _lazy_packages() -> list[str]:
-    return sorted(m for m in MODULES if _is_package(m) and "attach(" in MODULES[m].read_text())
+    return sorted(m for m in MODULES if _is_package(m) and "attach(" in MODULES[m].read_text(encoding="utf-8"))
 
 
 @pytest.mark.parametrize("package", _lazy_packages())
@@ -199,7 +212,7 @@ def test_lazy_names_resolve_and_match_the_type_checking_imports(package):
     the ``TYPE_CHECKING`` block imports the same names, so readers and type checkers see
     what users get."""
     mod = importlib.import_module(package)
-    tree = ast.parse(MODULES[package].read_text())
+    tree = ast.parse(MODULES[package].read_text(encoding="utf-8"))
     checked = {
         a.asname or a.name
         for node in ast.walk(tree)

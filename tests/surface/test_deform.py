@@ -10,7 +10,7 @@ import scipy.sparse as sp
 
 from geodesia import TriMesh
 from geodesia.surface.deform import Deformation, LaplacianDeformer, fit_rotations
-from geodesia.surface.laplacian import laplacian, vertex_areas
+from geodesia.surface.operators import laplacian, vertex_areas
 from tests.mesh.cases import flat_grid, perturbed_sphere
 
 METHODS = ["laplacian", "detail", "arap"]

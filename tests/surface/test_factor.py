@@ -9,7 +9,7 @@ import scipy.sparse as sp
 
 from geodesia import TriMesh
 from geodesia.surface.factor import DirichletSolver, SparseSolver, solve_dirichlet
-from geodesia.surface.laplacian import laplacian, mass_matrix
+from geodesia.surface.operators import laplacian, mass_matrix
 from tests.mesh.cases import flat_grid, perturbed_sphere
 
 

@@ -10,7 +10,7 @@ import scipy.sparse.linalg as spla
 
 from geodesia import TriMesh
 from geodesia.surface.intrinsic import IntrinsicTriangulation, intrinsic_delaunay, intrinsic_delaunay_laplacian
-from geodesia.surface.laplacian import adjacency_weights, laplacian, mass_matrix
+from geodesia.surface.operators import adjacency_weights, laplacian, mass_matrix
 from tests.mesh.cases import flat_grid, needle_lattice, perturbed_sphere
 
 

@@ -9,7 +9,7 @@ import pytest
 import scipy.sparse.linalg as spla
 
 from geodesia import TriMesh
-from geodesia.surface.laplacian import averaging_operator, dirichlet_energy, laplacian, mass_matrix
+from geodesia.surface.operators import averaging_operator, dirichlet_energy, laplacian, mass_matrix
 from geodesia.surface.smoothing import smooth_function, smooth_mesh
 from tests.mesh.cases import perturbed_sphere
 

@@ -6,14 +6,14 @@ import numpy as np
 import pytest
 
 from geodesia import TriMesh
-from geodesia.surface.parameterize import parameterize
+from geodesia.surface.parameterization import parameterize
 from geodesia.surface.texture import (
     checker_pattern,
     checkerboard,
     geometry_image,
     rasterize,
 )
-from tests.surface.test_parameterize import flat_disk, hemisphere
+from tests.surface.cases import flat_disk, hemisphere
 
 
 def test_rasterize_covers_a_split_square_once_and_interpolates_exactly():

@@ -10,8 +10,8 @@ from scipy.spatial import Delaunay
 
 from geodesia.io import read_mesh
 from geodesia.mesh.trimesh import TriMesh
-from geodesia.surface.distortion import distortion
-from geodesia.surface.parameterize import parameterize
+from geodesia.surface.measures import distortion
+from geodesia.surface.parameterization import parameterize
 from napari_geodesia._flatten import (
     BOUNDARIES,
     METHODS,

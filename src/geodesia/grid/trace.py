@@ -18,11 +18,11 @@ from .._solve import MarchOptions
 from .._validate import as_points
 from .astar import march_toward
 from .backtracking import backtrack, check_step, radii_at
+from .march import march_grid
 from .metric import GridMetric, IsotropicMetric, as_grid_metric
 from .path import Path
 from .riemannian import RiemannianMetric
 from .snap import snap_points
-from .march import march_grid
 
 __all__ = ["leg_targets", "minimal_path", "trace_leg"]
 

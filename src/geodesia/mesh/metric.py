@@ -8,7 +8,7 @@ from functools import cached_property
 import numpy as np
 
 from .. import _core
-from .._validate import as_numeric, first_index
+from .._validate import as_numeric
 from .trimesh import TriMesh
 
 __all__ = ["MeshMetric", "as_mesh_metric"]

@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from ..grid.metric import IsotropicMetric
 from ._filters import (
     as_image,
     as_positive,
@@ -20,7 +21,6 @@ from ._filters import (
     gaussian_smooth,
     rescale01,
 )
-from ..grid.metric import IsotropicMetric
 
 __all__ = ["background_removal_cost", "gradient_cost", "intensity_cost"]
 

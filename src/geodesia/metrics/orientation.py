@@ -14,6 +14,8 @@ from typing import Literal
 
 import numpy as np
 
+from ..grid.metric import IsotropicMetric
+from ..grid.riemannian import RiemannianMetric
 from ._filters import (
     as_image,
     as_positive,
@@ -21,8 +23,6 @@ from ._filters import (
     gaussian_smooth,
     rescale01,
 )
-from ..grid.metric import IsotropicMetric
-from ..grid.riemannian import RiemannianMetric
 
 __all__ = ["structure_tensor", "structure_tensor_metric"]
 

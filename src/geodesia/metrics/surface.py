@@ -13,8 +13,8 @@ from __future__ import annotations
 import numpy as np
 
 from .._validate import as_spacing
-from ._filters import as_image, as_positive
 from ..grid.riemannian import RiemannianMetric
+from ._filters import as_image, as_positive
 
 __all__ = ["first_fundamental_form", "height_field_metric"]
 

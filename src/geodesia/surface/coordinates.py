@@ -26,9 +26,12 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
+import triangle
 
 from .._validate import as_numeric, first_index
 from ..mesh.trimesh import TriMesh
+from .factor import DirichletSolver
+from .operators import laplacian
 
 __all__ = [
     "HarmonicCoordinates",
@@ -363,11 +366,6 @@ class HarmonicCoordinates:
     """
 
     def __init__(self, cage: object, *, max_area: float | None = None, min_angle: float = 30.0) -> None:
-        import triangle
-
-        from .factor import DirichletSolver
-        from .laplacian import laplacian
-
         c = as_cage("cage", cage)
         area = 0.5 * abs(float(np.sum(c[:, 0] * np.roll(c[:, 1], -1) - np.roll(c[:, 0], -1) * c[:, 1])))
         if max_area is None:

@@ -43,7 +43,7 @@ import scipy.sparse as sp
 from .._validate import as_numeric, as_vertex_indices
 from ..mesh.trimesh import TriMesh
 from .factor import DirichletSolver
-from .laplacian import WeightKind, adjacency_weights, check_mesh, vertex_areas
+from .operators import WeightKind, adjacency_weights, check_mesh, vertex_areas
 
 __all__ = ["Deformation", "LaplacianDeformer", "fit_rotations"]
 
@@ -124,7 +124,7 @@ class LaplacianDeformer:
         See the module's notes. Default ``"arap"``.
     kind : {"cotan", "combinatorial", "distance"}
         Edge weights of the Laplacian and of the ARAP energy
-        (:func:`~geodesia.surface.laplacian.adjacency_weights`).
+        (:func:`~geodesia.surface.operators.adjacency_weights`).
     iterations : int
         ARAP: the most iterations per call (default 50).
     tol : float

@@ -16,6 +16,11 @@ import scipy.sparse.linalg as spla
 
 from .._validate import as_numeric, as_vertex_indices
 
+try:  # optional: CHOLMOD, much faster than SuperLU on large meshes
+    from sksparse.cholmod import CholmodNotPositiveDefiniteError, cholesky
+except ImportError:  # pragma: no cover - depends on the installation
+    cholesky = None
+
 __all__ = ["DirichletSolver", "SparseSolver", "solve_dirichlet"]
 
 
@@ -46,9 +51,7 @@ def _is_symmetric(M: sp.csc_matrix) -> bool:
 
 def _cholmod(M: sp.csc_matrix) -> object | None:
     """The CHOLMOD factor of M, or None (scikit-sparse absent, or M not positive definite)."""
-    try:
-        from sksparse.cholmod import CholmodNotPositiveDefiniteError, cholesky
-    except ImportError:
+    if cholesky is None:
         return None
     try:
         return cholesky(M)
@@ -289,7 +292,7 @@ def solve_dirichlet(L: object, fixed: object, values: object, rhs: object = None
 
     >>> import numpy as np
     >>> from geodesia import TriMesh
-    >>> from geodesia.surface.laplacian import laplacian
+    >>> from geodesia.surface.operators import laplacian
     >>> mesh = TriMesh([[0, 0, 0], [2, 0, 0], [2, 2, 0], [0, 2, 0], [1, 1, 0]],
     ...                [[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]])
     >>> x = solve_dirichlet(laplacian(mesh), [0, 1, 2, 3], mesh.vertices[:4, :2])

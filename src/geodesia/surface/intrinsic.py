@@ -11,7 +11,7 @@ cocircular quads get, and it minimises the Dirichlet energy over all triangulati
 the surface with the same vertices (Rippa's theorem, intrinsically).
 
 Only the lengths change, so the same formulas as the extrinsic Laplacian apply
-(:func:`~geodesia.surface.laplacian.cotan_weights_from_lengths`). A boundary edge has
+(:func:`~geodesia.surface.operators.cotan_weights_from_lengths`). A boundary edge has
 one triangle and cannot be flipped; as in robust-laplacian, a mesh with a boundary (or
 not consistently oriented) is flipped as its *tufted cover*: each face and its reverse,
 two sheets glued along the boundary, a closed surface whose every edge can flip; its
@@ -34,7 +34,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..mesh.trimesh import TriMesh
-from .laplacian import (
+from .operators import (
     check_mesh,
     cotan_weights_from_lengths,
     triangle_areas_from_lengths,
@@ -124,7 +124,7 @@ class IntrinsicTriangulation:
         return (sp.diags(np.asarray(W.sum(axis=1)).ravel()) - W).tocsr()
 
     def vertex_areas(self, kind: Literal["barycentric", "mixed"] = "mixed") -> np.ndarray:
-        """Vertex areas of the intrinsic triangles (see :func:`~geodesia.surface.laplacian.vertex_areas`)."""
+        """Vertex areas of the intrinsic triangles (see :func:`~geodesia.surface.operators.vertex_areas`)."""
         return vertex_areas_from_lengths(self.faces, self.corner_lengths, self.n_vertices, kind) / self.sheets
 
     def mass_matrix(self, kind: Literal["barycentric", "mixed"] = "mixed") -> sp.csr_matrix:
@@ -306,8 +306,8 @@ def intrinsic_delaunay_laplacian(
 ) -> tuple[sp.csr_matrix, sp.csr_matrix]:
     """The cotangent Laplacian and mass matrix of the intrinsic Delaunay triangulation.
 
-    A drop-in for :func:`~geodesia.surface.laplacian.laplacian` and
-    :func:`~geodesia.surface.laplacian.mass_matrix` whose weights are non-negative on
+    A drop-in for :func:`~geodesia.surface.operators.laplacian` and
+    :func:`~geodesia.surface.operators.mass_matrix` whose weights are non-negative on
     every interior edge, whatever the mesh's angles (obtuse faces, slivers): a maximum
     principle holds, and heat flow and harmonic maps behave. The same surface, so the
     same convergence as the mesh's own cotangent Laplacian where that one is fine.
@@ -330,7 +330,7 @@ def intrinsic_delaunay_laplacian(
     --------
     >>> import numpy as np
     >>> from geodesia import TriMesh
-    >>> from geodesia.surface.laplacian import laplacian
+    >>> from geodesia.surface.operators import laplacian
     >>> rng = np.random.default_rng(0)
     >>> sphere = TriMesh.icosphere(3)
     >>> v = sphere.vertices + 0.02 * rng.normal(size=sphere.vertices.shape)

@@ -2,7 +2,7 @@
 (backward Euler) heat steps.
 
 Explicit steps ``f <- f + step (A f - f)`` with the local averaging ``A = D^-1 W``
-(:func:`~geodesia.surface.laplacian.averaging_operator`) are cheap and, for
+(:func:`~geodesia.surface.operators.averaging_operator`) are cheap and, for
 ``0 < step <= 1`` and non-negative weights, keep every value between its neighbours'
 (a maximum principle) and never raise the Dirichlet energy of their weights. Implicit
 steps solve ``(M + t L) f_new = M f``: one sparse factorisation reused for every step,
@@ -27,7 +27,7 @@ import scipy.sparse as sp
 from .._validate import as_numeric
 from ..mesh.trimesh import TriMesh
 from .factor import SparseSolver
-from .laplacian import WeightKind, averaging_operator, check_mesh, laplacian, mass_matrix
+from .operators import WeightKind, averaging_operator, check_mesh, laplacian, mass_matrix
 
 __all__ = ["smooth_function", "smooth_mesh"]
 

@@ -6,7 +6,7 @@ The model behind the *Flatten surface* widget. A mesh comes from a Surface layer
 :meth:`geodesia.TriMesh.from_volume`, the largest connected region). Only a topological
 disk can be flattened; :func:`flatten` keeps the largest connected piece, can open a
 closed surface by removing a small geodesic cap (:func:`open_closed`), and otherwise
-reports what the mesh is (``geodesia.surface.parameterize``'s message: a closed surface,
+reports what the mesh is (``geodesia.surface.parameterization``'s message: a closed surface,
 several boundary loops, a handle). The result, a :class:`Flattening`, holds the flat mesh
 (``uv`` scaled to the surface's area, same faces), the texture coordinates and per-vertex
 checkerboard colour, and the per-face distortion.
@@ -23,7 +23,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from geodesia.mesh.trimesh import TriMesh
-from geodesia.surface.parameterize import Parameterization, parameterize
+from geodesia.surface.parameterization import Parameterization, parameterize
 from geodesia.surface.texture import checker_pattern
 
 __all__ = [
@@ -40,7 +40,7 @@ __all__ = [
     "open_closed",
 ]
 
-#: The methods of :func:`geodesia.surface.parameterize.parameterize`, each with the
+#: The methods of :func:`geodesia.surface.parameterization.parameterize`, each with the
 #: boundaries it takes (the first is its default).
 BOUNDARIES: dict[str, tuple[str, ...]] = {
     "conformal": ("free", "circle", "square"),
@@ -395,7 +395,7 @@ def flatten(
     mesh : TriMesh
         Any manifold mesh; its connected component of largest area is flattened.
     method, boundary : str
-        As :func:`geodesia.surface.parameterize.parameterize` (see :data:`BOUNDARIES`);
+        As :func:`geodesia.surface.parameterization.parameterize` (see :data:`BOUNDARIES`);
         ``boundary=None``: the method's default.
     squares : int
         Checkerboard squares across the longer side of the map.

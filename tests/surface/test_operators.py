@@ -13,7 +13,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from geodesia import TriMesh
-from geodesia.surface.laplacian import (
+from geodesia.surface.operators import (
     adjacency_weights,
     averaging_operator,
     cotan_weights_from_lengths,

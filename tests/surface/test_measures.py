@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from geodesia import TriMesh
-from geodesia.surface.distortion import (
+from geodesia.surface.measures import (
     Distortion,
     MIPSEnergy,
     distortion,
@@ -16,8 +16,8 @@ from geodesia.surface.distortion import (
     minimize_mips,
     signed_areas,
 )
-from geodesia.surface.parameterize import parameterize
-from tests.surface.test_parameterize import flat_disk, hemisphere
+from geodesia.surface.parameterization import parameterize
+from tests.surface.cases import flat_disk, hemisphere
 
 
 def _harmonic(mesh: TriMesh) -> np.ndarray:

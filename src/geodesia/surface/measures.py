@@ -30,7 +30,7 @@ import scipy.sparse as sp
 from .._validate import as_numeric, as_vertex_indices
 from ..mesh.trimesh import TriMesh
 from .factor import DirichletSolver, SparseSolver
-from .laplacian import laplacian
+from .operators import laplacian
 
 __all__ = ["Distortion", "MIPSEnergy", "distortion", "face_frames", "minimize_mips", "signed_areas"]
 

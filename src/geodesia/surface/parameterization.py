@@ -25,7 +25,7 @@ coordinates ``uv``, by one of five methods:
   better. It starts from a map with no flipped face: LSCM (free boundary) or the harmonic
   map (pinned boundary) when they have none, else the harmonic map on the circle, else
   Tutte's (which never has one). It then minimises the MIPS energy
-  (:class:`~geodesia.surface.distortion.MIPSEnergy`: the area-weighted
+  (:class:`~geodesia.surface.measures.MIPSEnergy`: the area-weighted
   ``sigma1/sigma2 + sigma2/sigma1``, infinite when a face collapses) with every step
   shorter than the first at which a face would collapse (Smith and Schaefer 2015) and an
   Armijo backtracking line search, so that every iterate is a valid map. From the first
@@ -36,7 +36,7 @@ coordinates ``uv``, by one of five methods:
   :attr:`Parameterization.iterations` say which and how many.
 
 Fixed boundaries are laid out by :mod:`geodesia.surface.boundary`; the Laplacians come
-from :mod:`geodesia.surface.laplacian`, the factorisations from
+from :mod:`geodesia.surface.operators`, the factorisations from
 :mod:`geodesia.surface.factor`.
 """
 
@@ -57,9 +57,9 @@ from .boundary import (
     map_to_circle,
     map_to_square,
 )
-from .distortion import Distortion, distortion, face_frames, minimize_mips, signed_areas
 from .factor import DirichletSolver, SparseSolver
-from .laplacian import laplacian
+from .measures import Distortion, distortion, face_frames, minimize_mips, signed_areas
+from .operators import laplacian
 
 __all__ = ["Parameterization", "lscm_matrix", "lscm_residual", "parameterize"]
 
@@ -109,7 +109,7 @@ class Parameterization:
 
     @cached_property
     def distortion(self) -> Distortion:
-        """:func:`~geodesia.surface.distortion.distortion` of ``uv`` on ``mesh``."""
+        """:func:`~geodesia.surface.measures.distortion` of ``uv`` on ``mesh``."""
         return distortion(self.mesh, self.uv)
 
     def __repr__(self) -> str:
@@ -126,7 +126,7 @@ def lscm_residual(mesh: TriMesh) -> sp.csr_matrix:
     For ``x = [u; v]`` (the u coordinates of the n vertices, then the v ones), rows
     ``2f, 2f + 1`` of ``C x`` are ``sqrt(A_f / 2) (v_x + u_y, v_y - u_x)`` on face f, the
     derivatives taken in the face's own frame
-    (:func:`~geodesia.surface.distortion.face_frames`): ``|C x|^2`` is the LSCM energy, zero
+    (:func:`~geodesia.surface.measures.face_frames`): ``|C x|^2`` is the LSCM energy, zero
     exactly when every face is mapped by a similarity that keeps its orientation.
 
     Examples
@@ -331,7 +331,7 @@ def parameterize(
     Returns
     -------
     Parameterization
-        ``uv`` with its :class:`~geodesia.surface.distortion.Distortion`. Scale and place:
+        ``uv`` with its :class:`~geodesia.surface.measures.Distortion`. Scale and place:
         unit circle or square for a pinned boundary; LSCM's pins at ``(0, 0)`` and
         ``(d, 0)``, ``d`` their 3-D distance; spectral and conformal maps started from a
         circle are centred with the surface's area (their own shape is free).
