@@ -8,14 +8,8 @@ import numpy as np
 import pytest
 
 from geodesia import TriMesh
-from geodesia.surface.measures import (
-    Distortion,
-    MIPSEnergy,
-    distortion,
-    face_frames,
-    minimize_mips,
-    signed_areas,
-)
+from geodesia.surface.measures import Distortion, distortion, face_frames, signed_areas
+from geodesia.surface.mips import MIPSEnergy, collapse_step, minimize_mips
 from geodesia.surface.parameterization import parameterize
 from tests.surface.cases import flat_disk, hemisphere
 
@@ -174,3 +168,31 @@ def test_minimize_mips_checks_its_start():
         minimize_mips(mesh, xy, [0, mesh.n_vertices])
     uv, iterations = minimize_mips(mesh, xy, [0, 1])  # already conformal: nothing to do
     assert iterations == 0 and np.array_equal(uv, xy)
+
+
+def test_the_hessian_on_free_coordinates_is_the_full_hessians_block():
+    mesh = hemisphere()
+    energy = MIPSEnergy(mesh)
+    uv = _harmonic(mesh)
+    free = np.setdiff1d(np.arange(2 * mesh.n_vertices), [0, 5, mesh.n_vertices + 0, mesh.n_vertices + 5])
+    full = energy.hessian(uv).toarray()
+    np.testing.assert_allclose(energy.hessian(uv, free).toarray(), full[np.ix_(free, free)], rtol=0, atol=1e-12 * np.abs(full).max())
+
+
+@pytest.mark.parametrize("preconditioner", ["laplacian", "hessian"])
+def test_minimize_mips_lowers_the_energy_without_flips_whatever_its_preconditioner(preconditioner):
+    mesh = hemisphere()
+    start = parameterize(mesh, "tutte").uv
+    energy = MIPSEnergy(mesh)
+    uv, iterations = minimize_mips(mesh, start, [0, 1], preconditioner=preconditioner)
+    assert iterations > 0 and (signed_areas(uv, mesh.faces) > 0).all()
+    floor = 2 * mesh.face_areas.sum()  # a conformal map's energy
+    assert energy.value(uv) - floor < 0.5 * (energy.value(start) - floor)
+    with pytest.raises(ValueError, match="^preconditioner: expected"):
+        minimize_mips(mesh, start, [0, 1], preconditioner="cholesky")
+
+
+def test_collapse_step_is_the_first_root_of_the_signed_areas():
+    uv, faces = np.array([[0.0, 0], [1, 0], [0, 1]]), np.array([[0, 1, 2]])
+    assert collapse_step(uv, np.array([[0.0, 0], [0, 0], [0, -2]]), faces) == 0.5
+    assert collapse_step(uv, np.array([[0.0, 0], [0, 0], [0, 2]]), faces) == np.inf  # the face grows

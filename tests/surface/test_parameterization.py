@@ -113,6 +113,7 @@ def test_the_mannequin_folds_lscm_and_harmonic_but_not_conformal():
     assert parameterize(mesh, "harmonic").distortion.n_flipped > 0
     p = parameterize(mesh, "conformal")
     assert p.start == "tutte" and p.iterations > 0 and p.distortion.n_flipped == 0
+    assert p.distortion.mean_conformal <= parameterize(mesh, "lscm").distortion.mean_conformal
 
 
 @pytest.mark.parametrize("boundary", ["circle", "square"])

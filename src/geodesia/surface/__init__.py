@@ -3,7 +3,8 @@ on triangle meshes (Peyre's course "Parameterization and flattening").
 
 Layered bottom up: ``operators`` (weights, Laplacians, areas) and ``factor`` (sparse
 solvers held once, solved many) < ``intrinsic`` (intrinsic Delaunay Laplacian),
-``smoothing``, ``boundary`` < ``measures`` (distortion, MIPS) < ``parameterization`` <
+``smoothing``, ``boundary`` < ``measures`` (distortion) < ``mips`` (the flip-free descent) <
+``parameterization`` <
 ``texture``; ``coordinates`` (mean value, harmonic) < ``warp``; ``deform`` (Laplacian,
 detail-preserving, ARAP). Names load on first use.
 """

@@ -22,18 +22,20 @@ coordinates ``uv``, by one of five methods:
   map over itself (the lowest mode of an elongated domain varies along its length
   only); use ``"conformal"`` when the map must be valid.
 - ``"conformal"`` (default): a map with **no flipped face** and LSCM's conformality or
-  better. It starts from a map with no flipped face: LSCM (free boundary) or the harmonic
-  map (pinned boundary) when they have none, else the harmonic map on the circle, else
-  Tutte's (which never has one). It then minimises the MIPS energy
-  (:class:`~geodesia.surface.measures.MIPSEnergy`: the area-weighted
+  better. It minimises the MIPS energy
+  (:class:`~geodesia.surface.mips.MIPSEnergy`: the area-weighted
   ``sigma1/sigma2 + sigma2/sigma1``, infinite when a face collapses) with every step
   shorter than the first at which a face would collapse (Smith and Schaefer 2015) and an
-  Armijo backtracking line search, so that every iterate is a valid map. From the first
-  choice (LSCM, or the harmonic map for a pinned boundary), L-BFGS steps preconditioned
-  by that map's own factorisation (no new one); from a fallback (the harmonic map on the
-  circle, or Tutte's: far from conformal), projected Newton steps (one factorisation
-  each), tens of them on a mesh like the mannequin. :attr:`Parameterization.start` and
-  :attr:`Parameterization.iterations` say which and how many.
+  Armijo backtracking line search, so that every iterate is a valid map. When the first
+  choice (LSCM for a free boundary, the harmonic map for a pinned one) has no flipped
+  face, it starts there, with L-BFGS steps preconditioned by that map's own
+  factorisation (no new one). Otherwise it starts from Tutte's map (which never has a
+  flipped face) moved straight toward the first choice as far as no face collapses
+  (after a best-fit similarity for a free boundary), with L-BFGS preconditioned by the
+  projected MIPS Hessian there (one factorisation) and ten times the ``tolerance``
+  (at most 0.5): a few iterations on a mesh like the mannequin.
+  :attr:`Parameterization.start` and :attr:`Parameterization.iterations` say which and
+  how many.
 
 Fixed boundaries are laid out by :mod:`geodesia.surface.boundary`; the Laplacians come
 from :mod:`geodesia.surface.operators`, the factorisations from
@@ -58,7 +60,8 @@ from .boundary import (
     map_to_square,
 )
 from .factor import DirichletSolver, SparseSolver
-from .measures import Distortion, distortion, face_frames, minimize_mips, signed_areas
+from .measures import Distortion, distortion, face_frames, signed_areas
+from .mips import collapse_step, minimize_mips
 from .operators import laplacian
 
 __all__ = ["Parameterization", "lscm_matrix", "lscm_residual", "parameterize"]
@@ -259,40 +262,47 @@ def _spectral(mesh: TriMesh, loop: np.ndarray) -> np.ndarray:
     return _to_area(mesh, np.ascontiguousarray((W @ y[:, 0]).reshape(2, n).T))
 
 
+def _toward(uv: np.ndarray, target: np.ndarray, faces: np.ndarray, free_boundary: bool) -> np.ndarray:
+    """``uv`` (no flipped face) moved straight toward ``target`` (the first choice, which has
+    flips) for 0.9 times the first step at which a face would collapse; with a free
+    boundary, ``uv`` is first fitted to ``target`` by a similarity (least squares)."""
+    if free_boundary:
+        z, w = uv[:, 0] + 1j * uv[:, 1], target[:, 0] + 1j * target[:, 1]
+        zc, wc = z - z.mean(), w - w.mean()
+        z = zc * (np.vdot(zc, wc) / np.vdot(zc, zc)) + w.mean()
+        uv = np.stack([z.real, z.imag], axis=1)
+    d = target - uv
+    t = min(1.0, 0.9 * collapse_step(uv, d, faces))
+    return uv + t * d
+
+
 def _conformal(
     mesh: TriMesh, loop: np.ndarray, boundary: str, speed: str, max_iterations: int, tolerance: float
 ) -> tuple[np.ndarray, str, int]:
     """The start, then the MIPS descent: L-BFGS on the first choice's own factorisation (LSCM,
-    or the harmonic map for a pinned boundary) when it has no flip, else projected Newton
-    from the harmonic map on the circle or from Tutte's."""
-
-    def flips(x: np.ndarray) -> bool:
-        return not (signed_areas(x, mesh.faces) > 0).all()
-
+    or the harmonic map for a pinned boundary) when it has no flip; else Tutte's map moved
+    toward the first choice as far as no face collapses, then L-BFGS on the projected
+    Hessian there (one factorisation) with ten times the tolerance."""
     ring = "circle" if boundary == "free" else boundary
     if boundary == "free":
-        uv, solver = _lscm(mesh, loop)
-        fixed = solver.fixed[:2]
-        start = "lscm"
+        first, solver = _lscm(mesh, loop)
+        fixed, start = solver.fixed[:2], "lscm"
     else:
-        uv, solver = _fixed_boundary(mesh, loop, "cotan", ring, speed)
+        first, solver = _fixed_boundary(mesh, loop, "cotan", ring, speed)
         fixed, start = loop, "harmonic"
-    newton = flips(uv)
-    if newton and boundary == "free":
-        uv, start = _fixed_boundary(mesh, loop, "cotan", ring, speed)[0], "harmonic"
-    if flips(uv):
+    uv, preconditioner = first, solver
+    if not (signed_areas(first, mesh.faces) > 0).all():
         uv, start = _fixed_boundary(mesh, loop, "combinatorial", ring, speed)[0], "tutte"
-    if flips(uv):
         bad = int((signed_areas(uv, mesh.faces) <= 0).sum())
-        if ring == "square":
+        if bad and ring == "square":
             raise ValueError(
                 f"mesh: {bad} face(s) with their three vertices on one side of the square (two boundary edges meeting "
                 "away from a corner) collapse in any map onto it; use boundary='circle' or 'free'"
             )
-        raise ValueError(f"mesh: Tutte's embedding has {bad} collapsed face(s) in floating point (nearly degenerate faces)")
-    uv, iterations = minimize_mips(
-        mesh, uv, fixed, preconditioner=None if newton else solver, newton=newton, max_iterations=max_iterations, tolerance=tolerance
-    )
+        if bad:
+            raise ValueError(f"mesh: Tutte's embedding has {bad} collapsed face(s) in floating point (nearly degenerate faces)")
+        uv, preconditioner, tolerance = _toward(uv, first, mesh.faces, boundary == "free"), "hessian", min(10 * tolerance, 0.5)
+    uv, iterations = minimize_mips(mesh, uv, fixed, preconditioner=preconditioner, max_iterations=max_iterations, tolerance=tolerance)
     if boundary == "free" and start != "lscm":
         i, j = int(fixed[0]), int(fixed[1])
         uv = _place(uv, i, j, float(np.linalg.norm(mesh.vertices[i] - mesh.vertices[j])))
