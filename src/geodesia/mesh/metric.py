@@ -167,12 +167,13 @@ def _face_tensors(tensors: object, mesh: TriMesh) -> np.ndarray:
 
 def _check_lengths(lengths: np.ndarray, cost: np.ndarray | None, name: str) -> None:
     """Faces whose metric edge lengths under- or overflow, or collapse, are errors."""
-    open_faces = np.ones(len(lengths), dtype=bool) if cost is None else np.isfinite(cost)
-    L = lengths[open_faces]
-    a, b, c = L[:, 0], L[:, 1], L[:, 2]
-    bad = ~(np.isfinite(L).all(axis=1) & (a < b + c) & (b < a + c) & (c < a + b) & (L.min(axis=1) > 1e-150))
+    L = lengths if cost is None else lengths[np.isfinite(cost)]  # walls (infinite cost) are not checked
+    a, b, c = L[:, 0], L[:, 1], L[:, 2]  # column views: numpy's reductions over rows of 3 are slow
+    total, longest, shortest = a + b + c, np.maximum(np.maximum(a, b), c), np.minimum(np.minimum(a, b), c)
+    # finite, the strict triangle inequality (the longest side below the sum of the others), no underflow
+    bad = ~(np.isfinite(total) & (2 * longest < total) & (shortest > 1e-150))
     if bad.any():
-        i = int(np.flatnonzero(open_faces)[np.flatnonzero(bad)[0]])
+        i = int(np.flatnonzero(bad)[0] if cost is None else np.flatnonzero(np.isfinite(cost))[np.flatnonzero(bad)[0]])
         raise ValueError(
             f"{name}: {int(bad.sum())} face(s) get edge lengths that overflow, underflow or collapse in the metric "
             f"(rescale it), the first is face {i} with lengths {lengths[i].tolist()}"
