@@ -4,7 +4,8 @@ The public surface is small: :func:`march` solves the eikonal equation on a grid
 triangle mesh and returns a front; :func:`minimal_path` traces geodesics through points and
 returns a :class:`Path`; metrics are built in :mod:`geodesia.metrics`, file formats live in
 :mod:`geodesia.io`, geodesic sampling and remeshing in :mod:`geodesia.sampling`,
-Laplacians, parameterization and deformation of triangle meshes in :mod:`geodesia.surface`. The
+Laplacians, parameterization, deformation and geodesic flattening of triangle meshes in
+:mod:`geodesia.surface`, MDS, SMACOF, Isomap and eigenmaps in :mod:`geodesia.embedding`. The
 subpackages by domain are :mod:`geodesia.grid` and :mod:`geodesia.mesh`
 (``docs/architecture.md`` draws the layers).
 
@@ -17,7 +18,7 @@ from typing import TYPE_CHECKING
 from ._lazy import attach
 
 if TYPE_CHECKING:
-    from . import cli, data, grid, io, mesh, metrics, sampling, surface, viz
+    from . import cli, data, embedding, grid, io, mesh, metrics, sampling, surface, viz
     from ._result import State
     from .eikonal import march
     from .grid.backtracking import backtrack
@@ -67,6 +68,7 @@ __getattr__, __dir__, _names = attach(
         "geodesic_flow": "grid.flow",
         "geodesic_lloyd": "sampling.lloyd",
         "geodesic_remesh": "sampling.remesh",
+        "embedding": "",
         "grid": "",
         "hausdorff_distance": "mesh.compare",
         "io": "",

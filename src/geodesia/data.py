@@ -11,8 +11,11 @@ from pathlib import Path
 import numpy as np
 
 from ._synthetic import VesselTree, synthetic_vessel_tree
+from .mesh.trimesh import TriMesh
 
-__all__ = ["VesselTree", "load_sample", "load_vessel_tree", "sample_path", "synthetic_vessel_tree", "synthetic_vessels_2d"]
+__all__ = [
+    "VesselTree", "load_sample", "load_vessel_tree", "sample_path", "swiss_roll", "synthetic_vessel_tree", "synthetic_vessels_2d",
+]  # fmt: skip
 
 _SAMPLES = {"vessels2d": "vessels2d.png", "vessels3d": "vessels3d.npz"}
 
@@ -120,3 +123,44 @@ def load_vessel_tree() -> VesselTree:
             radii=np.split(z["radii"], ends),
             parents=parents,
         )
+
+
+def swiss_roll(
+    n_around: int = 60, n_across: int = 15, *, turns: float = 1.25, width: float = 6.0, start: float = 1.5
+) -> tuple[TriMesh, np.ndarray]:
+    """A rolled rectangular sheet (a developable "swiss roll" mesh) and its exact unrolling.
+
+    The sheet spirals ``r = theta`` around the y axis from ``theta = start * pi`` for
+    ``turns`` turns, ``width`` wide along y; its vertices are spaced evenly along the spiral
+    (``n_around``) and across (``n_across``). Each quad of the mesh is a planar rectangle,
+    so the mesh is isometric to the flat grid returned with it: ``sheet[:, 0]`` the
+    cumulative chord length along the spiral, ``sheet[:, 1]`` the position across.
+
+    Returns
+    -------
+    (TriMesh, ndarray of shape (n_around * n_across, 2))
+
+    Examples
+    --------
+    >>> mesh, sheet = swiss_roll(40, 8)
+    >>> mesh.n_vertices, sheet.shape, bool(mesh.is_closed)
+    (320, (320, 2), False)
+    """
+    for name, value, low in (("n_around", n_around, 3), ("n_across", n_across, 2)):
+        if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < low:
+            raise ValueError(f"{name}: expected an int >= {low}, got {value!r}")
+    for name, value in (("turns", turns), ("width", width), ("start", start)):
+        if not (isinstance(value, float | int) and np.isfinite(value) and value > 0):
+            raise ValueError(f"{name}: expected a positive number, got {value!r}")
+    fine = np.linspace(start * np.pi, (start + 2 * turns) * np.pi, 20 * n_around)
+    arc = np.r_[0, np.cumsum(np.hypot(np.diff(fine * np.cos(fine)), np.diff(fine * np.sin(fine))))]
+    theta = np.interp(np.linspace(0, arc[-1], n_around), arc, fine)  # even spacing along the spiral
+    x, z = theta * np.cos(theta), theta * np.sin(theta)
+    u = np.r_[0, np.cumsum(np.hypot(np.diff(x), np.diff(z)))]
+    y = np.linspace(0, width, n_across)
+    i, j = np.meshgrid(np.arange(n_around), np.arange(n_across), indexing="ij")
+    vertices = np.stack([x[i], y[j], z[i]], -1).reshape(-1, 3)
+    sheet = np.stack([u[i], y[j]], -1).reshape(-1, 2)
+    q = (i[:-1, :-1] * n_across + j[:-1, :-1]).ravel()
+    faces = np.concatenate([np.stack([q, q + n_across, q + n_across + 1], 1), np.stack([q, q + n_across + 1, q + 1], 1)])
+    return TriMesh(vertices, faces), sheet

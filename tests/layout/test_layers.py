@@ -24,8 +24,8 @@ RANKS = {
     "grid": 2, "mesh": 2,
     "eikonal": 3, "metrics": 3,
     "sampling": 4, "io": 4, "data": 4, "viz": 4,
-    "meshing": 5, "surface": 5, "embedding": 5,
-    "shapes": 6,
+    "meshing": 5, "embedding": 5,
+    "surface": 6, "shapes": 6,  # surface's flattening and canonical forms embed by embedding/
     "cli": 7,
 }  # fmt: skip
 # io reads and writes the domains' data only: it must load no solver.
