@@ -94,6 +94,8 @@ def spectral_embedding(L: object, M: object = None, dim: int = 2) -> Embedding:
     v0 = np.random.default_rng(0).standard_normal(n)
     w, V = spla.eigsh(A.tocsc(), k=dim + 1, M=B.tocsc(), sigma=sigma, which="LM", v0=v0)
     order = np.argsort(w)
+    if w[order[0]] < -1e-6 * max(abs(float(w[order[-1]])), 1e-300):
+        raise ValueError(f"L: negative eigenvalues ({w[order[0]]:.3g}): expected a positive semi-definite Laplacian (pass -L?)")
     w, V = w[order][1:], V[:, order][:, 1:]  # drop the constant
     V *= np.where(V[np.argmax(np.abs(V), axis=0), np.arange(dim)] < 0, -1.0, 1.0)  # a fixed sign
     return Embedding(coords=V, method="eigenmaps", eigenvalues=w)

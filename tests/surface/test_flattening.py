@@ -1,0 +1,92 @@
+"""Geodesic flattening and bending-invariant canonical forms."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import geodesia
+from geodesia.data import swiss_roll
+from geodesia.embedding.stress import pairwise
+from geodesia.surface import CanonicalForm, Flattening, canonical_form, flatten, form_distance, form_distances
+
+POSES = Path(__file__).resolve().parents[2] / ".." / "shared" / "datasets" / "sumner_deformation_transfer_poses"
+MESHES = Path(__file__).resolve().parents[2] / ".." / "shared" / "datasets" / "peyre_meshes"
+
+
+def _rigid_residual(x: np.ndarray, y: np.ndarray) -> float:
+    a, b = x - x.mean(axis=0), y - y.mean(axis=0)
+    U, _, Vt = np.linalg.svd(a.T @ b)
+    return float(np.sqrt(np.mean(np.sum((a @ U @ Vt - b) ** 2, axis=1))))
+
+
+@pytest.mark.parametrize("n_landmarks", [None, 40])
+def test_a_rolled_sheet_unrolls_to_the_sheet_up_to_a_rigid_motion(n_landmarks):
+    mesh, sheet = swiss_roll(50, 12)
+    f = flatten(mesh, n_landmarks=n_landmarks)
+    assert isinstance(f, Flattening) and f.uv.shape == (mesh.n_vertices, 2)
+    assert f.stress < 1e-9  # the mesh march is exact on a developable mesh: measured 3e-15
+    assert _rigid_residual(f.uv, sheet) < 1e-9 * np.ptp(sheet)
+    assert f.distortion.n_flipped == 0 and abs(f.distortion.mean_conformal - 1) < 1e-9
+    assert (f.landmarks is None) == (n_landmarks is None)
+    assert "\n" not in repr(f) and repr(f).startswith("Flattening(smacof, 600 vertices")
+
+
+def test_a_curved_cap_flattens_with_lower_stress_by_smacof_than_by_mds():
+    cap = geodesia.TriMesh.icosphere(3)
+    keep = cap.vertices[:, 2] > 0.2
+    faces = cap.faces[keep[cap.faces].all(axis=1)]
+    used = np.unique(faces)
+    remap = np.full(cap.n_vertices, -1)
+    remap[used] = np.arange(len(used))
+    cap = geodesia.TriMesh(cap.vertices[used], remap[faces])
+    stages = []
+    s = flatten(cap, progress=lambda stage, done, total: stages.append(stage))
+    m = flatten(cap, "mds")
+    assert s.stress < m.stress and s.embedding.iterations > 0
+    assert stages[0] == "distances" and stages[-1] == "smacof"
+    assert s.distortion.n_flipped == 0
+
+
+def test_flatten_refuses_what_it_cannot_do():
+    mesh, _ = swiss_roll(10, 4)
+    two = geodesia.TriMesh(np.r_[mesh.vertices, mesh.vertices + 100], np.r_[mesh.faces, mesh.faces + mesh.n_vertices])
+    with pytest.raises(ValueError, match="^mesh: not connected"):
+        flatten(two)
+    with pytest.raises(ValueError, match="^method"):
+        flatten(mesh, "isomap")
+    with pytest.raises(ValueError, match="^n_landmarks"):
+        flatten(mesh, n_landmarks=2)
+    with pytest.raises(TypeError, match="^n_landmarks"):
+        flatten(mesh, n_landmarks=4.0)
+
+
+def test_the_canonical_form_of_a_sphere_is_a_round_shape_and_forms_compare():
+    sphere = geodesia.TriMesh.icosphere(3)
+    f = canonical_form(sphere)
+    assert isinstance(f, CanonicalForm) and f.points.shape == (sphere.n_vertices, 3)
+    r = np.linalg.norm(f.points, axis=1)
+    assert r.std() / r.mean() < 0.05 and f.stress < 0.2
+    assert f.as_mesh().n_faces == sphere.n_faces
+    assert form_distance(f, f) < 1e-9
+    moved = canonical_form(geodesia.TriMesh(sphere.vertices * [1.0, 1.0, 1.0] @ np.linalg.qr(np.arange(9.0).reshape(3, 3) + np.eye(3))[0],
+                                            sphere.faces))  # fmt: skip
+    assert form_distance(f, moved) < 0.01  # a rotated copy: the same form
+
+
+def _load(path: Path) -> geodesia.TriMesh:
+    if not path.exists():
+        pytest.skip(f"{path.name} is absent from {path.parent}")
+    return geodesia.io.read_mesh(path, repair=True)
+
+
+def test_two_cat_poses_are_closer_than_a_cat_and_another_class():
+    """Sumner's cat poses share their connectivity, their geodesic distances differ by a
+    median 8 % (the poses stretch); camel and horse are other quadrupeds."""
+    cats = [_load(POSES / f"cat-{name}.obj") for name in ("reference", "01")]
+    others = [_load(MESHES / f"{name}.off") for name in ("camel", "horse")]
+    forms = [canonical_form(m, n_landmarks=300) for m in cats + others]
+    D = form_distances(forms)
+    assert D[0, 1] < min(D[0, 2], D[0, 3], D[1, 2], D[1, 3])  # measured 0.080 against at least 0.116
