@@ -1,5 +1,6 @@
 """The ``geodesia`` command line: metrics, distance maps, traces and segmentations of
-images and volumes on disk, one file or many (dask.distributed), and the demo.
+images and volumes on disk, one file or many (dask.distributed), geodesic flattening and
+canonical forms of triangle meshes, and the demo.
 
     geodesia demo [-o DIR]
     geodesia metric IN -o OUT --kind vesselness|intensity|gradient|background|structure-tensor
@@ -7,6 +8,8 @@ images and volumes on disk, one file or many (dask.distributed), and the demo.
     geodesia trace IN --points z,y,x z,y,x ... -o trace.swc
     geodesia segment IN --seeds seeds.csv -o labels.nii.gz
     geodesia batch 'scans/*.nii.gz' --task trace --points-from seeds/ -o out/
+    geodesia flatten MESH -o OUT [--method smacof|mds] [--landmarks N] [--max-iterations N]
+    geodesia canonical MESH -o OUT [--method smacof|mds] [--landmarks N] [--max-iterations N]
 
 Exit codes: 0 success, 1 processing error (the message names the file and the cause),
 2 usage error. ``--debug`` shows tracebacks.

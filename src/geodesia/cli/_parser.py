@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 from ..metrics.names import METRIC_KINDS
 from . import batch, commands, demo
@@ -54,17 +55,40 @@ def _points_options(p: argparse.ArgumentParser, name: str, what: str) -> None:
     g.add_argument("--xyz", action="store_true", help="command-line coordinates are in x,y,z order")
 
 
+def _mesh_commands(sub: Any, fmt: type) -> None:  # sub: what ArgumentParser.add_subparsers returns
+    """``flatten`` and ``canonical``: a mesh's geodesic distances embedded in the plane or in 3-D."""
+    formats = ".off, .obj; .ply, .vtp, .vtk, .stl with pyvista"
+    for name, run, summary, written, example in (
+        ("flatten", commands.flatten, "geodesic flattening of a triangle mesh", "the vertices at (u, v, 0) on the input's faces",
+         "geodesia flatten roll.obj -o flat.obj"),
+        ("canonical", commands.canonical, "bending-invariant canonical form of a triangle mesh",
+         "the form's 3-D points on the input's faces", "geodesia canonical hand.off -o form.off --landmarks 600"),
+    ):  # fmt: skip
+        c = sub.add_parser(name, help=summary, formatter_class=fmt, epilog=f"example:\n  {example}",
+                           description=f"The {summary}, by MDS of its geodesic distances.\nThe mesh must be one connected piece.")
+        c.add_argument("input", help=f"triangle mesh ({formats}); degenerate and duplicate faces are dropped")
+        c.add_argument("-o", "--output", required=True, help=f"output mesh, {written} ({formats})")
+        c.add_argument("--method", choices=("smacof", "mds"), default="smacof",
+                       help="SMACOF started from classical MDS (lower stress), or classical MDS alone (default: %(default)s)")
+        c.add_argument("--landmarks", type=int, default=None, metavar="N",
+                       help="geodesic distances from N >= 4 farthest-point landmarks (default: from every vertex on small "
+                            "meshes, from landmarks on large ones)")
+        c.add_argument("--max-iterations", type=int, default=300, metavar="N", help="SMACOF iterations at most (default: %(default)s)")
+        c.set_defaults(run=run)
+
+
 def build_parser() -> argparse.ArgumentParser:
     fmt = argparse.RawDescriptionHelpFormatter
     p = argparse.ArgumentParser(
         prog="geodesia",
         formatter_class=fmt,
-        description="Geodesic distances, paths and segmentations of images and volumes.",
+        description="Geodesic distances, paths and segmentations of images and volumes; flattening and canonical forms of meshes.",
         epilog="examples:\n"
         "  geodesia demo\n"
         "  geodesia trace cta.nii.gz --points 12,40,33 30,88,41 --metric vesselness --sigmas 1,2,3 -o trace.swc\n"
         "  geodesia segment mri.nii.gz --seeds-file seeds.csv -o labels.nii.gz --max-distance 40\n"
-        "  geodesia batch 'scans/*.nii.gz' --task trace --points-from seeds/ -o out/ --workers 4",
+        "  geodesia batch 'scans/*.nii.gz' --task trace --points-from seeds/ -o out/ --workers 4\n"
+        "  geodesia flatten roll.obj -o flat.obj",
     )
     p.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
@@ -127,4 +151,5 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--physical", action="store_true", help="points files hold physical coordinates")
     _metric_options(b, "vesselness")
     b.set_defaults(run=batch.run)
+    _mesh_commands(sub, fmt)
     return p

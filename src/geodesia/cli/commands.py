@@ -7,7 +7,7 @@ from pathlib import Path
 
 from ._progress import progress_bars
 from .inputs import METRIC_FLAGS
-from .tasks import distance_task, metric_task, segment_task, trace_task
+from .tasks import canonical_task, distance_task, flatten_task, metric_task, segment_task, trace_task
 
 #: The metric entries of a command's options: the kind and the flags that map onto its options.
 METRIC_KEYS = ("kind", *METRIC_FLAGS)
@@ -51,4 +51,28 @@ def trace(args: argparse.Namespace) -> int:
     with progress_bars(args.quiet) as bar:
         r = trace_task(Path(args.input), Path(args.output), opts, _spec(args, "points"), bar)
     print(f"geodesia trace: {r['vertices']} vertices, length {r['length']:.6g} (physical units)")
+    return _report(args, r)
+
+
+def _embedding_opts(args: argparse.Namespace) -> dict:
+    return {"method": args.method, "landmarks": args.landmarks, "max_iterations": args.max_iterations}
+
+
+def _fit_summary(r: dict) -> str:
+    """``"180 vertices, landmarks all, stress 1.2e-09"`` (and the faces dropped on reading)."""
+    dropped = f" ({r['dropped_faces']} degenerate or duplicate faces dropped)" if r["dropped_faces"] else ""
+    return f"{r['vertices']} vertices{dropped}, landmarks {r['landmarks'] or 'all'}, stress {r['stress']:.3g}"
+
+
+def flatten(args: argparse.Namespace) -> int:
+    with progress_bars(args.quiet) as bar:
+        r = flatten_task(Path(args.input), Path(args.output), _embedding_opts(args), bar)
+    print(f"geodesia flatten: {_fit_summary(r)}, {r['flipped']} flipped faces, {r['seconds']:.2f} s")
+    return _report(args, r)
+
+
+def canonical(args: argparse.Namespace) -> int:
+    with progress_bars(args.quiet) as bar:
+        r = canonical_task(Path(args.input), Path(args.output), _embedding_opts(args), bar)
+    print(f"geodesia canonical: {_fit_summary(r)}, {r['seconds']:.2f} s")
     return _report(args, r)

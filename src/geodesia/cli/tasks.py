@@ -4,24 +4,33 @@ runner calls the same ones on dask workers). Each returns a small dict for the m
 from __future__ import annotations
 
 import dataclasses
+import importlib.util
+import time
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
+from .. import surface
 from ..eikonal import march
 from ..grid.riemannian import RiemannianMetric
 from ..grid.trace import minimal_path
 from ..io.images import Image, write_image
+from ..io.meshes import read_mesh, write_mesh
 from ..io.polyline import write_csv, write_vtp
 from ..io.swc import write_swc
+from ..mesh.trimesh import TriMesh
 from ._errors import UsageError
 from .inputs import build_metric, load_image, parse_points, read_points_file, to_index
 
-__all__ = ["TRACE_SUFFIXES", "distance_task", "metric_task", "segment_task", "trace_task"]
+__all__ = ["MESH_SUFFIXES", "TRACE_SUFFIXES", "canonical_task", "distance_task", "flatten_task", "metric_task", "segment_task",
+           "trace_task"]  # fmt: skip
 
 Progress = Callable[[str, float], None] | None
 TRACE_SUFFIXES = (".swc", ".csv", ".vtp")
+#: The mesh formats of geodesia.io.write_mesh; the last four need pyvista.
+MESH_SUFFIXES = (".off", ".obj", ".ply", ".vtp", ".vtk", ".stl")
+_PYVISTA_SUFFIXES = MESH_SUFFIXES[2:]
 
 
 def _stage(progress: Progress, name: str) -> Callable[[float], None] | None:
@@ -132,3 +141,80 @@ def trace_task(inp: Path, out: Path, opts: dict, points: dict, progress: Progres
     path = dataclasses.replace(path, grid=image.grid)  # physical space with the direction cosines
     {".swc": write_swc, ".csv": write_csv, ".vtp": write_vtp}[suffix](out, [path])
     return {"outputs": [str(out)], "length": path.length, "geodesic_length": path.geodesic_length, "vertices": len(path)}
+
+
+def _check_mesh_output(out: Path) -> None:
+    """Before any work: the folder exists, the suffix is a mesh format, pyvista is there if it needs it."""
+    _check_output(out)
+    suffix = out.suffix.lower()
+    if suffix not in MESH_SUFFIXES:
+        raise UsageError(f"-o: a mesh is written as {', '.join(MESH_SUFFIXES)}, got {out.name!r}")
+    if suffix in _PYVISTA_SUFFIXES and importlib.util.find_spec("pyvista") is None:
+        raise ImportError(f"{out}: writing {suffix} needs pyvista (pip install pyvista); .off and .obj need nothing")
+
+
+def _embedding_options(opts: dict) -> dict:
+    """The options of surface.flatten and surface.canonical_form, checked before any work."""
+    method, landmarks, iterations = opts.get("method", "smacof"), opts.get("landmarks"), opts.get("max_iterations", 300)
+    if method not in ("smacof", "mds"):
+        raise UsageError(f"--method: expected smacof or mds, got {method!r}")
+    if landmarks is not None and landmarks < 4:
+        raise UsageError(f"--landmarks: expected at least 4 landmarks, got {landmarks}")
+    if iterations < 1:
+        raise UsageError(f"--max-iterations: expected at least 1, got {iterations}")
+    return {"method": method, "n_landmarks": landmarks, "max_iterations": iterations}
+
+
+def _connected_mesh(inp: Path, options: dict) -> TriMesh:
+    """The mesh of ``inp`` (degenerate and duplicate faces dropped), checked to be one piece
+    with at least as many vertices as landmarks."""
+    mesh = read_mesh(inp, repair=True)
+    landmarks = options["n_landmarks"]
+    if landmarks is not None and landmarks > mesh.n_vertices:
+        raise UsageError(f"--landmarks: {landmarks} landmarks, but {inp.name} has only {mesh.n_vertices} vertices")
+    pieces = int(mesh.components.max()) + 1
+    if pieces > 1:
+        raise ValueError(f"{inp}: mesh not connected ({pieces} separate pieces); it needs to be one connected surface")
+    return mesh
+
+
+def _mesh_stages(progress: Progress) -> Callable[[str, int, int], None] | None:
+    """``progress(stage, fraction)`` as the ``progress(stage, done, total)`` of the embeddings."""
+    return None if progress is None else (lambda stage, done, total: progress(stage, done / total if total else 1.0))
+
+
+def _write_form(out: Path, make: Callable[[], TriMesh], what: str) -> None:
+    """Write the mesh ``make()`` builds from an embedding (a clear error if a face collapsed)."""
+    try:
+        form = make()
+    except ValueError as exc:  # a face collapsed to zero area in the embedding
+        raise ValueError(f"{out}: not written, the {what} has {str(exc).split(';')[0].removeprefix('faces: ')}") from None
+    write_mesh(out, form)
+
+
+def _summary(out: Path, mesh: TriMesh, fit: object, t0: float) -> dict:
+    return {"outputs": [str(out)], "vertices": mesh.n_vertices, "dropped_faces": len(mesh.dropped_faces),
+            "landmarks": None if fit.landmarks is None else len(fit.landmarks), "stress": float(fit.stress),
+            "seconds": time.perf_counter() - t0}  # fmt: skip
+
+
+def flatten_task(inp: Path, out: Path, opts: dict, progress: Progress = None) -> dict:
+    """Geodesic flattening of a triangle mesh, written as the vertices at (u, v, 0) on its faces."""
+    t0 = time.perf_counter()
+    _check_mesh_output(out)
+    options = _embedding_options(opts)
+    mesh = _connected_mesh(inp, options)
+    f = surface.flatten(mesh, progress=_mesh_stages(progress), **options)
+    _write_form(out, lambda: TriMesh(np.column_stack([f.uv, np.zeros(len(f.uv))]), mesh.faces), "flattening")
+    return _summary(out, mesh, f, t0) | {"flipped": int(f.distortion.n_flipped)}
+
+
+def canonical_task(inp: Path, out: Path, opts: dict, progress: Progress = None) -> dict:
+    """The bending-invariant canonical form of a triangle mesh, written on its faces."""
+    t0 = time.perf_counter()
+    _check_mesh_output(out)
+    options = _embedding_options(opts)
+    mesh = _connected_mesh(inp, options)
+    form = surface.canonical_form(mesh, progress=_mesh_stages(progress), **options)
+    _write_form(out, form.as_mesh, "canonical form")
+    return _summary(out, mesh, form, t0)
