@@ -43,13 +43,16 @@ def _similarity(src: np.ndarray, dst: np.ndarray) -> tuple[float, np.ndarray, np
 
 def _place(Y: np.ndarray, Dk: np.ndarray, X: np.ndarray) -> np.ndarray:
     """Each column point of ``Dk`` (k, n) moved by stress majorisation against the fixed
-    landmark coordinates ``Y`` (k, dim), from ``X`` (n, dim)."""
+    landmark coordinates ``Y`` (k, dim), from ``X`` (n, dim): ``x <- mean_l (y_l + D_l
+    (x - y_l) / |x - y_l|)``, written with (k, n) matrices only."""
+    k = len(Y)
+    sy, ybar = np.einsum("ij,ij->i", Y, Y), Y.mean(axis=0)
     for _ in range(_PLACE_STEPS):
-        diff = X[None, :, :] - Y[:, None, :]  # (k, n, dim)
-        dist = np.linalg.norm(diff, axis=2)
+        d2 = sy[:, None] + np.einsum("ij,ij->i", X, X)[None, :] - 2.0 * (Y @ X.T)
+        dist = np.sqrt(np.maximum(d2, 0.0))
         with np.errstate(divide="ignore", invalid="ignore"):
             ratio = np.where(dist > 0, Dk / dist, 0.0)
-        X = (Y[:, None, :] + ratio[:, :, None] * diff).mean(axis=0)
+        X = ybar + ratio.mean(axis=0)[:, None] * X - (ratio.T @ Y) / k
     return X
 
 
