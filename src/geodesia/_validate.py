@@ -6,6 +6,7 @@ Every check raises ``TypeError`` (wrong kind of object or dtype) or ``ValueError
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -13,9 +14,11 @@ import numpy as np
 __all__ = [
     "as_cost",
     "as_flag",
+    "as_int",
     "as_mask",
     "as_numeric",
     "as_points",
+    "as_positive",
     "as_spacing",
     "as_values",
     "as_vertex_indices",
@@ -116,6 +119,28 @@ def as_mask(mask: object, shape: tuple[int, ...]) -> np.ndarray | None:
 def first_index(mask: np.ndarray) -> int:
     """Flat index of the first True entry of ``mask`` (which must have one)."""
     return int(np.flatnonzero(mask)[0])
+
+
+def as_int(name: str, value: object, *, low: int, high: int | None = None) -> int:
+    """An int (Python or numpy, not a bool) in ``[low, high]``: ``TypeError`` naming
+    ``name`` for another type, ``ValueError`` out of range."""
+    if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer):
+        raise TypeError(f"{name}: expected an int, got {type(value).__name__}")
+    if value < low or (high is not None and value > high):
+        bounds = f"at least {low}" if high is None else f"in [{low}, {high}]"
+        raise ValueError(f"{name}: expected an int {bounds}, got {value}")
+    return int(value)
+
+
+def as_positive(name: str, value: object, *, allow_zero: bool = False) -> float:
+    """A finite float ``> 0`` (or ``>= 0``), not a bool: ``TypeError`` naming ``name`` for
+    another type, ``ValueError`` otherwise."""
+    if isinstance(value, bool | np.bool_) or not isinstance(value, int | float | np.integer | np.floating):
+        raise TypeError(f"{name}: expected a number, got {type(value).__name__}")
+    v = float(value)
+    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
+        raise ValueError(f"{name}: must be finite and {'>= 0' if allow_zero else '> 0'}, got {value!r}")
+    return v
 
 
 def as_flag(name: str, value: object) -> bool:

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ._synthetic import VesselTree, synthetic_vessel_tree
+from ._validate import as_int, as_positive
 from .mesh.trimesh import TriMesh
 
 __all__ = [
@@ -136,6 +137,13 @@ def swiss_roll(
     so the mesh is isometric to the flat grid returned with it: ``sheet[:, 0]`` the
     cumulative chord length along the spiral, ``sheet[:, 1]`` the position across.
 
+    Parameters
+    ----------
+    n_around, n_across : int
+        Vertices along the spiral (at least 3) and across it (at least 2).
+    turns, width, start : float
+        Turns of the spiral, the sheet's width, and its first angle in units of pi.
+
     Returns
     -------
     (TriMesh, ndarray of shape (n_around * n_across, 2))
@@ -146,12 +154,8 @@ def swiss_roll(
     >>> mesh.n_vertices, sheet.shape, bool(mesh.is_closed)
     (320, (320, 2), False)
     """
-    for name, value, low in (("n_around", n_around, 3), ("n_across", n_across, 2)):
-        if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < low:
-            raise ValueError(f"{name}: expected an int >= {low}, got {value!r}")
-    for name, value in (("turns", turns), ("width", width), ("start", start)):
-        if not (isinstance(value, float | int) and np.isfinite(value) and value > 0):
-            raise ValueError(f"{name}: expected a positive number, got {value!r}")
+    n_around, n_across = as_int("n_around", n_around, low=3), as_int("n_across", n_across, low=2)
+    turns, width, start = as_positive("turns", turns), as_positive("width", width), as_positive("start", start)
     fine = np.linspace(start * np.pi, (start + 2 * turns) * np.pi, 20 * n_around)
     arc = np.r_[0, np.cumsum(np.hypot(np.diff(fine * np.cos(fine)), np.diff(fine * np.sin(fine))))]
     theta = np.interp(np.linspace(0, arc[-1], n_around), arc, fine)  # even spacing along the spiral

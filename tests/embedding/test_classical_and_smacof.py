@@ -41,6 +41,12 @@ def test_landmark_mds_places_every_point_from_a_few_landmarks():
         landmark_mds(pairwise(np.c_[np.arange(10.0), np.zeros(10)])[[0, 3, 6]], [0, 3, 6], 2)  # collinear
     with pytest.raises(ValueError, match="^landmarks: expected 2 distinct"):
         landmark_mds(pairwise(X)[[0, 1]], [0, 0], 1)
+    with pytest.raises(ValueError, match=r"^landmarks: D\[i, landmarks\[i\]\] must be 0"):
+        landmark_mds(pairwise(X)[lm], lm[::-1], 2)  # rows and landmarks out of step
+    skew = pairwise(X)[lm]
+    skew[0, 50] *= 1.5
+    with pytest.raises(ValueError, match="^D: the landmarks' own distances"):
+        landmark_mds(skew, lm, 2)
 
 
 def test_smacof_lowers_the_stress_of_classical_mds_monotonically():
@@ -63,10 +69,11 @@ def test_smacof_with_weights_and_missing_pairs():
     W = np.where(far, 0.0, 1.0)
     w = smacof(D, 2, weights=W, tolerance=1e-12, max_iterations=3000)
     assert _procrustes_residual(w.coords, X) < 1e-4
-    with pytest.raises(ValueError, match="^weights: the pairs with weight > 0 do not connect"):
-        W2 = np.zeros_like(D)
-        W2[:25, :25] = W2[25:, 25:] = 1
-        smacof(D, 2, weights=W2)
+    W2 = np.zeros_like(D)
+    W2[:25, :25] = W2[25:, 25:] = 1 / 3
+    for init in (None, X):  # with or without a start, two unconnected pieces are refused
+        with pytest.raises(ValueError, match="^weights: the pairs with weight > 0 do not connect"):
+            smacof(D, 2, weights=W2, init=init)
 
 
 def test_smacof_checks_its_arguments_and_honours_init_and_progress():
@@ -94,9 +101,19 @@ def test_smacof_checks_its_arguments_and_honours_init_and_progress():
 
 
 def test_smacof_reaches_a_lower_stress_than_scikit_learn_on_the_same_distances():
-    manifold = pytest.importorskip("sklearn.manifold")  # scikit-learn >= 1.8 (metric="precomputed")
+    pytest.importorskip("sklearn", minversion="1.8")  # MDS(metric="precomputed")
+    from sklearn import manifold
     D = _circle(80)
     ours = smacof(D, 2)
     theirs = manifold.MDS(n_components=2, metric="precomputed", init="random", random_state=0, n_init=4,
                           max_iter=300).fit(D).embedding_  # fmt: skip
     assert ours.stress <= normalized_stress(theirs, D) * 1.0001
+
+
+def test_an_embedding_hands_out_copies():
+    e = mds(_circle(10), 2)
+    a = np.asarray(e)
+    a[:] = 0
+    assert np.abs(e.coords).max() > 0
+    with pytest.raises(ValueError, match="^copy=False"):
+        np.array(e, copy=False)

@@ -30,6 +30,12 @@ def test_distances_from_a_mesh_are_the_marches_whatever_the_workers_and_dtype():
     assert seen[-1] == (3, 3)
     with pytest.raises(ValueError, match="^workers"):
         distances_from(sphere, src, workers=0)
+    with pytest.raises(RuntimeError, match="stop"):  # an exception from progress stops the run and propagates
+
+        def stop(done, total):
+            raise RuntimeError("stop")
+
+        distances_from(sphere, np.arange(40), workers=2, progress=stop)
     with pytest.raises(TypeError, match="^dtype"):
         distances_from(sphere, src, dtype=np.int32)
     with pytest.raises(ValueError, match="^sources"):
@@ -55,8 +61,14 @@ def test_knn_graph_distances_and_their_errors():
     with pytest.raises(ValueError, match="^n_neighbors: the 1-nearest-neighbour graph has 2 connected pieces"):
         graph_distances(x, 1)
     assert graph_distances(x, 2)[0, 4] == 11.0
-    with pytest.raises(ValueError, match="^n_neighbors: expected an int"):
+    with pytest.raises(ValueError, match="^n_neighbors: expected an int in"):
         knn_graph(x, 5)
+    with pytest.raises(TypeError, match="^n_neighbors: expected an int"):
+        knn_graph(x, 2.0)
+    # duplicate points (common in image libraries) are at distance 0, whichever comes first
+    dup = np.array([[0.0, 0], [0, 0], [1, 0], [2, 0], [3, 0]])
+    assert graph_distances(dup, 2)[0].tolist() == [0.0, 0.0, 1.0, 2.0, 3.0]
+    assert graph_distances(np.array([[0.0], [0.0], [1.0], [2.0]]), 1)[0].tolist() == [0.0, 0.0, 1.0, 2.0]
     with pytest.raises(ValueError, match="^X: non-finite"):
         knn_graph(np.array([[0.0], [np.nan]]), 1)
 
@@ -78,7 +90,7 @@ def test_isomap_of_a_translated_image_recovers_the_grid_of_offsets_up_to_an_affi
     A = np.c_[e.coords, np.ones(len(e.coords))]
     fit, *_ = np.linalg.lstsq(A, offsets, rcond=None)
     residual = np.sqrt(np.mean(np.sum((A @ fit - offsets) ** 2, axis=1)))
-    assert residual < 0.15  # grid step 1 pixel; measured 0.099 (eigenmaps: 0.74, not isometric)
+    assert residual < 0.14  # grid step 1 pixel; measured 0.099 (eigenmaps: 0.74, not isometric)
 
 
 def test_eigenmaps_order_a_curve_and_a_mesh_laplacian_embeds():

@@ -22,32 +22,54 @@ def _rigid_residual(x: np.ndarray, y: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.sum((a @ U @ Vt - b) ** 2, axis=1))))
 
 
-@pytest.mark.parametrize("n_landmarks", [None, 40])
-def test_a_rolled_sheet_unrolls_to_the_sheet_up_to_a_rigid_motion(n_landmarks):
+# all pairs: rounding (measured 3e-15); landmarks: the placement's Gram-matrix distances round
+# at about 1e-11 (measured 5.3e-11)
+@pytest.mark.parametrize(("n_landmarks", "bound"), [(None, 1e-13), (40, 1e-10)])
+def test_a_rolled_sheet_unrolls_to_the_sheet_up_to_a_rigid_motion(n_landmarks, bound):
     mesh, sheet = swiss_roll(50, 12)
     f = flatten(mesh, n_landmarks=n_landmarks)
     assert isinstance(f, Flattening) and f.uv.shape == (mesh.n_vertices, 2)
-    assert f.stress < 1e-9  # the mesh march is exact on a developable mesh: measured 3e-15
-    assert _rigid_residual(f.uv, sheet) < 1e-9 * np.ptp(sheet)
-    assert f.distortion.n_flipped == 0 and abs(f.distortion.mean_conformal - 1) < 1e-9
+    assert f.stress < bound  # the mesh march is exact on a developable mesh
+    assert _rigid_residual(f.uv, sheet) < bound * np.ptp(sheet)
+    assert f.distortion.n_flipped == 0 and abs(f.distortion.mean_conformal - 1) < 100 * bound
+    assert np.allclose(f.uv.mean(axis=0), 0, atol=1e-12 * np.ptp(sheet))  # centred
     assert (f.landmarks is None) == (n_landmarks is None)
     assert "\n" not in repr(f) and repr(f).startswith("Flattening(smacof, 600 vertices")
 
 
-def test_a_curved_cap_flattens_with_lower_stress_by_smacof_than_by_mds():
-    cap = geodesia.TriMesh.icosphere(3)
-    keep = cap.vertices[:, 2] > 0.2
-    faces = cap.faces[keep[cap.faces].all(axis=1)]
+def _cap() -> geodesia.TriMesh:
+    sphere = geodesia.TriMesh.icosphere(3)
+    keep = sphere.vertices[:, 2] > 0.2
+    faces = sphere.faces[keep[sphere.faces].all(axis=1)]
     used = np.unique(faces)
-    remap = np.full(cap.n_vertices, -1)
+    remap = np.full(sphere.n_vertices, -1)
     remap[used] = np.arange(len(used))
-    cap = geodesia.TriMesh(cap.vertices[used], remap[faces])
+    return geodesia.TriMesh(sphere.vertices[used], remap[faces])
+
+
+def test_a_curved_cap_flattens_with_lower_stress_by_smacof_than_by_mds():
+    cap = _cap()
     stages = []
     s = flatten(cap, progress=lambda stage, done, total: stages.append(stage))
     m = flatten(cap, "mds")
     assert s.stress < m.stress and s.embedding.iterations > 0
     assert stages[0] == "distances" and stages[-1] == "smacof"
     assert s.distortion.n_flipped == 0
+
+
+def test_landmarks_on_a_curved_cap_come_close_to_every_pair():
+    """The landmark path (landmark MDS, SMACOF on the landmarks, each vertex placed against
+    them) on a surface that is not developable, against the all-pairs flattening."""
+    cap = _cap()
+    full = flatten(cap)
+    few = flatten(cap, n_landmarks=40)
+    assert len(few.landmarks) == 40 and few.distortion.n_flipped == 0
+    assert np.allclose(few.uv.mean(axis=0), 0, atol=1e-12)
+    # the stress of all pairs, for both maps: landmarks cost little (measured 0.0510 against 0.0499)
+    from geodesia.embedding import distance_matrix, normalized_stress
+
+    D = distance_matrix(cap, np.arange(cap.n_vertices))
+    assert normalized_stress(few.uv, D) < 1.05 * normalized_stress(full.uv, D)
 
 
 def test_flatten_refuses_what_it_cannot_do():
@@ -89,4 +111,5 @@ def test_two_cat_poses_are_closer_than_a_cat_and_another_class():
     others = [_load(MESHES / f"{name}.off") for name in ("camel", "horse")]
     forms = [canonical_form(m, n_landmarks=300) for m in cats + others]
     D = form_distances(forms)
-    assert D[0, 1] < min(D[0, 2], D[0, 3], D[1, 2], D[1, 3])  # measured 0.080 against at least 0.116
+    assert D[0, 1] < min(D[0, 2], D[0, 3], D[1, 2], D[1, 3])  # measured 0.079 against at least 0.118 (RESULTS_embedding)
+    assert D[0, 1] < 0.12  # 1.5x the measured 0.079

@@ -18,7 +18,7 @@ import scipy.sparse.linalg as spla
 
 from .._validate import as_numeric
 from .result import Embedding
-from .stress import as_distance_matrix, pairwise
+from .stress import as_distance_matrix, landmark_stress, stress_of, symmetrized
 
 __all__ = ["as_dim", "classical_mds", "landmark_mds", "mds"]
 
@@ -36,7 +36,7 @@ def as_dim(dim: object, n: int) -> int:
     if isinstance(dim, bool) or not isinstance(dim, int | np.integer):
         raise TypeError(f"dim: expected an int, got {type(dim).__name__}")
     if not 1 <= int(dim) < n:
-        raise ValueError(f"dim: expected 1 <= dim < n = {n}, got {dim}")
+        raise ValueError(f"dim: expected 1 <= dim < {n} (fewer than the points), got {dim}")
     return int(dim)
 
 
@@ -102,9 +102,7 @@ def mds(D: object, dim: int = 2) -> Embedding:
         raise ValueError("D: classical MDS needs every distance; give smacof weights 0 for the missing pairs")
     dim = as_dim(dim, len(Dm))
     coords, w, _ = classical_mds(Dm * Dm, dim)
-    d = pairwise(coords)
-    stress = float(np.sqrt(np.sum((d - Dm) ** 2) / np.sum(Dm * Dm))) if Dm.any() else 0.0
-    return Embedding(coords=coords, method="mds", stress=stress, eigenvalues=w)
+    return Embedding(coords=coords, method="mds", stress=stress_of(coords, Dm), eigenvalues=w)
 
 
 def landmark_mds(D: object, landmarks: object, dim: int = 2) -> Embedding:
@@ -116,8 +114,9 @@ def landmark_mds(D: object, landmarks: object, dim: int = 2) -> Embedding:
         Distances from each landmark (row) to every point (column).
     landmarks : array_like of int, shape (k,)
         The column of each landmark (``D[:, landmarks]`` is the landmarks' own k x k
-        matrix, symmetrised here: marched distances differ slightly both ways). At least ``dim + 1`` landmarks, not all in a ``dim - 1`` dimensional
-        position (farthest-point samples are a good choice).
+        matrix: zero diagonal, symmetric to 5 %, symmetrised here since marched distances
+        differ slightly both ways). At least ``dim + 1`` landmarks, not all in a
+        ``dim - 1`` dimensional position (farthest-point samples are a good choice).
     dim : int
 
     Returns
@@ -145,9 +144,13 @@ def landmark_mds(D: object, landmarks: object, dim: int = 2) -> Embedding:
     if lm.shape != (k,) or not np.issubdtype(lm.dtype, np.integer) or lm.min() < 0 or lm.max() >= n or len(np.unique(lm)) != k:
         raise ValueError(f"landmarks: expected {k} distinct column indices in [0, {n}), one per row of D")
     dim = as_dim(dim, k)
-    block = Dk[:, lm].copy()
-    np.fill_diagonal(block, 0.0)
-    Dl = as_distance_matrix(0.5 * (block + block.T), name="D[:, landmarks]")  # fast marching: d(a, b) != d(b, a)
+    block = Dk[:, lm]
+    scale = max(float(block.max()), 1e-300)
+    if np.abs(np.diagonal(block)).max() > 1e-9 * scale:
+        raise ValueError("landmarks: D[i, landmarks[i]] must be 0 (row i holds the distances from landmarks[i])")
+    if np.abs(block - block.T).max() > 0.05 * scale:
+        raise ValueError("D: the landmarks' own distances D[:, landmarks] are not symmetric (more than 5 % apart)")
+    Dl = as_distance_matrix(symmetrized(block), name="D[:, landmarks]")  # marched: d(a, b) and d(b, a) differ a little
     D2 = Dl * Dl
     _, w, V = classical_mds(D2, dim)
     if not (w > 1e-12 * max(float(w[0]), 1e-300)).all():
@@ -155,7 +158,4 @@ def landmark_mds(D: object, landmarks: object, dim: int = 2) -> Embedding:
     pinv = V / np.sqrt(w)  # (k, dim): the pseudo-inverse transpose of the landmarks' coordinates
     coords = -0.5 * ((Dk * Dk) - D2.mean(axis=1)[:, None]).T @ pinv
     coords -= coords.mean(axis=0)
-    dl = np.linalg.norm(coords[lm][:, None, :] - coords[None, :, :], axis=-1)
-    den = float(np.sum(Dk * Dk))
-    stress = float(np.sqrt(np.sum((dl - Dk) ** 2) / den)) if den > 0 else 0.0
-    return Embedding(coords=coords, method="landmark_mds", stress=stress, eigenvalues=w)
+    return Embedding(coords=coords, method="landmark_mds", stress=landmark_stress(coords, lm, Dk), eigenvalues=w)

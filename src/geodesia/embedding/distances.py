@@ -15,22 +15,26 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components, dijkstra
 from scipy.spatial import cKDTree
 
-from .._validate import as_numeric, as_vertex_indices
+from .._validate import as_int, as_numeric, as_vertex_indices
 from ..eikonal import march
-from ..mesh.metric import MeshMetric
+from ..mesh.metric import MeshMetric, as_mesh_metric
 from ..mesh.trimesh import TriMesh
 from ..sampling.fps import grid_shape
+from .stress import symmetrized
 
 __all__ = ["distance_matrix", "distances_from", "graph_distances", "knn_graph"]
 
 Progress = Callable[[int, int], object] | bool | None
 
 
+def _n_vertices(domain: TriMesh | MeshMetric) -> int:
+    return (domain.mesh if isinstance(domain, MeshMetric) else domain).n_vertices
+
+
 def _sources(domain: object, sources: object) -> tuple[np.ndarray, bool]:
     """(sources, on_mesh): vertex indices (k,) on a mesh, integer grid points (k, ndim) on a grid."""
     if isinstance(domain, TriMesh | MeshMetric):
-        n = (domain.mesh if isinstance(domain, MeshMetric) else domain).n_vertices
-        return as_vertex_indices("sources", sources, n, allow_mask=True), True
+        return as_vertex_indices("sources", sources, _n_vertices(domain), allow_mask=True), True
     shape = grid_shape(domain)
     pts = as_numeric("sources", sources)
     if pts.ndim == 1 and len(shape) == 1:
@@ -75,7 +79,8 @@ def distances_from(
         Marches run at once (default: the CPU count). Each releases the GIL.
     progress : True or callable, optional
         ``True`` prints a counter; a callable is called as ``progress(done, total)`` after
-        each source (an exception raised by it stops the run). Ctrl-C stops the run too.
+        each batch of finished sources (an exception raised by it stops the run: the
+        marches already running finish, the others are not started). Ctrl-C stops the run too.
     **march_kwargs
         Passed to :func:`geodesia.march` (``spacing``, ``mask``, ``order``...).
 
@@ -95,14 +100,16 @@ def distances_from(
     src, on_mesh = _sources(domain, sources)
     if dtype not in (np.float64, np.float32):
         raise TypeError(f"dtype: expected numpy.float64 or numpy.float32, got {dtype!r}")
-    workers = (os.cpu_count() or 1) if workers is None else workers
-    if isinstance(workers, bool) or not isinstance(workers, int | np.integer) or workers < 1:
-        raise ValueError(f"workers: expected a positive int, got {workers!r}")
+    workers = (os.cpu_count() or 1) if workers is None else as_int("workers", workers, low=1)
+    if "progress" in march_kwargs:
+        raise TypeError("progress: this function's progress counts sources; the marches take none")
     report = _report(progress)
-    shape = ((domain.mesh if isinstance(domain, MeshMetric) else domain).n_vertices,) if on_mesh else grid_shape(domain)
+    shape = (_n_vertices(domain),) if on_mesh else grid_shape(domain)
     out = np.empty((len(src), *shape), dtype=dtype)
     if len(src) == 0:
         return out
+    if on_mesh and "mask" not in march_kwargs:  # built once here, not by each worker thread
+        domain = as_mesh_metric(domain).precompute()
 
     def one(i: int) -> None:
         seed = [int(src[i])] if on_mesh else src[i : i + 1]
@@ -136,6 +143,17 @@ def distance_matrix(
     symmetrised (fast marching's ``d(a, b)`` and ``d(b, a)`` differ by its
     discretisation error).
 
+    Parameters
+    ----------
+    domain, dtype, workers, progress, **march_kwargs
+        As for :func:`distances_from`.
+    points : array_like
+        Mesh: vertex indices (k,). Grid: integer grid points (k, ndim).
+
+    Returns
+    -------
+    ndarray, shape (k, k)
+
     Examples
     --------
     >>> import numpy as np, geodesia
@@ -145,15 +163,25 @@ def distance_matrix(
     """
     src, on_mesh = _sources(domain, points)
     rows = distances_from(domain, src, dtype=dtype, workers=workers, progress=progress, **march_kwargs)
-    D = rows[:, src] if on_mesh else rows[(slice(None), *src.T)]
-    D = 0.5 * (D + D.T)
-    np.fill_diagonal(D, 0.0)
-    return D
+    return symmetrized(rows[:, src] if on_mesh else rows[(slice(None), *src.T)])
 
 
 def knn_graph(X: object, n_neighbors: int) -> sp.csr_matrix:
     """The symmetric k-nearest-neighbour graph of the rows of ``X``, edges weighted by
     their Euclidean length (an edge where either point is among the other's neighbours).
+
+    Parameters
+    ----------
+    X : array_like, shape (n, d)
+        Finite points (an image library: one flattened image per row).
+    n_neighbors : int
+        k, in ``[1, n - 1]``.
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix, shape (n, n)
+        Zero-length edges (duplicate points) are stored explicitly, so that
+        ``scipy.sparse.csgraph`` sees them.
 
     Examples
     --------
@@ -161,25 +189,40 @@ def knn_graph(X: object, n_neighbors: int) -> sp.csr_matrix:
     >>> G = knn_graph(np.array([[0.0], [1.0], [3.0]]), 1)
     >>> G.toarray().tolist()
     [[0.0, 1.0, 0.0], [1.0, 0.0, 2.0], [0.0, 2.0, 0.0]]
+    >>> knn_graph(np.array([[0.0], [0.0], [5.0]]), 1).nnz   # a duplicate keeps its zero-length edge
+    4
     """
     x = as_numeric("X", X).astype(np.float64)
     if x.ndim != 2 or len(x) < 2:
         raise ValueError(f"X: expected points of shape (n, d) with n >= 2, got {x.shape}")
     if not np.isfinite(x).all():
         raise ValueError("X: non-finite coordinates")
-    if isinstance(n_neighbors, bool) or not isinstance(n_neighbors, int | np.integer) or not 1 <= n_neighbors < len(x):
-        raise ValueError(f"n_neighbors: expected an int in [1, n - 1 = {len(x) - 1}], got {n_neighbors!r}")
-    k = int(n_neighbors)
+    n = len(x)
+    k = as_int("n_neighbors", n_neighbors, low=1, high=n - 1)
     dist, idx = cKDTree(x).query(x, k=k + 1)
-    rows = np.repeat(np.arange(len(x)), k)
-    G = sp.csr_matrix((dist[:, 1:].ravel(), (rows, idx[:, 1:].ravel())), shape=(len(x), len(x)))
-    return G.maximum(G.T).tocsr()
+    rows = np.repeat(np.arange(n), k + 1)
+    cols, lengths = idx.ravel(), dist.ravel()
+    other = cols != rows  # a duplicate point may come before the point itself
+    rows, cols, lengths = rows[other], cols[other], lengths[other]
+    # both directions, each edge once; duplicates keep their zero-length edge (stored explicitly)
+    keys, first = np.unique(np.concatenate([rows * n + cols, cols * n + rows]), return_index=True)
+    values = np.concatenate([lengths, lengths])[first]
+    indptr = np.searchsorted(keys // n, np.arange(n + 1))
+    return sp.csr_matrix((values, keys % n, indptr), shape=(n, n))
 
 
 def graph_distances(X: object, n_neighbors: int) -> np.ndarray:
     """Shortest-path distances on the k-nearest-neighbour graph of ``X`` (Dijkstra), (n, n).
 
-    Raises ``ValueError`` naming ``n_neighbors`` when the graph is not connected.
+    Parameters
+    ----------
+    X, n_neighbors
+        As for :func:`knn_graph`.
+
+    Returns
+    -------
+    ndarray, shape (n, n)
+        Symmetric; ``ValueError`` naming ``n_neighbors`` when the graph is not connected.
 
     Examples
     --------
@@ -191,5 +234,4 @@ def graph_distances(X: object, n_neighbors: int) -> np.ndarray:
     n_parts, _ = connected_components(G, directed=False)
     if n_parts > 1:
         raise ValueError(f"n_neighbors: the {n_neighbors}-nearest-neighbour graph has {n_parts} connected pieces; raise it")
-    D = dijkstra(G, directed=False)
-    return 0.5 * (D + D.T)
+    return symmetrized(dijkstra(G, directed=False))

@@ -16,14 +16,15 @@ from collections.abc import Callable
 
 import numpy as np
 import scipy.linalg as sla
-from scipy.sparse.csgraph import shortest_path
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components, shortest_path
 
-from .._validate import as_numeric
+from .._validate import as_int, as_numeric
 from .classical import as_dim, classical_mds
 from .result import Embedding
-from .stress import as_distance_matrix, as_weights, pairwise
+from .stress import as_distance_matrix, as_weights, pairwise, stress_from_distances
 
-__all__ = ["smacof"]
+__all__ = ["check_options", "smacof"]
 
 
 def _start(D: np.ndarray, W: np.ndarray, dim: int, init: object) -> np.ndarray:
@@ -33,12 +34,30 @@ def _start(D: np.ndarray, W: np.ndarray, dim: int, init: object) -> np.ndarray:
         if x.shape != (n, dim) or not np.isfinite(x).all():
             raise ValueError(f"init: expected finite coordinates of shape ({n}, {dim}), got {x.shape}")
         return x.copy()
+    known = W > 0
     full = D
-    if not (W > 0)[~np.eye(n, dtype=bool)].all():  # fill the unknown pairs by paths through the known ones
-        full = shortest_path(np.where(W > 0, D, 0.0), method="D", directed=False)
-        if not np.isfinite(full).all():
-            raise ValueError("weights: the pairs with weight > 0 do not connect all the points")
+    if not known[~np.eye(n, dtype=bool)].all():  # the unknown pairs filled by paths through the known ones
+        rows, cols = np.nonzero(known)
+        graph = sp.csr_matrix((D[rows, cols], (rows, cols)), shape=(n, n))  # explicit zeros stay edges
+        full = np.where(known, D, shortest_path(graph, method="D", directed=False))
     return classical_mds(full * full, dim)[0]
+
+
+def check_options(max_iterations: object, tolerance: object, progress: object) -> tuple[int, float]:
+    """SMACOF's ``max_iterations`` (an int >= 0), ``tolerance`` (in [0, 1)) and ``progress``
+    (None or a callable), checked.
+
+    Examples
+    --------
+    >>> check_options(300, 1e-6, None)
+    (300, 1e-06)
+    """
+    iterations = as_int("max_iterations", max_iterations, low=0)
+    if isinstance(tolerance, bool) or not isinstance(tolerance, float | int) or not 0 <= tolerance < 1:
+        raise ValueError(f"tolerance: expected a number in [0, 1), got {tolerance!r}")
+    if progress is not None and not callable(progress):
+        raise TypeError(f"progress: expected a callable, got {type(progress).__name__}")
+    return iterations, float(tolerance)
 
 
 def _guttman(W: np.ndarray | None, D: np.ndarray) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
@@ -122,25 +141,21 @@ def smacof(
     n = len(Dm)
     dim = as_dim(dim, n)
     W = as_weights(weights, Dm)
-    if isinstance(max_iterations, bool) or not isinstance(max_iterations, int | np.integer) or max_iterations < 0:
-        raise ValueError(f"max_iterations: expected a non-negative int, got {max_iterations!r}")
-    if not (isinstance(tolerance, float | int) and 0 <= tolerance < 1):
-        raise ValueError(f"tolerance: expected a number in [0, 1), got {tolerance!r}")
-    if progress is not None and not callable(progress):
-        raise TypeError(f"progress: expected a callable, got {type(progress).__name__}")
+    max_iterations, tolerance = check_options(max_iterations, tolerance, progress)
+    if connected_components(sp.csr_matrix(W > 0), directed=False)[0] > 1:
+        raise ValueError("weights: the pairs with weight > 0 do not connect all the points")
     off = ~np.eye(n, dtype=bool)
     unit = bool((W[off] == 1).all())
     Dk = np.where(W > 0, Dm, 0.0)
     x = _start(Dk, W, dim, init)
     step = _guttman(None if unit else W, Dk)
-    den = float(np.sum(W * Dk * Dk)) or 1.0
     d = pairwise(x)
-    stress = float(np.sqrt(np.sum(W * (d - Dk) ** 2) / den))
+    stress = stress_from_distances(d, Dk, W)
     history, it, converged = [], 0, stress == 0
     while it < max_iterations and not converged:
         x = step(x, d)
         d = pairwise(x)
-        new = float(np.sqrt(np.sum(W * (d - Dk) ** 2) / den))
+        new = stress_from_distances(d, Dk, W)
         it += 1
         history.append(new)
         if progress is not None:

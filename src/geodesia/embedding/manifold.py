@@ -15,6 +15,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.sparse.csgraph import connected_components
 
+from .._validate import as_positive
 from .classical import as_dim, mds
 from .distances import graph_distances, knn_graph
 from .result import Embedding
@@ -24,6 +25,14 @@ __all__ = ["isomap", "laplacian_eigenmaps", "spectral_embedding"]
 
 def isomap(X: object, n_neighbors: int, dim: int = 2) -> Embedding:
     """Isomap: classical MDS of the k-nearest-neighbour graph distances of ``X`` (n, d).
+
+    Parameters
+    ----------
+    X : array_like, shape (n, d)
+        The points (an image library: one flattened image per row).
+    n_neighbors : int
+        k of the graph; too small a k leaves it in pieces (``ValueError`` naming it).
+    dim : int
 
     Returns
     -------
@@ -85,10 +94,14 @@ def spectral_embedding(L: object, M: object = None, dim: int = 2) -> Embedding:
     B = sp.identity(n, format="csr") if M is None else sp.csr_matrix(M, dtype=np.float64)
     if B.shape != (n, n):
         raise ValueError(f"M: expected shape {(n, n)}, got {B.shape}")
+    if not (B.diagonal() > 0).all() or abs(B - B.T).max() > 1e-10 * abs(B).max():
+        raise ValueError("M: expected a symmetric mass matrix with a positive diagonal")
     n_parts, _ = connected_components(A != 0, directed=False)
     if n_parts > 1:
         raise ValueError(f"L: its graph has {n_parts} connected pieces (each adds a zero eigenvalue); embed each apart")
-    dim = as_dim(dim, n - 1)
+    dim = as_dim(dim, n)
+    if dim > n - 2:
+        raise ValueError(f"dim: expected at most n - 2 = {n - 2} (the constant is dropped), got {dim}")
     # shift-invert just below 0: the smallest eigenvalues first, L - sigma M positive definite
     sigma = -1e-8 * float(abs(A.diagonal()).mean() / max(abs(B.diagonal()).mean(), 1e-300))
     v0 = np.random.default_rng(0).standard_normal(n)
@@ -104,9 +117,19 @@ def spectral_embedding(L: object, M: object = None, dim: int = 2) -> Embedding:
 def laplacian_eigenmaps(X: object, n_neighbors: int, dim: int = 2, *, sigma: float | None = None) -> Embedding:
     """Laplacian eigenmaps of the points ``X`` (n, d) on their k-nearest-neighbour graph.
 
-    Heat-kernel weights ``exp(-|x_i - x_j|^2 / (2 sigma^2))`` on the graph's edges
-    (``sigma``: default the median edge length), ``L = D - W``, ``M = D`` (the degrees):
-    the random-walk normalisation of Belkin and Niyogi.
+    Parameters
+    ----------
+    X, n_neighbors, dim
+        As for :func:`isomap`.
+    sigma : float, optional
+        Width of the heat-kernel weights ``exp(-|x_i - x_j|^2 / (2 sigma^2))`` on the
+        graph's edges; default the median edge length. ``L = D - W``, ``M = D`` (the
+        degrees): the random-walk normalisation of Belkin and Niyogi.
+
+    Returns
+    -------
+    Embedding
+        As :func:`spectral_embedding`'s.
 
     Examples
     --------
@@ -118,12 +141,13 @@ def laplacian_eigenmaps(X: object, n_neighbors: int, dim: int = 2, *, sigma: flo
     True
     """
     G = knn_graph(X, n_neighbors)
-    if sigma is None:
-        sigma = float(np.median(G.data))
-    if not (isinstance(sigma, float | int) and np.isfinite(sigma) and sigma > 0):
-        raise ValueError(f"sigma: expected a positive number, got {sigma!r}")
+    sigma = float(np.median(G.data)) if sigma is None else as_positive("sigma", sigma)
+    if not sigma > 0:
+        raise ValueError("X: the median neighbour distance is 0 (mostly duplicate points); give sigma")
     W = G.copy()
     W.data = np.exp(-(W.data**2) / (2.0 * sigma * sigma))
     degrees = np.asarray(W.sum(axis=1)).ravel()
+    if not (degrees > 0).all():
+        raise ValueError(f"sigma: {sigma:.3g} is too small, the weights of {int((degrees <= 0).sum())} point(s) underflow to 0")
     L = sp.diags(degrees) - W
     return spectral_embedding(L, sp.diags(degrees), dim)

@@ -13,7 +13,7 @@ __all__ = ["Embedding"]
 class Embedding:
     """Coordinates of ``n`` points in ``dim`` dimensions, with their fit.
 
-    ``np.asarray(embedding)`` is :attr:`coords`.
+    ``np.asarray(embedding)`` is a copy of :attr:`coords`.
 
     Attributes
     ----------
@@ -43,8 +43,10 @@ class Embedding:
     converged: bool = True
     history: np.ndarray = field(default_factory=lambda: np.empty(0))
 
-    def __array__(self, dtype: object = None, copy: object = None) -> np.ndarray:
-        return self.coords if dtype is None else self.coords.astype(dtype)
+    def __array__(self, dtype: object = None, copy: bool | None = None) -> np.ndarray:
+        if copy is False:
+            raise ValueError("copy=False: an Embedding's coordinates are copied (the result keeps its own)")
+        return np.array(self.coords, dtype=dtype, copy=True)
 
     def __repr__(self) -> str:
         n, dim = self.coords.shape

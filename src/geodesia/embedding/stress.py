@@ -6,7 +6,8 @@ import numpy as np
 
 from .._validate import as_numeric
 
-__all__ = ["as_distance_matrix", "as_weights", "normalized_stress", "pairwise", "stress_of"]
+__all__ = ["as_distance_matrix", "as_weights", "cross_distances", "landmark_stress", "normalized_stress", "pairwise", "stress_from_distances",
+           "stress_of", "symmetrized"]  # fmt: skip
 
 
 def as_distance_matrix(D: object, *, name: str = "D") -> np.ndarray:
@@ -78,11 +79,71 @@ def normalized_stress(X: object, D: object, weights: object = None) -> float:
     return stress_of(x, np.where(W > 0, Dm, 0.0), W)
 
 
-def stress_of(x: np.ndarray, D: np.ndarray, W: np.ndarray) -> float:
-    """:func:`normalized_stress` on checked arrays (``D`` finite where ``W > 0``, zero elsewhere)."""
-    d = pairwise(x)
-    den = float(np.sum(W * D * D))
-    return float(np.sqrt(np.sum(W * (d - D) ** 2) / den)) if den > 0 else 0.0
+def stress_of(x: np.ndarray, D: np.ndarray, W: np.ndarray | None = None) -> float:
+    """:func:`normalized_stress` on checked arrays: ``D`` finite where ``W > 0`` (and zero
+    elsewhere), ``W`` None for unit weights on every pair.
+
+    Examples
+    --------
+    >>> stress_of(np.array([[0.0], [2.0]]), np.array([[0.0, 1.0], [1.0, 0.0]]))
+    1.0
+    """
+    return stress_from_distances(pairwise(x), D, W)
+
+
+def stress_from_distances(d: np.ndarray, D: np.ndarray, W: np.ndarray | None = None) -> float:
+    """Normalised stress of the embedded distances ``d`` against ``D`` (same shape; ``W``
+    weights or None for ones): ``sqrt(sum W (d - D)^2 / sum W D^2)``, 0 when ``D`` is 0.
+
+    Examples
+    --------
+    >>> stress_from_distances(np.array([2.0]), np.array([1.0]))
+    1.0
+    """
+    if W is None:
+        num, den = float(np.sum((d - D) ** 2)), float(np.sum(D * D))
+    else:
+        num, den = float(np.sum(W * (d - D) ** 2)), float(np.sum(W * D * D))
+    return float(np.sqrt(num / den)) if den > 0 else 0.0
+
+
+def landmark_stress(x: np.ndarray, landmarks: np.ndarray, D: np.ndarray) -> float:
+    """Normalised stress over the ``k x n`` pairs of ``D`` (k, n): the distances from the
+    points ``landmarks`` to every point of ``x`` (n, dim).
+
+    Examples
+    --------
+    >>> x = np.array([[0.0], [1.0], [3.0]])
+    >>> landmark_stress(x, np.array([0]), np.array([[0.0, 1.0, 3.0]]))
+    0.0
+    """
+    return stress_from_distances(cross_distances(x[landmarks], x), D)
+
+
+def symmetrized(D: np.ndarray) -> np.ndarray:
+    """``(D + D^T) / 2`` with a zero diagonal (marched distances differ a little both ways).
+
+    Examples
+    --------
+    >>> symmetrized(np.array([[1.0, 2.0], [4.0, 0.0]])).tolist()
+    [[0.0, 3.0], [3.0, 0.0]]
+    """
+    S = 0.5 * (D + D.T)
+    np.fill_diagonal(S, 0.0)
+    return S
+
+
+def cross_distances(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Euclidean distances between the rows of ``a`` (k, dim) and of ``b`` (n, dim), (k, n),
+    by the Gram matrix: no (k, n, dim) temporary.
+
+    Examples
+    --------
+    >>> cross_distances(np.array([[0.0, 0]]), np.array([[3.0, 4], [0, 1]])).tolist()
+    [[5.0, 1.0]]
+    """
+    d2 = np.einsum("ij,ij->i", a, a)[:, None] + np.einsum("ij,ij->i", b, b)[None, :] - 2.0 * (a @ b.T)
+    return np.sqrt(np.maximum(d2, 0.0, out=d2), out=d2)
 
 
 def pairwise(x: np.ndarray) -> np.ndarray:
@@ -94,8 +155,6 @@ def pairwise(x: np.ndarray) -> np.ndarray:
     >>> pairwise(np.array([[0.0, 0], [3, 4]])).tolist()
     [[0.0, 5.0], [5.0, 0.0]]
     """
-    sq = np.einsum("ij,ij->i", x, x)
-    d2 = sq[:, None] + sq[None, :] - 2.0 * (x @ x.T)
-    np.maximum(d2, 0.0, out=d2)
-    np.fill_diagonal(d2, 0.0)
-    return np.sqrt(d2, out=d2)
+    d = cross_distances(x, x)
+    np.fill_diagonal(d, 0.0)
+    return d

@@ -18,7 +18,6 @@ from .._validate import as_spacing
 
 __all__ = [
     "as_image",
-    "as_positive",
     "as_scales",
     "check_progress",
     "finish_cost",
@@ -66,16 +65,6 @@ def as_image(
             f"{name}: values up to {float(np.abs(arr).max()):.3g} exceed the float32 range used internally; rescale the image"
         )
     return np.ascontiguousarray(arr, dtype=dtype), as_spacing(spacing, arr.ndim)
-
-
-def as_positive(name: str, value: object, *, allow_zero: bool = False) -> float:
-    """A finite float ``> 0`` (or ``>= 0``)."""
-    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-        raise TypeError(f"{name}: expected a number, got {type(value).__name__}")
-    v = float(value)
-    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
-        raise ValueError(f"{name}: must be finite and {'>= 0' if allow_zero else '> 0'}, got {value!r}")
-    return v
 
 
 def as_scales(name: str, sigmas: object) -> np.ndarray:

@@ -18,9 +18,8 @@ from typing import Literal
 
 import numpy as np
 
-from .._validate import as_spacing
+from .._validate import as_positive, as_spacing
 from ..grid.riemannian import RiemannianMetric
-from ._filters import as_positive
 
 __all__ = ["dti_metric", "tensor_matrices"]
 

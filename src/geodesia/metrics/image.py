@@ -12,10 +12,10 @@ import math
 
 import numpy as np
 
+from .._validate import as_positive
 from ..grid.metric import IsotropicMetric
 from ._filters import (
     as_image,
-    as_positive,
     finish_cost,
     gaussian_gradient,
     gaussian_smooth,

@@ -34,9 +34,10 @@ from types import MappingProxyType
 
 import numpy as np
 
+from .._validate import as_positive
 from ..grid.metric import IsotropicMetric
 from ..grid.riemannian import RiemannianMetric
-from ._filters import as_positive, check_progress
+from ._filters import check_progress
 from .image import background_removal_cost, gradient_cost, intensity_cost
 from .orientation import structure_tensor_metric
 from .vessels import vesselness

@@ -14,11 +14,11 @@ from typing import Literal
 
 import numpy as np
 
+from .._validate import as_positive
 from ..grid.metric import IsotropicMetric
 from ..grid.riemannian import RiemannianMetric
 from ._filters import (
     as_image,
-    as_positive,
     gaussian_gradient,
     gaussian_smooth,
     rescale01,

@@ -12,9 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validate import as_spacing
+from .._validate import as_positive, as_spacing
 from ..grid.riemannian import RiemannianMetric
-from ._filters import as_image, as_positive
+from ._filters import as_image
 
 __all__ = ["first_fundamental_form", "height_field_metric"]
 

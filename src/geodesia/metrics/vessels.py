@@ -28,10 +28,10 @@ from typing import Literal
 
 import numpy as np
 
+from .._validate import as_positive
 from ..grid.metric import IsotropicMetric
 from ._filters import (
     as_image,
-    as_positive,
     as_scales,
     check_progress,
     finish_cost,

@@ -16,10 +16,12 @@ from typing import Literal
 
 import numpy as np
 
-from ..embedding.classical import landmark_mds, mds
+from .._validate import as_int
+from ..embedding.classical import as_dim, landmark_mds, mds
 from ..embedding.distances import distances_from
-from ..embedding.majorization import smacof
+from ..embedding.majorization import check_options, smacof
 from ..embedding.result import Embedding
+from ..embedding.stress import cross_distances, landmark_stress, symmetrized
 from ..mesh.trimesh import TriMesh
 from ..sampling.fps import farthest_point_sampling
 from .operators import check_mesh
@@ -45,26 +47,23 @@ def _place(Y: np.ndarray, Dk: np.ndarray, X: np.ndarray) -> np.ndarray:
     """Each column point of ``Dk`` (k, n) moved by stress majorisation against the fixed
     landmark coordinates ``Y`` (k, dim), from ``X`` (n, dim): ``x <- mean_l (y_l + D_l
     (x - y_l) / |x - y_l|)``, written with (k, n) matrices only."""
-    k = len(Y)
-    sy, ybar = np.einsum("ij,ij->i", Y, Y), Y.mean(axis=0)
+    k, ybar = len(Y), Y.mean(axis=0)
+    scale = max(float(np.abs(Y).max()), 1e-300)
     for _ in range(_PLACE_STEPS):
-        d2 = sy[:, None] + np.einsum("ij,ij->i", X, X)[None, :] - 2.0 * (Y @ X.T)
-        dist = np.sqrt(np.maximum(d2, 0.0))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = np.where(dist > 0, Dk / dist, 0.0)
+        dist = cross_distances(Y, X)
+        with np.errstate(divide="ignore", invalid="ignore"):  # at a landmark (cancellation): no pull from it
+            ratio = np.where(dist > 1e-7 * scale, Dk / dist, 0.0)
         X = ybar + ratio.mean(axis=0)[:, None] * X - (ratio.T @ Y) / k
     return X
 
 
-def _landmarks(mesh: TriMesh, n_landmarks: object) -> np.ndarray | None:
+def _landmark_count(mesh: TriMesh, n_landmarks: object) -> int | None:
+    """How many landmarks (None: every vertex), checked."""
     n = mesh.n_vertices
     if n_landmarks is None:
-        return None if n <= ALL_PAIRS_MAX else farthest_point_sampling(mesh, _DEFAULT_LANDMARKS).points
-    if isinstance(n_landmarks, bool) or not isinstance(n_landmarks, int | np.integer):
-        raise TypeError(f"n_landmarks: expected an int or None, got {type(n_landmarks).__name__}")
-    if not 4 <= n_landmarks <= n:
-        raise ValueError(f"n_landmarks: expected 4 <= n_landmarks <= {n} (the vertices), got {n_landmarks}")
-    return None if n_landmarks == n else farthest_point_sampling(mesh, int(n_landmarks)).points
+        return None if n <= ALL_PAIRS_MAX else min(_DEFAULT_LANDMARKS, n)
+    count = as_int("n_landmarks", n_landmarks, low=4, high=n)
+    return None if count == n else count
 
 
 def geodesic_embedding(
@@ -110,12 +109,13 @@ def geodesic_embedding(
     >>> e.coords.shape, lm is None
     ((162, 3), True)
     """
-    mesh = check_mesh(mesh)
+    mesh = check_mesh(mesh)  # every argument checked before the marches
     if method not in ("smacof", "mds"):
         raise ValueError(f"method: expected 'smacof' or 'mds', got {method!r}")
-    if progress is not None and not callable(progress):
-        raise TypeError(f"progress: expected a callable, got {type(progress).__name__}")
-    lm = _landmarks(mesh, n_landmarks)
+    max_iterations, tolerance = check_options(max_iterations, tolerance, progress)
+    count = _landmark_count(mesh, n_landmarks)
+    dim = as_dim(dim, mesh.n_vertices if count is None else count)
+    lm = None if count is None else farthest_point_sampling(mesh, count).points
     sources = np.arange(mesh.n_vertices) if lm is None else lm
     report = None if progress is None else (lambda done, total: progress("distances", done, total))
     Dk = distances_from(mesh, sources, workers=workers, progress=report)
@@ -123,21 +123,17 @@ def geodesic_embedding(
         raise ValueError("mesh: not connected (some vertices are unreachable from others); embed each piece apart")
     smacof_report = None if progress is None else (lambda it, _s: progress("smacof", it, max_iterations))
     if lm is None:
-        D = 0.5 * (Dk + Dk.T)
-        np.fill_diagonal(D, 0.0)
+        D = symmetrized(Dk)
         if method == "mds":
             return mds(D, dim), None
         return smacof(D, dim, max_iterations=max_iterations, tolerance=tolerance, progress=smacof_report), None
     start = landmark_mds(Dk, lm, dim)
     if method == "mds":
         return start, lm
-    Dl = 0.5 * (Dk[:, lm] + Dk[:, lm].T)
-    np.fill_diagonal(Dl, 0.0)
-    fit = smacof(Dl, dim, init=start.coords[lm], max_iterations=max_iterations, tolerance=tolerance, progress=smacof_report)
+    fit = smacof(symmetrized(Dk[:, lm]), dim, init=start.coords[lm], max_iterations=max_iterations, tolerance=tolerance, progress=smacof_report)
     s, R, t = _similarity(start.coords[lm], fit.coords)
     X = _place(fit.coords, Dk, s * start.coords @ R + t)
     X[lm] = fit.coords
-    dl = np.linalg.norm(X[lm][:, None, :] - X[None, :, :], axis=-1)
-    stress = float(np.sqrt(np.sum((dl - Dk) ** 2) / np.sum(Dk * Dk)))
-    return Embedding(coords=X, method="smacof", stress=stress, iterations=fit.iterations, converged=fit.converged,
-                     history=fit.history), lm  # fmt: skip
+    X -= X.mean(axis=0)
+    return Embedding(coords=X, method="smacof", stress=landmark_stress(X, lm, Dk), iterations=fit.iterations,
+                     converged=fit.converged, history=fit.history), lm  # fmt: skip
