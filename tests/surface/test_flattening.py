@@ -9,7 +9,6 @@ import pytest
 
 import geodesia
 from geodesia.data import swiss_roll
-from geodesia.embedding.stress import pairwise
 from geodesia.surface import CanonicalForm, Flattening, canonical_form, flatten, form_distance, form_distances
 
 POSES = Path(__file__).resolve().parents[2] / ".." / "shared" / "datasets" / "sumner_deformation_transfer_poses"
