@@ -55,7 +55,8 @@ def test_trace_matches_the_python_api_in_physical_space(tmp_path, nifti, tree):
     rows = read_swc(out)
     # the same trace through the API, mapped with the image's direction cosines
     m = geodesia.metrics.vesselness(image.array.astype(float), (1.5, 2.5), spacing=image.spacing, origin=image.origin)
-    p = geodesia.minimal_path(m, image.to_index(phys), roi="auto")
+    with pytest.warns(UserWarning, match="largest scale"):  # the trunk is wider than sqrt(2) * 2.5 in places
+        p = geodesia.minimal_path(m, image.to_index(phys), roi="auto")
     np.testing.assert_allclose(rows[:, 2:5], image.to_physical(p.points)[:, ::-1], atol=2e-3)
     assert np.abs(rows[0, 2:5] - phys[0][::-1]).max() < 1e-3
     # and in index coordinates on the command line, CSV out
@@ -87,7 +88,7 @@ def test_bad_input_is_one_line_with_exit_codes_and_no_output(tmp_path, nifti):
     out = tmp_path / "t.swc"
     cases = [
         (["trace", tmp_path / "missing.nii.gz", "--points", "1,1,1", "5,5,5", "-o", out], 1, "missing.nii.gz"),
-        (["trace", nifti, "--points", "1,1,1", "500,5,5", "-o", out], 1, "outside the image"),
+        (["trace", nifti, "--points", "1,1,1", "500,5,5", "-o", out], 2, "outside the image"),
         (["trace", nifti, "--points", "1,1", "5,5", "-o", out], 2, "needs 3"),
         (["trace", nifti, "--points", "1,1,1", "5,5,5", "-o", tmp_path / "nodir" / "t.swc"], 1, "does not exist"),
         (["trace", nifti, "-o", out], 2, "--points"),
@@ -105,7 +106,7 @@ def test_bad_input_is_one_line_with_exit_codes_and_no_output(tmp_path, nifti):
     pts.write_text(json.dumps({"points": [[1, 1, 1], [5, 5, 5]], "spacing": [1, 1, 1]}))
     cases.append((["trace", nifti, "--points-file", pts, "-o", out], 1, "spacing"))
     for args, code, needle in cases:
-        c, stdout, err = run_cli(*args)
+        c, _, err = run_cli(*args)
         assert c == code, (args, err)
         assert needle in err, (args, err)
         assert "Traceback" not in err and err.strip().count("\n") <= (20 if code == 2 else 0), err

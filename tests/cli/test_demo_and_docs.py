@@ -25,7 +25,7 @@ def test_demo_writes_results(tmp_path, capsys):
 
 
 def test_console_script_usage_error_exit_code():
-    r = subprocess.run([sys.executable, "-m", "geodesia.cli"], capture_output=True, text=True, timeout=120)
+    r = subprocess.run([sys.executable, "-m", "geodesia.cli"], check=False, capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "usage" in r.stderr
 
 

@@ -66,7 +66,7 @@ def test_csv_columns(tmp_path):
     write_csv(f, [main, branch])
     import csv
 
-    rows = list(csv.DictReader(open(f)))
+    rows = list(csv.DictReader(f.read_text().splitlines()))
     assert len(rows) == len(main) + len(branch)
     assert rows[0]["path"] == "0" and rows[-1]["path"] == "1"
     assert float(rows[0]["x"]) == pytest.approx(-1.5) and float(rows[0]["radius"]) == pytest.approx(0.7)

@@ -10,6 +10,7 @@ from geodesia import metrics
 from geodesia.cli import commands
 from geodesia.cli._errors import UsageError
 from geodesia.cli._parser import METRICS, build_parser
+from geodesia.cli.defaults import DEFAULT_METRIC
 from geodesia.cli.inputs import METRIC_FLAGS, build_metric
 from geodesia.io import Image
 from geodesia.metrics import METRIC_KINDS, from_name
@@ -135,7 +136,7 @@ def test_cli_choices_and_flags_follow_the_table():
         extra = ["--task", "metric"] if cmd == "batch" else []
         args = parser.parse_args([cmd, "in.tif", "-o", "out", *extra])
         assert {k for k in vars(args) if k in METRIC_KEYS_SET} == METRIC_KEYS_SET, cmd
-        assert args.kind in METRIC_KINDS
+        assert args.kind == (None if cmd == "batch" else DEFAULT_METRIC[cmd]), cmd  # batch: its task's
     defaults = parser.parse_args(["metric", "in.tif", "-o", "out"])
     assert [float(s) for s in defaults.sigmas.split(",")] == list(METRIC_KINDS["vesselness"].options["sigmas"])
     assert (defaults.sigma, defaults.rho, defaults.alpha, defaults.power) == (1.0, 3.0, 10.0, 1.0)

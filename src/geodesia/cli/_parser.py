@@ -3,11 +3,16 @@
 from __future__ import annotations
 
 import argparse
+import re
+from collections.abc import Sequence
 from typing import Any
 
+from .. import __version__
 from ..metrics.names import METRIC_KINDS
 from . import batch, commands, demo
+from .defaults import DEFAULT_METRIC
 from .inputs import METRIC_FLAGS
+from .tasks import RESPONSES
 
 #: The --metric choices: the kinds of geodesia.metrics.from_name.
 METRICS = tuple(METRIC_KINDS)
@@ -24,11 +29,13 @@ def _default(flag: str) -> object:
     return values[0] if all(v == values[0] for v in values) else None
 
 
-def _metric_options(p: argparse.ArgumentParser, default: str) -> None:
+def _metric_options(p: argparse.ArgumentParser, command: str) -> None:
+    """The metric flags; the default kind is the command's in DEFAULT_METRIC (batch: its task's)."""
     g = p.add_argument_group("metric")
     kinds = "; ".join(f"{k}: {e.summary}" for k, e in METRIC_KINDS.items())
-    g.add_argument("--metric", "--kind", dest="kind", choices=METRICS, default=default,
-                   help=f"how the image becomes a metric (default: %(default)s); {kinds}")
+    default = ", ".join(f"{k} for --task {t}" for t, k in DEFAULT_METRIC.items()) if command == "batch" else "%(default)s"
+    g.add_argument("--metric", "--kind", dest="kind", choices=METRICS, default=DEFAULT_METRIC.get(command),
+                   help=f"how the image becomes a metric (default: {default}); {kinds}")
     sigmas = ",".join(f"{s:g}" for s in _default("sigmas"))
     g.add_argument("--sigmas", default=sigmas, help=f"{_used_by('sigmas')} scales, physical units (default: %(default)s)")
     g.add_argument("--sigma", type=float, default=_default("sigma"),
@@ -46,13 +53,48 @@ def _metric_options(p: argparse.ArgumentParser, default: str) -> None:
 
 def _points_options(p: argparse.ArgumentParser, name: str, what: str) -> None:
     g = p.add_argument_group(name)
-    g.add_argument(f"--{name}", nargs="+", default=None, metavar="C0,C1[,C2]",
-                   help=f"{what}, numpy axis order (z,y,x) unless --xyz")
+    g.add_argument(f"--{name}", nargs="+", action="extend", default=None, metavar="C0,C1[,C2]",
+                   help=f"{what}, numpy axis order (z,y,x) unless --xyz; negative coordinates as they are (-5,64,115)")
     g.add_argument(f"--{name}-file", default=None, metavar="FILE",
                    help=f"{what} from a CSV (header x,y[,z] or z,y,x, optional label) or JSON file "
                         '({"points": [...], "space": "index"|"physical", "spacing": [...]})')
     g.add_argument("--physical", action="store_true", help="coordinates are physical (spacing, origin, direction)")
     g.add_argument("--xyz", action="store_true", help="command-line coordinates are in x,y,z order")
+
+
+#: The options that take coordinate lists, and a coordinate list that starts with a minus
+#: sign (argparse would read ``-5,64,115`` as an unknown option: no option looks like it).
+POINT_OPTIONS = ("--points", "--seeds")
+_NEGATIVE_LIST = re.compile(r"^-\.?\d")
+
+
+def join_negative_points(argv: Sequence[str]) -> list[str]:
+    """``argv`` with each coordinate list that starts with a minus sign and follows
+    ``--points`` or ``--seeds`` written ``--points=-5,64,115`` (the options extend).
+
+    Examples
+    --------
+    >>> join_negative_points(["trace", "in.nii", "--points", "1,2,3", "-5,6,7", "-o", "t.swc"])
+    ['trace', 'in.nii', '--points', '1,2,3', '--points=-5,6,7', '-o', 't.swc']
+    """
+    out: list[str] = []
+    option = None
+    for k, arg in enumerate(argv):
+        if arg == "--":
+            return out + list(argv[k:])
+        if option is not None and _NEGATIVE_LIST.match(arg):
+            out.append(f"{option}={arg}")
+            continue
+        if arg.startswith("-"):
+            option = next((o for o in POINT_OPTIONS if arg == o or arg.startswith(f"{o}=")), None)
+        out.append(arg)
+    return out
+
+
+def _write_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--write", choices=("response", "cost"), default=None,
+                   help=f"what a metric output holds: the filter's response (--kind {', '.join(RESPONSES)}: vessels bright) "
+                        "or the cost the fronts travel through (low on vessels) (default: response for those kinds, else cost)")
 
 
 def _mesh_commands(sub: Any, fmt: type) -> None:  # sub: what ArgumentParser.add_subparsers returns
@@ -90,6 +132,7 @@ def build_parser() -> argparse.ArgumentParser:
         "  geodesia batch 'scans/*.nii.gz' --task trace --points-from seeds/ -o out/ --workers 4\n"
         "  geodesia flatten roll.obj -o flat.obj",
     )
+    p.add_argument("--version", action="version", version=f"geodesia {__version__}")
     p.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -99,11 +142,15 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("-o", "--output", default="geodesia-demo", help="output folder (default: %(default)s)")
     d.set_defaults(run=demo.run)
 
-    m = sub.add_parser("metric", help="compute a metric (cost image) from an image", formatter_class=fmt,
-                       epilog="example:\n  geodesia metric cta.nii.gz -o cost.nii.gz --kind vesselness --sigmas 1,2,4")
+    m = sub.add_parser("metric", help="compute a metric (cost image) or a vesselness response from an image", formatter_class=fmt,
+                       epilog="examples:\n  geodesia metric cta.nii.gz -o vesselness.nii.gz --kind vesselness --sigmas 1,2,4\n"
+                              "  geodesia metric cta.nii.gz -o cost.nii.gz --kind vesselness --write cost")
     m.add_argument("input", help="image file or DICOM folder")
-    m.add_argument("-o", "--output", required=True, help="output image (same geometry); tensors as a vector image")
-    _metric_options(m, "vesselness")
+    m.add_argument("-o", "--output", required=True,
+                   help="output float image (.nii.gz, .nii, .nrrd, .mha, .tif; same geometry); structure-tensor's tensors as "
+                        "a vector image (.nii.gz, .nii, .nrrd, .mha)")
+    _write_option(m)
+    _metric_options(m, "metric")
     m.set_defaults(run=commands.metric)
 
     dist = sub.add_parser("distance", help="geodesic distance map from seeds", formatter_class=fmt,
@@ -114,7 +161,7 @@ def build_parser() -> argparse.ArgumentParser:
     dist.add_argument("--max-distance", type=float, default=None, help="stop the front at this distance")
     dist.add_argument("--unreached", type=float, default=-1.0, help="value of unreached voxels (default: %(default)s)")
     _points_options(dist, "seeds", "seed points")
-    _metric_options(dist, "intensity")
+    _metric_options(dist, "distance")
     dist.set_defaults(run=commands.distance)
 
     t = sub.add_parser("trace", help="minimal path through points", formatter_class=fmt,
@@ -124,7 +171,7 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--roi", default="auto", help="crop margin in voxels, 'auto' or 'none' (default: %(default)s)")
     t.add_argument("--snap", type=float, default=0.0, help="snap points to the cheapest voxel within this radius (voxels)")
     _points_options(t, "points", "start, waypoints and end")
-    _metric_options(t, "vesselness")
+    _metric_options(t, "trace")
     t.set_defaults(run=commands.trace)
 
     s = sub.add_parser("segment", help="geodesic Voronoi segmentation from labelled seeds", formatter_class=fmt,
@@ -134,7 +181,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--distance", default=None, help="also write the distance map here")
     s.add_argument("--max-distance", type=float, default=None, help="voxels farther from every seed stay 0")
     _points_options(s, "seeds", "seed points (a 'label' column sets their labels)")
-    _metric_options(s, "gradient")
+    _metric_options(s, "segment")
     s.set_defaults(run=commands.segment)
 
     b = sub.add_parser("batch", help="run a task on many files in parallel (dask.distributed)", formatter_class=fmt,
@@ -144,12 +191,15 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("-o", "--output", required=True, help="output folder (with manifest.csv and manifest.json)")
     b.add_argument("--points-from", default=None,
                    help="points/seeds: one file for all inputs, or a folder with <input stem>.csv/.json per input")
-    b.add_argument("--suffix", default=None, help="output suffix (default: .swc for trace, else the input's)")
+    b.add_argument("--suffix", default=None,
+                   help="output suffix (default: .swc for trace; else the input's when it holds the output, .tif for "
+                        "PNG/JPEG inputs, .nii.gz for DICOM)")
     b.add_argument("--workers", type=int, default=2, help="local workers (default: %(default)s)")
     b.add_argument("--scheduler", default=None, help="address of an existing dask scheduler")
     b.add_argument("--max-distance", type=float, default=None)
     b.add_argument("--physical", action="store_true", help="points files hold physical coordinates")
-    _metric_options(b, "vesselness")
+    _write_option(b)
+    _metric_options(b, "batch")
     b.set_defaults(run=batch.run)
     _mesh_commands(sub, fmt)
     return p

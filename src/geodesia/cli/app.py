@@ -3,19 +3,33 @@
 from __future__ import annotations
 
 import sys
+import warnings
 
 from ._errors import UsageError
-from ._parser import build_parser
+from ._parser import build_parser, join_negative_points
 
 __all__ = ["main"]
+
+
+def _warn_in_one_line(command: str) -> object:
+    """A ``warnings.showwarning`` that prints ``geodesia COMMAND: warning: MESSAGE``."""
+
+    def show(message: Warning | str, category: type[Warning], filename: str, lineno: int, file: object = None,
+             line: str | None = None) -> None:  # fmt: skip
+        print(f"geodesia {command}: warning: {message}", file=sys.stderr)
+
+    return show
 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``geodesia`` command; returns the exit code."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(join_negative_points(sys.argv[1:] if argv is None else argv))
     try:
-        return int(args.run(args) or 0)
+        with warnings.catch_warnings():
+            if not args.debug:
+                warnings.showwarning = _warn_in_one_line(args.command)
+            return int(args.run(args) or 0)
     except UsageError as exc:
         parser.exit(2, f"geodesia {args.command}: error: {exc}\n")
     except KeyboardInterrupt:

@@ -17,10 +17,10 @@ import traceback
 from pathlib import Path
 
 from ..io._atomic import write_text
-from ..io.images import image_suffix
 from ._errors import UsageError
 from .commands import metric_options
-from .tasks import distance_task, metric_task, segment_task, trace_task
+from .defaults import DEFAULT_METRIC, batch_suffix, check_output, output_kind
+from .tasks import distance_task, metric_output, metric_task, segment_task, trace_task
 
 FIELDS = ("input", "output", "status", "seconds", "error")
 
@@ -83,24 +83,46 @@ def _client(args: argparse.Namespace):
     return Client(cluster), cluster
 
 
+def _previous_seconds(outdir: Path) -> dict[str, object]:
+    """The seconds each output took when it was made (an earlier run's manifest.json), by
+    output path; a run that skips an output keeps them."""
+    try:
+        files = json.loads((outdir / "manifest.json").read_text(encoding="utf-8"))["files"]
+        return {str(r["output"]): r["seconds"] for r in files if r.get("status") in ("ok", "skipped")}
+    except (OSError, ValueError, KeyError, TypeError):
+        return {}
+
+
+def _plan(args: argparse.Namespace, inputs: list[Path], outdir: Path) -> tuple[list[dict], list[dict]]:
+    """The manifest rows of the outputs that exist (kept, with the seconds they took) and
+    the jobs of the others; the task's defaults and every output format settled first."""
+    opts = metric_options(args) | {"max_distance": args.max_distance, "write": args.write}
+    opts["kind"] = opts.get("kind") or DEFAULT_METRIC[args.task]  # the same default as the task's own command
+    if args.task in ("distance", "segment", "trace") and args.points_from is None:
+        raise UsageError(f"--points-from is required for --task {args.task}")
+    if args.task == "metric":
+        opts["write"] = metric_output(opts["kind"], args.write)
+    holds = output_kind(args.task, opts["kind"])
+    before = _previous_seconds(outdir)
+    rows, jobs = [], []
+    for inp in inputs:
+        out = outdir / f"{stem(inp)}{batch_suffix(holds, inp, args.suffix)}"
+        check_output(out, holds, "--suffix")
+        if out.exists():
+            rows.append({"input": str(inp), "output": str(out), "status": "skipped", "seconds": before.get(str(out)), "error": ""})
+            continue
+        jobs.append({"task": args.task, "input": str(inp), "output": str(out), "options": opts,
+                     "points": _points_file(args.points_from, inp), "physical": args.physical})
+    return rows, jobs
+
+
 def run(args: argparse.Namespace) -> int:
     inputs = sorted(Path(p) for p in glob.glob(args.pattern))
     if not inputs:
         raise FileNotFoundError(f"{args.pattern}: no file matches")
     outdir = Path(args.output)
     outdir.mkdir(parents=True, exist_ok=True)
-    opts = metric_options(args) | {"max_distance": args.max_distance}
-    if args.task in ("distance", "segment", "trace") and args.points_from is None:
-        raise UsageError(f"--points-from is required for --task {args.task}")
-    rows, jobs = [], []
-    for inp in inputs:
-        suffix = args.suffix or (".swc" if args.task == "trace" else image_suffix(inp) or ".nii.gz")
-        out = outdir / f"{stem(inp)}{suffix}"
-        if out.exists():
-            rows.append({"input": str(inp), "output": str(out), "status": "skipped", "seconds": 0.0, "error": ""})
-            continue
-        jobs.append({"task": args.task, "input": str(inp), "output": str(out), "options": opts,
-                     "points": _points_file(args.points_from, inp), "physical": args.physical})
+    rows, jobs = _plan(args, inputs, outdir)
     t0 = time.perf_counter()
     if jobs:
         client, cluster = _client(args)

@@ -29,7 +29,7 @@ def _report(args: argparse.Namespace, result: dict) -> int:
 
 def metric(args: argparse.Namespace) -> int:
     with progress_bars(args.quiet) as bar:
-        return _report(args, metric_task(Path(args.input), Path(args.output), metric_options(args), bar))
+        return _report(args, metric_task(Path(args.input), Path(args.output), metric_options(args) | {"write": args.write}, bar))
 
 
 def distance(args: argparse.Namespace) -> int:

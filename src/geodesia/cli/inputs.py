@@ -15,7 +15,7 @@ from ..grid.riemannian import RiemannianMetric
 from ..io.images import Image, read_image
 from ._errors import UsageError
 
-__all__ = ["METRIC_FLAGS", "build_metric", "load_image", "parse_points", "read_points_file", "to_index"]
+__all__ = ["METRIC_FLAGS", "build_metric", "kind_options", "load_image", "parse_points", "read_points_file", "to_index"]
 
 
 def load_image(path: str | Path) -> Image:
@@ -48,14 +48,27 @@ def build_metric(image: Image, opts: dict, progress: Callable[[float], None] | N
     :func:`geodesia.metrics.from_name` from the flags of :data:`METRIC_FLAGS` that the kind
     takes (the others are the other kinds' and are left out)."""
     kind = opts.get("kind", "vesselness")
+    options = kind_options(kind, opts)
+    return metrics.from_name(kind, image.array, spacing=image.spacing, origin=image.origin, progress=progress, **options)
+
+
+def kind_options(kind: str, opts: dict) -> dict:
+    """The options of :func:`geodesia.metrics.from_name` for ``kind``: those the flags in
+    ``opts`` set (:data:`METRIC_FLAGS`), the others at the kind's defaults.
+
+    Examples
+    --------
+    >>> kind_options("vesselness", {"sigmas": "1,3", "dark": True})
+    {'sigmas': [1.0, 3.0], 'bright': False, 'p': 1.0, 'eps': 0.01}
+    """
     entry = metrics.METRIC_KINDS.get(kind)
     if entry is None:
         raise UsageError(f"--metric: unknown kind {kind!r}; known kinds: {', '.join(metrics.METRIC_KINDS)}")
-    options = {}
+    options = dict(entry.options)
     for flag, name in METRIC_FLAGS.items():
         if name in entry.options and opts.get(flag) is not None:
             options[name] = _flag_value(flag, opts[flag])
-    return metrics.from_name(kind, image.array, spacing=image.spacing, origin=image.origin, progress=progress, **options)
+    return options
 
 
 def _flag_value(flag: str, value: object) -> object:
@@ -154,7 +167,8 @@ def _read_points_csv(p: Path, ndim: int) -> tuple[np.ndarray, np.ndarray | None,
 
 
 def to_index(points: np.ndarray, image: Image, physical: bool, source: str, meta: dict | None = None) -> np.ndarray:
-    """Points in index coordinates of ``image``, checked to lie inside it."""
+    """Points in index coordinates of ``image``, checked to lie inside it (a point outside is
+    a usage error, exit code 2)."""
     meta = meta or {}
     if "spacing" in meta:
         sp = np.asarray(meta["spacing"], dtype=float)
@@ -167,7 +181,7 @@ def to_index(points: np.ndarray, image: Image, physical: bool, source: str, meta
     out = ~np.all((idx >= -1e-9) & (idx <= hi + 1e-9), axis=1)
     if out.any():
         k = int(np.flatnonzero(out)[0])
-        raise ValueError(
+        raise UsageError(
             f"{source}: {int(out.sum())} point(s) outside the image of shape {image.shape}, the first "
             f"{points[k].tolist()} ({'physical' if physical else 'index'} coordinates)"
         )

@@ -4,14 +4,13 @@ runner calls the same ones on dask workers). Each returns a small dict for the m
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 import time
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
-from .. import surface
+from .. import metrics, surface
 from ..eikonal import march
 from ..grid.riemannian import RiemannianMetric
 from ..grid.trace import minimal_path
@@ -21,25 +20,26 @@ from ..io.polyline import write_csv, write_vtp
 from ..io.swc import write_swc
 from ..mesh.trimesh import TriMesh
 from ._errors import UsageError
-from .inputs import build_metric, load_image, parse_points, read_points_file, to_index
+from .defaults import DEFAULT_METRIC, check_output, output_kind
+from .inputs import build_metric, kind_options, load_image, parse_points, read_points_file, to_index
 
-__all__ = ["MESH_SUFFIXES", "TRACE_SUFFIXES", "canonical_task", "distance_task", "flatten_task", "metric_task", "segment_task",
-           "trace_task"]  # fmt: skip
+__all__ = ["RESPONSES", "canonical_task", "distance_task", "flatten_task", "metric_output", "metric_task", "segment_task", "trace_task"]
 
 Progress = Callable[[str, float], None] | None
-TRACE_SUFFIXES = (".swc", ".csv", ".vtp")
-#: The mesh formats of geodesia.io.write_mesh; the last four need pyvista.
-MESH_SUFFIXES = (".off", ".obj", ".ply", ".vtp", ".vtk", ".stl")
-_PYVISTA_SUFFIXES = MESH_SUFFIXES[2:]
 
 
 def _stage(progress: Progress, name: str) -> Callable[[float], None] | None:
     return None if progress is None else (lambda f: progress(name, f))
 
 
-def _check_output(out: Path) -> None:
-    if not out.parent.is_dir():
-        raise FileNotFoundError(f"{out}: the output folder {out.parent} does not exist")
+def _vesselness_response(image: Image, opts: dict, progress: Callable[[float], None] | None) -> np.ndarray:
+    """The filter's response (vessels bright), with the options the cost would take."""
+    m = kind_options("vesselness", opts)
+    return metrics.vesselness_filter(image.array, m["sigmas"], bright=m["bright"], spacing=image.spacing, progress=progress).response
+
+
+#: The kinds whose filter has a response of its own (``geodesia metric --write response``).
+RESPONSES: dict[str, Callable[[Image, dict, Callable[[float], None] | None], np.ndarray]] = {"vesselness": _vesselness_response}
 
 
 def _points(image: Image, spec: dict, what: str) -> tuple[np.ndarray, np.ndarray | None]:
@@ -56,10 +56,35 @@ def _points(image: Image, spec: dict, what: str) -> tuple[np.ndarray, np.ndarray
     return to_index(pts, image, spec.get("physical", False), source, meta), labels
 
 
+def metric_output(kind: str, write: str | None = None) -> str:
+    """What ``geodesia metric --kind KIND`` writes, ``"response"`` or ``"cost"``: ``write``,
+    checked, else what the kind's name says (the response of the kinds in :data:`RESPONSES`).
+
+    Examples
+    --------
+    >>> metric_output("vesselness"), metric_output("vesselness", "cost"), metric_output("gradient")
+    ('response', 'cost', 'cost')
+    """
+    write = write or ("response" if kind in RESPONSES else "cost")
+    if write not in ("response", "cost"):
+        raise UsageError(f"--write: expected response or cost, got {write!r}")
+    if write == "response" and kind not in RESPONSES:
+        raise UsageError(f"--write response: only --kind {', '.join(RESPONSES)} has a response; {kind!r} writes its cost")
+    return write
+
+
 def metric_task(inp: Path, out: Path, opts: dict, progress: Progress = None) -> dict:
-    """Write the metric of ``inp`` to ``out`` (cost image, or tensor components)."""
-    _check_output(out)
+    """Write the metric of ``inp`` to ``out``: the filter's response (``opts["write"]``
+    ``"response"``, the default of the kinds in :data:`RESPONSES`), else the cost image
+    (tensor components for Riemannian kinds)."""
+    kind = opts.get("kind", DEFAULT_METRIC["metric"])
+    write = metric_output(kind, opts.get("write"))
+    check_output(out, output_kind("metric", kind))
     image = load_image(inp)
+    if write == "response":
+        data = RESPONSES[kind](image, opts, _stage(progress, "metric")).astype(np.float32)
+        write_image(out, Image(data, image.spacing, image.origin, image.direction))
+        return {"outputs": [str(out)]}
     m = build_metric(image, opts, _stage(progress, "metric"))
     if isinstance(m, RiemannianMetric):
         d = m.ndim
@@ -71,12 +96,12 @@ def metric_task(inp: Path, out: Path, opts: dict, progress: Progress = None) -> 
     return {"outputs": [str(out)]}
 
 
-def _seeded_front(inp: Path, outs: list[Path | None], opts: dict, seeds: dict, progress: Progress, labels: bool):
-    """Check the outputs, load the image, read the seeds and march: (image, seed labels
-    from the seeds file or None, front)."""
-    for out in outs:
+def _seeded_front(inp: Path, outs: list[tuple[Path | None, str, str]], opts: dict, seeds: dict, progress: Progress, labels: bool):
+    """Check the outputs ((path, what it holds, its option)), load the image, read the seeds
+    and march: (image, seed labels from the seeds file or None, front)."""
+    for out, holds, option in outs:
         if out is not None:
-            _check_output(out)
+            check_output(out, holds, option)
     image = load_image(inp)
     pts, seed_labels = _points(image, seeds, "seeds")
     m = build_metric(image, opts, _stage(progress, "metric"))
@@ -105,7 +130,8 @@ def _distance_image(front, unreached: float) -> np.ndarray:
 
 def distance_task(inp: Path, out: Path, opts: dict, seeds: dict, labels_out: Path | None = None, progress: Progress = None) -> dict:
     """Distance map (and Voronoi labels, 1-based, 0 unreached) from seed points."""
-    image, _, front = _seeded_front(inp, [out, labels_out], opts, seeds, progress, labels_out is not None)
+    outs = [(out, "float", "-o"), (labels_out, "labels", "--labels")]
+    image, _, front = _seeded_front(inp, outs, opts, seeds, progress, labels_out is not None)
     arrays = [(out, _distance_image(front, opts.get("unreached", -1.0)))]
     if labels_out is not None:
         arrays.append((labels_out, (front.labels + 1).astype(_label_dtype(len(front.seeds) + 1))))
@@ -114,7 +140,8 @@ def distance_task(inp: Path, out: Path, opts: dict, seeds: dict, labels_out: Pat
 
 def segment_task(inp: Path, out: Path, opts: dict, seeds: dict, distance_out: Path | None = None, progress: Progress = None) -> dict:
     """Geodesic Voronoi segmentation: each voxel takes the label of its nearest seed."""
-    image, labels, front = _seeded_front(inp, [out, distance_out], opts, seeds, progress, True)
+    outs = [(out, "labels", "-o"), (distance_out, "float", "--distance")]
+    image, labels, front = _seeded_front(inp, outs, opts, seeds, progress, True)
     if labels is None:
         labels = np.arange(1, len(front.seeds) + 1)
     if np.any(labels <= 0):
@@ -126,10 +153,8 @@ def segment_task(inp: Path, out: Path, opts: dict, seeds: dict, distance_out: Pa
 
 def trace_task(inp: Path, out: Path, opts: dict, points: dict, progress: Progress = None) -> dict:
     """Minimal path through the points; SWC/CSV/VTP in the image's physical space."""
-    _check_output(out)
+    check_output(out, "trace")  # before any work: VTP needs pyvista
     suffix = out.suffix.lower()
-    if suffix not in TRACE_SUFFIXES:
-        raise UsageError(f"-o: a trace is written as {', '.join(TRACE_SUFFIXES)}, got {out.name!r}")
     image = load_image(inp)
     pts, _ = _points(image, points, "points")
     if len(pts) < 2:
@@ -141,16 +166,6 @@ def trace_task(inp: Path, out: Path, opts: dict, points: dict, progress: Progres
     path = dataclasses.replace(path, grid=image.grid)  # physical space with the direction cosines
     {".swc": write_swc, ".csv": write_csv, ".vtp": write_vtp}[suffix](out, [path])
     return {"outputs": [str(out)], "length": path.length, "geodesic_length": path.geodesic_length, "vertices": len(path)}
-
-
-def _check_mesh_output(out: Path) -> None:
-    """Before any work: the folder exists, the suffix is a mesh format, pyvista is there if it needs it."""
-    _check_output(out)
-    suffix = out.suffix.lower()
-    if suffix not in MESH_SUFFIXES:
-        raise UsageError(f"-o: a mesh is written as {', '.join(MESH_SUFFIXES)}, got {out.name!r}")
-    if suffix in _PYVISTA_SUFFIXES and importlib.util.find_spec("pyvista") is None:
-        raise ImportError(f"{out}: writing {suffix} needs pyvista (pip install pyvista); .off and .obj need nothing")
 
 
 def _embedding_options(opts: dict) -> dict:
@@ -201,7 +216,7 @@ def _summary(out: Path, mesh: TriMesh, fit: object, t0: float) -> dict:
 def flatten_task(inp: Path, out: Path, opts: dict, progress: Progress = None) -> dict:
     """Geodesic flattening of a triangle mesh, written as the vertices at (u, v, 0) on its faces."""
     t0 = time.perf_counter()
-    _check_mesh_output(out)
+    check_output(out, "mesh")
     options = _embedding_options(opts)
     mesh = _connected_mesh(inp, options)
     f = surface.flatten(mesh, progress=_mesh_stages(progress), **options)
@@ -212,7 +227,7 @@ def flatten_task(inp: Path, out: Path, opts: dict, progress: Progress = None) ->
 def canonical_task(inp: Path, out: Path, opts: dict, progress: Progress = None) -> dict:
     """The bending-invariant canonical form of a triangle mesh, written on its faces."""
     t0 = time.perf_counter()
-    _check_mesh_output(out)
+    check_output(out, "mesh")
     options = _embedding_options(opts)
     mesh = _connected_mesh(inp, options)
     form = surface.canonical_form(mesh, progress=_mesh_stages(progress), **options)

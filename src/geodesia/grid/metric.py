@@ -19,7 +19,7 @@ __all__ = ["GridMetric", "IsotropicMetric", "as_grid_metric"]
 class GridMetric:
     """Base of the metrics defined on a :class:`~geodesia.Grid` (attribute ``grid``)."""
 
-    __slots__ = ("_radius", "grid")
+    __slots__ = ("_radius", "_radius_limit", "grid")
     grid: Grid
 
     @property
@@ -43,15 +43,23 @@ class GridMetric:
         ``None``. :func:`geodesia.minimal_path` samples it into :attr:`Path.radii`."""
         return getattr(self, "_radius", None)
 
-    def with_radius(self, radius: object) -> Self:
-        """A copy of this metric carrying a per-point radius map (physical units).
+    @property
+    def radius_limit(self) -> float | None:
+        """The largest radius the radius map can tell (vesselness: ``RADIUS_FACTOR[ndim] *
+        max(sigmas)``), or ``None``: a point there may lie on a wider structure.
+        :func:`geodesia.minimal_path` warns when a path runs there."""
+        return getattr(self, "_radius_limit", None)
+
+    def with_radius(self, radius: object, limit: float | None = None) -> Self:
+        """A copy of this metric carrying a per-point radius map (physical units) and,
+        optionally, the largest radius the map can tell (see :attr:`radius_limit`).
 
         Examples
         --------
         >>> import numpy as np, geodesia
-        >>> m = geodesia.IsotropicMetric(np.ones((3, 3))).with_radius(np.full((3, 3), 2.0))
-        >>> float(m.radius[1, 1])
-        2.0
+        >>> m = geodesia.IsotropicMetric(np.ones((3, 3))).with_radius(np.full((3, 3), 2.0), limit=2.0)
+        >>> float(m.radius[1, 1]), m.radius_limit
+        (2.0, 2.0)
         """
         r = np.ascontiguousarray(radius, dtype=np.float64)
         if r.shape != self.shape:
@@ -60,8 +68,11 @@ class GridMetric:
         if bad.any():
             first = tuple(int(i) for i in np.unravel_index(int(np.flatnonzero(bad)[0]), r.shape))
             raise ValueError(f"radius: {int(bad.sum())} value(s) are negative or not finite, the first at {first}")
+        if limit is not None and not (np.isfinite(limit) and limit > 0):
+            raise ValueError(f"limit: expected a finite radius > 0 or None, got {limit!r}")
         out = copy.copy(self)
         out._radius = r
+        out._radius_limit = None if limit is None else float(limit)
         return out
 
     def __repr__(self) -> str:

@@ -42,6 +42,8 @@ class Path(PathBase):
     >>> p = geodesia.minimal_path(np.ones((20, 30)), [[5, 2], [5, 25]], spacing=0.5)
     >>> round(p.length, 6), p.points[0].tolist(), p.points[-1].tolist()
     (11.5, [5.0, 2.0], [5.0, 25.0])
+    >>> p
+    Path(points=86, ndim=2, waypoints=2, length=11.5, geodesic_length=11.5)
     """
 
     points: np.ndarray
@@ -55,6 +57,10 @@ class Path(PathBase):
     def physical_points(self) -> np.ndarray:
         """Vertices in physical coordinates (numpy axis order), shape (n, ndim)."""
         return self.grid.to_physical(self.points)
+
+    def __repr__(self) -> str:
+        return (f"Path(points={len(self)}, ndim={self.points.shape[1]}, waypoints={len(self.waypoints)}, "
+                f"length={self.length:.6g}, geodesic_length={self.geodesic_length:.6g})")
 
     def resample(self, step: float) -> Path:
         """The same curve with vertices every ``step`` physical units (ends kept).

@@ -10,6 +10,7 @@ work are measured in ``benchmarks/RESULTS_astar.md``.
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Callable
 
 import numpy as np
@@ -24,7 +25,10 @@ from .path import Path
 from .riemannian import RiemannianMetric
 from .snap import snap_points
 
-__all__ = ["leg_targets", "minimal_path", "trace_leg"]
+__all__ = ["CLAMPED_SHARE", "leg_targets", "minimal_path", "trace_leg"]
+
+#: The share of a path's points at the metric's radius limit from which tracing warns.
+CLAMPED_SHARE = 0.05
 
 
 def minimal_path(
@@ -95,6 +99,14 @@ def minimal_path(
         Fewer than two points, points outside the grid or in walls, or a point that
         cannot be reached from the next one (another connected component).
 
+    Warns
+    -----
+    UserWarning
+        When :data:`CLAMPED_SHARE` (5 %) of the path's points or more sit at the metric's
+        :attr:`~geodesia.IsotropicMetric.radius_limit` (vesselness: the largest scale), where
+        :attr:`Path.radii` clamp: the vessel is wider than the scales can tell. The message
+        gives the share.
+
     Examples
     --------
     >>> import numpy as np, geodesia
@@ -131,7 +143,7 @@ def minimal_path(
         total += leg.geodesic_length
         nd += leg.discrete_steps
     out = np.concatenate(pieces)
-    return Path(out, m.grid, total, radii_at(m.radius, out), np.asarray(way, dtype=np.int64), nd)
+    return Path(out, m.grid, total, _path_radii(m, out), np.asarray(way, dtype=np.int64), nd)
 
 
 def trace_leg(
@@ -166,7 +178,25 @@ def trace_leg(
         raise TypeError(f"progress: expected a callable taking the fraction done, got {type(progress).__name__}")
     leg = _trace_leg(m, a, b, 0, order=order, mask=mask, roi=roi, step=check_step(step),
                      heuristic=_check_heuristic(heuristic, m), progress=progress)  # fmt: skip
-    return Path(leg.points, m.grid, leg.geodesic_length, radii_at(m.radius, leg.points), leg.waypoints, leg.discrete_steps)
+    return Path(leg.points, m.grid, leg.geodesic_length, _path_radii(m, leg.points), leg.waypoints, leg.discrete_steps)
+
+
+def _path_radii(m: GridMetric, points: np.ndarray) -> np.ndarray | None:
+    """The metric's radius map along a path; a warning when at least CLAMPED_SHARE of the
+    points are at the map's limit (:attr:`~geodesia.IsotropicMetric.radius_limit`), where a
+    wider vessel reads as the limit."""
+    radii = radii_at(m.radius, points)
+    limit = m.radius_limit
+    if radii is None or limit is None or not len(radii):
+        return radii
+    at = int(np.count_nonzero(radii >= limit * (1 - 1e-6)))
+    if at >= CLAMPED_SHARE * len(radii):
+        warnings.warn(
+            f"radii: {at / len(radii):.0%} of the path ({at} of {len(radii)} points) is at the largest scale, where the "
+            f"radius reads {limit:.4g} (RADIUS_FACTOR * max(sigmas)) however wide the vessel is; add larger sigmas",
+            UserWarning, stacklevel=3,
+        )  # fmt: skip
+    return radii
 
 
 def _check_heuristic(heuristic: object, m: GridMetric) -> float:
@@ -271,5 +301,5 @@ def _crop(m: GridMetric, sl: tuple[slice, ...], lo: np.ndarray) -> GridMetric:
     else:
         out = RiemannianMetric(m.tensors[sl], m.spacing, origin, edges=m.edges)
     if m.radius is not None:
-        out = out.with_radius(m.radius[sl])
+        out = out.with_radius(m.radius[sl], limit=m.radius_limit)
     return out

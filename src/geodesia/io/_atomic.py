@@ -8,12 +8,40 @@ import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
+__all__ = ["atomic_path", "current_umask", "write_text"]
+
+
+def current_umask() -> int:
+    """The process's file-mode creation mask, read without changing it.
+
+    Linux reports it in ``/proc/self/status``; elsewhere it is read by setting and
+    restoring it (``os.umask`` has no getter), which another thread creating a file in
+    the same instant could observe.
+
+    Examples
+    --------
+    >>> 0 <= current_umask() <= 0o777
+    True
+    """
+    try:
+        with open("/proc/self/status", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    mask = os.umask(0o077)
+    os.umask(mask)
+    return mask
+
 
 @contextlib.contextmanager
 def atomic_path(dest: str | os.PathLike[str], suffix: str = "") -> Iterator[Path]:
     """Yield a temporary path in ``dest``'s folder; on success it replaces ``dest``.
 
-    On any exception the temporary file is removed and ``dest`` is left untouched.
+    The file gets the mode a plain ``open`` would give it (``0o666`` less the umask), not
+    the ``0o600`` of a temporary file. On any exception the temporary file is removed and
+    ``dest`` is left untouched.
     """
     dest = Path(dest)
     folder = dest.parent if str(dest.parent) else Path(".")
@@ -24,6 +52,7 @@ def atomic_path(dest: str | os.PathLike[str], suffix: str = "") -> Iterator[Path
     tmp_path = Path(tmp)
     try:
         yield tmp_path
+        os.chmod(tmp_path, 0o666 & ~current_umask())
         os.replace(tmp_path, dest)
     except BaseException:
         tmp_path.unlink(missing_ok=True)

@@ -27,7 +27,7 @@ _PIL_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".gif", ".pgm", ".ppm")
 _TIFF_SUFFIXES = (".tif", ".tiff")
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, repr=False)
 class Image:
     """An array with its physical geometry (numpy axis order).
 
@@ -46,6 +46,8 @@ class Image:
     >>> im = Image(np.zeros((4, 5)), spacing=(2.0, 0.5))
     >>> im.to_physical([[1, 2]]).tolist()
     [[2.0, 1.0]]
+    >>> im
+    Image(shape=(4, 5), dtype=float64, spacing=(2, 0.5), origin=(0, 0))
     """
 
     array: np.ndarray
@@ -69,6 +71,13 @@ class Image:
         object.__setattr__(self, "spacing", spacing)
         object.__setattr__(self, "origin", origin)
         object.__setattr__(self, "direction", direction)
+
+    def __repr__(self) -> str:
+        rotated = "" if np.array_equal(self.direction, np.eye(self.ndim)) else ", rotated"
+        channels = f", channels={self.array.shape[-1]}" if self.array.ndim > self.ndim else ""
+        spacing = ", ".join(f"{v:.6g}" for v in self.spacing)
+        origin = ", ".join(f"{v:.6g}" for v in self.origin)
+        return f"Image(shape={self.shape}{channels}, dtype={self.array.dtype}, spacing=({spacing}), origin=({origin}){rotated})"
 
     @property
     def ndim(self) -> int:
@@ -129,6 +138,8 @@ def read_image(path: str | os.PathLike[str]) -> Image:
     ValueError
         Unknown format, a corrupt or unreadable file (the message names it), or data that
         is neither 2D nor 3D (for example a 4D time series).
+    ImportError
+        A compressed TIFF whose codec needs ``imagecodecs``, which is not installed.
 
     Examples
     --------
@@ -151,7 +162,7 @@ def read_image(path: str | os.PathLike[str]) -> Image:
             return _read_pil(p)
         if suffix in _ITK_SUFFIXES:
             return _read_itk(p)
-    except (ValueError, FileNotFoundError):
+    except (ValueError, FileNotFoundError, ImportError):
         raise
     except Exception as exc:  # noqa: BLE001 - readers raise many types for corrupt files
         raise ValueError(f"{p}: cannot read ({type(exc).__name__}: {str(exc).strip().splitlines()[0] if str(exc).strip() else 'corrupt file'})") from None
@@ -191,7 +202,12 @@ def _read_itk(p: Path) -> Image:
 def _read_dicom_series(p: Path) -> Image:
     import SimpleITK as sitk
 
-    ids = sitk.ImageSeriesReader.GetGDCMSeriesIDs(str(p))
+    shown = sitk.ProcessObject.GetGlobalWarningDisplay()
+    sitk.ProcessObject.SetGlobalWarningDisplay(False)  # ITK warns "No Series were found" before our error
+    try:
+        ids = sitk.ImageSeriesReader.GetGDCMSeriesIDs(str(p))
+    finally:
+        sitk.ProcessObject.SetGlobalWarningDisplay(shown)
     if not ids:
         raise ValueError(f"{p}: a folder, but no DICOM series in it")
     if len(ids) > 1:
@@ -214,7 +230,13 @@ def _read_tiff(p: Path) -> Image:
     import tifffile
 
     with tifffile.TiffFile(p) as tf:
-        arr = tf.asarray()
+        try:
+            arr = tf.asarray()
+        except ValueError as exc:  # tifffile: "<COMPRESSION.LZW: 5> requires the 'imagecodecs' package"
+            if "imagecodecs" not in str(exc):
+                raise
+            raise ImportError(f"{p}: {tf.pages[0].compression.name} compressed TIFF; reading it needs imagecodecs "
+                              "(pip install imagecodecs)") from None
         spacing = _tiff_spacing(tf, arr)
     arr = np.squeeze(arr)
     nd = _spatial_ndim(arr)

@@ -44,6 +44,9 @@ class MeshPath(PathBase):
         """True when the path reached its seed."""
         return self.seed >= 0
 
+    def __repr__(self) -> str:
+        return f"MeshPath(points={len(self)}, seed={self.seed}, length={self.length:.6g}, geodesic_length={self.geodesic_length:.6g})"
+
 
 def as_surface_points(mesh: TriMesh, faces: object, barycentric: object) -> tuple[np.ndarray, np.ndarray]:
     """Validate surface points: face indices (k,) and barycentric coordinates (k, 3)."""

@@ -379,9 +379,15 @@ class TriMesh:
         """Iso-surface of a 3-D array by marching cubes (scikit-image), outward normals.
 
         ``volume`` may be boolean (a mask, surface at 0.5). Vertices are in physical
-        units, numpy axis order (z, y, x).
+        units, numpy axis order (z, y, x). Needs scikit-image (``pip install scikit-image``,
+        or the ``mesh`` extra: ``pip install "geodesia[mesh]"``); without it, ImportError.
         """
-        from skimage.measure import marching_cubes
+        try:
+            from skimage.measure import marching_cubes
+        except ImportError:
+            raise ImportError(
+                'TriMesh.from_volume needs scikit-image: pip install scikit-image (or pip install "geodesia[mesh]")'
+            ) from None
 
         vol = np.asarray(volume)
         if vol.ndim != 3:

@@ -360,7 +360,8 @@ def vesselness(
     Returns
     -------
     IsotropicMetric
-        The cost on the image's grid, carrying ``spacing``, ``origin`` and ``radius``
+        The cost on the image's grid, carrying ``spacing``, ``origin``, ``radius_limit``
+        (``RADIUS_FACTOR[ndim] * max(sigmas)``, where radii clamp; with two scales or more) and ``radius``
         (:attr:`~geodesia.metrics.IsotropicMetric.radius`, physical units, 0 where
         ``V = 0``). A constant image gives the uniform cost ``eps**-p``.
 
@@ -387,4 +388,6 @@ def vesselness(
         r /= vmax
     with np.errstate(over="ignore", under="ignore"):
         cost = finish_cost((e + r) ** -q)
-    return IsotropicMetric(cost, spacing=spacing, origin=origin).with_radius(v.radius)
+    sig = as_scales("sigmas", sigmas)
+    limit = RADIUS_FACTOR[v.radius.ndim] * float(sig.max()) if len(sig) > 1 else None  # radii clamp there
+    return IsotropicMetric(cost, spacing=spacing, origin=origin).with_radius(v.radius, limit=limit)
