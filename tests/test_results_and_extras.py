@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import geodesia
+import geodesia.data
 from geodesia import metrics
 from geodesia.data import synthetic_vessel_tree
 
@@ -24,12 +25,17 @@ def results():
         "Front": front, "Path": path, "geodesic": front.geodesic([199, 120]), "MeshFront": mesh_front, "MeshPath": mesh_path,
         "TriMesh": mesh, "grid sampling": geodesia.farthest_point_sampling(cost, 40),
         "mesh sampling": geodesia.farthest_point_sampling(mesh, 20), "MeshMetric": mesh_front.metric,
-        "IsotropicMetric": front.metric,
+        "IsotropicMetric": front.metric, "Vesselness": metrics.vesselness_filter(np.random.default_rng(0).random((40, 40)), [1, 2]),
+        "VesselTree": geodesia.data.load_vessel_tree(),
+        "Embedding": geodesia.embedding.mds(np.abs(np.arange(5.0)[:, None] - np.arange(5.0)), 1),
+        "Flattening": geodesia.surface.flatten(geodesia.data.swiss_roll(10, 4)[0]),
+        "CanonicalForm": geodesia.surface.canonical_form(geodesia.TriMesh.icosphere(1)),
     }  # fmt: skip
 
 
 @pytest.mark.parametrize("name", ["Front", "Path", "geodesic", "MeshFront", "MeshPath", "TriMesh", "grid sampling", "mesh sampling",
-                                  "MeshMetric", "IsotropicMetric"])  # fmt: skip
+                                  "MeshMetric", "IsotropicMetric", "Vesselness", "VesselTree", "Embedding", "Flattening",
+                                  "CanonicalForm"])  # fmt: skip
 def test_results_print_in_one_short_line(results, name):
     text = repr(results[name])
     assert len(text) < 200 and "\n" not in text and str(results[name]) == text, text

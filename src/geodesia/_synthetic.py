@@ -10,7 +10,7 @@ import numpy as np
 __all__ = ["VesselTree", "synthetic_vessel_tree"]
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, repr=False)
 class VesselTree:
     """A synthetic vessel volume and its ground truth.
 
@@ -38,6 +38,9 @@ class VesselTree:
     centerlines: list[np.ndarray]
     radii: list[np.ndarray]
     parents: list[tuple[int, int] | None]
+
+    def __repr__(self) -> str:
+        return f"VesselTree(shape={self.image.shape}, spacing={self.spacing}, branches={len(self.centerlines)})"
 
 
 def _curve(rng: np.random.Generator, start: np.ndarray, direction: np.ndarray, length: float, n: int) -> np.ndarray:

@@ -48,7 +48,7 @@ _CHUNK = 1 << 18  # voxels per eigen-decomposition slab
 _KEEP_BYTES = 1 << 30  # per-scale terms kept to spare a second Hessian pass (auto gamma)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class Vesselness:
     """Result of :func:`vesselness_filter`.
 
@@ -67,6 +67,11 @@ class Vesselness:
     response: np.ndarray
     scale: np.ndarray
     radius: np.ndarray
+
+    def __repr__(self) -> str:
+        on = self.response > 0
+        scales = f"{float(self.scale[on].min()):.3g}..{float(self.scale[on].max()):.3g}" if on.any() else "none"
+        return f"Vesselness(shape={self.response.shape}, max_response={float(self.response.max()):.3g}, scales={scales})"
 
 
 def _hessian_components(image: np.ndarray, sigma: float, spacing: Sequence[float]) -> list[np.ndarray]:
