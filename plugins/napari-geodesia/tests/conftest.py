@@ -47,6 +47,17 @@ def pytest_configure(config: pytest.Config) -> None:
     config.addinivalue_line("markers", "viewer: needs napari, Qt and a display")
 
 
+def plugin_widget(viewer, name: str):
+    """Open one of the plugin's dock widgets as napari's Plugins menu does: through the npe2
+    manifest, the widget getting a proxy of the viewer (every layer it reaches is a proxy)."""
+    from npe2 import PluginManager
+
+    if PluginManager.instance().get_manifest("napari-geodesia") is None:  # pragma: no cover
+        pytest.skip("napari-geodesia is not installed (its manifest is not registered)")
+    _dock, widget = viewer.window.add_plugin_dock_widget("napari-geodesia", name)
+    return widget
+
+
 def tube_image(shape: tuple[int, int] = (160, 240), *, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """A bright sinuous tube on a noisy background, and its true centreline (index coords)."""
     rng = np.random.default_rng(seed)

@@ -106,6 +106,7 @@ def test_manifest_is_valid_and_registered():
     assert {w.display_name for w in c.widgets} == {"Trace vessels", "Geodesic segmentation", "Flatten surface"}
     assert {s.key for s in c.sample_data} == {"vessels2d", "vessel_tree_3d"}
     assert c.readers[0].accepts_directories and "*.nii.gz" in c.readers[0].filename_patterns
+    assert c.readers[1].filename_patterns == ["*.swc"]
     assert {tuple(w.layer_types) for w in c.writers} == {("shapes",), ("labels",)}
     has_napari = importlib.util.find_spec("napari") is not None
     for cmd in c.commands:  # every command resolves to a callable (widgets: where napari is)
@@ -113,3 +114,36 @@ def test_manifest_is_valid_and_registered():
         if "widget" in module and not has_napari:
             continue
         assert callable(getattr(importlib.import_module(module), attr))
+
+
+def test_swc_reader_gives_editable_layers_that_save_back_to_the_same_nodes(tmp_path):
+    pts = [np.array([[2.0, 3.0, 4.0], [2.5, 4.0, 5.0], [3.0, 5.0, 6.0]]), np.array([[2.5, 4.0, 5.5], [6.0, 4.0, 1.0]])]
+    attributes = {"scale": (1.5, 1.0, 0.5), "translate": (-10.0, 0.0, -2.0), "metadata": {"geodesia": {"radii": [[1.0, 2.0, 3.0], [0.5, 0.5]]}}}
+    f, again = str(tmp_path / "t.swc"), str(tmp_path / "again.swc")
+    _io.write_swc(f, pts, attributes)
+    assert _io.get_swc_reader(f) is _io.read_swc_layers and _io.get_swc_reader(str(tmp_path / "a.nii.gz")) is None
+    assert _io.get_swc_reader([f, str(tmp_path / "b.tif")]) is None
+    (shapes, smeta, kind), (nodes, pmeta, pkind) = _io.read_swc_layers(f)
+    assert (kind, pkind) == ("shapes", "points") and smeta["name"] == "traces: t" and smeta["shape_type"] == "path"
+    phys = [p * attributes["scale"] + attributes["translate"] for p in pts]  # physical, numpy axis order
+    assert len(shapes) == 2 and all(np.allclose(a, b, atol=1e-5) for a, b in zip(shapes, phys, strict=True))
+    assert smeta["metadata"]["geodesia"]["radii"] == [[1.0, 2.0, 3.0], [0.5, 0.5]]
+    assert len(nodes) == 4 and pmeta["size"] > 0 and smeta["edge_width"] > 0  # both ends of each piece
+    _io.write_swc(again, shapes, smeta)  # File > Save on the layer read
+    assert np.allclose(geo.io.read_swc(again), geo.io.read_swc(f))  # the same nodes, radii and parents
+
+
+def test_swc_pieces_of_a_2d_tree_and_bad_files(tmp_path):
+    f = tmp_path / "tree.swc"
+    f.write_text("# a fork\n1 3 0 0 0 1 -1\n2 3 1 0 0 1 1\n3 3 2 0 0 1 2\n4 3 1 1 0 2 2\n5 3 1 2 0 2 4\n")
+    pts, radii, ndim = _io.swc_pieces(geo.io.read_swc(f))
+    assert ndim == 2 and [p.tolist() for p in pts] == [[[0, 0], [0, 1], [0, 2]], [[1, 1], [2, 1]]]
+    assert [r.tolist() for r in radii] == [[1, 1, 1], [2, 2]]
+    bad = tmp_path / "bad.swc"
+    bad.write_text("1 3 0 0\n")
+    with pytest.raises(ValueError, match="line 1"):
+        _io.read_swc_layers(str(bad))
+    empty = tmp_path / "empty.swc"
+    empty.write_text("# nothing\n")
+    with pytest.raises(ValueError, match="no node"):
+        _io.read_swc_layers(str(empty))

@@ -209,3 +209,29 @@ def test_leg_box_size_estimates_the_crop():
     assert s.leg_box_size(a, b) == 1 * 21
     with pytest.raises(RuntimeError, match="no metric"):
         TracingSession(ndim=2).leg_box_size(a, b)
+
+
+def test_finish_closes_the_trace_and_the_next_waypoint_starts_another():
+    s = TracingSession(geo.IsotropicMetric(np.ones((20, 30))))
+    s.add_waypoint([5, 2])
+    s.add_waypoint([5, 20])
+    s.finish()
+    assert s.current is None and len(s.traces) == 1
+    s.add_waypoint([10, 4])
+    assert len(s.traces) == 2 and len(s.waypoints()) == 1
+    assert s.undo() and len(s.traces) == 1  # the new trace and its waypoint were one edit
+
+
+def test_display_sizes_are_fractions_of_the_physical_diagonal():
+    from napari_geodesia._display import LINE_FRACTION, MARKER_FRACTION, display_sizes
+
+    marker, line = display_sizes((2336, 3504), (0.005, 0.005))
+    assert marker == pytest.approx(MARKER_FRACTION * np.hypot(2336, 3504))  # in pixels of the image
+    assert line == pytest.approx(LINE_FRACTION * np.hypot(2336, 3504))
+    m3, _ = display_sizes((64, 96, 96), (1.5, 1.0, 1.0))
+    assert m3 * 1.0 == pytest.approx(MARKER_FRACTION * np.linalg.norm([96, 96, 96]))  # world units / scale[-1]
+    with pytest.raises(ValueError, match="one value per axis"):
+        display_sizes((10, 10), (1.0,))
+    with pytest.raises(ValueError, match="positive"):
+        display_sizes((10, 10), (1.0, 0.0))
+

@@ -1,11 +1,14 @@
-"""The tracing widget in a real (headless) napari viewer: clicks, worker, undo, 3D picks."""
+"""The tracing widget in a real (headless) napari viewer: clicks, worker, undo, 3D picks.
+
+The widget is opened through napari's plugin machinery (:func:`conftest.plugin_widget`), as
+the Plugins menu opens it: it then sees the viewer and its layers through proxies."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from conftest import distance_to, tube_image
+from conftest import distance_to, plugin_widget, tube_image
 from geodesia.data import synthetic_vessel_tree
 
 pytestmark = pytest.mark.viewer
@@ -20,13 +23,10 @@ def _centre_at(centre: np.ndarray, x: float) -> np.ndarray:
 @pytest.fixture
 def traced(make_napari_viewer, qtbot):
     """A viewer with the tube image (spacing 0.5 x 0.25), the widget and its metric ready."""
-    from napari_geodesia._tracing_widget import TracingWidget
-
     viewer = make_napari_viewer()
     img, centre = tube_image()
     layer = viewer.add_image(img, name="tube", scale=(0.5, 0.25), translate=(10.0, -4.0))
-    widget = TracingWidget(viewer)
-    viewer.window.add_dock_widget(widget, name="trace")
+    widget = plugin_widget(viewer, "Trace vessels")
     widget._image.value = layer
     widget.fields.metric.value = "vesselness"
     widget.fields.sigmas.value = "0.5, 1"  # physical units: 2-4 pixels across
@@ -110,19 +110,17 @@ def test_delete_and_drag_waypoints_and_several_traces(traced, qtbot, tmp_path):
     from geodesia.io import read_swc
 
     rows = read_swc(tmp_path / "t.swc")
-    assert len(rows) == sum(len(p.points) for p in widget.paths())  # full resolution, not the drawn vertices
+    assert len(rows) == sum(len(d) for d in widget.binding.shapes.data)  # the nodes drawn: one truth with File > Save
     widget.delete_trace()
     qtbot.waitUntil(lambda: not widget.busy, timeout=TIMEOUT)
     assert len(widget.binding.shapes.data) == 1
 
 
 def test_a_3d_click_goes_to_the_brightest_voxel_along_the_ray(make_napari_viewer, qtbot, monkeypatch):
-    from napari_geodesia._tracing_widget import TracingWidget
-
     viewer = make_napari_viewer()
     tree = synthetic_vessel_tree((32, 48, 48), n_branches=0, noise=0.02, seed=3)
     layer = viewer.add_image(tree.image, scale=tree.spacing, name="tree")
-    widget = TracingWidget(viewer)
+    widget = plugin_widget(viewer, "Trace vessels")
     widget._image.value = layer
     widget.fields.metric.value = "intensity"
     widget.start()
@@ -153,11 +151,9 @@ def test_bad_click_is_reported_not_raised(traced, qtbot):
 
 
 def test_metric_computation_can_be_cancelled(make_napari_viewer, qtbot):
-    from napari_geodesia._tracing_widget import TracingWidget
-
     viewer = make_napari_viewer()
     layer = viewer.add_image(np.random.default_rng(0).random((96, 128, 128)).astype(np.float32))
-    widget = TracingWidget(viewer)
+    widget = plugin_widget(viewer, "Trace vessels")
     widget._image.value = layer
     widget.fields.sigmas.value = "1, 2, 3, 4, 5, 6"
     widget.start()
@@ -169,13 +165,11 @@ def test_metric_computation_can_be_cancelled(make_napari_viewer, qtbot):
 
 def test_trace_on_a_filtered_layer_while_viewing_the_raw_one(make_napari_viewer, qtbot):
     from geodesia.metrics import vesselness_filter
-    from napari_geodesia._tracing_widget import TracingWidget
-
     viewer = make_napari_viewer()
     img, centre = tube_image(seed=1)
     raw = viewer.add_image(img, name="raw", scale=(0.5, 0.5))
     filtered = viewer.add_image(vesselness_filter(img, sigmas=(1.0, 2.0), spacing=(0.5, 0.5)).response, name="vesselness", scale=(0.5, 0.5))
-    widget = TracingWidget(viewer)
+    widget = plugin_widget(viewer, "Trace vessels")
     widget._image.value, widget._source.value = raw, filtered
     widget.fields.metric.value = "intensity"  # cheap: bright on the filtered layer = on the vessel
     widget.fields.p.value = 2.0

@@ -75,6 +75,22 @@ class GridMetric:
         out._radius_limit = None if limit is None else float(limit)
         return out
 
+    def without_radius(self) -> Self:
+        """A copy of this metric without its radius map (paths traced on it carry no radii
+        and give no radius warning; the map stays on ``self``).
+
+        Examples
+        --------
+        >>> import numpy as np, geodesia
+        >>> m = geodesia.IsotropicMetric(np.ones((3, 3))).with_radius(np.ones((3, 3)))
+        >>> m.without_radius().radius is None, m.radius is not None
+        (True, True)
+        """
+        out = copy.copy(self)
+        out._radius = None
+        out._radius_limit = None
+        return out
+
     def __repr__(self) -> str:
         return f"{type(self).__name__}(shape={self.shape}, spacing={self.spacing})"
 

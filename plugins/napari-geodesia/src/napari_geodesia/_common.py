@@ -1,4 +1,4 @@
-"""Pieces both widgets share: metric parameter fields, layer geometry, workers."""
+"""Pieces the widgets share: metric parameter fields, layer geometry and identity, workers."""
 
 from __future__ import annotations
 
@@ -33,16 +33,88 @@ def layer_geometry(layer: Any) -> tuple[tuple[float, ...], tuple[float, ...]]:
     return scale, translate
 
 
+def layer_key(layer: Any) -> int:
+    """A stable key of a layer: the id of the layer itself, not of a proxy of it.
+
+    Widgets opened through napari's plugin machinery get a proxy of the viewer, and every
+    layer they reach through it is a new proxy object, so ``id(layer)`` and ``is`` differ
+    between two accesses of the same layer.
+
+    Parameters
+    ----------
+    layer : napari.layers.Layer
+        A layer, or a proxy of one.
+
+    Returns
+    -------
+    int
+        The same number for a layer and all its proxies while the layer lives.
+    """
+    return id(getattr(layer, "__wrapped__", layer))
+
+
+def same_layer(a: Any, b: Any) -> bool:
+    """Whether ``a`` and ``b`` are the same layer (either may be a proxy; None is no layer)."""
+    return a is not None and b is not None and layer_key(a) == layer_key(b)
+
+
+def full_resolution(layer: Any) -> Any:
+    """A layer's data at full resolution.
+
+    Parameters
+    ----------
+    layer : napari.layers.Layer
+        An Image or Labels layer, multiscale or not.
+
+    Returns
+    -------
+    array_like
+        Level 0 of a multiscale layer (napari's clicks and the layer's ``scale`` are in its
+        index coordinates; ``numpy.asarray`` of the layer's data would give the coarsest
+        level), the data itself otherwise.
+    """
+    return layer.data[0] if getattr(layer, "multiscale", False) else layer.data
+
+
+def unit_name(layer: Any, default: str = "") -> str:
+    """The spatial unit of a layer's last axis as text, e.g. ``"millimeter"``.
+
+    Parameters
+    ----------
+    layer : napari.layers.Layer
+        Its ``units`` (napari >= 0.5) are read.
+    default : str
+        What to return for napari's default unit, pixels (a ``scale`` without a unit).
+
+    Returns
+    -------
+    str
+    """
+    units = getattr(layer, "units", None)
+    name = str(units[-1]) if units else ""
+    return default if name in ("", "pixel") else name
+
+
+_SCALES_TIP = (
+    "lengths in the layer's scale units (its physical units): vesselness, the vessel radii to look for; "
+    "background removal, the background's size (the largest); gradient and edges, the smoothing (the first)"
+)
+
+
 class MetricFields(Container):
     """The metric choice and its parameters, as a :class:`MetricSpec`."""
 
     def __init__(self, default: str = "vesselness") -> None:
         self.metric = ComboBox(label="metric", choices=list(METRIC_NAMES), value=default)
-        self.sigmas = LineEdit(label="scales (physical)", value="1, 2, 4", tooltip="vessel radii to look for, in the layer's units")
+        self.sigmas = LineEdit(label="scales (world units)", value="1, 2, 4", tooltip=_SCALES_TIP)
         self.bright = CheckBox(text="bright structures", value=True)
         self.p = FloatSpinBox(label="contrast p", value=1.0, min=0.1, max=10.0, step=0.5, tooltip="larger: paths stick closer")
         super().__init__(widgets=[self.metric, self.sigmas, self.bright, self.p], labels=True)
         self.margins = (0, 0, 0, 0)
+
+    def name_units(self, unit: str) -> None:
+        """Name the image's length unit in the scales' label ("world units" without one)."""
+        self.sigmas.label = f"scales ({unit or 'world units'})"
 
     def spec(self) -> MetricSpec:
         """The parameters as a spec (ValueError with a message for bad values)."""
@@ -66,6 +138,11 @@ class JobBar(Container):
     def busy(self) -> bool:
         """Whether a worker is running."""
         return self.worker is not None
+
+    @property
+    def cancelled(self) -> bool:
+        """Whether Cancel was pressed for the running (or the last) job."""
+        return self._cancel.is_set()
 
     def cancel(self) -> None:
         """Ask the running worker to stop."""

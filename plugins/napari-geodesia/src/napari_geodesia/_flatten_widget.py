@@ -19,7 +19,7 @@ from napari.layers import Image, Labels, Surface
 
 from geodesia.mesh.trimesh import TriMesh
 
-from ._common import JobBar, keep_choices_fresh, layer_geometry
+from ._common import JobBar, full_resolution, keep_choices_fresh, layer_geometry, unit_name
 from ._flatten import BOUNDARIES, METHODS, Flattening, checker_texture, flatten, mesh_from_mask, mesh_from_surface
 
 __all__ = ["FlattenWidget"]
@@ -27,13 +27,6 @@ __all__ = ["FlattenWidget"]
 #: The flat map shows its edges up to this many faces (beyond, they would hide the colours).
 WIREFRAME_FACES = 4000
 _CLOSED_HINT = "; tick 'open a closed surface' to remove a small cap and flatten the rest"
-
-
-def _units(layer: Any) -> str:
-    """The layer's spatial unit as text ('' for napari's default, pixels)."""
-    units = getattr(layer, "units", None)
-    name = str(units[-1]) if units else ""
-    return "" if name in ("", "pixel") else name
 
 
 def _camera(viewer: Any) -> Any:
@@ -120,7 +113,7 @@ class FlattenWidget(Container):
             vertices, faces = np.array(layer.data[0], dtype=np.float64), np.array(layer.data[1])
             scale = spacing[-vertices.shape[1] :]
             return lambda: mesh_from_surface(vertices, faces, scale=scale)
-        data, smooth = np.asarray(layer.data), float(self._smooth.value)
+        data, smooth = np.asarray(full_resolution(layer)), float(self._smooth.value)
         if isinstance(layer, Labels):
             label = int(self._region.value)
             return lambda: mesh_from_mask(data, spacing=spacing, label=label, smooth=smooth)
@@ -233,4 +226,4 @@ class FlattenWidget(Container):
             self.viewer.reset_view(reset_camera_angle=False)  # both in the frame, the view kept
         except TypeError:  # napari < 0.6 would turn the camera back: leave the view alone
             pass
-        self.jobs.say(f"{flat.summary(_units(source))}; flat map coloured by sigma1/sigma2, 1 (dark) to {top:.3g} (yellow)")
+        self.jobs.say(f"{flat.summary(unit_name(source))}; flat map coloured by sigma1/sigma2, 1 (dark) to {top:.3g} (yellow)")

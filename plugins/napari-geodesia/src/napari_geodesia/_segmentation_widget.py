@@ -8,12 +8,26 @@ import numpy as np
 from magicgui.widgets import ComboBox, Container, FloatSpinBox, PushButton
 from napari.layers import Image, Labels, Points
 
-from ._common import JobBar, MetricFields, image_choices, keep_choices_fresh, layer_geometry
+from ._common import (
+    JobBar,
+    MetricFields,
+    full_resolution,
+    image_choices,
+    keep_choices_fresh,
+    layer_geometry,
+    layer_key,
+    unit_name,
+)
 from ._jobs import scaled
 from ._metrics import MetricCache, as_scalar_image
 from ._segmentation import Segmentation, geodesic_segmentation
 
 __all__ = ["SegmentationWidget", "seeds_in_image"]
+
+_MAX_TIP = (
+    "stop the fronts at this geodesic distance: the cost integrated along the path (cost x the layer's length unit, "
+    "not a plain length unless the cost is 1); the status line gives the largest one reached; 0: no limit"
+)
 
 
 def seeds_in_image(seeds: Points | Labels, image: Image) -> np.ndarray:
@@ -27,8 +41,8 @@ def seeds_in_image(seeds: Points | Labels, image: Image) -> np.ndarray:
     """
     nd = image.ndim
     if isinstance(seeds, Labels):
-        data = np.asarray(seeds.data)
-        if data.shape != image.data.shape[:nd] or layer_geometry(seeds) != layer_geometry(image):
+        data = np.asarray(full_resolution(seeds))
+        if data.shape != full_resolution(image).shape[:nd] or layer_geometry(seeds) != layer_geometry(image):
             raise ValueError(f"seeds: the Labels layer {seeds.name!r} must have the shape, scale and translate of {image.name!r}")
         return data
     data = np.asarray(seeds.data, dtype=float)
@@ -36,7 +50,7 @@ def seeds_in_image(seeds: Points | Labels, image: Image) -> np.ndarray:
         raise ValueError(f"seeds: the Points layer {seeds.name!r} is empty; add seed points first")
     world = np.array([seeds.data_to_world(p) for p in data])
     idx = np.array([image.world_to_data(w) for w in world])[:, -nd:]
-    shape = np.asarray(image.data.shape[:nd])
+    shape = np.asarray(full_resolution(image).shape[:nd])
     out = np.any(idx < -0.5, axis=1) | np.any(idx > shape - 0.5, axis=1)
     if out.any():
         raise ValueError(f"seeds: {int(out.sum())} point(s) lie outside {image.name!r}, e.g. {np.round(idx[out][0], 1).tolist()}")
@@ -48,7 +62,9 @@ class SegmentationWidget(Container):
 
     The seeds are the points of a Points layer (label k for the k-th point) or the regions
     of a Labels layer (each keeps its value). Both outputs get the image's scale and
-    translate; the distance is in its physical units, ``NaN`` where not reached.
+    translate. The distance is a geodesic distance, the cost integrated along the shortest
+    path: cost x length, in the layer's scale units (a cost of 1 gives physical lengths);
+    ``NaN`` where not reached. Multiscale images are segmented at full resolution.
 
     Parameters
     ----------
@@ -62,12 +78,14 @@ class SegmentationWidget(Container):
         self._image = ComboBox(label="image", choices=image_choices(viewer))
         self._seeds = ComboBox(label="seeds", choices=self._seed_choices, tooltip="a Points or Labels layer")
         self.fields = MetricFields("intensity")
-        self._max = FloatSpinBox(label="max distance", value=0.0, min=0.0, max=1e9, step=1.0, tooltip="physical units; 0: no limit")
+        self._max = FloatSpinBox(label="max geodesic distance", value=0.0, min=0.0, max=1e9, step=1.0, tooltip=_MAX_TIP)
         self._run = PushButton(text="Segment")
         self.jobs = JobBar()
         super().__init__(widgets=[self._image, self._seeds, self.fields, self._max, self._run, self.jobs])
         self._metrics = MetricCache(maxsize=1)
         self._run.changed.connect(self.run)
+        self._image.changed.connect(self._name_units)
+        self._name_units(self._image.value)
         keep_choices_fresh(viewer, self)
         self.result: Segmentation | None = None
 
@@ -75,6 +93,12 @@ class SegmentationWidget(Container):
     def busy(self) -> bool:
         """Whether a segmentation is running."""
         return self.jobs.busy
+
+    def _name_units(self, layer: Any) -> None:
+        """Name the quantity and its unit in the labels: cost x the layer's length unit."""
+        unit = unit_name(layer) if layer is not None else ""
+        self._max.label = f"max geodesic distance (cost x {unit or 'world units'})"
+        self.fields.name_units(unit)
 
     def _seed_choices(self, _: Any = None) -> list[tuple[str, Any]]:
         return [(layer.name, layer) for layer in self.viewer.layers if isinstance(layer, Points | Labels)]
@@ -92,15 +116,14 @@ class SegmentationWidget(Container):
         except (ValueError, TypeError) as exc:
             self.jobs.say(str(exc))
             return
-        data = as_scalar_image(image.data, rgb=image.rgb)
+        data = as_scalar_image(full_resolution(image), rgb=image.rgb)
         limit = float(self._max.value) or None
-        cache = self._metrics
+        cache, layer = self._metrics, layer_key(image)
 
         def compute(progress: Any) -> Segmentation:
-            key = MetricCache.key(id(image), spec, spacing, origin)
-            metric = cache.get(key)
+            metric = cache.get(MetricCache.key(layer, spec, spacing, origin))
             if metric is None:
-                metric = cache.get_or_compute(id(image), spec, data, spacing, origin, scaled(progress, 0.0, 0.5))
+                metric = cache.get_or_compute(layer, spec, data, spacing, origin, scaled(progress, 0.0, 0.5))
             return geodesic_segmentation(metric, seed_data, max_distance=limit, progress=scaled(progress, 0.5, 1.0))
 
         self.jobs.run(compute, done=lambda seg: self._show(image, seg), what="geodesic segmentation")
@@ -121,4 +144,5 @@ class SegmentationWidget(Container):
             self.viewer.layers[names[1]].data = seg.labels
         else:
             self.viewer.add_labels(seg.labels, name=names[1], scale=scale, translate=translate, opacity=0.4)
-        self.jobs.say(f"{len(np.unique(seg.labels[seg.labels > 0]))} region(s), max distance {limits[1]:.3g}")
+        unit = unit_name(image, "world units")
+        self.jobs.say(f"{len(np.unique(seg.labels[seg.labels > 0]))} region(s), max geodesic distance {limits[1]:.4g} (cost x {unit})")

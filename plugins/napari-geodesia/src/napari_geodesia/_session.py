@@ -123,6 +123,7 @@ class TracingSession:
         self.max_legs = int(max_legs)
         self.history = int(history)
         self.metric: geo.IsotropicMetric | geo.RiemannianMetric | None = None
+        self._leg_metric: geo.IsotropicMetric | geo.RiemannianMetric | None = None
         self.metric_key: Hashable | None = None
         self._legs: OrderedDict[Hashable, Leg] = OrderedDict()
         self._lock = threading.Lock()
@@ -150,6 +151,9 @@ class TracingSession:
             raise ValueError(f"metric: expected a {self.ndim}D metric, got {metric.ndim}D (shape {metric.shape})")
         self.metric = metric
         self.metric_key = id(metric) if key is None else key
+        # legs march on one radius-free copy (its stencils built once): the radii are sampled
+        # for a whole trace in path(), so a leg neither carries them nor warns about them
+        self._leg_metric = metric.without_radius()
 
     @property
     def shape(self) -> tuple[int, ...] | None:
@@ -192,6 +196,10 @@ class TracingSession:
     def select(self, trace: int) -> None:
         """Make ``trace`` the current one (not an edit: not in the history)."""
         self.current = self._trace(trace)
+
+    def finish(self) -> None:
+        """Finish the current trace: the next waypoint starts a new one (not an edit)."""
+        self.current = None
 
     def delete_trace(self, trace: int | None = None) -> None:
         """Remove a trace (default: the current one)."""
@@ -334,7 +342,7 @@ class TracingSession:
         ValueError
             From :func:`geodesia.grid.trace_leg`: a point in a wall, unreachable, or outside.
         """
-        metric, key = self.metric, self.leg_key(a, b)
+        metric, key = self._leg_metric, self.leg_key(a, b)
         if metric is None:
             raise RuntimeError("no metric yet: set one with set_metric() before tracing")
         with self._lock:

@@ -16,6 +16,9 @@ contributions:
     - id: napari-geodesia.get_reader
       python_name: napari_geodesia._io:get_reader
       title: Open images and volumes with their spacing (geodesia.io)
+    - id: napari-geodesia.get_swc_reader
+      python_name: napari_geodesia._io:get_swc_reader
+      title: Open SWC traces as editable Shapes and Points layers (physical units)
     - id: napari-geodesia.write_swc
       python_name: napari_geodesia._io:write_swc
       title: Save traces as SWC (physical units)
@@ -32,6 +35,9 @@ contributions:
     - command: napari-geodesia.get_reader
       filename_patterns: ["*.nii", "*.nii.gz", "*.nrrd", "*.nhdr", "*.mha", "*.mhd", "*.dcm", "*.tif", "*.tiff"]
       accepts_directories: true
+    - command: napari-geodesia.get_swc_reader
+      filename_patterns: ["*.swc"]
+      accepts_directories: false
   writers:
     - command: napari-geodesia.write_swc
       layer_types: ["shapes"]
