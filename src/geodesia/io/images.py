@@ -19,6 +19,7 @@ import numpy as np
 
 from ..grid.domain import Grid
 from ._atomic import atomic_path
+from .integrity import check_dicom_slices, check_nifti_size, check_tiff_pages, tiff_errors
 
 __all__ = ["Image", "image_suffix", "read_image", "write_image"]
 
@@ -162,11 +163,30 @@ def read_image(path: str | os.PathLike[str]) -> Image:
             return _read_pil(p)
         if suffix in _ITK_SUFFIXES:
             return _read_itk(p)
-    except (ValueError, FileNotFoundError, ImportError):
+    except (FileNotFoundError, ImportError):
         raise
+    except ValueError as exc:  # ours name the file; tifffile's ("failed to read 2880 bytes, got 1927") do not
+        if str(exc).startswith(str(p)):
+            raise
+        raise ValueError(f"{p}: cannot read ({type(exc).__name__}: {str(exc).strip() or 'corrupt file'})") from None
     except Exception as exc:  # noqa: BLE001 - readers raise many types for corrupt files
-        raise ValueError(f"{p}: cannot read ({type(exc).__name__}: {str(exc).strip().splitlines()[0] if str(exc).strip() else 'corrupt file'})") from None
+        raise ValueError(f"{p}: cannot read ({type(exc).__name__}: {_reason(str(exc))})") from None
     raise ValueError(f"{p}: unknown image format {suffix!r} (known: {', '.join(_PIL_SUFFIXES + _TIFF_SUFFIXES + _ITK_SUFFIXES)}, or a DICOM folder)")
+
+
+def _reason(msg: str) -> str:
+    """The line of a reader's message that says what is wrong: ITK's start with the source
+    file and line ("Exception thrown in ...cxx:935:"), its reason comes last."""
+    lines = [ln.strip() for ln in msg.strip().splitlines() if ln.strip()]
+    if not lines:
+        return "corrupt file"
+    if "ITK ERROR" not in msg:
+        return lines[0]
+    nrrd = [ln for ln in lines if ln.startswith("[nrrd]")]
+    if nrrd:
+        return nrrd[-1].removeprefix("[nrrd]").strip()
+    error = next(ln for ln in lines if "ITK ERROR" in ln)
+    return re.sub(r"^ITK ERROR: \w+\(0x[0-9a-f]+\): ", "", error)
 
 
 def _from_sitk(img) -> Image:
@@ -185,6 +205,8 @@ def _from_sitk(img) -> Image:
 def _read_itk(p: Path) -> Image:
     import SimpleITK as sitk
 
+    if image_suffix(p) in (".nii", ".nii.gz"):
+        check_nifti_size(p)  # ITK zero-fills what a truncated file lacks
     reader = sitk.ImageFileReader()
     reader.SetFileName(str(p))
     reader.ReadImageInformation()
@@ -212,8 +234,10 @@ def _read_dicom_series(p: Path) -> Image:
         raise ValueError(f"{p}: a folder, but no DICOM series in it")
     if len(ids) > 1:
         raise ValueError(f"{p}: {len(ids)} DICOM series in the folder; give a folder with one")
+    files = sitk.ImageSeriesReader.GetGDCMSeriesFileNames(str(p), ids[0])
+    check_dicom_slices(p, list(files))  # ITK stacks the slices it could read, at a spacing from the ends
     reader = sitk.ImageSeriesReader()
-    reader.SetFileNames(sitk.ImageSeriesReader.GetGDCMSeriesFileNames(str(p), ids[0]))
+    reader.SetFileNames(files)
     return _from_sitk(reader.Execute())
 
 
@@ -229,7 +253,7 @@ def _read_pil(p: Path) -> Image:
 def _read_tiff(p: Path) -> Image:
     import tifffile
 
-    with tifffile.TiffFile(p) as tf:
+    with tiff_errors(p), tifffile.TiffFile(p) as tf:  # tifffile logs a broken page link and reads on
         try:
             arr = tf.asarray()
         except ValueError as exc:  # tifffile: "<COMPRESSION.LZW: 5> requires the 'imagecodecs' package"
@@ -237,6 +261,7 @@ def _read_tiff(p: Path) -> Image:
                 raise
             raise ImportError(f"{p}: {tf.pages[0].compression.name} compressed TIFF; reading it needs imagecodecs "
                               "(pip install imagecodecs)") from None
+        check_tiff_pages(p, tf, arr)
         spacing = _tiff_spacing(tf, arr)
     arr = np.squeeze(arr)
     nd = _spatial_ndim(arr)
