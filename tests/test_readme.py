@@ -1,16 +1,40 @@
 """The README's Python examples run as written, in order (later blocks may use the names
-earlier ones defined, as a reader's session would)."""
+earlier ones defined, as a reader's session would); so do those of the pages under
+``docs/`` that the README links to (the longer examples moved there)."""
 
 import re
 from pathlib import Path
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
+PAGES = sorted((ROOT / "docs").glob("*.md"))
+
+
+def _run_blocks(page: Path) -> None:
+    blocks = re.findall(r"```python\n(.*?)```", page.read_text(encoding="utf-8"), flags=re.DOTALL)
+    assert blocks, f"{page.name} has no Python example"
+    namespace: dict = {}
+    for k, code in enumerate(blocks):
+        exec(compile(code, f"{page.name} python block {k}", "exec"), namespace)  # noqa: S102 - the point of the test
 
 
 def test_readme_examples_run(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    blocks = re.findall(r"```python\n(.*?)```", README.read_text(encoding="utf-8"), flags=re.DOTALL)
-    assert blocks
-    namespace: dict = {}
-    for k, code in enumerate(blocks):
-        exec(compile(code, f"README.md python block {k}", "exec"), namespace)  # noqa: S102 - the point of the test
+    _run_blocks(README)
+
+
+@pytest.mark.parametrize("page", [p for p in PAGES if "```python" in p.read_text(encoding="utf-8")], ids=lambda p: p.name)
+def test_docs_page_examples_run(page, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    _run_blocks(page)
+
+
+def test_readme_links_and_figures_exist():
+    text = README.read_text(encoding="utf-8")
+    targets = re.findall(r"\]\(([^)#\s]+)(?:#[^)]*)?\)", text)
+    assert targets
+    missing = [t for t in targets if not t.startswith("http") and not (ROOT / t).exists()]
+    assert not missing, f"README links to missing files: {missing}"
+    assert "docs/solvers.md" in targets and "docs/benchmarks.md" in targets
