@@ -1,5 +1,5 @@
-"""Triangle meshes on disk: OFF and OBJ (read and written here), PLY, VTP, VTK and STL
-(through pyvista, an optional dependency)."""
+"""Triangle meshes on disk: OFF, OBJ (read and written here), PLY (read here, written by
+pyvista), VTP, VTK and STL (through pyvista, an optional dependency)."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ import numpy as np
 
 from ..mesh.trimesh import TriMesh
 from ._atomic import atomic_path, write_text
+from .ply import read_ply
 
 __all__ = ["read_mesh", "write_mesh"]
 
@@ -22,8 +23,9 @@ def read_mesh(path: str | os.PathLike[str], *, repair: bool = False) -> TriMesh:
     Parameters
     ----------
     path : path-like
-        ``.off``, ``.obj`` (vertices and faces; other records ignored), or ``.ply``,
-        ``.vtp``, ``.vtk``, ``.stl`` with pyvista installed.
+        ``.off``, ``.obj`` (vertices and faces; other records ignored), ``.ply`` (ASCII or
+        binary, checked against its header before any data are read), or ``.vtp``,
+        ``.vtk``, ``.stl`` with pyvista installed.
     repair : bool
         Passed to :class:`~geodesia.TriMesh` (drop degenerate and duplicate faces).
 
@@ -44,6 +46,8 @@ def read_mesh(path: str | os.PathLike[str], *, repair: bool = False) -> TriMesh:
             v, f = _read_off(p)
         elif suffix == ".obj":
             v, f = _read_obj(p)
+        elif suffix == ".ply":
+            v, f = read_ply(p)  # VTK's reader crashes the process on a truncated file
         elif suffix in _PYVISTA:
             try:
                 import pyvista as pv

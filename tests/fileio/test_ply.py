@@ -1,0 +1,86 @@
+"""PLY meshes: ASCII and binary read back exactly, and a truncated or corrupt file is a
+ValueError naming it (VTK's reader crashed the process on such files)."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from geodesia import TriMesh
+from geodesia.io import read_mesh
+
+
+def _header(fmt, nv, nf, extra=""):
+    return (f"ply\nformat {fmt} 1.0\ncomment test\nelement vertex {nv}\nproperty float x\nproperty float y\n"
+            f"property float z\n{extra}element face {nf}\nproperty list uchar int vertex_indices\nend_header\n").encode()  # fmt: skip
+
+
+def _binary(mesh, order="<"):
+    v = mesh.vertices.astype(order + "f4")
+    rec = np.zeros(len(mesh.faces), [("n", "u1"), ("i", order + "i4", (3,))])
+    rec["n"], rec["i"] = 3, mesh.faces
+    fmt = "binary_little_endian" if order == "<" else "binary_big_endian"
+    return _header(fmt, len(v), len(rec)) + v.tobytes() + rec.tobytes()
+
+
+def _ascii(mesh):
+    rows = [f"{a:.9g} {b:.9g} {c:.9g}" for a, b, c in mesh.vertices] + [f"3 {a} {b} {c}" for a, b, c in mesh.faces]
+    return _header("ascii", mesh.n_vertices, len(mesh.faces)) + ("\n".join(rows) + "\n").encode()
+
+
+@pytest.mark.parametrize("make", [_ascii, _binary, lambda m: _binary(m, ">")], ids=["ascii", "little", "big"])
+def test_ply_reads_back_exactly(tmp_path, make):
+    mesh = TriMesh.icosphere(1)
+    f = tmp_path / "s.ply"
+    f.write_bytes(make(mesh))
+    back = read_mesh(f)
+    np.testing.assert_allclose(back.vertices, mesh.vertices, atol=1e-6)
+    np.testing.assert_array_equal(back.faces, mesh.faces)
+
+
+def test_ply_quads_and_extra_properties_are_fanned(tmp_path):
+    f = tmp_path / "q.ply"
+    head = _header("ascii", 4, 1).replace(b"element face 1\nproperty list uchar int vertex_indices\n",
+                                          b"element face 1\nproperty uchar flag\nproperty list uchar int vertex_indices\n")  # fmt: skip
+    f.write_bytes(head + b"0 0 0\n1 0 0\n1 1 0\n0 1 0\n7 4 0 1 2 3\n")
+    assert read_mesh(f).faces.tolist() == [[0, 1, 2], [0, 2, 3]]
+
+
+@pytest.mark.parametrize("cut", [0.3, 0.6, 0.99])
+@pytest.mark.parametrize("make", [_ascii, _binary], ids=["ascii", "binary"])
+def test_truncated_ply_names_the_counts(tmp_path, make, cut):
+    data = make(TriMesh.icosphere(1))
+    f = tmp_path / "s.ply"
+    f.write_bytes(data[: int(len(data) * cut)])
+    with pytest.raises(ValueError, match=r"s\.ply: (truncated PLY|corrupt PLY|not a PLY file)"):
+        read_mesh(f)
+
+
+def test_ply_counts_larger_than_the_file_are_refused_before_reading(tmp_path):
+    data = _binary(TriMesh.icosphere(1)).replace(b"element vertex 42", b"element vertex 999999999")
+    f = tmp_path / "s.ply"
+    f.write_bytes(data)
+    with pytest.raises(
+        ValueError, match=r"s\.ply: truncated PLY: element 'vertex' \(999999999 items\) needs 11999999988 more bytes"
+    ):
+        read_mesh(f)
+
+
+def test_corrupt_ply_fails_cleanly_in_a_subprocess(tmp_path):
+    """Cut, flipped and inserted bytes: every file reads or raises ValueError; none crashes."""
+    data = _binary(TriMesh.icosphere(1))
+    rng = np.random.default_rng(3)
+    for k in range(40):
+        d = bytearray(data)
+        if k % 2:
+            d = d[: rng.integers(0, len(d))]
+        else:
+            for _ in range(5):
+                d[rng.integers(0, len(d))] = rng.integers(0, 256)
+        (tmp_path / f"c{k}.ply").write_bytes(bytes(d))
+    code = ("import sys, glob\nfrom geodesia.io import read_mesh\nfor f in sorted(glob.glob(sys.argv[1] + '/*.ply')):\n"
+            "    try:\n        read_mesh(f)\n    except ValueError:\n        pass\nprint('done')")  # fmt: skip
+    r = subprocess.run([sys.executable, "-c", code, str(tmp_path)], capture_output=True, text=True, timeout=120, check=False)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert r.stdout.strip() == "done"
