@@ -22,6 +22,12 @@ def test_demo_writes_results(tmp_path, capsys):
     assert set(np.unique(labels)) == {0, 1}
     assert (tmp_path / "out" / "distance.png").stat().st_size > 1000
     assert "wrote" in capsys.readouterr().out
+    from PIL import Image
+
+    # the labelled figures: the map (zoomed x4 / x2), its title above, a colour bar or legend below
+    for name, side in (("trace.png", 96 * 4), ("distance.png", 256 * 2), ("labels.png", 256 * 2)):
+        with Image.open(tmp_path / "out" / name) as im:
+            assert im.mode == "RGB" and im.width >= side + 16 and side + 26 + 40 < im.height < side + 140, name
 
 
 def test_console_script_usage_error_exit_code():
