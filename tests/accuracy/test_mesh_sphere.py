@@ -24,7 +24,7 @@ from geodesia import TriMesh
 @pytest.fixture(scope="module")
 def gdist():
     """gdist (exact polyhedral distances, MMP): ``pip install --no-binary gdist gdist``."""
-    return pytest.importorskip("gdist", reason="gdist is not installed")
+    return pytest.importorskip("gdist")
 
 
 @pytest.fixture(scope="module")

@@ -1,7 +1,7 @@
 """What a new user types: negative coordinates, --version, the metric command's output,
 outputs and extras checked before the work, exit codes, warnings in one line (issue 17)."""
 
-import importlib.util
+import sys
 
 import numpy as np
 import pytest
@@ -72,11 +72,13 @@ def test_vesselness_writes_the_response_by_default_and_the_cost_on_request(tmp_p
     assert exc.value.code == 2
 
 
-@pytest.mark.skipif(importlib.util.find_spec("pyvista") is not None, reason="checks the message given without pyvista")
 def test_vtp_without_pyvista_fails_before_any_work(tmp_path, nifti, monkeypatch, capsys):
     def no_metric(*args, **kwargs):
         raise AssertionError("the metric was computed")
 
+    # pyvista as if it were not installed (a None entry makes find_spec return None and an
+    # import raise ImportError), so this runs where the test extra has installed pyvista too
+    monkeypatch.setitem(sys.modules, "pyvista", None)
     monkeypatch.setattr(tasks, "build_metric", no_metric)
     monkeypatch.setattr(tasks, "load_image", no_metric)
     assert cli.main(["trace", str(nifti), "--points", "1,1,1", "5,5,5", "-o", str(tmp_path / "trace.vtp")]) == 1

@@ -2,9 +2,11 @@
 
 The model tests need only geodesia, numpy and scipy; the viewer tests need napari, a Qt
 binding, pytest-qt and a display (pytest-xvfb starts Xvfb when it is installed; otherwise
-run under ``xvfb-run -a``). Without them those tests skip instead of failing: a Qt
-application started without a display aborts the whole process, so this is checked before
-any QApplication exists.
+run under ``xvfb-run -a``). Without them those tests skip locally; under ``CI`` (set by
+``.ci/run``, which installs all of them) they fail instead, so a CI machine that lost its display
+cannot pass by running fewer tests. A Qt application started without a display aborts the whole
+process, so this is checked before any QApplication exists (at the test's setup, before its
+fixtures).
 """
 
 from __future__ import annotations
@@ -34,13 +36,19 @@ def viewer_skip_reason() -> str | None:
     return None
 
 
-def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    reason = None
-    for item in items:
-        if "viewer" in item.keywords:
-            reason = reason or viewer_skip_reason()
-            if reason:
-                item.add_marker(pytest.mark.skip(reason=reason))
+def skip_or_fail(reason: str) -> None:
+    """Skip the running test for ``reason``; under ``CI`` fail it instead."""
+    if os.environ.get("CI"):
+        pytest.fail(f"CI must run the viewer tests, but {reason}", pytrace=False)
+    pytest.skip(reason)
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_runtest_setup(item: pytest.Item) -> None:
+    if "viewer" in item.keywords:
+        reason = viewer_skip_reason()
+        if reason:
+            skip_or_fail(reason)
 
 
 def pytest_configure(config: pytest.Config) -> None:
@@ -53,7 +61,7 @@ def plugin_widget(viewer, name: str):
     from npe2 import PluginManager
 
     if PluginManager.instance().get_manifest("napari-geodesia") is None:  # pragma: no cover
-        pytest.skip("napari-geodesia is not installed (its manifest is not registered)")
+        skip_or_fail("napari-geodesia is not installed (its manifest is not registered)")
     _dock, widget = viewer.window.add_plugin_dock_widget("napari-geodesia", name)
     return widget
 

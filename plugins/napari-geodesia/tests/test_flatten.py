@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from scipy.spatial import Delaunay
 
+from conftest import skip_or_fail
 from geodesia.io import read_mesh
 from geodesia.mesh.trimesh import TriMesh
 from geodesia.surface.measures import distortion
@@ -296,7 +297,7 @@ def _widget(viewer):
     from npe2 import PluginManager
 
     if PluginManager.instance().get_manifest("napari-geodesia") is None:  # pragma: no cover
-        pytest.skip("napari-geodesia is not installed (its manifest is not registered)")
+        skip_or_fail("napari-geodesia is not installed (its manifest is not registered)")
     _dock, widget = viewer.window.add_plugin_dock_widget("napari-geodesia", "Flatten surface")
     assert type(widget).__name__ == "FlattenWidget"
     return widget

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import geodesia as geo
+from conftest import skip_or_fail
 
 pytestmark = pytest.mark.viewer
 
@@ -64,7 +65,7 @@ def test_plugin_contributions_load_in_napari(make_napari_viewer, tmp_path):
     from npe2 import PluginManager
 
     if PluginManager.instance().get_manifest("napari-geodesia") is None:  # pragma: no cover
-        pytest.skip("napari-geodesia is not installed (its manifest is not registered)")
+        skip_or_fail("napari-geodesia is not installed (its manifest is not registered)")
     viewer = make_napari_viewer()
     layers = viewer.open_sample("napari-geodesia", "vessel_tree_3d")
     assert tuple(layers[0].scale) == (1.5, 1.0, 1.0)
