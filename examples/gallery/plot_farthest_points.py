@@ -31,9 +31,9 @@ cells = ax1.scatter(v[:, 0], v[:, 1], v[:, 2], c=samples.labels, s=6, cmap="tab2
 fig.colorbar(cells, ax=ax1, shrink=0.7, label="index of the nearest sample (Voronoi cell)")
 ax1.set_title("geodesic Voronoi cells")
 for ax in (ax0, ax1):
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
-    ax.set_zlabel("z")
+    ax.set_xlabel("x (radius = 1)")
+    ax.set_ylabel("y (radius = 1)")
+    ax.set_zlabel("z (radius = 1)")
     ax.set_box_aspect((1, 1, 1))
 plt.show()
 

@@ -24,9 +24,9 @@ v = mesh.vertices
 ax0.plot_trisurf(v[:, 0], v[:, 1], v[:, 2], triangles=mesh.faces, color="0.85", linewidth=0.1, edgecolor="0.4")
 shown = ax0.scatter(v[:, 0], v[:, 1], v[:, 2], c=sheet[:, 0], s=6, cmap="turbo")
 ax0.set_title(f"the rolled sheet ({mesh.n_vertices} vertices)")
-ax0.set_xlabel("x")
-ax0.set_ylabel("y")
-ax0.set_zlabel("z")
+ax0.set_xlabel("x (mesh units)")
+ax0.set_ylabel("y (mesh units)")
+ax0.set_zlabel("z (mesh units)")
 ax0.set_box_aspect(tuple(np.ptp(v, axis=0)))  # true proportions
 ax0.view_init(elev=15, azim=-70)
 

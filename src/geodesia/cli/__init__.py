@@ -1,6 +1,6 @@
 """The ``geodesia`` command line: metrics, distance maps, traces and segmentations of
 images and volumes on disk, one file or many (dask.distributed), geodesic flattening and
-canonical forms of triangle meshes, and the demo.
+canonical forms of triangle meshes, and the demo::
 
     geodesia demo [-o DIR]
     geodesia metric IN -o OUT --kind vesselness|intensity|gradient|background|structure-tensor

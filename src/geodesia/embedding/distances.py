@@ -86,7 +86,7 @@ def distances_from(
 
     Returns
     -------
-    ndarray, shape (k, n_vertices) or (k, *grid_shape)
+    ndarray, shape (k, n_vertices) or (k,) + grid_shape
         ``inf`` where a point is unreachable.
 
     Examples

@@ -42,7 +42,7 @@ def geodesic_flow(front: Front) -> np.ndarray:
 
     Returns
     -------
-    ndarray, shape (*shape, ndim)
+    ndarray, shape grid_shape + (ndim,)
         ``V`` per point (0 where the distance is not finite or at local minima such as the
         seeds). Paths descend along ``-V``.
 

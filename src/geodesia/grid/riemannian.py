@@ -98,9 +98,9 @@ class RiemannianMetric(GridMetric):
 
     Parameters
     ----------
-    tensors : array_like, shape (*shape, d, d)
+    tensors : array_like, shape grid_shape + (d, d)
         One symmetric positive definite tensor per grid point, in physical coordinates
-        (numpy axis order), ``d = len(shape)`` in {2, 3}.
+        (numpy axis order), ``d = len(grid_shape)`` in {2, 3}.
     spacing, origin : optional
         Grid geometry, as for :class:`~geodesia.IsotropicMetric`.
     max_anisotropy : float

@@ -45,7 +45,7 @@ def structure_tensor(image: object, sigma: float, rho: float, *, spacing: object
 
     Returns
     -------
-    ndarray, shape (*image.shape, d, d)
+    ndarray, shape image.shape + (d, d)
         Symmetric positive semi-definite tensors in physical coordinates (numpy order).
 
     Examples

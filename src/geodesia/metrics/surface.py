@@ -50,7 +50,7 @@ def _metric(h: np.ndarray, spacing: tuple[float, ...], origin: object, max_aniso
 def first_fundamental_form(
     phi: object, *, spacing: object = None, origin: object = None, max_anisotropy: float = 1e3
 ) -> RiemannianMetric:
-    """The metric ``I_ij = dphi/du_i . dphi/du_j`` of a parametric surface on its parameter grid.
+    """The metric ``I_ij = dphi/du_i · dphi/du_j`` of a parametric surface on its parameter grid.
 
     Parameters
     ----------
