@@ -1,12 +1,13 @@
 """A DTI-like field whose fibres follow a helix: the geodesic between the two ends of the
-fibre must follow it (issue 3). The path is extracted by steepest descent along the
-upwind geodesic flow -V = -D grad u (D = H^-1, index space), not along -grad u.
+fibre must follow it (issue 3). The path is the library's own :func:`geodesia.minimal_path`
+(a march from the end, the backtrack along the upwind geodesic flow -D grad u), as a user gets it.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.ndimage import map_coordinates
+import pytest
+from scipy.spatial import cKDTree
 
 import geodesia
 
@@ -32,49 +33,24 @@ def helix_field():
     eye = np.eye(3)
     inside = dist <= RADIUS
     # step metric: cheap along the fibre inside the tube, expensive across and outside
-    H = np.where(inside[:, None, None], v[:, :, None] * v[:, None, :] + KAPPA**2 * (eye - v[:, :, None] * v[:, None, :]), KAPPA**2 * eye)
+    H = np.where(
+        inside[:, None, None], v[:, :, None] * v[:, None, :] + KAPPA**2 * (eye - v[:, :, None] * v[:, None, :]), KAPPA**2 * eye
+    )
     return H.reshape(N, N, N, 3, 3), curve
 
 
-def descend(front, start, stop, step=0.4, max_steps=4000):
-    """Steepest descent along -V = -D grad u; where u stops decreasing (at kinks of the
-    discrete solution) it steps to the lowest point of the grid point's Selling stencil,
-    which a causal scheme guarantees to be lower."""
-    finite = np.isfinite(front.distance)
-    u = np.where(finite, front.distance, 2 * front.distance[finite].max())
-    flow = -geodesia.geodesic_flow(front)  # upwind D grad u, index space
-    ui = lambda x: map_coordinates(u, x[:, None], order=1, mode="nearest")[0]  # noqa: E731
-    _, stencil = front.metric.stencils()
-    path = [np.asarray(start, float)]
-    for _ in range(max_steps):
-        x = path[-1]
-        if np.linalg.norm(x - stop) < 1.5:
-            break
-        vel = np.array([map_coordinates(flow[..., k], x[:, None], order=1, mode="nearest")[0] for k in range(3)])
-        nxt = x + step * vel / max(np.linalg.norm(vel), 1e-300)
-        if not ui(nxt) < ui(x):
-            base = np.round(x).astype(int)
-            v = stencil[tuple(base)]
-            cand = np.clip(np.concatenate([base + v, base - v]), 0, N - 1)
-            nxt = cand[np.argmin(u[tuple(cand.T)])].astype(float)
-        path.append(nxt)
-    path.append(np.asarray(stop, float))
-    return np.array(path)
-
-
-def test_geodesic_follows_the_helix_fibre():
+@pytest.mark.parametrize("order", [1, 2])
+def test_geodesic_follows_the_helix_fibre(order):
     H, curve = helix_field()
     metric = geodesia.RiemannianMetric(H)
     start, end = curve[0], curve[-1]
-    front = geodesia.march(metric, [end], order=1)
-    path = descend(front, start, end)
-    from scipy.spatial import cKDTree
-
-    d, _ = cKDTree(curve).query(path)
-    assert np.linalg.norm(path[-2] - end) < 1.5 and len(path) > 100  # reached the other end
-    # it stays inside the fibre bundle (hugging the inner wall of the turns, the shorter way)
-    assert np.max(d) < RADIUS + 0.5 and np.mean(d) < RADIUS
+    path = geodesia.minimal_path(metric, [start, end], order=order)
+    np.testing.assert_array_equal(path.points[[0, -1]], [start, end])
+    assert len(path.points) > 100
+    d, _ = cKDTree(curve).query(path.points)
+    # it stays inside the fibre bundle (hugging the inner wall of the turns, the shorter way);
+    # measured: max 3.12 / 3.00 and mean 1.51 / 1.53 voxels (orders 1 / 2), tube radius 3
+    assert np.max(d) < RADIUS + 0.5 and np.mean(d) < 2.3
     # an isotropic cost with the same tube shortcuts across the turns
     iso = np.where(np.linalg.norm(H - KAPPA**2 * np.eye(3), axis=(-2, -1)) > 0, 1.0, KAPPA)
-    straight = geodesia.march(iso, [end])
-    assert straight.distance[tuple(np.round(start).astype(int))] < front.distance[tuple(np.round(start).astype(int))]
+    assert geodesia.minimal_path(iso, [start, end]).geodesic_length < path.geodesic_length
