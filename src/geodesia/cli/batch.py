@@ -12,6 +12,7 @@ import csv
 import glob
 import io
 import json
+import os
 import time
 import traceback
 from pathlib import Path
@@ -33,17 +34,35 @@ def stem(path: Path) -> str:
     return path.stem
 
 
-def _points_file(points_from: str | None, inp: Path) -> str | None:
+def _points_file(points_from: str | None, inp: Path, folder: Path = Path()) -> str | None:
+    """The points file of ``inp``: ``points_from`` itself, or in that folder
+    ``FOLDER/<stem>.csv|.json`` (``folder``: the input's folder relative to the inputs'
+    common folder), else ``<stem>.csv|.json``."""
     if points_from is None:
         return None
     src = Path(points_from)
     if src.is_dir():
-        for ext in (".csv", ".json"):
-            f = src / f"{stem(inp)}{ext}"
-            if f.is_file():
-                return str(f)
-        return str(src / f"{stem(inp)}.csv")  # reported as missing by the task
+        for where in dict.fromkeys((src / folder, src)):
+            for ext in (".csv", ".json"):
+                f = where / f"{stem(inp)}{ext}"
+                if f.is_file():
+                    return str(f)
+        return str(src / folder / f"{stem(inp)}.csv")  # reported as missing by the task
     return str(src)
+
+
+def relative_folders(inputs: list[Path]) -> list[Path]:
+    """Each input's folder relative to the folder all inputs share: the outputs mirror it,
+    so ``p1/scan.nii.gz`` and ``p2/scan.nii.gz`` write ``OUT/p1/...`` and ``OUT/p2/...``.
+
+    Examples
+    --------
+    >>> [str(f) for f in relative_folders([Path("a/p1/s.nii"), Path("a/p2/s.nii"), Path("a/t.nii")])]
+    ['p1', 'p2', '.']
+    """
+    parents = [os.path.abspath(p.parent) for p in inputs]
+    common = os.path.commonpath(parents)
+    return [Path(os.path.relpath(q, common)) for q in parents]
 
 
 def run_one(job: dict) -> dict:
@@ -105,14 +124,23 @@ def _plan(args: argparse.Namespace, inputs: list[Path], outdir: Path) -> tuple[l
     holds = output_kind(args.task, opts["kind"])
     before = _previous_seconds(outdir)
     rows, jobs = [], []
-    for inp in inputs:
-        out = outdir / f"{stem(inp)}{batch_suffix(holds, inp, args.suffix)}"
+    folders = relative_folders(inputs)
+    outs = [outdir / f / f"{stem(inp)}{batch_suffix(holds, inp, args.suffix)}" for inp, f in zip(inputs, folders, strict=True)]
+    owner: dict[str, Path] = {}
+    for inp, out in zip(inputs, outs, strict=True):
+        key = os.path.normcase(os.path.abspath(out))
+        if key in owner:
+            raise UsageError(f"{owner[key]} and {inp} would both write {out} (the same name before the suffix); "
+                             "rename one or narrow the pattern")  # fmt: skip
+        owner[key] = inp
+    for inp, folder, out in zip(inputs, folders, outs, strict=True):
+        out.parent.mkdir(parents=True, exist_ok=True)
         check_output(out, holds, "--suffix")
         if out.exists():
             rows.append({"input": str(inp), "output": str(out), "status": "skipped", "seconds": before.get(str(out)), "error": ""})
             continue
         jobs.append({"task": args.task, "input": str(inp), "output": str(out), "options": opts,
-                     "points": _points_file(args.points_from, inp), "physical": args.physical})
+                     "points": _points_file(args.points_from, inp, folder), "physical": args.physical})
     return rows, jobs
 
 

@@ -9,13 +9,14 @@ before any work starts.
 from __future__ import annotations
 
 import importlib.util
+import os
 from pathlib import Path
 
 from ..io.images import image_suffix
 from ..metrics.names import METRIC_KINDS
 from ._errors import UsageError
 
-__all__ = ["DEFAULT_METRIC", "EXTRAS", "FORMATS", "TASK_OUTPUT", "batch_suffix", "check_output", "output_kind"]
+__all__ = ["DEFAULT_METRIC", "EXTRAS", "FORMATS", "TASK_OUTPUT", "batch_suffix", "check_output", "check_outputs", "output_kind"]
 
 #: The metric kind each command builds when ``--metric`` is not given.
 DEFAULT_METRIC: dict[str, str] = {"metric": "vesselness", "distance": "intensity", "trace": "vesselness", "segment": "gradient"}
@@ -62,6 +63,10 @@ def check_output(out: Path, holds: str, option: str = "-o") -> None:
     """
     if not out.parent.is_dir():
         raise FileNotFoundError(f"{out}: the output folder {out.parent} does not exist")
+    if out.is_dir():
+        raise UsageError(f"{option}: {out} is a folder; give a file name")
+    if not os.access(out.parent, os.W_OK | os.X_OK):
+        raise PermissionError(f"{out}: the output folder {out.parent} is not writable")
     suffix = image_suffix(out)
     if suffix not in FORMATS[holds]:
         raise UsageError(f"{option}: {_WHAT[holds]} is written as {', '.join(FORMATS[holds])}, got {out.name!r}")
@@ -69,6 +74,28 @@ def check_output(out: Path, holds: str, option: str = "-o") -> None:
     if need is not None and importlib.util.find_spec(need) is None:
         plain = [s for s in FORMATS[holds] if s not in EXTRAS]
         raise ImportError(f"{out}: writing {suffix} needs {need} (pip install {need}); {', '.join(plain)} need nothing")
+
+
+def check_outputs(outs: list[tuple[Path | None, str, str]]) -> None:
+    """:func:`check_output` on each ``(path, what it holds, its option)`` given (None: not
+    asked for), and no two the same file (one would be lost).
+
+    Examples
+    --------
+    >>> check_outputs([(Path("d.tif"), "float", "-o"), (Path("./d.tif"), "labels", "--labels")])
+    Traceback (most recent call last):
+    ...
+    geodesia.cli._errors.UsageError: --labels: the same file as -o (d.tif); each output needs its own
+    """
+    seen: dict[str, str] = {}
+    for out, holds, option in outs:
+        if out is None:
+            continue
+        check_output(out, holds, option)
+        key = os.path.normcase(os.path.realpath(out))
+        if key in seen:
+            raise UsageError(f"{option}: the same file as {seen[key]} ({out}); each output needs its own")
+        seen[key] = option
 
 
 def output_kind(task: str, kind: str | None = None) -> str:

@@ -14,13 +14,14 @@ from .. import metrics, surface
 from ..eikonal import march
 from ..grid.riemannian import RiemannianMetric
 from ..grid.trace import minimal_path
-from ..io.images import Image, write_image
+from ..io._atomic import atomic_paths
+from ..io.images import Image, image_suffix, write_image
 from ..io.meshes import read_mesh, write_mesh
 from ..io.polyline import write_csv, write_vtp
 from ..io.swc import write_swc
 from ..mesh.trimesh import TriMesh
 from ._errors import UsageError
-from .defaults import DEFAULT_METRIC, check_output, output_kind
+from .defaults import DEFAULT_METRIC, check_output, check_outputs, output_kind
 from .inputs import build_metric, kind_options, load_image, parse_points, read_points_file, to_index
 
 __all__ = ["RESPONSES", "canonical_task", "distance_task", "flatten_task", "metric_output", "metric_task", "segment_task", "trace_task"]
@@ -96,14 +97,16 @@ def metric_task(inp: Path, out: Path, opts: dict, progress: Progress = None) -> 
     return {"outputs": [str(out)]}
 
 
-def _seeded_front(inp: Path, outs: list[tuple[Path | None, str, str]], opts: dict, seeds: dict, progress: Progress, labels: bool):
-    """Check the outputs ((path, what it holds, its option)), load the image, read the seeds
-    and march: (image, seed labels from the seeds file or None, front)."""
-    for out, holds, option in outs:
-        if out is not None:
-            check_output(out, holds, option)
+def _seeded_front(inp: Path, outs: list[tuple[Path | None, str, str]], opts: dict, seeds: dict, progress: Progress, labels: bool,
+                  check: Callable[[np.ndarray | None, int], None] | None = None):  # fmt: skip
+    """Check the outputs ((path, what it holds, its option)), load the image, read the seeds,
+    ``check(seed labels, seed count)`` (before any work) and march: (image, seed labels
+    from the seeds file or None, front)."""
+    check_outputs(outs)
     image = load_image(inp)
     pts, seed_labels = _points(image, seeds, "seeds")
+    if check is not None:
+        check(seed_labels, len(pts))
     m = build_metric(image, opts, _stage(progress, "metric"))
     md = opts.get("max_distance")
     front = march(m, pts, labels=labels, max_distance=np.inf if md is None else float(md), progress=_stage(progress, "march"))
@@ -111,17 +114,24 @@ def _seeded_front(inp: Path, outs: list[tuple[Path | None, str, str]], opts: dic
 
 
 def _write_all(image: Image, arrays: list[tuple[Path | None, np.ndarray]]) -> list[str]:
-    """Write every computed array with the image's geometry (after all are computed)."""
-    done = []
-    for out, data in arrays:
-        if out is not None:
-            write_image(out, Image(data, image.spacing, image.origin, image.direction))
-            done.append(str(out))
-    return done
+    """Write every computed array with the image's geometry, all outputs or none: each goes
+    to a temporary file next to its destination, renamed only once all are written."""
+    todo = [(out, data) for out, data in arrays if out is not None]
+    with atomic_paths([out for out, _ in todo], [image_suffix(out) for out, _ in todo]) as tmps:
+        for tmp, (_, data) in zip(tmps, todo, strict=True):
+            write_image(tmp, Image(data, image.spacing, image.origin, image.direction))
+    return [str(out) for out, _ in todo]
 
 
 def _label_dtype(top: int) -> type:
     return np.uint8 if top < 256 else np.uint16 if top < 65536 else np.int32
+
+
+def _labels_fit(out: Path | None, option: str, top: int) -> None:
+    """A PNG holds 16-bit labels at most: refused before the work, not after the first write."""
+    if out is not None and image_suffix(out) == ".png" and top >= 65536:
+        raise UsageError(f"{option}: {out.name} is a PNG, which holds labels up to 65535; the largest label is {top} "
+                         "(use .tif or .nii.gz)")  # fmt: skip
 
 
 def _distance_image(front, unreached: float) -> np.ndarray:
@@ -131,21 +141,32 @@ def _distance_image(front, unreached: float) -> np.ndarray:
 def distance_task(inp: Path, out: Path, opts: dict, seeds: dict, labels_out: Path | None = None, progress: Progress = None) -> dict:
     """Distance map (and Voronoi labels, 1-based, 0 unreached) from seed points."""
     outs = [(out, "float", "-o"), (labels_out, "labels", "--labels")]
-    image, _, front = _seeded_front(inp, outs, opts, seeds, progress, labels_out is not None)
+    image, _, front = _seeded_front(inp, outs, opts, seeds, progress, labels_out is not None,
+                                    lambda _labels, n: _labels_fit(labels_out, "--labels", n))  # fmt: skip
     arrays = [(out, _distance_image(front, opts.get("unreached", -1.0)))]
     if labels_out is not None:
         arrays.append((labels_out, (front.labels + 1).astype(_label_dtype(len(front.seeds) + 1))))
     return {"outputs": _write_all(image, arrays), "reached": int(np.isfinite(front.distance).sum())}
 
 
+def _segment_labels(out: Path, source: str) -> Callable[[np.ndarray | None, int], None]:
+    """The check of a segmentation's seed labels: >= 1, and held by the output's format."""
+
+    def check(labels: np.ndarray | None, n: int) -> None:
+        if labels is not None and np.any(labels <= 0):
+            raise ValueError(f"{source}: seed labels must be >= 1 (0 is the background)")
+        _labels_fit(out, "-o", n if labels is None else int(labels.max()))
+
+    return check
+
+
 def segment_task(inp: Path, out: Path, opts: dict, seeds: dict, distance_out: Path | None = None, progress: Progress = None) -> dict:
     """Geodesic Voronoi segmentation: each voxel takes the label of its nearest seed."""
     outs = [(out, "labels", "-o"), (distance_out, "float", "--distance")]
-    image, labels, front = _seeded_front(inp, outs, opts, seeds, progress, True)
+    check = _segment_labels(out, str(seeds.get("file") or "--seeds"))
+    image, labels, front = _seeded_front(inp, outs, opts, seeds, progress, True, check)
     if labels is None:
         labels = np.arange(1, len(front.seeds) + 1)
-    if np.any(labels <= 0):
-        raise ValueError(f"{seeds.get('file') or '--seeds'}: seed labels must be >= 1 (0 is the background)")
     seg = np.where(front.labels >= 0, labels[np.maximum(front.labels, 0)], 0).astype(_label_dtype(int(labels.max())))
     arrays = [(out, seg), (distance_out, _distance_image(front, -1.0))]
     return {"outputs": _write_all(image, arrays), "labels": len(np.unique(labels))}
