@@ -1,9 +1,11 @@
-"""The README's gallery figures: runs three gallery scripts and saves their figures.
+"""The gallery figures the README and ``docs/solvers.md`` show: runs four gallery scripts
+and saves their figures.
 
     python examples/readme_figures.py
 
-writes ``docs/gallery_voronoi.png``, ``docs/gallery_riemannian.png`` and
-``docs/gallery_farthest_points.png`` (the same figures the documentation's gallery shows).
+writes ``docs/gallery_voronoi.png``, ``docs/gallery_metrics.png``,
+``docs/gallery_riemannian.png`` and ``docs/gallery_farthest_points.png`` (the same figures
+the documentation's gallery shows).
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import matplotlib.pyplot as plt
 ROOT = Path(__file__).resolve().parents[1]
 FIGURES = {
     "plot_voronoi_sample.py": "gallery_voronoi.png",
+    "plot_metrics.py": "gallery_metrics.png",
     "plot_riemannian.py": "gallery_riemannian.png",
     "plot_farthest_points.py": "gallery_farthest_points.png",
 }
