@@ -67,18 +67,27 @@ def test_ctrl_c_interrupts_a_long_tensor_march():
 
 def test_wide_offsets_take_the_int16_stencils():
     """Anisotropy 600 at 45 degrees: Selling offsets up to 151, beyond the int8 records;
-    fast marching agrees with the sweeps of the same scheme, as with narrow stencils."""
+    fast marching agrees with the sweeps of the same scheme, as with narrow stencils, and
+    with the exact solution of the constant metric, u = sqrt(x^T M x), to the scheme's accuracy."""
     theta, kappa, n = 0.7836, 600.0, 303
     q = np.array([[np.cos(theta), -np.sin(theta)], [np.sin(theta), np.cos(theta)]])
     M = q @ np.diag([kappa**2, 1.0]) @ q.T / kappa
     wide = RiemannianMetric(np.broadcast_to(M, (n, n, 2, 2)), max_anisotropy=1e3)
     _, off = wide.stencils()
     assert np.abs(off).max() > 127
+    x = np.indices((n, n), dtype=float) - n // 2
+    exact = np.sqrt(np.einsum("i...,ij,j...->...", x, M, x))
+    inner = exact > 0
+    # measured (max |error| / max u, median relative error): order 1 0.079, 0.054; order 2 0.036, 0.012
+    bounds = {1: (0.12, 0.081), 2: (0.054, 0.018)}
     for order in (1, 2):
         fm = geodesia.march(wide, [[n // 2, n // 2]], order=order, factoring=False)
         it = geodesia.march(wide, [[n // 2, n // 2]], order=order, factoring=False, method="iterative")
-        assert it.stop == "complete" and np.isfinite(fm.distance).mean() > 0.5
+        assert it.stop == "complete" and np.isfinite(fm.distance).all()
         np.testing.assert_allclose(it.distance, fm.distance, rtol=1e-12, atol=1e-14)
+        err = np.abs(fm.distance - exact)
+        assert err.max() / exact.max() < bounds[order][0], (order, err.max() / exact.max())
+        assert np.median(err[inner] / exact[inner]) < bounds[order][1], (order, np.median(err[inner] / exact[inner]))
     narrow = RiemannianMetric(np.broadcast_to(np.diag([4.0, 1.0]), (n, n, 2, 2))).precompute()
     assert wide.stencil_bytes > narrow.stencil_bytes
 
