@@ -3,6 +3,7 @@ earlier ones defined, as a reader's session would); so do those of the pages und
 ``docs/`` that the README links to (the longer examples moved there)."""
 
 import re
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -38,3 +39,17 @@ def test_readme_links_and_figures_exist():
     missing = [t for t in targets if not t.startswith("http") and not (ROOT / t).exists()]
     assert not missing, f"README links to missing files: {missing}"
     assert "docs/solvers.md" in targets and "docs/benchmarks.md" in targets
+
+
+def test_readme_states_python_licence_and_citation():
+    text = README.read_text(encoding="utf-8")
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
+    minimum = project["requires-python"].removeprefix(">=")
+    assert f"Python {minimum} or newer" in text
+    assert project["license"] == "BSD-3-Clause" and "BSD-3-Clause (`LICENSE`)" in text
+    assert (ROOT / "LICENSE").read_text(encoding="utf-8").startswith("BSD 3-Clause License")
+    citation = (ROOT / "CITATION.cff").read_text(encoding="utf-8")
+    assert "`CITATION.cff`" in text and f"version: {project['version']}" in citation and "license: BSD-3-Clause" in citation
+    ci_command = (ROOT / ".ci" / "run").read_text(encoding="utf-8").rstrip().splitlines()[-1]
+    assert ci_command.endswith("&& pytest") and f"```bash\n{ci_command}\n```" in text  # .ci/run runs the README's command
+    assert "```bash\npip install . && geodesia demo\n```" in text
