@@ -6,6 +6,7 @@ docs/_build/html``, run on a copy of ``docs/`` and ``examples/gallery/``)."""
 from __future__ import annotations
 
 import importlib
+import inspect
 import json
 import os
 import pkgutil
@@ -69,6 +70,14 @@ def test_api_page_lists_exactly_all(module):
     assert listed == exported, f"{page.name}: missing {sorted(exported - listed)}, not in __all__ {sorted(listed - exported)}"
     index = (DOCS / "api" / "index.rst").read_text(encoding="utf-8")
     assert re.search(rf"^\s+{page.stem}$", index, flags=re.MULTILINE), f"docs/api/index.rst does not list {page.stem}"
+
+
+@pytest.mark.parametrize("module", ["geodesia", *_public_modules()])
+def test_public_functions_have_an_examples_section(module):
+    mod = importlib.import_module(module if module == "geodesia" else f"geodesia.{module}")
+    functions = [name for name in mod.__all__ if inspect.isfunction(getattr(mod, name))]
+    lacking = [name for name in functions if "Examples\n--------" not in (inspect.getdoc(getattr(mod, name)) or "")]
+    assert not lacking, f"geodesia{'' if module == 'geodesia' else '.' + module}: no numpydoc Examples section in {lacking}"
 
 
 _DRIVER = """

@@ -22,7 +22,24 @@ def _warn_in_one_line(command: str) -> object:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``geodesia`` command; returns the exit code."""
+    """Entry point of the ``geodesia`` command; returns the exit code.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after the program's name (``sys.argv[1:]`` when None).
+
+    Returns
+    -------
+    int
+        0 on success, 1 for a processing error, 2 for a usage error.
+
+    Examples
+    --------
+    >>> from geodesia.cli import main
+    >>> main(["distance", "no-such-file.png", "--seeds", "1,1", "-o", "distance.tif"])  # one line on stderr
+    1
+    """
     parser = build_parser()
     args = parser.parse_args(join_negative_points(sys.argv[1:] if argv is None else argv))
     try:

@@ -113,7 +113,23 @@ def _spatial_ndim(arr: np.ndarray) -> int:
 
 
 def image_suffix(path: Path) -> str:
-    """The file suffix that names the format (``.nii.gz`` kept whole), lower case."""
+    """The file suffix that names the format (``.nii.gz`` kept whole), lower case.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> from geodesia.io import image_suffix
+    >>> image_suffix(Path("scan.NII.GZ")), image_suffix(Path("stack.tif"))
+    ('.nii.gz', '.tif')
+    """
     name = path.name.lower()
     return ".nii.gz" if name.endswith(".nii.gz") else path.suffix.lower()
 

@@ -106,7 +106,30 @@ def _read_obj(p: Path) -> tuple[np.ndarray, np.ndarray]:
 
 def write_mesh(path: str | os.PathLike[str], mesh: TriMesh) -> None:
     """Write a triangle mesh atomically: ``.off``, ``.obj``, or with pyvista ``.ply``,
-    ``.vtp``, ``.vtk``, ``.stl`` (see :func:`read_mesh`)."""
+    ``.vtp``, ``.vtk``, ``.stl`` (see :func:`read_mesh`).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The suffix chooses the format.
+    mesh : TriMesh
+
+    Raises
+    ------
+    TypeError
+        ``mesh`` is not a :class:`~geodesia.TriMesh`.
+    ValueError
+        An unknown suffix.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import geodesia as geo
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "sphere.off"
+    >>> geo.io.write_mesh(path, geo.TriMesh.icosphere(1))
+    >>> geo.io.read_mesh(path).n_vertices
+    42
+    """
     if not isinstance(mesh, TriMesh):
         raise TypeError(f"mesh: expected a TriMesh, got {type(mesh).__name__}")
     p = Path(path)

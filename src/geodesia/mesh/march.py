@@ -118,6 +118,35 @@ def march_bounded(
     """March from seeds (value 0) into an existing map, lowering it in place.
 
     Only vertices whose distance drops are visited: farthest-point sampling's update.
+
+    Parameters
+    ----------
+    m : MeshMetric
+    seeds, seed_labels : ndarray of int, shape (k,)
+        Seed vertices and the label each gives its region.
+    distance : ndarray of float64, shape (n_vertices,)
+        The current map (``inf`` where unreached), lowered in place.
+    labels, state : ndarray of int32 and uint8, shape (n_vertices,)
+        The map's labels and :class:`~geodesia.State` codes, updated in place.
+
+    Returns
+    -------
+    dict
+        The core's report of the march (``"n_visited"`` among others).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import geodesia as geo
+    >>> m = geo.MeshMetric(geo.TriMesh.icosphere(2))
+    >>> distance = np.full(m.mesh.n_vertices, np.inf)
+    >>> labels = np.full(m.mesh.n_vertices, -1, dtype=np.int32)
+    >>> state = np.empty(m.mesh.n_vertices, dtype=np.uint8)
+    >>> _ = geo.mesh.march_bounded(m, np.array([0]), np.array([0]), distance, labels, state)
+    >>> first = distance.copy()
+    >>> _ = geo.mesh.march_bounded(m, np.array([100]), np.array([1]), distance, labels, state)
+    >>> bool((distance <= first).all()), sorted(np.unique(labels).tolist())
+    (True, [0, 1])
     """
     return _core.march_mesh(
         geometry=m.geometry, seeds=seeds.astype(np.int32), seed_values=np.zeros(len(seeds)),

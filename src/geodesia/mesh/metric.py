@@ -190,7 +190,27 @@ def _lengths(mesh: TriMesh, cost: np.ndarray | None, tensors: np.ndarray | None)
 
 
 def as_mesh_metric(metric: object) -> MeshMetric:
-    """``metric`` itself, or the unit metric of a :class:`TriMesh`."""
+    """``metric`` itself, or the unit metric of a :class:`TriMesh`.
+
+    Parameters
+    ----------
+    metric : MeshMetric or TriMesh
+
+    Returns
+    -------
+    MeshMetric
+
+    Raises
+    ------
+    TypeError
+        Anything else.
+
+    Examples
+    --------
+    >>> import geodesia as geo
+    >>> geo.mesh.as_mesh_metric(geo.TriMesh.icosphere(1)).mesh.n_vertices
+    42
+    """
     if isinstance(metric, MeshMetric):
         return metric
     if isinstance(metric, TriMesh):

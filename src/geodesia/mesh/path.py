@@ -49,7 +49,33 @@ class MeshPath(PathBase):
 
 
 def as_surface_points(mesh: TriMesh, faces: object, barycentric: object) -> tuple[np.ndarray, np.ndarray]:
-    """Validate surface points: face indices (k,) and barycentric coordinates (k, 3)."""
+    """Validate surface points: face indices (k,) and barycentric coordinates (k, 3).
+
+    Parameters
+    ----------
+    mesh : TriMesh
+    faces : array_like of int, shape (k,)
+        Face indices.
+    barycentric : array_like, shape (k, 3)
+        Barycentric coordinates in each face: non-negative, summing to 1.
+
+    Returns
+    -------
+    faces : ndarray of int64, shape (k,)
+    barycentric : ndarray of float64, shape (k, 3)
+
+    Raises
+    ------
+    TypeError, ValueError
+        Naming the argument and the first bad entry.
+
+    Examples
+    --------
+    >>> import geodesia as geo
+    >>> faces, weights = geo.mesh.as_surface_points(geo.TriMesh.icosphere(1), 3, [0.2, 0.3, 0.5])
+    >>> faces.tolist(), weights.shape
+    ([3], (1, 3))
+    """
     f = np.atleast_1d(np.asarray(faces))
     if f.dtype == bool or not np.issubdtype(f.dtype, np.integer):
         raise TypeError(f"faces: expected face indices (integers), got dtype {f.dtype}")

@@ -25,6 +25,30 @@ def geodesic_delaunay(sampling: Sampling) -> np.ndarray:
     order around the cluster, so that a quad is split along one diagonal only. 2-D grid:
     from 2 x 2 blocks of pixels (two triangles per block), oriented with a positive
     determinant of the samples' (row, column) coordinates.
+
+    Parameters
+    ----------
+    sampling : Sampling
+        Samples on a :class:`~geodesia.TriMesh` (or its metric) or a 2-D grid, with their
+        Voronoi labels, as :func:`~geodesia.farthest_point_sampling` returns them.
+
+    Returns
+    -------
+    ndarray of int, shape (k, 3)
+        Indices into ``sampling.points``.
+
+    Raises
+    ------
+    ValueError
+        A grid sampling that is not 2-D.
+
+    Examples
+    --------
+    >>> import geodesia as geo
+    >>> samples = geo.farthest_point_sampling(geo.TriMesh.icosphere(3), 12)
+    >>> triangles = geo.geodesic_delaunay(samples)
+    >>> triangles.shape, bool(triangles.max() < 12)
+    ((20, 3), True)
     """
     lab = sampling.labels
     if isinstance(sampling.domain, MeshMetric):
