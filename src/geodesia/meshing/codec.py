@@ -1,0 +1,341 @@
+"""An image codec on anisotropic geodesic triangulations: :func:`compress` and
+:func:`decompress`.
+
+The encoder samples the image by farthest points under its sizing field (from the four
+corners; any prefix of the sampling is a sampling with fewer points), and for a vertex
+count and a quantiser fits the L2-optimal P1 function on the mesh. The decoder re-derives
+the mesh from what it reads: the Delaunay triangulation of the positions (Qhull), then the
+data-dependent edge flips that lower the total variation of the decoded values (so the
+triangles follow the edges without coding the connectivity). The encoder runs the same
+steps, so what it measures is what the decoder returns; it searches the vertex count
+(secant steps on the coded size) for each of a few quantisers and keeps the best PSNR
+within the rate.
+
+Format (version 1), all integers unsigned LEB128 varints unless said::
+
+    magic    2 bytes  b"GT"
+    version  1 byte   1
+    flags    1 byte   bit 0: value range stored (else 8-bit data, range [0, 255]);
+                      bit 1: the original was uint8 (decompress returns uint8)
+    height, width     varints (>= 2 each)
+    lo, hi            2 x float32 little-endian, only with flag bit 0
+    step     1 byte   quantiser step in units of 1/4 (of the [0, 255] scale), >= 1
+    n                 varint, vertices besides the four corners
+    length            varint, bytes of the payload that follows (the whole rest)
+    payload           range coded: the n positions (kd-tree counts, see
+                      geodesia.meshing.streams), then the n + 4 quantised values
+                      (corners first), each predicted from its decoded Delaunay neighbours
+
+The rate is ``8 * len(data) / (height * width)`` bits per pixel, header included.
+"""
+
+from __future__ import annotations
+
+import struct
+
+import numpy as np
+from scipy.spatial import Delaunay
+
+from .flips import l2_flips, tv_flips
+from .metrics import image_metric
+from .rangecoder import RangeDecoder, RangeEncoder
+from .raster import fit_p1, orient_ccw, rasterize, render_p1
+from .streams import decode_flips, decode_points, decode_values, encode_flips, encode_points, encode_values
+from .triangulate import image_samples
+
+__all__ = ["Encoded", "compress", "decode_mesh", "decompress", "encode_at"]
+
+MAGIC = b"GT"
+VERSION = 1
+_STEPS = (12, 18, 26, 36, 52)  # quantisers searched (quarter units of [0, 255])
+_BITS_PER_VERTEX = 12.0  # first guess of the rate search
+
+
+def _varint(v: int) -> bytes:
+    out = bytearray()
+    while True:
+        b = v & 0x7F
+        v >>= 7
+        out.append(b | (0x80 if v else 0))
+        if not v:
+            return bytes(out)
+
+
+def _read_varint(data: bytes, pos: int, name: str) -> tuple[int, int]:
+    v = shift = 0
+    while True:
+        if pos >= len(data):
+            raise ValueError(f"data: truncated header (in the {name} field)")
+        b = data[pos]
+        pos += 1
+        v |= (b & 0x7F) << shift
+        shift += 7
+        if not b & 0x80:
+            return v, pos
+        if shift > 63:
+            raise ValueError(f"data: corrupt header (the {name} field is too long)")
+
+
+def _corners(h: int, w: int) -> np.ndarray:
+    return np.array([[0, 0], [0, w - 1], [h - 1, 0], [h - 1, w - 1]], dtype=np.int64)
+
+
+def _mesh(points: np.ndarray) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray]]:
+    tri = Delaunay(points)
+    return orient_ccw(points, tri.simplices), tri.vertex_neighbor_vertices
+
+
+class Encoded:
+    """One encoding: the bytes and what the decoder will return."""
+
+    __slots__ = ("data", "image", "n_vertices", "step")
+
+    def __init__(self, data: bytes, image: np.ndarray, n_vertices: int, step: int) -> None:
+        self.data, self.image, self.n_vertices, self.step = data, image, n_vertices, step
+
+    def __repr__(self) -> str:
+        return f"Encoded({len(self.data)} bytes, {self.n_vertices} vertices, step {self.step / 4:g})"
+
+
+def _header(shape: tuple[int, int], flags: int, lohi: tuple[float, float] | None, step: int, n: int, length: int) -> bytes:
+    h = MAGIC + bytes([VERSION, flags]) + _varint(shape[0]) + _varint(shape[1])
+    if flags & 1:
+        h += struct.pack("<2f", *lohi)
+    return h + bytes([step]) + _varint(n) + _varint(length)
+
+
+class _Base:
+    """What an encoding with ``n`` vertices shares across quantisers: the coded positions,
+    the mesh before flips and its L2 fit."""
+
+    def __init__(self, f255: np.ndarray, samples: np.ndarray, n: int) -> None:
+        self.enc = RangeEncoder()
+        rest = samples[4:n]
+        order = encode_points(self.enc, rest, f255.shape)
+        self.n_rest = len(rest)
+        self.points = np.vstack([_corners(*f255.shape), rest[order]]).astype(np.float64)
+        self.faces, self.nbrs = _mesh(self.points)
+        self.values = fit_p1(rasterize(self.points, self.faces, f255.shape), f255)
+
+
+def encode_at(f255: np.ndarray, samples: np.ndarray, n: int, step: int, *, flags: int = 0,
+              lohi: tuple[float, float] | None = None, rounds: int = 2, cache: dict | None = None) -> Encoded:  # fmt: skip
+    """Encode the image ``f255`` (values on the [0, 255] scale) with the first ``n``
+    samples (corners first), quantiser ``step`` (quarter units) and ``rounds`` rounds of
+    coded L2 flips."""
+    cache = {} if cache is None else cache
+    base = cache.get(n)
+    if base is None:
+        base = cache[n] = _Base(f255, samples, n)
+    shape, pts, q = f255.shape, base.points, step / 4.0
+    enc = base.enc.copy()
+    qv = np.round(np.clip(base.values, 0, 255) / q)
+    faces = l2_flips(pts, tv_flips(pts, base.faces, qv * q), qv * q, f255, max_rounds=max(rounds, 1))
+    qv = np.round(np.clip(fit_p1(rasterize(pts, faces, shape), f255), 0, 255) / q).astype(np.int64)
+    encode_values(enc, qv, base.nbrs, round(128 / q))
+    faces = encode_flips(enc, pts, tv_flips(pts, base.faces, qv * q), qv * q, q, f255, rounds)
+    payload = enc.finish()
+    recon = np.clip(render_p1(rasterize(pts, faces, shape), qv * q), 0, 255)
+    data = _header(shape, flags, lohi, step, base.n_rest, len(payload)) + payload
+    return Encoded(data, recon, len(pts), step)
+
+
+def _as_input(image: object) -> tuple[np.ndarray, int, tuple[float, float] | None]:
+    a = np.asarray(image)
+    if a.ndim != 2 or min(a.shape) < 2:
+        raise ValueError(f"image: expected a 2-D array of at least 2 x 2 pixels, got shape {a.shape}")
+    if not (np.issubdtype(a.dtype, np.integer) or np.issubdtype(a.dtype, np.floating)) or a.dtype == bool:
+        raise TypeError(f"image: expected integer or float pixels, got {a.dtype}")
+    f = a.astype(np.float64)
+    if not np.isfinite(f).all():
+        raise ValueError("image: NaN or infinite values")
+    if a.dtype == np.uint8:
+        return f, 2, None
+    lo, hi = float(np.float32(f.min())), float(np.float32(f.max()))
+    scale = 255.0 / (hi - lo) if hi > lo else 0.0
+    return (f - lo) * scale, 1, (lo, hi)
+
+
+def compress(image: object, bpp: float = 0.1, *, steps: tuple[int, ...] = _STEPS, max_vertices: int | None = None) -> bytes:
+    """Compress a grey image to about ``bpp`` bits per pixel (within 2 %, header
+    included, for streams of 100 bytes and more; less when fewer bytes are exact).
+
+    Parameters
+    ----------
+    image : array_like (h, w)
+        uint8 (coded on [0, 255]) or any real values (their range is stored).
+    bpp : float
+        Target rate, bits per pixel (> 0).
+    steps : tuple of int
+        Quantiser steps searched, in quarter units of the [0, 255] scale.
+    max_vertices : int, optional
+        Upper bound of the vertex count (default: from the rate).
+
+    Returns
+    -------
+    bytes
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesia.meshing import cartoon_image
+    >>> img = cartoon_image(64, seed=3).round().astype(np.uint8)
+    >>> data = compress(img, 0.5)
+    >>> abs(8 * len(data) / img.size - 0.5) <= 0.02 * 0.5, decompress(data).dtype
+    (True, dtype('uint8'))
+    """
+    if isinstance(bpp, bool) or not isinstance(bpp, int | float) or not bpp > 0:
+        raise ValueError(f"bpp: expected a rate > 0 (bits per pixel), got {bpp!r}")
+    f, flags, lohi = _as_input(image)
+    if not steps or any(int(s) != s or not 1 <= s <= 255 for s in steps):
+        raise ValueError(f"steps: expected integers in [1, 255], got {steps!r}")
+    budget = int(bpp * f.size / 8)
+    guess = max(8, int(budget * 8 / _BITS_PER_VERTEX))
+    cap = min(f.size, max_vertices or int(1.6 * guess) + 8)
+    samples = image_samples(image_metric(f, max(guess, 8), beta=2.0), cap).points
+    search = _Search(f, samples, budget, flags, lohi)
+    return search.best(list(steps)).data
+
+
+class _Search:
+    """The encoder's search: for a quantiser, the largest vertex count whose stream fits
+    the budget (secant steps on the size); over the quantisers, a walk from the middle
+    one towards lower error (the error is taken unimodal in the step)."""
+
+    def __init__(self, f: np.ndarray, samples: np.ndarray, budget: int, flags: int, lohi: object) -> None:
+        self.f, self.samples, self.budget, self.flags, self.lohi = f, samples, budget, flags, lohi
+        self.cache: dict = {}
+        self.n_guess = min(len(samples), max(5, int(budget * 8 / _BITS_PER_VERTEX)))
+
+    def encode(self, n: int, step: int) -> Encoded:
+        return encode_at(self.f, self.samples, n, step, flags=self.flags, lohi=self.lohi, cache=self.cache)
+
+    def fit(self, step: int) -> Encoded | None:
+        """The best encoding with quantiser ``step`` within the budget, or None."""
+        low = self.encode(4, step)
+        if len(low.data) > self.budget:
+            return None
+        lo_n, lo_e, hi_n = 4, low, len(self.samples) + 1
+        n = self.n_guess
+        for _ in range(10):
+            e = self.encode(n, step)
+            if len(e.data) <= self.budget:
+                lo_n, lo_e = n, e
+                if len(e.data) >= 0.985 * self.budget:
+                    break
+            else:
+                hi_n = n
+            per = max((len(e.data) - len(low.data)) / max(n - 4, 1), 0.25)
+            nxt = min(max(n + int((self.budget - len(e.data)) / per), lo_n + 1), hi_n - 1)
+            if nxt <= lo_n or nxt == n:
+                break
+            n = nxt
+        self.n_guess = lo_n
+        return low if _mse(low.image, self.f) <= _mse(lo_e.image, self.f) * (1 + 1e-6) else lo_e  # no gain from more
+
+    def best(self, steps: list[int]) -> Encoded:
+        """Walk the sorted quantisers from the middle one while the error falls."""
+        steps = sorted(set(steps))
+        done: dict[int, Encoded | None] = {}
+
+        def err(i: int) -> float:
+            if i not in done:
+                done[i] = self.fit(steps[i])
+            e = done[i]
+            return np.inf if e is None else _mse(e.image, self.f)
+
+        i = len(steps) // 2
+        for d in (-1, 1):
+            while 0 <= i + d < len(steps) and err(i + d) < err(i):
+                i += d
+        if done.get(i) is None:
+            return encode_at(self.f, self.samples, 4, steps[-1], flags=self.flags, lohi=self.lohi)
+        return done[i]
+
+
+def _mse(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.mean((np.clip(a, 0, 255) - b) ** 2))
+
+
+def _parse_header(data: bytes) -> dict:
+    if not isinstance(data, bytes | bytearray | memoryview):
+        raise TypeError(f"data: expected bytes, got {type(data).__name__}")
+    data = bytes(data)
+    if len(data) < 4:
+        raise ValueError(f"data: truncated header ({len(data)} bytes)")
+    if data[:2] != MAGIC:
+        raise ValueError(f"data: wrong magic {data[:2]!r} (expected {MAGIC!r}: not a geodesia mesh stream)")
+    if data[2] != VERSION:
+        raise ValueError(f"data: unsupported version {data[2]} (this decoder reads version {VERSION})")
+    flags = data[3]
+    if flags & ~3:
+        raise ValueError(f"data: unknown flags {flags:#04x}")
+    h, pos = _read_varint(data, 4, "height")
+    w, pos = _read_varint(data, pos, "width")
+    if h < 2 or w < 2 or h * w > 1 << 28:
+        raise ValueError(f"data: corrupt header (image shape {h} x {w})")
+    lohi = None
+    if flags & 1:
+        if pos + 8 > len(data):
+            raise ValueError("data: truncated header (in the value range)")
+        lohi = struct.unpack_from("<2f", data, pos)
+        pos += 8
+    if pos >= len(data):
+        raise ValueError("data: truncated header (in the step field)")
+    step = data[pos]
+    if step == 0:
+        raise ValueError("data: corrupt header (quantiser step 0)")
+    n, pos = _read_varint(data, pos + 1, "vertex count")
+    if n > h * w - 4:
+        raise ValueError(f"data: corrupt header ({n} vertices on a {h} x {w} image)")
+    length, pos = _read_varint(data, pos, "length")
+    return {"shape": (h, w), "flags": flags, "lohi": lohi, "step": step, "n": n, "length": length, "payload": pos}
+
+
+def decode_mesh(data: bytes) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+    """Decode a stream into the mesh the decoder renders: ``(points, faces, values, header)``
+    (values on the [0, 255] scale)."""
+    hdr = _parse_header(data)
+    start, length = hdr["payload"], hdr["length"]
+    if len(data) < start + length:
+        raise ValueError(f"data: truncated stream ({len(data)} bytes, the header announces {start + length})")
+    if len(data) > start + length:
+        raise ValueError(f"data: {len(data) - start - length} trailing bytes after the stream")
+    dec = RangeDecoder(bytes(data[start:]))
+    h, w = hdr["shape"]
+    rest = decode_points(dec, hdr["n"], (h, w))
+    pts = np.vstack([_corners(h, w), rest]).astype(np.float64)
+    faces0, nbrs = _mesh(pts)
+    q = hdr["step"] / 4.0
+    values = decode_values(dec, len(pts), nbrs, round(128 / q)) * q
+    faces = decode_flips(dec, pts, tv_flips(pts, faces0, values), values, q)
+    if dec.overrun > 16:
+        raise ValueError("data: corrupt stream (the payload ends before its symbols)")
+    return pts, faces, values, hdr
+
+
+def decompress(data: bytes) -> np.ndarray:
+    """Decode a stream of :func:`compress`: uint8 when the original was, else float64 in
+    the original's range.
+
+    Raises
+    ------
+    ValueError
+        Wrong magic, unsupported version, truncated or corrupt data (the message says
+        which).
+
+    Examples
+    --------
+    >>> decompress(b"GT\\x01\\x00\\x40")
+    Traceback (most recent call last):
+    ...
+    ValueError: data: truncated header (in the width field)
+    """
+    pts, faces, values, hdr = decode_mesh(data)
+    img = np.clip(render_p1(rasterize(pts, faces, hdr["shape"]), values), 0.0, 255.0)
+    if hdr["flags"] & 2:
+        return np.round(img).astype(np.uint8)
+    if hdr["flags"] & 1:
+        lo, hi = hdr["lohi"]
+        return lo + img * ((hi - lo) / 255.0)
+    return img

@@ -1,0 +1,215 @@
+"""Rasterisation of planar triangle meshes on the pixel grid, and the L2-optimal P1 and P0
+approximations of an image on them.
+
+Vertices are in index coordinates ``(row, col)`` and pixels are the grid points
+``(i, j)``: a mesh whose vertices include the four corners of the grid and whose triangles
+tile its bounding square covers every pixel. The rasterisation is vectorised by scanlines:
+the rows of every triangle at once, then the columns between its sides on each row, then
+the barycentric coordinates of all those pixels in one pass.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.linalg import spsolve
+
+__all__ = ["Raster", "barycentric", "fit_p0", "fit_p1", "orient_ccw", "rasterize", "render_p1", "scan_pixels", "signed_areas"]
+
+
+class Raster:
+    """Which triangle holds each pixel, and the pixel's barycentric coordinates in it.
+
+    Attributes
+    ----------
+    shape : tuple of int
+        The pixel grid.
+    pixel : ndarray of int64 (k,)
+        Flat indices of the covered pixels (each once).
+    face : ndarray of int64 (k,)
+        The triangle that holds each of them.
+    weights : ndarray (k, 3)
+        Barycentric coordinates of the pixel in its triangle (sum 1, >= -1e-9).
+    """
+
+    __slots__ = ("face", "faces", "n_vertices", "pixel", "shape", "weights")
+
+    def __init__(self, shape: tuple[int, int], pixel: np.ndarray, face: np.ndarray, weights: np.ndarray,
+                 faces: np.ndarray, n_vertices: int) -> None:  # fmt: skip
+        self.shape, self.pixel, self.face, self.weights = shape, pixel, face, weights
+        self.faces, self.n_vertices = faces, n_vertices
+
+    @property
+    def covered(self) -> bool:
+        """True when every pixel of the grid lies in a triangle."""
+        return len(self.pixel) == self.shape[0] * self.shape[1]
+
+    def matrix(self) -> csr_matrix:
+        """The P1 interpolation matrix ``A`` (pixels x vertices): ``A @ values`` is the
+        rendered image, flattened (rows of uncovered pixels are zero)."""
+        n = self.shape[0] * self.shape[1]
+        cols = self.faces[self.face]
+        rows = np.repeat(self.pixel, 3)
+        return csr_matrix((self.weights.ravel(), (rows, cols.ravel())), shape=(n, self.n_vertices))
+
+    def __repr__(self) -> str:
+        return f"Raster({len(self.faces)} triangles on a {self.shape[0]}x{self.shape[1]} grid, covered={self.covered})"
+
+
+def signed_areas(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Twice the signed area of each triangle, in ``(row, col)`` coordinates."""
+    p = np.asarray(points, dtype=np.float64)
+    a, b, c = p[faces[:, 0]], p[faces[:, 1]], p[faces[:, 2]]
+    return (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+
+
+def orient_ccw(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """The faces, reordered where needed so that every signed area is positive."""
+    f = np.array(faces, dtype=np.int64)
+    neg = signed_areas(points, f) < 0
+    f[neg] = f[neg][:, [0, 2, 1]]
+    return f
+
+
+def rasterize(points: object, faces: object, shape: tuple[int, int]) -> Raster:
+    """Rasterise a planar triangle mesh on a pixel grid.
+
+    Parameters
+    ----------
+    points : array_like (n, 2)
+        Vertex positions ``(row, col)`` in pixel units.
+    faces : array_like of int (m, 3)
+        Triangles (any orientation; degenerate ones hold no pixel).
+    shape : (int, int)
+        The pixel grid.
+
+    Returns
+    -------
+    Raster
+        A pixel on a side shared by two triangles is held by one of them.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> r = rasterize([[0, 0], [0, 7], [5, 0], [5, 7]], [[0, 2, 1], [1, 2, 3]], (6, 8))
+    >>> r.covered, float(r.weights.sum(axis=1).round(12).min())
+    (True, 1.0)
+    """
+    p = np.asarray(points, dtype=np.float64)
+    f = np.asarray(faces, dtype=np.int64)
+    if p.ndim != 2 or p.shape[1] != 2:
+        raise ValueError(f"points: expected shape (n, 2), got {p.shape}")
+    if f.ndim != 2 or f.shape[1] != 3 or (f.size and (f.min() < 0 or f.max() >= len(p))):
+        raise ValueError(f"faces: expected (m, 3) indices into {len(p)} points")
+    h, w = int(shape[0]), int(shape[1])
+    pix, fid, _ = scan_pixels(p, f, (h, w))
+    owner = np.full(h * w, -1, dtype=np.int64)
+    owner[pix] = fid  # one triangle per pixel (values agree on shared sides)
+    pixel = np.flatnonzero(owner >= 0)
+    face = owner[pixel]
+    weights = barycentric(p[f[face]], pixel // w, pixel % w)
+    return Raster((h, w), pixel, face, weights, f, len(p))
+
+
+def barycentric(tri: np.ndarray, r: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Barycentric coordinates ``(k, 3)`` of points ``(r, q)`` in triangles ``tri (k, 3, 2)``."""
+    a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
+    d = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        l1 = ((r - a[:, 0]) * (c[:, 1] - a[:, 1]) - (q - a[:, 1]) * (c[:, 0] - a[:, 0])) / d
+        l2 = ((b[:, 0] - a[:, 0]) * (q - a[:, 1]) - (b[:, 1] - a[:, 1]) * (r - a[:, 0])) / d
+    return np.stack([1.0 - l1 - l2, l1, l2], axis=1)
+
+
+def scan_pixels(points: np.ndarray, faces: np.ndarray, shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every (pixel, triangle) pair with the pixel in the closed triangle (a pixel on a
+    shared side comes once per triangle), by scanlines: each triangle's rows, and on each
+    row the columns between its sides. Returns flat pixel indices, triangle indices and
+    barycentric coordinates."""
+    h, w = shape
+    t = points[faces]
+    order = np.argsort(t[:, :, 0], axis=1, kind="stable")
+    s = np.take_along_axis(t, order[:, :, None], axis=1)
+    area = np.abs((s[:, 1, 0] - s[:, 0, 0]) * (s[:, 2, 1] - s[:, 0, 1]) - (s[:, 1, 1] - s[:, 0, 1]) * (s[:, 2, 0] - s[:, 0, 0]))
+    eps = 1e-9
+    r_lo = np.clip(np.ceil(s[:, 0, 0] - eps), 0, h - 1).astype(np.int64)
+    r_hi = np.clip(np.floor(s[:, 2, 0] + eps), 0, h - 1).astype(np.int64)
+    nrows = np.where(area > 0, np.maximum(r_hi - r_lo + 1, 0), 0)
+    tid = np.repeat(np.arange(len(faces)), nrows)
+    row = r_lo[tid] + np.arange(int(nrows.sum())) - np.repeat(np.cumsum(nrows) - nrows, nrows)
+    v = s[tid]
+    y = row.astype(np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x_long = v[:, 0, 1] + (y - v[:, 0, 0]) * (v[:, 2, 1] - v[:, 0, 1]) / (v[:, 2, 0] - v[:, 0, 0])
+        upper = (y <= v[:, 1, 0]) & (v[:, 1, 0] > v[:, 0, 0])
+        x_up = v[:, 0, 1] + (y - v[:, 0, 0]) * (v[:, 1, 1] - v[:, 0, 1]) / (v[:, 1, 0] - v[:, 0, 0])
+        x_dn = v[:, 1, 1] + (y - v[:, 1, 0]) * (v[:, 2, 1] - v[:, 1, 1]) / (v[:, 2, 0] - v[:, 1, 0])
+    x_short = np.where(upper, x_up, x_dn)
+    c_lo = np.clip(np.ceil(np.minimum(x_long, x_short) - eps), 0, w - 1).astype(np.int64)
+    c_hi = np.clip(np.floor(np.maximum(x_long, x_short) + eps), 0, w - 1).astype(np.int64)
+    ncols = np.maximum(c_hi - c_lo + 1, 0)
+    ncols[~(np.isfinite(x_long) & np.isfinite(x_short))] = 0
+    seg = np.repeat(np.arange(len(row)), ncols)
+    col = c_lo[seg] + np.arange(int(ncols.sum())) - np.repeat(np.cumsum(ncols) - ncols, ncols)
+    fid = tid[seg]
+    rr = row[seg]
+    bary = barycentric(t[fid], rr.astype(np.float64), col.astype(np.float64))
+    return rr * w + col, fid, bary
+
+
+def render_p1(raster: Raster, values: object) -> np.ndarray:
+    """The P1 (piecewise linear) image of vertex values on a rasterised mesh; pixels
+    outside the mesh are NaN.
+
+    Examples
+    --------
+    >>> r = rasterize([[0, 0], [0, 4], [4, 0], [4, 4]], [[0, 2, 1], [1, 2, 3]], (5, 5))
+    >>> render_p1(r, [0.0, 4.0, 0.0, 4.0])[2].tolist()        # the column index
+    [0.0, 1.0, 2.0, 3.0, 4.0]
+    """
+    v = np.asarray(values, dtype=np.float64)
+    out = np.full(raster.shape[0] * raster.shape[1], np.nan)
+    out[raster.pixel] = np.einsum("ij,ij->i", raster.weights, v[raster.faces[raster.face]])
+    return out.reshape(raster.shape)
+
+
+def fit_p1(raster: Raster, image: object) -> np.ndarray:
+    """The L2-optimal vertex values: ``argmin_v ||A v - f||^2`` over the covered pixels
+    (normal equations, sparse LU). A vertex no pixel sees gets the mean of the image.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> r = rasterize([[0, 0], [0, 4], [4, 0], [4, 4]], [[0, 2, 1], [1, 2, 3]], (5, 5))
+    >>> fit_p1(r, np.add.outer(np.arange(5.0), 2 * np.arange(5.0))).round(6).tolist()  # linear: exact
+    [0.0, 8.0, 4.0, 12.0]
+    """
+    f = np.asarray(image, dtype=np.float64).ravel()
+    a = raster.matrix()
+    ata = (a.T @ a).tocsc()
+    rhs = a.T @ f
+    diag = ata.diagonal()
+    blind = diag <= 0
+    reg = 1e-12 * max(float(diag.max(initial=0.0)), 1.0)  # keeps the system definite
+    ata = ata + csr_matrix((np.where(blind, 1.0, reg), (np.arange(len(diag)),) * 2), shape=ata.shape).tocsc()
+    rhs = np.where(blind, float(f.mean()), rhs)
+    return np.asarray(spsolve(ata, rhs), dtype=np.float64)
+
+
+def fit_p0(raster: Raster, image: object) -> np.ndarray:
+    """The L2-optimal piecewise constant values: the mean of the image on each triangle
+    (NaN for a triangle that holds no pixel).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> r = rasterize([[0, 0], [0, 4], [4, 0], [4, 4]], [[0, 2, 1], [1, 2, 3]], (5, 5))
+    >>> fit_p0(r, np.ones((5, 5))).tolist()
+    [1.0, 1.0]
+    """
+    f = np.asarray(image, dtype=np.float64).ravel()
+    m = len(raster.faces)
+    s = np.bincount(raster.face, weights=f[raster.pixel], minlength=m)
+    n = np.bincount(raster.face, minlength=m)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return s / n

@@ -1,0 +1,206 @@
+"""The codec's symbol streams: vertex positions as kd-tree counts, vertex values as
+predicted residuals, connectivity as rounds of edge-flip bits, all through the range coder.
+
+Positions: the points of a ``h x w`` grid (distinct) are coded by recursive halving of the
+grid (the longer side first): a cell with ``c`` points codes how many lie in its first
+half, as the signed difference to ``c // 2`` (adaptive contexts by ``min(c, 15)``; a cell
+with one point codes one bit per halving, a full or an empty half codes nothing). Well
+spread samples split near evenly, so most differences are 0 or +-1. The points come out in
+the tree's depth-first order, which is the order the values are coded in.
+
+Values: integers (quantised), each predicted by the rounded mean of the neighbours already
+coded (in the Delaunay graph of the positions, which the decoder builds first), else the
+value coded just before it; the residual is coded as a signed Exp-Golomb integer.
+
+Connectivity: the decoder's mesh starts as the Delaunay triangulation of the positions,
+flipped by the data-dependent (total variation) rule; then come ``rounds`` rounds of
+flips chosen by the encoder to lower the L2 error, one bit per flippable edge per round
+(an independent set of edges; contexts by the variation of the values across the quad and
+by whether a flip of the previous round touched the edge).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .flips import EdgeTable, apply_flips, convex_edges, edge_table, l2_gains, select_flips
+from .rangecoder import RangeDecoder, RangeEncoder, contexts
+
+__all__ = ["decode_flips", "decode_points", "decode_values", "encode_flips", "encode_points", "encode_values"]
+
+_CAP = 15
+
+
+def _split(r0: int, r1: int, c0: int, c1: int) -> tuple[bool, int]:
+    if r1 - r0 >= c1 - c0:
+        return True, (r0 + r1) // 2
+    return False, (c0 + c1) // 2
+
+
+def _models() -> dict[str, list]:
+    return {"one": contexts(2), "diff": [contexts(24) for _ in range(_CAP + 1)]}
+
+
+def encode_points(enc: RangeEncoder, points: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """Code distinct grid points (their count is coded elsewhere); returns the order they
+    were coded in (indices into ``points``)."""
+    pts = np.asarray(points, dtype=np.int64)
+    models = _models()
+    out: list[int] = []
+    stack = [(0, shape[0], 0, shape[1], np.arange(len(pts)))]
+    while stack:
+        r0, r1, c0, c1, idx = stack.pop()
+        c = len(idx)
+        if c == 0:
+            continue
+        if r1 - r0 == 1 and c1 - c0 == 1:
+            out.append(int(idx[0]))
+            continue
+        rows, mid = _split(r0, r1, c0, c1)
+        first = (pts[idx, 0] if rows else pts[idx, 1]) < mid
+        a, b = ((r0, mid, c0, c1), (mid, r1, c0, c1)) if rows else ((r0, r1, c0, mid), (r0, r1, mid, c1))
+        k = int(first.sum())
+        _code_split(enc, models, c, k, (a[1] - a[0]) * (a[3] - a[2]), (b[1] - b[0]) * (b[3] - b[2]))
+        stack.append((*b, idx[~first]))
+        stack.append((*a, idx[first]))
+    return np.asarray(out, dtype=np.int64)
+
+
+def _code_split(enc: RangeEncoder, models: dict, c: int, k: int, area1: int, area2: int) -> None:
+    lo, hi = max(0, c - area2), min(c, area1)
+    if lo == hi:
+        return
+    if c == 1:
+        enc.bit(models["one"], 0 if area1 == area2 else 1, k)
+        return
+    enc.sint(k - c // 2, models["diff"][min(c, _CAP)])
+
+
+def decode_points(dec: RangeDecoder, n: int, shape: tuple[int, int]) -> np.ndarray:
+    """Decode ``n`` points coded by :func:`encode_points`, in their coded order."""
+    models = _models()
+    out: list[tuple[int, int]] = []
+    stack = [(0, shape[0], 0, shape[1], n)]
+    while stack:
+        r0, r1, c0, c1, c = stack.pop()
+        if c == 0:
+            continue
+        if r1 - r0 == 1 and c1 - c0 == 1:
+            if c != 1:
+                raise ValueError("data: corrupt position stream (two points in one pixel)")
+            out.append((r0, c0))
+            continue
+        rows, mid = _split(r0, r1, c0, c1)
+        a, b = ((r0, mid, c0, c1), (mid, r1, c0, c1)) if rows else ((r0, r1, c0, mid), (r0, r1, mid, c1))
+        area1, area2 = (a[1] - a[0]) * (a[3] - a[2]), (b[1] - b[0]) * (b[3] - b[2])
+        lo, hi = max(0, c - area2), min(c, area1)
+        if lo == hi:
+            k = lo
+        elif c == 1:
+            k = dec.bit(models["one"], 0 if area1 == area2 else 1)
+        else:
+            k = c // 2 + dec.sint(models["diff"][min(c, _CAP)])
+        if not lo <= k <= hi:
+            raise ValueError("data: corrupt position stream (a cell count out of range)")
+        stack.append((*b, c - k))
+        stack.append((*a, k))
+    return np.asarray(out, dtype=np.int64).reshape(-1, 2)
+
+
+def _prediction(nbrs: list[list[int]], i: int, q: list[int], last: int) -> int:
+    """The rounded mean of the values of ``i``'s neighbours coded before it, else ``last``."""
+    s = n = 0
+    for j in nbrs[i]:
+        if j < i:
+            s += q[j]
+            n += 1
+    return last if n == 0 else (2 * s + n) // (2 * n)
+
+
+def _lists(neighbours: tuple[np.ndarray, np.ndarray]) -> list[list[int]]:
+    indptr, indices = neighbours
+    ind = indices.tolist()
+    ptr = indptr.tolist()
+    return [ind[ptr[i] : ptr[i + 1]] for i in range(len(ptr) - 1)]
+
+
+def encode_values(enc: RangeEncoder, values: np.ndarray, neighbours: tuple[np.ndarray, np.ndarray], start: int) -> None:
+    """Code integer ``values`` in index order, each predicted from its coded neighbours
+    (``neighbours``: the CSR adjacency ``(indptr, indices)`` of the Delaunay graph)."""
+    q = [int(v) for v in values]
+    nbrs = _lists(neighbours)
+    probs = contexts(24)
+    last = start
+    for i in range(len(q)):
+        enc.sint(q[i] - _prediction(nbrs, i, q, last), probs)
+        last = q[i]
+
+
+def decode_values(dec: RangeDecoder, n: int, neighbours: tuple[np.ndarray, np.ndarray], start: int) -> np.ndarray:
+    """Decode ``n`` integers coded by :func:`encode_values`."""
+    q = [0] * n
+    nbrs = _lists(neighbours)
+    probs = contexts(24)
+    last = start
+    for i in range(n):
+        q[i] = _prediction(nbrs, i, q, last) + dec.sint(probs)
+        last = q[i]
+    return np.asarray(q, dtype=np.int64)
+
+
+def _flip_contexts(e: EdgeTable, values: np.ndarray, step: float, touched: np.ndarray) -> np.ndarray:
+    """Context of each edge's flip bit: how much the values vary across the quad (0, 1,
+    2+ steps) and, after the first round, whether a flip of the last round touched it."""
+    dv = np.maximum(np.abs(values[e.a] - values[e.b]), np.abs(values[e.c] - values[e.d])) / step
+    bucket = np.minimum(np.round(dv).astype(np.int64), 3) - 1
+    return np.maximum(bucket, 0) + 3 * (touched[e.t1] | touched[e.t2])
+
+
+def _flip_round(points: np.ndarray, faces: np.ndarray, values: np.ndarray) -> tuple[EdgeTable, np.ndarray]:
+    """The interior edges and which of them carry a flip bit: convex quads whose four
+    values are not all equal (a flip there changes nothing)."""
+    e = edge_table(faces, len(points))
+    same = (values[e.a] == values[e.b]) & (values[e.a] == values[e.c]) & (values[e.a] == values[e.d])
+    return e, convex_edges(points, faces, e) & ~same
+
+
+def encode_flips(enc: RangeEncoder, points: np.ndarray, faces: np.ndarray, values: np.ndarray, step: float,
+                 image: np.ndarray, rounds: int) -> np.ndarray:  # fmt: skip
+    """Code up to ``rounds`` rounds of the flips that lower the L2 error against ``image``
+    (values fixed): per round, one bit per flippable edge; returns the flipped faces."""
+    enc.uint(rounds, contexts(4))
+    models = contexts(6)
+    touched = np.zeros(len(faces), dtype=bool)
+    for _ in range(rounds):
+        e, ok = _flip_round(points, faces, values)
+        g = l2_gains(points, faces, e, values, image, ok)
+        take = select_flips(g, ok & (g > 1e-9 * max(float(np.abs(g).max(initial=0.0)), 1e-300)), e, len(faces))
+        bits = np.zeros(len(e), dtype=np.int64)
+        bits[take] = 1
+        ctx = _flip_contexts(e, values, step, touched)
+        for i in np.flatnonzero(ok).tolist():
+            enc.bit(models, int(ctx[i]), int(bits[i]))
+        faces = apply_flips(faces, e, take)
+        touched = np.zeros(len(faces), dtype=bool)
+        touched[e.t1[take]] = touched[e.t2[take]] = True
+    return faces
+
+
+def decode_flips(dec: RangeDecoder, points: np.ndarray, faces: np.ndarray, values: np.ndarray, step: float) -> np.ndarray:
+    """Decode and apply the flips of :func:`encode_flips`."""
+    rounds = dec.uint(contexts(4))
+    if rounds > 64:
+        raise ValueError(f"data: corrupt connectivity stream ({rounds} flip rounds)")
+    models = contexts(6)
+    touched = np.zeros(len(faces), dtype=bool)
+    for _ in range(rounds):
+        e, ok = _flip_round(points, faces, values)
+        ctx = _flip_contexts(e, values, step, touched)
+        take = np.asarray([i for i in np.flatnonzero(ok).tolist() if dec.bit(models, int(ctx[i]))], dtype=np.int64)
+        tris = np.concatenate([e.t1[take], e.t2[take]])
+        if len(np.unique(tris)) != len(tris):
+            raise ValueError("data: corrupt connectivity stream (two flips share a triangle)")
+        faces = apply_flips(faces, e, take)
+        touched = np.zeros(len(faces), dtype=bool)
+        touched[tris] = True
+    return faces

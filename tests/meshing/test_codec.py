@@ -1,0 +1,125 @@
+"""The mesh codec: round trips, rates, determinism and clean errors on bad data."""
+
+from __future__ import annotations
+
+import doctest
+import importlib
+import random
+
+import numpy as np
+import pytest
+
+from geodesia.meshing import cartoon_image, compress, decompress, image_metric, image_samples, psnr
+from geodesia.meshing.codec import MAGIC, VERSION, decode_mesh, encode_at
+from geodesia.meshing.rangecoder import RangeDecoder, RangeEncoder, contexts
+
+
+@pytest.fixture(scope="module")
+def cartoon() -> np.ndarray:
+    return np.round(cartoon_image(64, seed=4)).astype(np.uint8)
+
+
+@pytest.fixture(scope="module")
+def stream(cartoon: np.ndarray) -> bytes:
+    return compress(cartoon, 0.4)
+
+
+def test_range_coder_round_trips_bits_and_integers():
+    rng = random.Random(7)
+    bits = [int(rng.random() < 0.15) for _ in range(3000)]
+    ints = [int(rng.gauss(0, 30)) for _ in range(500)]
+    enc, ctx, ictx = RangeEncoder(), contexts(2), contexts(24)
+    for i, b in enumerate(bits):
+        enc.bit(ctx, i & 1, b)
+    for v in ints:
+        enc.sint(v, ictx)
+    enc.raw(0b1011, 4)
+    data = enc.finish()
+    assert len(data) < 0.75 * 3000 / 8 + 500 * 1.2  # adaptive: well under a bit per rare bit
+    dec, ctx, ictx = RangeDecoder(data), contexts(2), contexts(24)
+    assert [dec.bit(ctx, i & 1) for i in range(3000)] == bits
+    assert [dec.sint(ictx) for _ in ints] == ints
+    assert dec.raw(4) == 0b1011
+
+
+def test_round_trip_meets_the_rate_and_is_deterministic(cartoon, stream):
+    assert abs(8 * len(stream) / cartoon.size - 0.4) <= 0.02 * 0.4
+    a, b = decompress(stream), decompress(stream)
+    assert a.dtype == np.uint8 and a.shape == cartoon.shape and np.array_equal(a, b)
+    assert compress(cartoon, 0.4) == stream  # the encoder is deterministic too
+    assert psnr(a, cartoon) > 27.0  # measured 31.2
+
+
+def test_the_encoder_measures_what_the_decoder_returns(cartoon, stream):
+    f = cartoon.astype(np.float64)
+    samples = image_samples(image_metric(f, 60), 60).points
+    e = encode_at(f, samples, 60, 26)
+    assert e.n_vertices == 60
+    np.testing.assert_array_equal(decompress(e.data).astype(float), np.clip(e.image, 0, 255))  # flags 0: float out
+    pts, _, _, hdr = decode_mesh(stream)
+    assert hdr["shape"] == cartoon.shape and len(pts) == hdr["n"] + 4
+    assert {(0, 0), (0, 63), (63, 0), (63, 63)} <= {tuple(p) for p in pts.astype(int).tolist()}
+
+
+def test_float_images_keep_their_range():
+    img = cartoon_image(48, seed=5) / 255.0 * 3.0 - 1.0
+    out = decompress(compress(img, 0.5))
+    assert out.dtype == np.float64
+    assert img.min() - 1e-6 <= out.min() and out.max() <= img.max() + 1e-6
+    assert psnr(out, img, peak=4.0) > 24.0
+
+
+def test_constant_image_costs_only_a_header_and_the_corners():
+    data = compress(np.full((40, 50), 77, dtype=np.uint8), 0.5)
+    assert len(data) < 20  # more vertices would not lower the error: the encoder stops at 4
+    out = decompress(data)
+    assert np.abs(out.astype(int) - 77).max() <= 4  # within half a quantiser step (and the rounding)
+
+
+def test_truncation_at_any_byte_is_a_clean_error(stream):
+    for k in range(len(stream)):
+        with pytest.raises(ValueError, match="data: "):
+            decompress(stream[:k])
+    with pytest.raises(ValueError, match="trailing"):
+        decompress(stream + b"\0")
+
+
+def test_wrong_magic_version_and_flags_are_named(stream):
+    with pytest.raises(ValueError, match="magic"):
+        decompress(b"XX" + stream[2:])
+    with pytest.raises(ValueError, match="version"):
+        decompress(MAGIC + bytes([VERSION + 1]) + stream[3:])
+    with pytest.raises(ValueError, match="flags"):
+        decompress(stream[:3] + bytes([0x80]) + stream[4:])
+    with pytest.raises(TypeError, match="data"):
+        decompress("GT")
+
+
+def test_corrupt_payloads_never_crash(stream):
+    rng = np.random.default_rng(0)
+    for _ in range(25):
+        bad = bytearray(stream)
+        i = int(rng.integers(10, len(bad)))
+        bad[i] ^= int(rng.integers(1, 256))
+        try:
+            out = decompress(bytes(bad))
+        except ValueError as e:
+            assert str(e).startswith(("data:", "faces:"))
+        else:
+            assert out.shape == (64, 64)
+
+
+def test_bad_arguments(cartoon):
+    with pytest.raises(ValueError, match="bpp"):
+        compress(cartoon, 0)
+    with pytest.raises(ValueError, match="image"):
+        compress(np.zeros(10), 0.1)
+    with pytest.raises(TypeError, match="image"):
+        compress(np.zeros((8, 8), dtype=bool), 0.1)
+
+
+@pytest.mark.parametrize("module", ["rangecoder", "codec", "compare", "flips", "raster", "imagemesh", "metrics",
+                                    "triangulate", "cartoon"])  # fmt: skip
+def test_docstring_examples_run(module):
+    result = doctest.testmod(importlib.import_module(f"geodesia.meshing.{module}"), optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert result.failed == 0 and result.attempted > 0
