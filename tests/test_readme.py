@@ -39,6 +39,10 @@ def test_readme_links_and_figures_exist():
     missing = [t for t in targets if not t.startswith("http") and not (ROOT / t).exists()]
     assert not missing, f"README links to missing files: {missing}"
     assert "docs/solvers.md" in targets and "docs/benchmarks.md" in targets
+    for page, anchor in re.findall(r"\]\(([^)#\s]+\.md)#([^)]+)\)", text):  # GitHub's and MyST's heading slugs
+        headings = re.findall(r"^#+ (.+)$", (ROOT / page).read_text(encoding="utf-8"), flags=re.MULTILINE)
+        slugs = {re.sub(r"[^\w\- ]", "", h.strip().lower()).replace(" ", "-") for h in headings}
+        assert anchor in slugs, f"README links to {page}#{anchor}, which has no such heading"
 
 
 def test_readme_states_python_licence_and_citation():
