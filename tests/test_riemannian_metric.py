@@ -127,6 +127,41 @@ def test_stencils_are_built_once_and_reused():
     np.testing.assert_array_equal(a.distance, b.distance)
 
 
+def test_threads_on_a_fresh_metric_build_its_stencils_once():
+    """The stencils are built lazily, on first use, with the GIL released: threads that reach
+    the build together must share one build (the metric's lock; without it each of 8 threads
+    got its own in 10 of 10 tries), and marches started together on a fresh metric give the
+    results of the same marches one after another."""
+    from concurrent.futures import ThreadPoolExecutor
+    from threading import Barrier
+
+    H = np.broadcast_to(np.array([[3.0, 1.0], [1.0, 2.0]]), (100, 100, 2, 2))
+    seeds = [[[10, 20]], [[50, 50]], [[90, 5]], [[40, 80]]] * 2
+    alone = [geodesia.march(RiemannianMetric(H), s).distance for s in seeds]
+    for _ in range(5):
+        metric = RiemannianMetric(H)
+        start = Barrier(len(seeds))
+
+        def build(_, metric=metric, start=start):
+            start.wait()  # all threads reach the lazy build at once
+            return metric.stencil_set
+
+        with ThreadPoolExecutor(max_workers=len(seeds)) as pool:
+            held = list(pool.map(build, seeds))
+        assert all(h is held[0] for h in held)
+    metric = RiemannianMetric(H)
+    start = Barrier(len(seeds))
+
+    def work(s):
+        start.wait()
+        return geodesia.march(metric, s).distance
+
+    with ThreadPoolExecutor(max_workers=len(seeds)) as pool:
+        together = list(pool.map(work, seeds))
+    for a, b in zip(alone, together, strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
 def test_edges_option_is_checked_and_ghost_cells_are_cropped():
     H = np.broadcast_to([[10.0, 3.0], [3.0, 1.0]], (20, 30, 2, 2))
     with pytest.raises(ValueError, match="edges"):

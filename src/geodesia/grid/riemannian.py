@@ -17,6 +17,7 @@ from .. import _core
 from .._validate import as_numeric
 from .domain import Grid
 from .metric import GridMetric
+from .spd import check_spd
 
 __all__ = ["RiemannianMetric", "selling_decomposition"]
 
@@ -52,45 +53,12 @@ def selling_decomposition(tensors: object) -> tuple[np.ndarray, np.ndarray]:
     d = arr.shape[-1]
     lead = arr.shape[:-2]
     flat = np.ascontiguousarray(arr.reshape(-1, d, d))
-    _check_spd("tensors", flat, lead)
+    check_spd("tensors", flat, lead)
     m = d * (d + 1) // 2
     rho = np.empty((len(flat), m))
     off = np.empty((len(flat), m, d), dtype=np.int32)
     _core.selling_decomposition(flat, rho, off)
     return rho.reshape(*lead, m), off.reshape(*lead, m, d)
-
-
-def _where(flat_index: int, lead: tuple[int, ...]) -> tuple[int, ...]:
-    return tuple(int(i) for i in np.unravel_index(flat_index, lead)) if lead else ()
-
-
-def _check_spd(name: str, flat: np.ndarray, lead: tuple[int, ...], max_anisotropy: float = np.inf) -> None:
-    """Finite, symmetric and positive definite, with a bounded anisotropy; else ValueError."""
-    bad = ~np.all(np.isfinite(flat), axis=(1, 2))
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        raise ValueError(f"{name}: {int(bad.sum())} tensor(s) have non-finite entries, the first at {_where(i, lead)}")
-    scale = np.abs(flat).max(axis=(1, 2))
-    asym = np.abs(flat - flat.transpose(0, 2, 1)).max(axis=(1, 2)) > 1e-10 * np.maximum(scale, 1e-300)
-    if asym.any():
-        i = int(np.flatnonzero(asym)[0])
-        raise ValueError(f"{name}: {int(asym.sum())} tensor(s) are not symmetric, the first at {_where(i, lead)}")
-    ev = np.linalg.eigvalsh(0.5 * (flat + flat.transpose(0, 2, 1)))
-    notpd = ~(ev[:, 0] > 0)
-    if notpd.any():
-        i = int(np.flatnonzero(notpd)[0])
-        raise ValueError(
-            f"{name}: {int(notpd.sum())} tensor(s) are not positive definite, the first at "
-            f"{_where(i, lead)} (eigenvalues {ev[i].tolist()})"
-        )
-    kappa = np.sqrt(ev[:, -1] / ev[:, 0])
-    over = kappa > max_anisotropy
-    if over.any():
-        i = int(np.flatnonzero(over)[0])
-        raise ValueError(
-            f"{name}: {int(over.sum())} tensor(s) exceed the anisotropy bound {max_anisotropy:g} "
-            f"(sqrt(lambda_max / lambda_min)), the first at {_where(i, lead)} with {kappa[i]:.4g}"
-        )
 
 
 class RiemannianMetric(GridMetric):
@@ -149,7 +117,7 @@ class RiemannianMetric(GridMetric):
             raise ValueError(f"tensors: the grid is empty (shape {arr.shape[:-2]})")
         arr = np.ascontiguousarray(arr)
         d = arr.shape[-1]
-        _check_spd("tensors", arr.reshape(-1, d, d), arr.shape[:-2], max_anisotropy)
+        check_spd("tensors", arr.reshape(-1, d, d), arr.shape[:-2], max_anisotropy)
         self.tensors: np.ndarray = arr
         self.grid: Grid = Grid(arr.shape[:-2], spacing, origin)
         self.edges: str = edges
