@@ -27,11 +27,18 @@ THREAD_MIN_SIZE = 1 << 20  # solves this large run in a worker thread (Ctrl-C, p
 Progress = bool | Callable[[float], None] | None
 
 
+def _digits(value: object) -> str:
+    """A huge integer named by its size ("an integer of 401 digits"), not printed whole."""
+    return f"an integer of {len(str(abs(value)))} digits" if isinstance(value, int) else repr(value)
+
+
 def _max_distance(value: object) -> float:
     if isinstance(value, str | bytes | bool) or not np.isscalar(value):
         raise TypeError(f"max_distance: expected a number, got {type(value).__name__}")
     try:
         out = float(value)  # type: ignore[arg-type]
+    except OverflowError:
+        raise ValueError(f"max_distance: {_digits(value)} does not fit a float64; use math.inf for no limit") from None
     except (TypeError, ValueError):
         raise TypeError(f"max_distance: expected a number, got {type(value).__name__}") from None
     if math.isnan(out) or out < 0:
@@ -44,6 +51,8 @@ def _bucket_width(value: object) -> float | None:
         return None
     try:
         out = float(value)  # type: ignore[arg-type]
+    except OverflowError:
+        raise ValueError(f"bucket_width: expected a finite number > 0, got {_digits(value)} (beyond float64)") from None
     except (TypeError, ValueError):
         raise TypeError(f"bucket_width: expected a number, got {type(value).__name__}") from None
     if not (math.isfinite(out) and out > 0):
@@ -89,6 +98,10 @@ class MarchOptions:
             raise ValueError(f"method: expected one of {METHODS}, got {self.method!r}")
         if isinstance(self.tol, bool) or not (isinstance(self.tol, int | float | np.floating) and self.tol >= 0):
             raise ValueError(f"tol: expected a number >= 0, got {self.tol!r}")
+        try:
+            float(self.tol)
+        except OverflowError:
+            raise ValueError(f"tol: expected a number >= 0 that fits a float64, got {_digits(self.tol)}") from None
         sweeps = self.max_sweeps
         if isinstance(sweeps, bool) or not isinstance(sweeps, int | np.integer) or not 1 <= sweeps < 2**31:
             raise ValueError(f"max_sweeps: expected an integer in [1, 2**31), got {sweeps!r}")

@@ -13,6 +13,7 @@ from . import batch, commands, demo
 from .defaults import DEFAULT_METRIC
 from .inputs import METRIC_FLAGS
 from .tasks import RESPONSES
+from .values import at_least, nonnegative, positive, radius, roi_margin, scales
 
 #: The --metric choices: the kinds of geodesia.metrics.from_name.
 METRICS = tuple(METRIC_KINDS)
@@ -37,18 +38,18 @@ def _metric_options(p: argparse.ArgumentParser, command: str) -> None:
     g.add_argument("--metric", "--kind", dest="kind", choices=METRICS, default=DEFAULT_METRIC.get(command),
                    help=f"how the image becomes a metric (default: {default}); {kinds}")
     sigmas = ",".join(f"{s:g}" for s in _default("sigmas"))
-    g.add_argument("--sigmas", default=sigmas, help=f"{_used_by('sigmas')} scales, physical units (default: %(default)s)")
-    g.add_argument("--sigma", type=float, default=_default("sigma"),
+    g.add_argument("--sigmas", type=scales, default=sigmas, help=f"{_used_by('sigmas')} scales, physical units (default: %(default)s)")
+    g.add_argument("--sigma", type=positive, default=_default("sigma"),
                    help=f"{_used_by('sigma')} scale, physical units (default: %(default)s)")
-    g.add_argument("--rho", type=float, default=_default("rho"),
+    g.add_argument("--rho", type=positive, default=_default("rho"),
                    help=f"{_used_by('rho')} integration scale, physical units (default: %(default)s)")
-    g.add_argument("--alpha", type=float, default=_default("alpha"), help=f"{_used_by('alpha')} anisotropy (default: %(default)s)")
+    g.add_argument("--alpha", type=positive, default=_default("alpha"), help=f"{_used_by('alpha')} anisotropy (default: %(default)s)")
     g.add_argument("--dark", action="store_true",
                    help=f"{_used_by('dark')}: structures darker than the background (default: bright)")
     g.add_argument("--target", default=None, help=f"{_used_by('target')}: target intensity or 'max'/'min' (default: by --dark)")
-    g.add_argument("-p", "--power", type=float, default=_default("power"),
+    g.add_argument("-p", "--power", type=positive, default=_default("power"),
                    help=f"positive exponent p of the cost, {_used_by('power')} (default: %(default)s)")
-    g.add_argument("--eps", type=float, default=None, help=f"regularisation eps of the cost, {_used_by('eps')} (default: per kind)")
+    g.add_argument("--eps", type=positive, default=None, help=f"regularisation eps of the cost, {_used_by('eps')} (default: per kind)")
 
 
 def _points_options(p: argparse.ArgumentParser, name: str, what: str) -> None:
@@ -158,7 +159,7 @@ def build_parser() -> argparse.ArgumentParser:
     dist.add_argument("input")
     dist.add_argument("-o", "--output", required=True, help="distance image (unreached: --unreached)")
     dist.add_argument("--labels", default=None, help="also write geodesic Voronoi labels here")
-    dist.add_argument("--max-distance", type=float, default=None, help="stop the front at this distance")
+    dist.add_argument("--max-distance", type=nonnegative, default=None, help="stop the front at this distance")
     dist.add_argument("--unreached", type=float, default=-1.0, help="value of unreached voxels (default: %(default)s)")
     _points_options(dist, "seeds", "seed points")
     _metric_options(dist, "distance")
@@ -168,8 +169,8 @@ def build_parser() -> argparse.ArgumentParser:
                        epilog="example:\n  geodesia trace cta.nii.gz --points 12,40,33 30,88,41 -o trace.swc")
     t.add_argument("input")
     t.add_argument("-o", "--output", required=True, help="trace file: .swc, .csv or .vtp")
-    t.add_argument("--roi", default="auto", help="crop margin in voxels, 'auto' or 'none' (default: %(default)s)")
-    t.add_argument("--snap", type=float, default=0.0, help="snap points to the cheapest voxel within this radius (voxels)")
+    t.add_argument("--roi", type=roi_margin, default="auto", help="crop margin in voxels, 'auto' or 'none' (default: %(default)s)")
+    t.add_argument("--snap", type=radius, default=0.0, help="snap points to the cheapest voxel within this radius (voxels)")
     _points_options(t, "points", "start, waypoints and end")
     _metric_options(t, "trace")
     t.set_defaults(run=commands.trace)
@@ -179,7 +180,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("input")
     s.add_argument("-o", "--output", required=True, help="label image (0: background / unreached)")
     s.add_argument("--distance", default=None, help="also write the distance map here")
-    s.add_argument("--max-distance", type=float, default=None, help="voxels farther from every seed stay 0")
+    s.add_argument("--max-distance", type=nonnegative, default=None, help="voxels farther from every seed stay 0")
     _points_options(s, "seeds", "seed points (a 'label' column sets their labels)")
     _metric_options(s, "segment")
     s.set_defaults(run=commands.segment)
@@ -194,9 +195,9 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--suffix", default=None,
                    help="output suffix (default: .swc for trace; else the input's when it holds the output, .tif for "
                         "PNG/JPEG inputs, .nii.gz for DICOM)")
-    b.add_argument("--workers", type=int, default=2, help="local workers (default: %(default)s)")
+    b.add_argument("--workers", type=at_least(1), default=2, help="local workers (default: %(default)s)")
     b.add_argument("--scheduler", default=None, help="address of an existing dask scheduler")
-    b.add_argument("--max-distance", type=float, default=None)
+    b.add_argument("--max-distance", type=nonnegative, default=None)
     b.add_argument("--physical", action="store_true", help="points files hold physical coordinates")
     _write_option(b)
     _metric_options(b, "batch")

@@ -126,7 +126,7 @@ def batch_suffix(holds: str, inp: Path, suffix: str | None = None) -> str:
         if not suffix.startswith("."):
             suffix = f".{suffix}"
         if suffix.lower() not in FORMATS[holds]:
-            raise UsageError(f"--suffix: the outputs are {_WHAT[holds]}s, written as {', '.join(FORMATS[holds])}; got {suffix!r}")
+            raise UsageError(f"--suffix: the outputs are {_WHAT[holds].removeprefix('a ')}s, written as {', '.join(FORMATS[holds])}; got {suffix!r}")
         return suffix.lower()
     if holds == "trace":
         return ".swc"

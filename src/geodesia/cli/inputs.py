@@ -14,8 +14,9 @@ from ..grid.metric import IsotropicMetric
 from ..grid.riemannian import RiemannianMetric
 from ..io.images import Image, read_image
 from ._errors import UsageError
+from .values import option_errors
 
-__all__ = ["METRIC_FLAGS", "build_metric", "kind_options", "load_image", "parse_points", "read_points_file", "to_index"]
+__all__ = ["METRIC_FLAGS", "build_metric", "integral_labels", "kind_options", "load_image", "option_flags", "parse_points", "read_points_file", "to_index"]
 
 
 def load_image(path: str | Path) -> Image:
@@ -49,7 +50,24 @@ def build_metric(image: Image, opts: dict, progress: Callable[[float], None] | N
     takes (the others are the other kinds' and are left out)."""
     kind = opts.get("kind", "vesselness")
     options = kind_options(kind, opts)
-    return metrics.from_name(kind, image.array, spacing=image.spacing, origin=image.origin, progress=progress, **options)
+    with option_errors(option_flags(kind)):  # a scale wider than the image: a usage error naming --sigmas
+        return metrics.from_name(kind, image.array, spacing=image.spacing, origin=image.origin, progress=progress, **options)
+
+
+def option_flags(kind: str) -> dict[str, str]:
+    """The options of :func:`geodesia.metrics.from_name` for ``kind``, each with the flag
+    that sets it (a kind with ``sigmas`` reports its scales' errors as ``sigma``).
+
+    Examples
+    --------
+    >>> option_flags("vesselness")
+    {'sigmas': '--sigmas', 'bright': '--dark', 'p': '--power', 'eps': '--eps', 'sigma': '--sigmas'}
+    """
+    entry = metrics.METRIC_KINDS[kind]
+    flags = {name: f"--{flag}" for flag, name in METRIC_FLAGS.items() if name in entry.options}
+    if "sigmas" in flags and "sigma" not in flags:
+        flags["sigma"] = flags["sigmas"]
+    return flags
 
 
 def kind_options(kind: str, opts: dict) -> dict:
@@ -120,7 +138,7 @@ def read_points_file(path: str | Path, ndim: int) -> tuple[np.ndarray, np.ndarra
 def _read_points_json(p: Path, ndim: int) -> tuple[np.ndarray, np.ndarray | None, dict]:
     """``{"points": [...], "labels", "order", "space", "spacing"}`` or a bare list of points."""
     try:
-        doc = json.loads(p.read_text())
+        doc = json.loads(p.read_text(encoding="utf-8-sig"))
     except json.JSONDecodeError as exc:
         raise ValueError(f"{p}: not valid JSON ({exc.msg}, line {exc.lineno})") from None
     if isinstance(doc, list):
@@ -132,7 +150,7 @@ def _read_points_json(p: Path, ndim: int) -> tuple[np.ndarray, np.ndarray | None
         raise ValueError(f"{p}: points must be a list of {ndim}-coordinate points, got shape {pts.shape}")
     if doc.get("order") == "xyz":
         pts = pts[:, ::-1]
-    labels = np.asarray(doc["labels"], dtype=np.int64) if "labels" in doc else None
+    labels = integral_labels(doc["labels"], f"{p}: labels") if "labels" in doc else None
     meta = {k: doc[k] for k in ("space", "spacing") if k in doc}
     return pts, labels, meta
 
@@ -140,7 +158,7 @@ def _read_points_json(p: Path, ndim: int) -> tuple[np.ndarray, np.ndarray | None
 def _read_points_csv(p: Path, ndim: int) -> tuple[np.ndarray, np.ndarray | None, dict]:
     """A header naming the axes (x, y[, z], optional label) or bare rows (coordinates in
     numpy order, then an optional label); ``#`` lines are comments."""
-    with open(p, newline="", encoding="utf-8") as fh:
+    with open(p, newline="", encoding="utf-8-sig") as fh:  # a spreadsheet's byte-order mark is not a column name
         rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
     if not rows:
         raise ValueError(f"{p}: no points")
@@ -158,12 +176,37 @@ def _read_points_csv(p: Path, ndim: int) -> tuple[np.ndarray, np.ndarray | None,
         cols, lab, body = list(range(ndim)), (ndim if len(rows[0]) > ndim else None), rows
     try:
         pts = np.array([[float(r[c]) for c in cols] for r in body], dtype=np.float64)
-        labels = None if lab is None else np.array([int(float(r[lab])) for r in body], dtype=np.int64)
+        labels = None if lab is None else integral_labels([float(r[lab]) for r in body], f"{p}: label")
     except (ValueError, IndexError) as exc:
+        if str(exc).startswith(f"{p}: "):
+            raise
         raise ValueError(f"{p}: malformed row ({exc})") from None
     if len(pts) == 0:
         raise ValueError(f"{p}: no points")
     return pts, labels, {}
+
+
+def integral_labels(values: object, name: str) -> np.ndarray:
+    """Labels as int64, each a whole number (1.7 is an error naming ``name``, not label 1).
+
+    Examples
+    --------
+    >>> integral_labels([1, 2.0, 3], "labels").tolist()
+    [1, 2, 3]
+    >>> integral_labels([1, 1.7], "seeds.csv: label")
+    Traceback (most recent call last):
+    ...
+    ValueError: seeds.csv: label: 1.7 (point 2) is not a whole number; labels are integers
+    """
+    try:
+        arr = np.asarray(values, dtype=np.float64).ravel()
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected whole numbers, got {values!r}") from None
+    bad = ~np.isfinite(arr) | (arr != np.round(arr)) | (np.abs(arr) > 2**53)
+    if bad.any():
+        k = int(np.flatnonzero(bad)[0])
+        raise ValueError(f"{name}: {arr[k]:g} (point {k + 1}) is not a whole number; labels are integers")
+    return arr.astype(np.int64)
 
 
 def to_index(points: np.ndarray, image: Image, physical: bool, source: str, meta: dict | None = None) -> np.ndarray:

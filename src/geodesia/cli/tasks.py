@@ -22,7 +22,8 @@ from ..io.swc import write_swc
 from ..mesh.trimesh import TriMesh
 from ._errors import UsageError
 from .defaults import DEFAULT_METRIC, check_output, check_outputs, output_kind
-from .inputs import build_metric, kind_options, load_image, parse_points, read_points_file, to_index
+from .inputs import build_metric, kind_options, load_image, option_flags, parse_points, read_points_file, to_index
+from .values import option_errors
 
 __all__ = ["RESPONSES", "canonical_task", "distance_task", "flatten_task", "metric_output", "metric_task", "segment_task", "trace_task"]
 
@@ -36,7 +37,8 @@ def _stage(progress: Progress, name: str) -> Callable[[float], None] | None:
 def _vesselness_response(image: Image, opts: dict, progress: Callable[[float], None] | None) -> np.ndarray:
     """The filter's response (vessels bright), with the options the cost would take."""
     m = kind_options("vesselness", opts)
-    return metrics.vesselness_filter(image.array, m["sigmas"], bright=m["bright"], spacing=image.spacing, progress=progress).response
+    with option_errors(option_flags("vesselness")):  # a scale wider than the image names --sigmas
+        return metrics.vesselness_filter(image.array, m["sigmas"], bright=m["bright"], spacing=image.spacing, progress=progress).response
 
 
 #: The kinds whose filter has a response of its own (``geodesia metric --write response``).

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .._validate import as_mask, as_points
+from .._validate import as_mask, as_points, as_positive
 from .metric import GridMetric, IsotropicMetric, as_grid_metric
 
 __all__ = ["snap_points"]
@@ -28,12 +28,10 @@ def snap_points(metric: np.ndarray | GridMetric, points: object, radius: float, 
     """
     m = as_grid_metric(metric)
     pts = as_points("points", points, m.shape)
-    r = float(radius)
-    if not (math.isfinite(r) and r >= 0):
-        raise ValueError(f"radius: expected a finite number >= 0, got {radius!r}")
+    r = as_positive("radius", radius, allow_zero=True)
     inside = as_mask(mask, m.shape)
     out = pts.copy()
-    ri = math.floor(r)
+    ri = min(math.floor(r), max(m.shape))  # a wider ball holds the whole grid
     for j, p in enumerate(pts):
         c = np.rint(p).astype(int)
         lo = np.maximum(c - ri, 0)

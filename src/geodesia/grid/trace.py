@@ -16,7 +16,7 @@ from collections.abc import Callable
 import numpy as np
 
 from .._solve import MarchOptions
-from .._validate import as_points
+from .._validate import as_points, as_positive
 from .astar import march_toward
 from .backtracking import backtrack, check_step, radii_at
 from .march import march_grid
@@ -128,6 +128,7 @@ def minimal_path(
     heuristic = _check_heuristic(heuristic, m)
     if progress is not None and not callable(progress):
         raise TypeError(f"progress: expected a callable taking the fraction done, got {type(progress).__name__}")
+    snap = as_positive("snap", snap, allow_zero=True)  # a radius in grid cells
     if snap:
         pts = snap_points(m, pts, snap, mask=mask)
     pieces: list[np.ndarray] = []
@@ -225,6 +226,7 @@ def _trace_leg(m: GridMetric, a: np.ndarray, b: np.ndarray, i: int, *, order, ma
             raise TypeError(f"roi: expected a number, 'auto' or None, got {roi!r}") from None
         if not (math.isfinite(margin) and margin >= 0):
             raise ValueError(f"roi: expected a margin >= 0 grid cells, got {roi!r}")
+        margin = min(margin, float(np.max(shape)))  # wider crops the whole grid
     while True:
         if margin is None:
             lo, hi = np.zeros(len(shape), dtype=int), shape.copy()

@@ -34,7 +34,28 @@ def _as_vertices(vertices: object) -> np.ndarray:
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         raise ValueError(f"vertices: {int(bad.sum())} vertex(es) are not finite, the first is vertices[{i}] = {v[i].tolist()}")
+    _check_scale(v)
     return v
+
+
+#: The coordinates' range in which the products of lengths that the checks and solvers form
+#: (areas squared: 4th powers; the mesh march: up to 6th powers, wrong from about 1e51
+#: and 1e-45 on) stay normal float64 numbers: |x| <= 1e40, and a mesh at least 1e-40 across.
+COORDINATE_RANGE = (1e-40, 1e40)
+
+
+def _check_scale(v: np.ndarray) -> None:
+    """Refuse coordinates whose lengths' 4th powers overflow or underflow, naming a vertex."""
+    lo, hi = COORDINATE_RANGE
+    big = np.abs(v).max(axis=1)
+    if big.max() > hi:
+        i = int(np.argmax(big))
+        raise ValueError(f"vertices: coordinates up to {big[i]:.3g} in magnitude (vertices[{i}] = {v[i].tolist()}), beyond "
+                         f"{hi:g}, where products of lengths overflow: rescale the mesh (divide the vertices by a unit of its size)")  # fmt: skip
+    extent = float(np.max(v.max(axis=0) - v.min(axis=0)))
+    if extent < lo:
+        raise ValueError(f"vertices: the mesh is {extent:.3g} across (vertices[0] = {v[0].tolist()}), below {lo:g}, where "
+                         "products of lengths underflow: rescale the mesh (multiply the vertices by a unit of its size)")  # fmt: skip
 
 
 def _as_faces(faces: object, n: int) -> np.ndarray:
@@ -64,7 +85,8 @@ class TriMesh:
     Parameters
     ----------
     vertices : array_like, shape (n, 3)
-        Vertex positions (physical units), finite.
+        Vertex positions (physical units), finite, within :data:`COORDINATE_RANGE` (at most
+        1e40 in magnitude, at least 1e-40 across: rescale others).
     faces : array_like of int, shape (m, 3)
         Vertex indices of each triangle. The orientation is kept as given (it matters
         for normals and for :meth:`to_pyvista`, not for distances).
@@ -102,8 +124,9 @@ class TriMesh:
         v = _as_vertices(vertices)
         f = _as_faces(faces, len(v))
         dropped = np.zeros(len(f), dtype=bool)
-        diag2 = float(np.sum((v.max(axis=0) - v.min(axis=0)) ** 2))
-        cross = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+        u = v / float(np.max(v.max(axis=0) - v.min(axis=0)))  # unit size: the test below neither overflows nor underflows
+        diag2 = float(np.sum((u.max(axis=0) - u.min(axis=0)) ** 2))
+        cross = np.cross(u[f[:, 1]] - u[f[:, 0]], u[f[:, 2]] - u[f[:, 0]])
         area2 = np.einsum("ij,ij->i", cross, cross)
         degenerate = (f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | (f[:, 0] == f[:, 2]) | (area2 <= (1e-14 * diag2) ** 2 * 4)
         if degenerate.any():
@@ -406,6 +429,8 @@ class TriMesh:
         """
         if isinstance(levels, bool) or not isinstance(levels, int | np.integer) or levels < 0:
             raise ValueError(f"levels: expected an integer >= 0, got {levels!r}")
+        if levels > 15 or self.n_faces * 4 ** int(levels) > 2**31 - 1:  # the topology's int32 indices
+            raise ValueError(f"levels: {levels} levels would make {self.n_faces} x 4**{levels} faces, more than 2**31 - 1")
         v, f = self._vertices, self._faces
         for _ in range(int(levels)):
             v, f = _split_faces(v, f)

@@ -43,6 +43,8 @@ def geodesic_remesh(
     if not isinstance(mesh, TriMesh | MeshMetric):
         raise TypeError(f"mesh: expected a TriMesh or a MeshMetric, got {type(mesh).__name__}")
     n = sample_count(n)
+    if n < 3:
+        raise ValueError(f"n: a remeshed surface needs at least 3 vertices (one triangle), got {n}")
     if isinstance(mesh, TriMesh):
         levels = 0
         while mesh.n_vertices * 4**levels < min_cell * n and levels < 3:
