@@ -68,7 +68,8 @@ class RiemannianMetric(GridMetric):
     ----------
     tensors : array_like, shape grid_shape + (d, d)
         One symmetric positive definite tensor per grid point, in physical coordinates
-        (numpy axis order), ``d = len(grid_shape)`` in {2, 3}.
+        (numpy axis order), ``d = len(grid_shape)`` in {2, 3}. Copied; the metric's
+        ``tensors`` are read-only (the solver's stencils are built from them once).
     spacing, origin : optional
         Grid geometry, as for :class:`~geodesia.IsotropicMetric`.
     max_anisotropy : float
@@ -118,6 +119,7 @@ class RiemannianMetric(GridMetric):
         arr = np.ascontiguousarray(arr)
         d = arr.shape[-1]
         check_spd("tensors", arr.reshape(-1, d, d), arr.shape[:-2], max_anisotropy)
+        arr.setflags(write=False)  # a copy; read-only, as the stencils are built from it once
         self.tensors: np.ndarray = arr
         self.grid: Grid = Grid(arr.shape[:-2], spacing, origin)
         self.edges: str = edges

@@ -31,7 +31,8 @@ def geodesic_remesh(
     characteristic. When a sampling fails these checks, two others are tried (without
     relaxation, and from another first sample); when all fail (too few samples for the
     surface's features: cells that are not discs, around thin handles) it raises a
-    ``ValueError`` that says so.
+    ``ValueError`` that says so. A mesh of several connected components is refused
+    (``ValueError``): the samples would all lie on one of them.
 
     Examples
     --------
@@ -45,6 +46,12 @@ def geodesic_remesh(
     n = sample_count(n)
     if n < 3:
         raise ValueError(f"n: a remeshed surface needs at least 3 vertices (one triangle), got {n}")
+    parts = int(np.unique((mesh.mesh if isinstance(mesh, MeshMetric) else mesh).components).size)
+    if parts > 1:  # farthest points never leave the first sample's component
+        raise ValueError(
+            f"mesh: has {parts} connected components; geodesic remeshing needs a connected surface "
+            "(remesh each component, e.g. the faces of one label of mesh.components, on its own)"
+        )
     if isinstance(mesh, TriMesh):
         levels = 0
         while mesh.n_vertices * 4**levels < min_cell * n and levels < 3:
