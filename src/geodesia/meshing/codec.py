@@ -48,7 +48,7 @@ __all__ = ["Encoded", "compress", "decode_mesh", "decompress", "encode_at"]
 MAGIC = b"GT"
 VERSION = 1
 _STEPS = (12, 18, 26, 36, 52)  # quantisers searched (quarter units of [0, 255])
-_BITS_PER_VERTEX = 12.0  # first guess of the rate search
+_BITS_PER_VERTEX = 16.0  # first guess of the rate search (measured 15-19 on 256^2)
 
 
 def _varint(v: int) -> bytes:
@@ -119,23 +119,35 @@ class _Base:
 
 
 def encode_at(f255: np.ndarray, samples: np.ndarray, n: int, step: int, *, flags: int = 0,
-              lohi: tuple[float, float] | None = None, rounds: int = 2, cache: dict | None = None) -> Encoded:  # fmt: skip
+              lohi: tuple[float, float] | None = None, rounds: int = 2, refits: int = 3,
+              cache: dict | None = None) -> Encoded:  # fmt: skip
     """Encode the image ``f255`` (values on the [0, 255] scale) with the first ``n``
     samples (corners first), quantiser ``step`` (quarter units) and ``rounds`` rounds of
-    coded L2 flips."""
+    coded L2 flips.
+
+    The values are the L2 fit on a mesh, and the decoder's mesh depends on the values: the
+    fit starts on the Delaunay mesh flipped once by the encoder's rules, then is redone
+    ``refits - 1`` times on the mesh the decoder would build; the candidate with the
+    smallest error is coded.
+    """
     cache = {} if cache is None else cache
     base = cache.get(n)
     if base is None:
         base = cache[n] = _Base(f255, samples, n)
     shape, pts, q = f255.shape, base.points, step / 4.0
-    enc = base.enc.copy()
     qv = np.round(np.clip(base.values, 0, 255) / q)
     faces = l2_flips(pts, tv_flips(pts, base.faces, qv * q), qv * q, f255, max_rounds=max(rounds, 1))
-    qv = np.round(np.clip(fit_p1(rasterize(pts, faces, shape), f255), 0, 255) / q).astype(np.int64)
-    encode_values(enc, qv, base.nbrs, round(128 / q))
-    faces = encode_flips(enc, pts, tv_flips(pts, base.faces, qv * q), qv * q, q, f255, rounds)
-    payload = enc.finish()
-    recon = np.clip(render_p1(rasterize(pts, faces, shape), qv * q), 0, 255)
+    best = None
+    for _ in range(max(refits, 1)):
+        qv = np.round(np.clip(fit_p1(rasterize(pts, faces, shape), f255), 0, 255) / q).astype(np.int64)
+        enc = base.enc.copy()
+        encode_values(enc, qv, base.nbrs, round(128 / q))
+        faces = encode_flips(enc, pts, tv_flips(pts, base.faces, qv * q), qv * q, q, f255, rounds)
+        recon = np.clip(render_p1(rasterize(pts, faces, shape), qv * q), 0, 255)
+        err = _mse(recon, f255)
+        if best is None or err < best[0]:
+            best = (err, enc.finish(), recon)
+    _, payload, recon = best
     data = _header(shape, flags, lohi, step, base.n_rest, len(payload)) + payload
     return Encoded(data, recon, len(pts), step)
 
@@ -191,10 +203,14 @@ def compress(image: object, bpp: float = 0.1, *, steps: tuple[int, ...] = _STEPS
         raise ValueError(f"steps: expected integers in [1, 255], got {steps!r}")
     budget = int(bpp * f.size / 8)
     guess = max(8, int(budget * 8 / _BITS_PER_VERTEX))
-    cap = min(f.size, max_vertices or int(1.6 * guess) + 8)
-    samples = image_samples(image_metric(f, max(guess, 8), beta=2.0), cap).points
-    search = _Search(f, samples, budget, flags, lohi)
-    return search.best(list(steps)).data
+    cap = min(f.size, max_vertices or int(1.35 * guess) + 16)
+    metric = image_metric(f, max(guess, 8), beta=2.0)
+    while True:
+        samples = image_samples(metric, cap).points
+        best = _Search(f, samples, budget, flags, lohi).best(list(steps))
+        if best.n_vertices < cap or len(best.data) >= 0.98 * budget or cap == f.size or max_vertices:
+            return best.data
+        cap = min(f.size, 2 * cap)  # every sample fitted: sample more
 
 
 class _Search:

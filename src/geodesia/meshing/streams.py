@@ -43,7 +43,19 @@ def _models() -> dict[str, list]:
 
 def encode_points(enc: RangeEncoder, points: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     """Code distinct grid points (their count is coded elsewhere); returns the order they
-    were coded in (indices into ``points``)."""
+    were coded in (indices into ``points``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesia.meshing.rangecoder import RangeDecoder, RangeEncoder
+    >>> pts = np.array([[1, 2], [5, 7], [3, 3]])
+    >>> enc = RangeEncoder()
+    >>> order = encode_points(enc, pts, (8, 8))
+    >>> back = decode_points(RangeDecoder(enc.finish()), len(pts), (8, 8))
+    >>> bool((back == pts[order]).all())
+    True
+    """
     pts = np.asarray(points, dtype=np.int64)
     models = _models()
     out: list[int] = []
