@@ -63,17 +63,54 @@ def test_distance_picture_marks_unreached_black():
 
 
 def _modules() -> list[str]:
+    """Every module but ``_core`` and ``__main__``; a package only where its own docstrings
+    hold examples (the names it exports are documented in their modules)."""
+    import doctest
+    import importlib
     import pkgutil
 
-    return sorted(m.name for m in pkgutil.walk_packages(geodesia.__path__, "geodesia.") if not m.name.endswith(("_core", "__main__")))
+    def has_examples(name: str) -> bool:
+        return any(t.examples for t in doctest.DocTestFinder().find(importlib.import_module(name)))
+
+    found = pkgutil.walk_packages(geodesia.__path__, "geodesia.")
+    names = [m.name for m in found if not m.name.endswith(("_core", "__main__")) and (not m.ispkg or has_examples(m.name))]
+    return sorted(names + ["geodesia"] * has_examples("geodesia"))
+
+
+def _api_functions() -> dict[str, list[str]]:
+    """The public functions (the ``__all__`` of geodesia and of its public packages), keyed by
+    the module that defines them."""
+    import importlib
+    import inspect
+    import pkgutil
+
+    packages = ["geodesia"] + [m.name for m in pkgutil.walk_packages(geodesia.__path__, "geodesia.") if m.ispkg]
+    out: dict[str, set[str]] = {}
+    for name in packages:
+        if any(part.startswith("_") for part in name.split(".")):
+            continue
+        package = importlib.import_module(name)
+        for attr in getattr(package, "__all__", ()):
+            obj = getattr(package, attr)
+            if inspect.isfunction(obj):
+                out.setdefault(obj.__module__, set()).add(obj.__qualname__)
+    return {k: sorted(v) for k, v in out.items()}
 
 
 @pytest.mark.parametrize("module", _modules())
 def test_docstring_examples_run(module):
+    """Each module's examples pass; a module with none fails (an item that runs nothing is not
+    a test), and so does a public function without an Examples section that runs."""
     import doctest
     import importlib
 
     mod = importlib.import_module(module)
+    private = any(part.startswith("_") for part in module.split("."))
+    found = doctest.DocTestFinder().find(mod)
+    if not private:
+        assert sum(len(t.examples) for t in found) > 0, f"{module}: no docstring example"
+    examples = {t.name.removeprefix(f"{module}."): len(t.examples) for t in found}
+    missing = [f for f in _api_functions().get(module, []) if not examples.get(f)]
+    assert not missing, f"{module}: public functions without an example: {missing}"
     result = doctest.testmod(mod, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert result.failed == 0
-    assert geodesia.__version__

@@ -14,6 +14,14 @@ METRIC_KEYS = ("kind", *METRIC_FLAGS)
 
 
 def metric_options(args: argparse.Namespace) -> dict:
+    """The metric entries of a command's parsed options (the kind and the metric flags it has).
+
+    Examples
+    --------
+    >>> import argparse
+    >>> metric_options(argparse.Namespace(kind="vesselness", sigmas="1,2", output="trace.swc"))
+    {'kind': 'vesselness', 'sigmas': '1,2'}
+    """
     return {k: getattr(args, k) for k in METRIC_KEYS if hasattr(args, k)}
 
 

@@ -131,7 +131,17 @@ def distance_figure(distance: np.ndarray, labels: np.ndarray, image: np.ndarray,
 
 def labels_figure(labels: np.ndarray, image: np.ndarray, seeds: np.ndarray) -> Image.Image:
     """The Voronoi regions (each seed's colour, blended over the image), their border, the
-    seeds, and a legend."""
+    seeds, and a legend.
+
+    Examples
+    --------
+    >>> import numpy as np, geodesia
+    >>> seeds = np.array([[10.0, 10.0], [30.0, 50.0]])
+    >>> front = geodesia.march(np.ones((40, 60)), seeds, labels=True)
+    >>> pic = labels_figure(front.labels, np.zeros((40, 60)), seeds)
+    >>> pic.mode, pic.width >= 60 * ZOOM_2D, pic.height > 40 * ZOOM_2D
+    ('RGB', True, True)
+    """
     colours = np.array(REGION_COLOURS, dtype=np.float64)
     g = 255 * np.clip(np.asarray(image, dtype=np.float64), 0, 1)[..., None]
     rgb = 0.55 * colours[np.asarray(labels) % len(colours)] + 0.45 * g

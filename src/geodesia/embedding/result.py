@@ -33,6 +33,15 @@ class Embedding:
         SMACOF: the stress decrease fell below the tolerance before ``max_iterations``.
     history : ndarray
         SMACOF: the normalised stress after each iteration (empty otherwise).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesia import embedding
+    >>> pts = np.array([[0.0, 0.0], [3.0, 0.0], [0.0, 4.0]])
+    >>> e = embedding.mds(np.linalg.norm(pts[:, None] - pts[None], axis=-1), dim=2)
+    >>> e.method, np.asarray(e).shape, bool(e.stress < 1e-12)
+    ('mds', (3, 2), True)
     """
 
     coords: np.ndarray

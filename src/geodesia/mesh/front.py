@@ -37,6 +37,15 @@ class MeshFront(FrontBase):
         As for :class:`geodesia.Front`.
     accepted, sweeps : int
     residual : float
+
+    Examples
+    --------
+    >>> import geodesia
+    >>> front = geodesia.march(geodesia.TriMesh.icosphere(2), [0])
+    >>> front
+    MeshFront(shape=(162,), seeds=1, method='fast_marching', stop='complete', accepted=162)
+    >>> bool(3.0 < front.distance.max() < 3.1416)  # the antipode of the unit sphere: pi
+    True
     """
 
     metric: MeshMetric

@@ -30,6 +30,15 @@ class Sampling:
         from the earlier ones.
     domain : MeshMetric or GridMetric
         What was sampled (a TriMesh is sampled in its unit metric).
+
+    Examples
+    --------
+    >>> import numpy as np, geodesia
+    >>> s = geodesia.farthest_point_sampling(np.ones((32, 32)), 4)
+    >>> s
+    Sampling(4 samples on a grid, covering_radius=21.2132)
+    >>> s.points.shape, s.on_mesh, bool(s.separation >= s.covering_radius)
+    ((4, 2), False, True)
     """
 
     points: np.ndarray
@@ -59,7 +68,17 @@ class Sampling:
 
 
 def sample_count(n: object) -> int:
-    """The number of samples, checked: an integer >= 1."""
+    """The number of samples, checked: an integer >= 1 (ValueError naming ``n`` otherwise).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> sample_count(np.int64(5))
+    5
+    >>> sample_count(0)
+    Traceback (most recent call last):
+    ValueError: n: expected an integer >= 1 (the number of samples), got 0
+    """
     if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
         raise ValueError(f"n: expected an integer >= 1 (the number of samples), got {n!r}")
     return int(n)
