@@ -51,7 +51,7 @@ autodoc_typehints = "none"  # the numpydoc sections carry the types
 autodoc_member_order = "bysource"
 numpydoc_show_class_members = False  # the class template lists the members
 numpydoc_class_members_toctree = False
-numpydoc_validation_checks = {"GL08"}  # every documented object has a docstring (-W: an error)
+numpydoc_validation_checks = {"GL08", "PR02"}  # a docstring for every documented object, no parameter it lacks (-W: errors)
 
 myst_heading_anchors = 3
 

@@ -365,6 +365,10 @@ class TriMesh:
     ) -> TriMesh:
         """From the output of ``skimage.measure.marching_cubes``.
 
+        The faces are oriented so that their normals point outwards: along the
+        ``normals`` given (marching cubes' gradient normals point out of the object),
+        else so that a closed surface has a positive volume.
+
         Parameters
         ----------
         verts, faces, normals
@@ -375,10 +379,6 @@ class TriMesh:
         repair : bool
             Drop the degenerate faces marching cubes makes where the surface passes
             through a voxel corner (default True).
-
-        The faces are oriented so that their normals point outwards: along the
-        ``normals`` given (marching cubes' gradient normals point out of the object),
-        else so that a closed surface has a positive volume.
         """
         v = _as_vertices(verts)
         if spacing is not None:
