@@ -10,6 +10,7 @@ from typing import Any
 from .. import __version__
 from ..metrics.names import METRIC_KINDS
 from . import batch, commands, demo
+from . import meshing as meshing_cli
 from .defaults import DEFAULT_METRIC
 from .inputs import METRIC_FLAGS
 from .tasks import RESPONSES
@@ -203,4 +204,5 @@ def build_parser() -> argparse.ArgumentParser:
     _metric_options(b, "batch")
     b.set_defaults(run=batch.run)
     _mesh_commands(sub, fmt)
+    meshing_cli.add_commands(sub, fmt)
     return p
