@@ -84,3 +84,38 @@ def test_corrupt_ply_fails_cleanly_in_a_subprocess(tmp_path):
     r = subprocess.run([sys.executable, "-c", code, str(tmp_path)], capture_output=True, text=True, timeout=120, check=False)
     assert r.returncode == 0, r.stderr[-2000:]
     assert r.stdout.strip() == "done"
+
+
+VTK_CHECK = """
+import sys
+from pathlib import Path
+from geodesia import TriMesh
+from geodesia.io import read_mesh, write_mesh
+folder = Path(sys.argv[1])
+mesh = TriMesh.icosphere(1)
+for suffix in (".vtk", ".stl", ".vtp"):
+    f = folder / f"s{suffix}"
+    write_mesh(f, mesh)
+    assert read_mesh(f).n_faces == mesh.n_faces
+    data = f.read_bytes()
+    for cut in (0.3, 0.7, 0.95):
+        g = folder / f"cut{int(cut * 100)}{suffix}"
+        g.write_bytes(data[: int(len(data) * cut)])
+        try:
+            read_mesh(g, repair=True)
+        except ValueError as exc:
+            assert str(exc).startswith(str(g)), exc
+            print(g.name, "error", "corrupt or truncated" in str(exc) or "no vertices read" in str(exc))
+        else:
+            print(g.name, "read")
+"""
+
+
+def test_truncated_vtk_stl_vtp_are_errors_not_zero_filled_meshes(tmp_path):
+    """A legacy .vtk cut short is read by VTK with zeros for the missing faces (repair=True
+    then dropped them and kept a mesh with a hole); VTK's warnings are errors now."""
+    pytest.importorskip("pyvista")
+    r = subprocess.run([sys.executable, "-c", VTK_CHECK, str(tmp_path)], capture_output=True, text=True, timeout=120, check=False)
+    assert r.returncode == 0, r.stderr[-2000:]
+    lines = r.stdout.split("\n")[:-1]
+    assert len(lines) == 9 and all(line.endswith("error True") for line in lines), r.stdout

@@ -4,6 +4,7 @@ pyvista), VTP, VTK and STL (through pyvista, an optional dependency)."""
 from __future__ import annotations
 
 import os
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -53,7 +54,7 @@ def read_mesh(path: str | os.PathLike[str], *, repair: bool = False) -> TriMesh:
                 import pyvista as pv
             except ImportError:
                 raise ImportError(f"{p}: reading {suffix} needs pyvista (pip install pyvista)") from None
-            data = pv.read(str(p))
+            data = _vtk_read(p, pv)
             surface = data if isinstance(data, pv.PolyData) else data.extract_surface(algorithm="dataset_surface")
             return TriMesh.from_pyvista(surface, repair=repair)
         else:
@@ -63,6 +64,22 @@ def read_mesh(path: str | os.PathLike[str], *, repair: bool = False) -> TriMesh:
             raise
         raise ValueError(f"{p}: {exc}") from None
     return TriMesh(v, f, repair=repair)
+
+
+def _vtk_read(p: Path, pv: object) -> object:
+    """``pv.read`` with VTK's complaints made errors: a truncated legacy ``.vtk`` is read
+    with zeros where data are missing (VTK only warns), a cut STL as an empty mesh."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # pyvista's "the reader raised an error": ours below says it
+        with pv.VtkErrorCatcher(raise_errors=False, send_to_logging=False) as caught:
+            data = pv.read(str(p))
+    if caught.events:
+        lines = [ln.strip() for e in caught.events for ln in str(e.alert).splitlines() if ln.strip()]
+        said = next((ln for ln in lines if not ln.startswith("Generic Warning")), lines[0] if lines else "an error")
+        raise ValueError(f"{p}: corrupt or truncated file (VTK: {said})")
+    if data.n_points == 0:
+        raise ValueError(f"{p}: no vertices read (an empty, truncated or corrupt file)")
+    return data
 
 
 def _fan(poly: list[int]) -> list[list[int]]:
