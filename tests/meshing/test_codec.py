@@ -118,7 +118,7 @@ def test_bad_arguments(cartoon):
         compress(np.zeros((8, 8), dtype=bool), 0.1)
 
 
-@pytest.mark.parametrize("module", ["rangecoder", "codec", "compare", "flips", "raster", "imagemesh", "metrics",
+@pytest.mark.parametrize("module", ["rangecoder", "codec", "compare", "flips", "raster", "imagemesh", "metrics", "domain",
                                     "triangulate", "cartoon"])  # fmt: skip
 def test_docstring_examples_run(module):
     result = doctest.testmod(importlib.import_module(f"geodesia.meshing.{module}"), optionflags=doctest.NORMALIZE_WHITESPACE)

@@ -119,3 +119,21 @@ def test_compare_jpeg2000_table_and_plot(tmp_path):
     assert 0 < row["mesh_ssim"] <= 1 and 0 < row["j2k_ssim"] <= 1
     assert (tmp_path / "rd.png").stat().st_size > 1000
     assert "| 0.3 |" in rd.table() and repr(rd).startswith("RateDistortion('cartoon'")
+
+
+def test_mesh_domain_keeps_the_contour_and_compares_with_triangle():
+    from geodesia.meshing import mesh_domain, triangle_quality, triangle_reference
+
+    r, c = np.mgrid[:96, :96]
+    mask = (np.hypot(r - 48, c - 48) < 40) & ~(np.hypot(r - 40, c - 55) < 12)  # a disk with a hole
+    m = mesh_domain(mask, size=6.0)
+    area = np.abs(signed_areas(m.points, m.faces)).sum() / 2
+    assert area == pytest.approx(mask.sum(), rel=0.04)  # the shape, hole left out (pixel vs polygon)
+    assert m.min_angle > 15 and m.mean_radius_ratio > 0.8  # measured 24-26 deg, 0.88
+    ref = triangle_reference(mask, 6.0, len(m.points))
+    assert abs(len(ref.points) - len(m.points)) <= 0.02 * len(m.points) + 2
+    assert ref.min_angle >= 30 - 1e-6  # Triangle's guarantee: it wins on the smallest angle
+    ang, _ = triangle_quality(m.points, m.faces)
+    assert ang.min() == pytest.approx(m.min_angle) and repr(m).startswith("DomainMesh(")
+    with pytest.raises(ValueError, match="mask"):
+        mesh_domain(np.zeros((8, 8), dtype=bool))

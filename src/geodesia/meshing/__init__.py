@@ -4,7 +4,7 @@ approximation, and an image codec on the meshes, measured against JPEG2000.
 Layered bottom up: ``metrics`` (sizing fields), ``raster`` (rasterisation, L2 fits),
 ``rangecoder``, ``cartoon`` < ``flips`` (data-dependent triangulations), ``imagemesh``
 (:class:`ImageMesh`), ``streams`` (the codec's symbol streams) < ``triangulate``
-(:func:`mesh_image`) < ``codec`` (:func:`compress`, :func:`decompress`) < ``compare``
+(:func:`mesh_image`), ``domain`` (:func:`mesh_domain`: shapes) < ``codec`` (:func:`compress`, :func:`decompress`) < ``compare``
 (:func:`compare_jpeg2000`). Names load on first use.
 """
 
@@ -16,6 +16,7 @@ if TYPE_CHECKING:
     from .cartoon import cartoon_image
     from .codec import compress, decompress
     from .compare import RateDistortion, compare_jpeg2000, jpeg2000_roundtrip, ssim
+    from .domain import DomainMesh, mesh_domain, triangle_quality, triangle_reference
     from .flips import l2_flips, tv_flips
     from .imagemesh import ImageMesh, psnr
     from .metrics import blend_metrics, edge_metric, gradation, hessian_metric, image_metric, metric_complexity, scale_to_budget
@@ -25,6 +26,7 @@ if TYPE_CHECKING:
 __getattr__, __dir__, __all__ = attach(
     __name__,
     {
+        "DomainMesh": "domain",
         "ImageMesh": "imagemesh",
         "RateDistortion": "compare",
         "blend_metrics": "metrics",
@@ -41,6 +43,7 @@ __getattr__, __dir__, __all__ = attach(
         "image_samples": "triangulate",
         "jpeg2000_roundtrip": "compare",
         "l2_flips": "flips",
+        "mesh_domain": "domain",
         "mesh_image": "triangulate",
         "metric_complexity": "metrics",
         "psnr": "imagemesh",
@@ -48,6 +51,8 @@ __getattr__, __dir__, __all__ = attach(
         "render_p1": "raster",
         "scale_to_budget": "metrics",
         "ssim": "compare",
+        "triangle_quality": "domain",
+        "triangle_reference": "domain",
         "tv_flips": "flips",
     },
 )
