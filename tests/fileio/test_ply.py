@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from geodesia import TriMesh
-from geodesia.io import read_mesh
+from geodesia.io import read_mesh, write_mesh
 
 
 def _header(fmt, nv, nf, extra=""):
@@ -119,3 +119,25 @@ def test_truncated_vtk_stl_vtp_are_errors_not_zero_filled_meshes(tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     lines = r.stdout.split("\n")[:-1]
     assert len(lines) == 9 and all(line.endswith("error True") for line in lines), r.stdout
+
+
+@pytest.mark.parametrize("cut", [0.2, 0.5, 0.8, 0.99])
+def test_truncated_off_names_the_declared_counts(tmp_path, cut):
+    f = tmp_path / "s.off"
+    write_mesh(f, TriMesh.icosphere(1))
+    data = f.read_text()
+    f.write_text(data[: int(len(data) * cut)])
+    with pytest.raises(
+        ValueError, match=r"s\.off: truncated OFF: (the header declares 42 vertices and 80 faces|face \d+ of the 80)"
+    ):
+        read_mesh(f)
+
+
+@pytest.mark.parametrize(("line", "what"), [("v 0.5 0.25", "a vertex with 2 coordinates"), ("f 1 2", "a face with 2 vertices")])
+def test_obj_lines_cut_short_are_errors_naming_the_line(tmp_path, line, what):
+    f = tmp_path / "s.obj"
+    write_mesh(f, TriMesh.icosphere(1))
+    f.write_text(f.read_text() + line)
+    n = len(f.read_text().splitlines())
+    with pytest.raises(ValueError, match=rf"s\.obj: line {n}: {what} \(a truncated file\?\)"):
+        read_mesh(f)

@@ -94,13 +94,20 @@ def _read_off(p: Path) -> tuple[np.ndarray, np.ndarray]:
             words.extend(line.split())
     if not words or not words[0].upper().endswith("OFF"):
         raise ValueError("not an OFF file (no OFF header)")
-    nv, nf = int(words[1]), int(words[2])  # (COFF, NOFF...: the same counts follow)
+    try:
+        nv, nf = int(words[1]), int(words[2])  # (COFF, NOFF...: the same counts follow)
+    except (IndexError, ValueError):
+        raise ValueError(f"corrupt OFF header {' '.join(words[:4])!r} (expected OFF, then the vertex and face counts)") from None
     k = 4
+    if nv < 0 or nf < 0 or len(words) < k + 3 * nv + nf:
+        raise ValueError(f"truncated OFF: the header declares {nv} vertices and {nf} faces, the file holds {len(words)} numbers")
     v = np.asarray(words[k : k + 3 * nv], dtype=np.float64).reshape(nv, 3)
     k += 3 * nv
     faces: list[list[int]] = []
-    for _ in range(nf):
-        n = int(words[k])
+    for j in range(nf):
+        n = int(words[k]) if k < len(words) else -1
+        if n < 3 or k + 1 + n > len(words):
+            raise ValueError(f"truncated OFF: face {j} of the {nf} declared {'is cut short' if n >= 3 else 'is missing'}")
         faces.extend(_fan([int(x) for x in words[k + 1 : k + 1 + n]]))
         k += 1 + n
     return v, np.asarray(faces, dtype=np.int64).reshape(-1, 3)
@@ -108,13 +115,17 @@ def _read_off(p: Path) -> tuple[np.ndarray, np.ndarray]:
 
 def _read_obj(p: Path) -> tuple[np.ndarray, np.ndarray]:
     verts, faces = [], []
-    for line in p.read_text(encoding="utf-8", errors="replace").splitlines():
+    for n, line in enumerate(p.read_text(encoding="utf-8", errors="replace").splitlines(), 1):
         parts = line.split()
         if not parts:
             continue
         if parts[0] == "v":
+            if len(parts) < 4:
+                raise ValueError(f"line {n}: a vertex with {len(parts) - 1} coordinates (a truncated file?)")
             verts.append([float(x) for x in parts[1:4]])
         elif parts[0] == "f":
+            if len(parts) < 4:
+                raise ValueError(f"line {n}: a face with {len(parts) - 1} vertices (a truncated file?)")
             idx = [int(t.split("/")[0]) for t in parts[1:]]
             idx = [i - 1 if i > 0 else len(verts) + i for i in idx]  # 1-based, or relative
             faces.extend(_fan(idx))
