@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from geodesia import IsotropicMetric, march
+from geodesia import IsotropicMetric, RiemannianMetric, march
 
 ONE = np.ones((5, 6))
 S = [[1, 1]]
@@ -350,11 +350,31 @@ def test_huge_seed_values_are_finite_or_rejected(v):
     assert np.all(np.isfinite(f.distance)) and np.all(f.distance >= v)
 
 
-@pytest.mark.parametrize("kw", [dict(cost=1.7e308), dict(spacing=1.7e308)])
+@pytest.mark.parametrize("kw", [{"cost": 1.7e308}, {"spacing": 1.7e308}])
 def test_largest_costs_no_nan(kw):
-    f = march(np.full(3, kw.get("cost", 1.0)), [[0]], spacing=kw.get("spacing"))
-    assert not np.any(np.isnan(f.distance))
-    assert f.distance[0] == 0.0
+    """Distances past the largest double (3.4e308 two cells away) are an error naming the
+    cost, not inf values marked ACCEPTED (issue 15)."""
+    with pytest.raises(ValueError, match="cost: distances exceed the floating-point range"):
+        march(np.full(3, kw.get("cost", 1.0)), [[0]], spacing=kw.get("spacing"))
+    f = march(np.full(2, kw.get("cost", 1.0)), [[0]], spacing=kw.get("spacing"))  # 1.7e308 fits
+    assert f.distance.tolist() == [0.0, 1.7e308] and f.accepted == 2
+
+
+@pytest.mark.parametrize("ndim, exponent", [(2, 155), (2, 300), (2, -300), (3, 150), (3, -150)])
+def test_huge_and_tiny_tensors_are_rescaled(ndim, exponent):
+    """Entries of 1e155 (2D) or 1e150 (3D) left most points unreached with stop='complete';
+    the core now works on tensors scaled by a power of two (exact)."""
+    shape = (9,) * ndim
+    base = np.diag(np.arange(1.0, ndim + 1))
+    base[0, 1] = base[1, 0] = 0.4
+    ref = march(RiemannianMetric(np.broadcast_to(base, shape + (ndim, ndim)).copy()), [[4] * ndim])
+    w = 10.0**exponent
+    f = march(RiemannianMetric(np.broadcast_to(w * base, shape + (ndim, ndim)).copy()), [[4] * ndim])
+    assert f.stop == "complete" and f.accepted == ref.accepted == 9**ndim
+    np.testing.assert_allclose(f.distance, np.sqrt(w) * ref.distance, rtol=1e-12)
+    p = f.geodesic([0] * ndim)
+    assert p.points[-1].tolist() == [4.0] * ndim
+    assert p.geodesic_length == pytest.approx(f.distance[(0,) * ndim], rel=1e-12)
 
 
 def test_tiny_cost_and_tiny_spacing_error_or_result_is_sensible():

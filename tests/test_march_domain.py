@@ -110,6 +110,10 @@ def test_sealed_region_state_is_far_and_not_accepted(method):
 def test_seed_values_constant_offset(method, factoring):
     cost = smooth_cost((20, 22))
     seeds = [[3, 4], [15.5, 17.25]]
+    if method == "iterative" and factoring:  # the iterative scheme is the unfactored one
+        with pytest.raises(ValueError, match="factoring"):
+            march(cost, seeds, method=method, factoring=factoring)
+        return
     base = march(cost, seeds, method=method, factoring=factoring)
     for off in (3.25, [3.25, 3.25], np.array([3.25, 3.25])):
         f = march(cost, seeds, seed_values=off, method=method, factoring=factoring)
@@ -203,16 +207,10 @@ def test_boolean_seed_region_1d_and_3d_order1(factoring):
     assert g.distance[1, 3, 4] == pytest.approx(1.0) and g.distance[2, 3, 7] == pytest.approx(2.0)
 
 
-_XF_ADJ = pytest.mark.xfail(
-    reason="BUG: order 2 with factoring=True next to two adjacent seeds: the one-sided "
-    "second-order stencil (4 u1 - u2) / 3 reads two frozen seed values across the kink between "
-    "them; march(np.ones(15), [[3], [4]], factoring=True).distance[2] == 1.333 (exact 1)",
-    strict=True,
-)
-
-
-@pytest.mark.parametrize("factoring", [pytest.param(True, marks=_XF_ADJ), False, None])
+@pytest.mark.parametrize("factoring", [True, False, None])
 def test_adjacent_seeds_order2_1d(factoring):
+    """The one-sided second difference (4 u1 - u2) / 3 read two seeds' frozen values across
+    the kink between them: 1.333 for 1 at x = 2 with factoring (issue 15)."""
     f = march(np.ones(15), [[3], [4]], order=2, factoring=factoring)
     x = np.arange(15.0)
     np.testing.assert_allclose(f.distance, np.minimum(np.abs(x - 3), np.abs(x - 4)), atol=1e-9)

@@ -243,22 +243,11 @@ def test_gil_released_two_threads_run_concurrently():
 # iterative scheme vs fast marching
 
 
-_XF_FACTORED = pytest.mark.xfail(
-    reason="BUG: with factoring on a variable cost the iterative scheme and fast marching "
-    "disagree: in 2-D it converges to another fixed point (max |diff| 0.49 on 14x15), in 3-D "
-    "it may not converge (stop == 'max_sweeps', residual ~0.02-0.04) or differs by 0.19-0.55",
-    strict=True,
-)
-
-
-def _it_cases(factoring):
+def _it_cases():
     cases = []
     for shape, seed in [((14, 15), (4, 6)), ((9, 1), (3, 0)), ((6, 7, 8), (2, 3, 4)), ((5, 5, 5), (0, 0, 0))]:
         for order in (1, 2):
-            marks = []
-            if factoring and shape != (9, 1):
-                marks = [_XF_FACTORED]
-            cases.append(pytest.param(shape, seed, order, marks=marks, id=f"{'x'.join(map(str, shape))}-o{order}"))
+            cases.append(pytest.param(shape, seed, order, id=f"{'x'.join(map(str, shape))}-o{order}"))
     return cases
 
 
@@ -273,14 +262,23 @@ def _iterative_vs_fm(shape, seed, order, factoring):
     np.testing.assert_allclose(it.distance, fm.distance, rtol=0, atol=1e-10)
 
 
-@pytest.mark.parametrize("shape, seed, order", _it_cases(False))
+@pytest.mark.parametrize("shape, seed, order", _it_cases())
 def test_iterative_agrees_with_fast_marching_unfactored(shape, seed, order):
     _iterative_vs_fm(shape, seed, order, False)
 
 
-@pytest.mark.parametrize("shape, seed, order", _it_cases(True))
-def test_iterative_agrees_with_fast_marching_factored(shape, seed, order):
-    _iterative_vs_fm(shape, seed, order, True)
+@pytest.mark.parametrize("shape, seed, order", _it_cases())
+def test_iterative_refuses_factoring_and_defaults_to_the_unfactored_scheme(shape, seed, order):
+    """The factored system has several fixed points where its update is not causal (the
+    sweeps settled 0.49 away from fast marching on 14x15, or did not converge in 3-D):
+    factoring=True is refused, and by default the iterative scheme is unfactored."""
+    cost = random_cost(shape, np.random.default_rng(sum(shape)))
+    with pytest.raises(ValueError, match="factoring: the iterative scheme solves the unfactored system only"):
+        march(cost, [seed], order=order, factoring=True, method="iterative")
+    it = march(cost, [seed], order=order, method="iterative")
+    fm = march(cost, [seed], order=order, factoring=False)
+    assert it.stop == "complete"
+    np.testing.assert_allclose(it.distance, fm.distance, rtol=0, atol=1e-10)
 
 
 def test_iterative_1d_and_multiple_seeds_order_1():

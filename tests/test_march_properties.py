@@ -97,10 +97,8 @@ def _check_front(f, cost, kwargs):
     if f.method == "fast_marching" and "max_distance" in kwargs:
         assert np.all(d[fin] <= kwargs["max_distance"])
     acc = f.state == State.ACCEPTED
-    finite_cost = cost[np.isfinite(cost)]
-    if finite_cost.size and np.abs(finite_cost).max() < 1e300:
-        # accepted points have finite distances (with huge costs a distance may overflow)
-        np.testing.assert_array_equal(acc, fin)
+    # accepted points have finite distances (a distance past the largest double raises)
+    np.testing.assert_array_equal(acc, fin)
     if kwargs["labels"]:
         assert f.labels.shape == shape and f.labels.dtype == np.int32
         np.testing.assert_array_equal(f.labels >= 0, acc)
@@ -109,17 +107,10 @@ def _check_front(f, cost, kwargs):
         assert f.labels is None
 
 
-# Finite costs above 2**1023.5 (~1.27e308) give NaN today (test_largest_costs_no_nan, xfail):
-# clip them here so that this test keeps guarding everything else. Remove the clip once fixed.
-_CLIP_HUGE = False
-
-
 @settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(march_inputs())
 def test_random_input_works_or_raises_value_or_type_error(inp):
     cost, seeds, kwargs = inp
-    if _CLIP_HUGE:
-        cost = np.where(np.isfinite(cost) & (np.abs(cost) > 1.2e308), np.sign(cost) * 1e308, cost)
     try:
         f = march(cost, seeds, **kwargs)
     except (ValueError, TypeError):
@@ -245,21 +236,22 @@ def _spike_problem():
     return w, (0, 3, 1), (0.25, 0.25, 0.25)
 
 
-@pytest.mark.xfail(
-    reason="BUG: iterative + factoring with a cost spike at the seed does not converge "
-    "(march(w, [[0, 3, 1]], spacing=0.25, method='iterative') with w = ones((4, 6, 6)), "
-    "w[0, 3, 1] = 24: stop 'max_sweeps'), leaving spurious local minima",
-    strict=True,
-)
 @settings(max_examples=150, deadline=None)
 @example(problem=_spike_problem(), order=2)
 @example(problem=(np.array([[2.0, 0.5], [0.5, 0.5]]), (0, 0), (1.0, 1.0)), order=1)
 @given(valid_problems(), st.sampled_from([1, 2]))
-def test_valid_input_factored_iterative(problem, order):
+def test_valid_input_iterative_equals_fast_marching(problem, order):
+    """The iterative scheme solves fast marching's discrete system: equal to 1e-9 wherever
+    both apply (the unfactored scheme; factoring=True with the iterative method is refused:
+    with a cost spike at the seed its sweeps did not converge, issue 15)."""
     cost, seed, spacing = problem
-    f = march(cost, [seed], spacing=spacing, order=order, factoring=True, method="iterative", max_sweeps=200)
+    f = march(cost, [seed], spacing=spacing, order=order, method="iterative", max_sweeps=2000)
     _check_valid(f, cost, seed, spacing, order)
     assert f.stop == "complete"
+    fm = march(cost, [seed], spacing=spacing, order=order, factoring=False)
+    np.testing.assert_allclose(f.distance, fm.distance, rtol=1e-9, atol=1e-9 * float(fm.distance.max()))
+    with pytest.raises(ValueError, match="factoring"):
+        march(cost, [seed], spacing=spacing, order=order, factoring=True, method="iterative")
 
 
 @settings(max_examples=150, deadline=None)

@@ -11,12 +11,19 @@
 // length in index units along -V/|V|.
 //
 // Robustness: a step is kept only if it lowers the interpolated distance. Otherwise it is
-// halved (down to 1/16), and then replaced by a discrete step to the lowest grid point
-// around. Every accepted step lowers u strictly, so the path cannot loop; a cap on the number
-// of continuous steps switches to pure discrete descent, which ends after at most one step
-// per grid point. The path ends exactly at a seed once it is within two cells of it, or at
-// a discrete local minimum of u (which, for a fast-marching solution, only happens next
-// to a seed).
+// halved (down to 1/16), and then replaced by a discrete step: from a point off the grid
+// to the lowest corner of its cell (not above the interpolated value), from a grid point
+// to the lowest of its 3^D neighbours and, for tensors, the ends of its Selling offsets
+// (the scheme's own stencil: a fast-marching value always has a lower neighbour there,
+// however long the offsets), never across a wall voxel (walls.hpp), the neighbours the
+// Riemannian stencils skip. From a grid point the step must lower u, so the path cannot
+// loop; a cap on the number of continuous steps switches to pure discrete descent, which
+// ends after at most two steps per grid point. A discrete step longer than two cells is
+// cut into pieces of at most two cells. The path ends exactly at a seed once it is within
+// two cells of it. At the grid's edge a tensor value may come from the ghost cells beyond
+// it: a stuck descent there steps to the lowest point within the stencil's reach; next to
+// walls it may step past the corner of a wall voxel (the value came around it). If it
+// meets a discrete local minimum of u elsewhere, seed stays -1 and the caller raises.
 #pragma once
 
 #include <algorithm>
@@ -28,6 +35,7 @@
 
 #include "selling.hpp"
 #include "state.hpp"
+#include "walls.hpp"
 
 namespace geodesia {
 
@@ -53,6 +61,10 @@ template <int D>
 class Backtracker {
    public:
     static constexpr double kEndRadius = 2.0;  // cells: the path ends with a segment to a seed this close
+    // cells: the disc around a point source whose values the Riemannian solver gives up
+    // front (riemann_seeds.hpp: segment lengths, with local minima on a rough field); a
+    // descent stuck there ends with a straight segment, in pieces of kEndRadius at most
+    static constexpr double kDiscRadius = 4.5;
     Backtracker(const int64_t* shape, const BacktrackInput& in) : in_(in) {
         int64_t s = 1;
         for (int k = D - 1; k >= 0; --k) {
@@ -60,6 +72,7 @@ class Backtracker {
             stride_[k] = s;
             s *= shape[k];
         }
+        for (int64_t i = 0; i < s && !walls_; ++i) walls_ = in_.state[i] == kWall;
     }
 
     BacktrackResult run(const double* start) {
@@ -70,6 +83,7 @@ class Backtracker {
         double up = interp_u(p);
         if (!std::isfinite(up)) return r;
         int64_t cont = 0;
+        double floor_u = std::numeric_limits<double>::infinity();  // the last discrete step's value
         const int64_t max_total = in_.max_steps + 4 * total() + 16;
         for (int64_t it = 0; it < max_total; ++it) {
             const int64_t s = near_seed(p);
@@ -97,10 +111,30 @@ class Backtracker {
             if (!moved) {
                 std::array<double, D> q;
                 double uq;
-                if (!discrete(p, q, uq) || !(uq < up)) return r;  // a local minimum: stop
+                // off the grid a corner may equal the interpolated value (to rounding), but
+                // the grid points the discrete steps reach strictly decrease: no loop
+                const bool grid = on_grid(p);
+                if (!discrete(p, q, uq) || !(uq < floor_u) ||
+                    !(uq < up || (!grid && uq <= up + 1e-12 * std::fabs(up)))) {
+                    const int64_t s = near_seed(p, kDiscRadius);  // a local minimum
+                    if (s >= 0) {
+                        std::array<double, D> e;
+                        for (int k = 0; k < D; ++k) e[k] = in_.seeds[s * D + k];
+                        segment(r, p, e);
+                        r.seed = s;
+                        return r;
+                    }
+                    // else, at the grid's edge, a lower point within reach; else a neighbour
+                    // past the corner of a wall voxel (the closed test refuses those)
+                    const double lim = std::min(up, floor_u);
+                    if (!grid || !(beyond_edge(p, lim, q, uq) || (discrete(p, q, uq, false) && uq < lim))) return r;
+                }
+                floor_u = uq;
+                segment(r, p, q);
                 p = q;
                 up = uq;
                 ++r.discrete_steps;
+                continue;
             }
             push(r, p);
         }
@@ -110,6 +144,35 @@ class Backtracker {
    private:
     const BacktrackInput& in_;
     std::array<int64_t, D> shape_{}, stride_{};
+    bool walls_ = false;  // the domain has walls
+
+    static bool on_grid(const std::array<double, D>& p) {
+        for (int k = 0; k < D; ++k)
+            if (p[k] != std::round(p[k])) return false;
+        return true;
+    }
+    // Whether the segment a -> b meets a wall voxel (walls.hpp).
+    bool crosses_wall(const std::array<double, D>& a, const std::array<double, D>& b, bool closed = true) const {
+        if (!walls_) return false;
+        return segment_meets_wall<D>(
+            a.data(), b.data(), shape_.data(), [&](const int64_t* c) { return in_.state[flat_ptr(c)] == kWall; },
+            closed);
+    }
+    int64_t flat_ptr(const int64_t* c) const {
+        int64_t i = 0;
+        for (int k = 0; k < D; ++k) i += c[k] * stride_[k];
+        return i;
+    }
+    // u at c + sg e, inf outside the grid, unreached, or behind a wall (tensor offsets).
+    double u_side(const std::array<int64_t, D>& c, const std::array<int64_t, D>& e, int sg) const {
+        std::array<int64_t, D> y;
+        for (int k = 0; k < D; ++k) y[k] = c[k] + sg * e[k];
+        const double v = u_at(y);
+        if (!walls_ || !in_.tensors || !std::isfinite(v)) return v;
+        std::array<double, D> a, b;
+        for (int k = 0; k < D; ++k) a[k] = static_cast<double>(c[k]), b[k] = static_cast<double>(y[k]);
+        return crosses_wall(a, b) ? std::numeric_limits<double>::infinity() : v;
+    }
 
     int64_t total() const {
         int64_t n = 1;
@@ -118,6 +181,16 @@ class Backtracker {
     }
     static void push(BacktrackResult& r, const std::array<double, D>& p) {
         r.points.insert(r.points.end(), p.begin(), p.end());
+    }
+    // the points of the segment p -> q after p, in pieces of at most kEndRadius cells
+    static void segment(BacktrackResult& r, const std::array<double, D>& p, const std::array<double, D>& q) {
+        const int pieces = std::max(1, static_cast<int>(std::ceil(std::sqrt(dist2(p, q)) / kEndRadius - 1e-12)));
+        for (int j = 1; j < pieces; ++j) {
+            std::array<double, D> m;
+            for (int k = 0; k < D; ++k) m[k] = p[k] + (q[k] - p[k]) * j / pieces;
+            push(r, m);
+        }
+        if (dist2(p, q) > 0) push(r, q);
     }
     static double dist2(const std::array<double, D>& a, const std::array<double, D>& b) {
         double s = 0;
@@ -141,9 +214,9 @@ class Backtracker {
     // The nearest seed within kEndRadius cells (Euclidean, index units), or -1. Closer
     // than that the distance is the cone of the metric frozen at the seed (what source
     // factoring assumes), whose geodesics are straight: the path ends with a segment.
-    int64_t near_seed(const std::array<double, D>& p) const {
+    int64_t near_seed(const std::array<double, D>& p, double radius = kEndRadius) const {
         int64_t best = -1;
-        double bd = kEndRadius * kEndRadius;
+        double bd = radius * radius;
         for (int64_t s = 0; s < in_.n_seeds; ++s) {
             double d2 = 0;
             for (int k = 0; k < D; ++k) {
@@ -208,12 +281,7 @@ class Backtracker {
     // monotone through c along e (second order on smooth maps), else the upwind one-sided
     // difference (at ridges, local minima and next to unreached points), else 0.
     double derivative(const std::array<int64_t, D>& c, double uc, const std::array<int64_t, D>& e) const {
-        std::array<int64_t, D> a, b;
-        for (int k = 0; k < D; ++k) {
-            a[k] = c[k] - e[k];
-            b[k] = c[k] + e[k];
-        }
-        const double ua = u_at(a), ub = u_at(b);  // inf where unreached
+        const double ua = u_side(c, e, -1), ub = u_side(c, e, 1);  // inf where unreached
         if (std::isfinite(ua) && std::isfinite(ub) && (ua - uc) * (uc - ub) >= 0) return 0.5 * (ub - ua);
         const double dm = uc - ua, dp = uc - ub;  // -inf where unreached
         if (dm >= dp && dm > 0) return dm;
@@ -300,22 +368,78 @@ class Backtracker {
         return true;
     }
 
-    // The lowest reached grid point among the corners of p's cell and the 3^D neighbours
-    // of the nearest grid point.
-    bool discrete(const std::array<double, D>& p, std::array<double, D>& q, double& uq) const {
+    // At a grid point g whose Selling offsets reach past the grid's edge, the value may
+    // come from the ghost cells beyond it (edges="extend"), where the path cannot go: the
+    // lowest reached point below lim within twice the offsets' reach plus two cells, not
+    // across a wall.
+    bool beyond_edge(const std::array<double, D>& p, double lim, std::array<double, D>& q, double& uq) const {
+        if constexpr (D >= 2) {
+            if (!in_.tensors) return false;
+            std::array<int64_t, D> g;
+            for (int k = 0; k < D; ++k) g[k] = static_cast<int64_t>(std::llround(p[k]));
+            double dual[D * D];
+            index_dual(in_.tensors + flat(g) * D * D, dual);
+            SellingStencil<D> st;
+            if (selling<D>(dual, st) < 0) return false;
+            int64_t reach = 1;
+            bool out = false;
+            for (int t = 0; t < SellingStencil<D>::M; ++t) {
+                if (!(st.rho[t] > 0)) continue;
+                for (int sg = -1; sg <= 1; sg += 2) {
+                    std::array<int64_t, D> c;
+                    for (int k = 0; k < D; ++k) c[k] = g[k] + sg * st.v[t][k], reach = std::max<int64_t>(reach, std::abs(st.v[t][k]));
+                    out |= !inside(c);
+                }
+            }
+            if (!out) return false;
+            reach = 2 * reach + 2;  // the ghost cells' path may come back a few cells away
+            uq = lim;
+            bool found = false;
+            std::array<int64_t, D> c, best{};
+            int64_t side = 2 * reach + 1, count = 1;
+            for (int k = 0; k < D; ++k) count *= side;
+            for (int64_t m = 0; m < count; ++m) {
+                int64_t rem = m;
+                for (int k = 0; k < D; ++k) c[k] = g[k] - reach + rem % side, rem /= side;
+                if (!inside(c) || !(in_.u[flat(c)] < uq) || in_.state[flat(c)] == kWall) continue;
+                std::array<double, D> cd;
+                for (int k = 0; k < D; ++k) cd[k] = static_cast<double>(c[k]);
+                if (crosses_wall(p, cd)) continue;
+                uq = in_.u[flat(c)], best = c, found = true;
+            }
+            for (int k = 0; k < D; ++k) q[k] = static_cast<double>(best[k]);
+            return found;
+        }
+        return false;
+    }
+
+    // Off the grid: the lowest reached corner of p's cell with weight (not above the
+    // interpolated u at p). At a grid point: the lowest reached point among its 3^D
+    // neighbours and (tensors) the ends of its Selling offsets, not across a wall voxel.
+    bool discrete(const std::array<double, D>& p, std::array<double, D>& q, double& uq, bool closed = true) const {
         uq = std::numeric_limits<double>::infinity();
         std::array<int64_t, D> best{};
         bool found = false;
-        auto consider = [&](const std::array<int64_t, D>& c) {
+        auto consider = [&](const std::array<int64_t, D>& c, bool check) {
             if (!inside(c)) return;
             const double v = in_.u[flat(c)];
-            if (v < uq) {
-                uq = v;
-                best = c;
-                found = true;
+            if (!(v < uq) || in_.state[flat(c)] == kWall) return;
+            if (check) {
+                std::array<double, D> cd;
+                for (int k = 0; k < D; ++k) cd[k] = static_cast<double>(c[k]);
+                if (crosses_wall(p, cd, closed)) return;
             }
+            uq = v;
+            best = c;
+            found = true;
         };
-        corners(p, [&](const std::array<int64_t, D>& c, double) { consider(c); });
+        if (!on_grid(p)) {
+            corners(p, [&](const std::array<int64_t, D>& c, double w) {
+                if (w > 0) consider(c, false);
+            });
+            for (int k = 0; k < D; ++k) q[k] = static_cast<double>(best[k]);
+            return found;
+        }
         std::array<int64_t, D> g;
         for (int k = 0; k < D; ++k) g[k] = static_cast<int64_t>(std::llround(p[k]));
         int n3 = 1;
@@ -327,7 +451,23 @@ class Backtracker {
                 c[k] = g[k] + (r % 3) - 1;
                 r /= 3;
             }
-            consider(c);
+            consider(c, true);
+        }
+        if constexpr (D >= 2) {
+            if (in_.tensors && inside(g)) {
+                double dual[D * D];
+                index_dual(in_.tensors + flat(g) * D * D, dual);
+                SellingStencil<D> st;
+                if (selling<D>(dual, st) >= 0)
+                    for (int t = 0; t < SellingStencil<D>::M; ++t) {
+                        if (!(st.rho[t] > 0)) continue;
+                        for (int sg = -1; sg <= 1; sg += 2) {
+                            std::array<int64_t, D> c;
+                            for (int k = 0; k < D; ++k) c[k] = g[k] + sg * st.v[t][k];
+                            consider(c, true);
+                        }
+                    }
+            }
         }
         for (int k = 0; k < D; ++k) q[k] = static_cast<double>(best[k]);
         return found;

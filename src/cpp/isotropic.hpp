@@ -29,6 +29,7 @@
 #include <limits>
 #include <memory>
 #include <stdexcept>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -130,6 +131,12 @@ private:
     std::vector<double> spos_, sw_;
 
     bool is_frozen(int64_t p) const { return (frozen_[p >> 6] >> (p & 63)) & 1; }
+    // per padded point (only with a sub-voxel seed): bit k, a corner of the cell of a seed
+    // off the grid along axis k
+    std::vector<uint8_t> frac_;
+    bool across_seed(int64_t p1, int64_t p2, int k) const {
+        return !frac_.empty() && ((frac_[p1] & frac_[p2]) >> k & 1);
+    }
     void freeze(int64_t p) { frozen_[p >> 6] |= uint64_t(1) << (p & 63); }
 
     // ---- set-up -------------------------------------------------------------------
@@ -227,6 +234,9 @@ private:
                 throw std::invalid_argument("seeds[" + std::to_string(s) +
                                             "] lies in a wall (infinite cost or outside the mask)");
             sw_[s] = ws;
+            uint8_t off = 0;  // the axes along which the seed is off the grid
+            for (int k = 0; k < D; ++k) off |= static_cast<uint8_t>(x[k] != std::floor(x[k])) << k;
+            if (off && frac_.empty()) frac_.assign(static_cast<size_t>(g_.psize), 0);
             g_.for_each_cell_corner(x, base, [&](const int64_t* c) {
                 if (!open(c)) return;
                 double r2 = 0;
@@ -236,6 +246,7 @@ private:
                 }
                 const int64_t i = g_.index(c), p = g_.padded(c);
                 const double val = v + 0.5 * (ws + in_.cost[i] * sc_) * std::sqrt(r2);
+                if (off) frac_[p] |= off;
                 if (val < u_[p]) {
                     if (!is_frozen(p)) seeds_p_.push_back(p);
                     u_[p] = val;
@@ -304,8 +315,15 @@ private:
                 // equal value (the factored scheme corrects for the kink of the distance
                 // to its own point source, as between the corners of a sub-voxel seed's
                 // cell)
-                const double u2 = u[q1 + s * g_.pstride[k]];
+                const int64_t q2 = q1 + s * g_.pstride[k];
+                const double u2 = u[q2];
                 second = Loose ? u2 <= u1 : u2 < u1;
+                // nor across a seed: two frozen corners of sub-voxel seeds' cells in a row
+                // along k hold a seed between them, where the distance has its kink (the
+                // factored scheme models the kink of its own seed: there only two seeds'
+                // points count); a region's points (a restart) are differenced as any
+                if (second && is_frozen(q1) && is_frozen(q2))
+                    second = Fact ? !(lab_ && lab_[q1] != lab_[q2]) : !across_seed(q1, q2, k);
                 alpha = second ? 1.5 * ih_[k] : alpha;
                 v = second ? (4.0 * u1 - u2) * (1.0 / 3.0) : v;
             }
@@ -396,13 +414,37 @@ private:
     template <int Order, bool Fact, bool Lab>
     MarchInfo march() {
         if (opt_.bucket_width > 0) {
-            double hmin = g_.h[0];
-            for (int k = 1; k < D; ++k) hmin = std::min(hmin, g_.h[k]);
-            UntidyQueue<Idx> queue(opt_.bucket_width * wmin_ * hmin);
+            double hmin = g_.h[0], hmax = g_.h[0];
+            for (int k = 1; k < D; ++k) hmin = std::min(hmin, g_.h[k]), hmax = std::max(hmax, g_.h[k]);
+            const double delta = opt_.bucket_width * wmin_ * hmin;
+            check_buckets(delta, hmax);
+            UntidyQueue<Idx> queue(delta);
             return march_with<Order, Fact, Lab>(queue);
         }
         RadixHeap<Idx> queue;
         return march_with<Order, Fact, Lab>(queue);
+    }
+
+    // The untidy queue holds the keys between the front and the front plus the largest
+    // step of an update (about W_max h_max sqrt(D)), or the seeds' spread of values, in
+    // buckets of delta: refused up front when that needs more than 2^24 buckets (a
+    // bucket_width far below the cost's range grew the queue to gigabytes).
+    void check_buckets(double delta, double hmax) const {
+        constexpr double kMaxBuckets = 16777216.0;
+        double lo = kInf, hi = -kInf;
+        for (int64_t s = 0; s < in_.n_seeds; ++s) {
+            const double v = (in_.seed_values ? in_.seed_values[s] : 0.0) * scale_;
+            lo = std::min(lo, v), hi = std::max(hi, v);
+        }
+        const double span = (in_.n_seeds ? hi - lo : 0.0) + 2.0 * wmax_ * sc_ * hmax * std::sqrt(double(D));
+        const double need = span / delta;
+        if (!(need <= kMaxBuckets)) {
+            std::ostringstream msg;
+            msg << "bucket_width: " << opt_.bucket_width << " would need about " << need
+                << " buckets (the cost spans " << wmax_ * sc_ / wmin_ << " x its minimum); use at least "
+                << opt_.bucket_width * need / kMaxBuckets << ", or the exact queue (bucket_width=None)";
+            throw std::invalid_argument(msg.str());
+        }
     }
 
     template <int Order, bool Fact, bool Lab, class Queue>
@@ -513,6 +555,7 @@ private:
         const double lim = std::min(front_, opt_.max_distance);
         const double inv = 1.0 / scale_;  // exact: a power of two
         int64_t accepted = 0;
+        bool overflow = false;  // an accepted distance beyond the largest double
         const int64_t row = g_.n[D - 1];
         for (int64_t i = 0; i < g_.size; i += row) {
             std::array<int64_t, D> c{};
@@ -533,10 +576,14 @@ private:
                 }
                 out_.state[i + x] = s;
                 out_.distance[i + x] = v * inv;
+                overflow |= s == kAccepted && !(v * inv < kInf);
                 if (out_.labels) out_.labels[i + x] = s == kAccepted ? lab[p + x] : -1;
             }
         }
         info.accepted = accepted;
+        if (overflow)
+            throw std::invalid_argument(
+                "cost: distances exceed the floating-point range (1.8e308): rescale the cost or the spacing");
     }
 };
 

@@ -75,7 +75,11 @@ public:
 
     // Fast marching or sweeps: fills the distances, labels (when given) and states.
     MarchInfo run() {
-        if (st_.compact) return in_.iterative ? iterate(st_.rec8.data()) : march(st_.rec8.data());
+        if (st_.compact) {
+            block_walls(st_.rec8.data());
+            return in_.iterative ? iterate(st_.rec8.data()) : march(st_.rec8.data());
+        }
+        block_walls(st_.rec16.data());
         return in_.iterative ? iterate(st_.rec16.data()) : march(st_.rec16.data());
     }
 
@@ -111,13 +115,14 @@ private:
         for (int k = 0; k < M; ++k) {
             const int64_t off = st_.offset(R, k);
             for (int t = 0; t < 2; ++t) {
-                if (!(R.bits(k) & (1u << t)) || (t ? x + off : x - off) != p || (Q.active & (3u << (2 * k))))
+                if (!(R.bits(k) & (1u << t)) || (t ? x + off : x - off) != p || (Q.active & (3u << (2 * k))) ||
+                    blocked(x, k, t))
                     continue;
                 Q.active |= 1u << (2 * k + t);
                 double w = up, rho = R.rho[k];
-                if (in_.order == 2 && (R.bits(k) & (4u << t))) {
+                if (in_.order == 2 && (R.bits(k) & (4u << t)) && !blocked2(x, k, t)) {
                     const double uz = u_[2 * p - x];  // x -+ 2 v
-                    if (uz <= up) w = (4.0 * up - uz) * (1.0 / 3.0), rho *= 2.25;
+                    if (uz <= up && !across_seed(p, 2 * p - x, false)) w = (4.0 * up - uz) * (1.0 / 3.0), rho *= 2.25;
                 }
                 if (Q.a == 0) Q.m = w;
                 const double d = w - Q.m;
@@ -353,7 +358,7 @@ private:
         info.residual = r.residual;
         info.stop = r.converged ? kComplete : kMaxSweeps;
         for (int64_t i = 0; i < g_.size; ++i) {
-            const bool ok = !wall_[i] && u_[i] <= in_.max_distance;
+            const bool ok = !wall_[i] && u_[i] < kInf && u_[i] <= in_.max_distance;  // unreached: inf
             if (!ok) {
                 u_[i] = kInf;
                 if (lab_) lab_[i] = -1;
@@ -378,6 +383,31 @@ private:
     RiemannSources<D> sources_;  // the seeds' metrics (source factoring) and their frozen values
 
     bool is_frozen(int64_t i) const { return frozen_flag_[i]; }
+    // Whether y and z (= y + v) are seeds' given values with a seed's kink between them:
+    // corners of sub-voxel seeds' cells (flag 2); no second difference there. The
+    // factored scheme models its own seed's kink: for it only two seeds' values count.
+    // (A region's points, a restart, are differenced as any.)
+    GEODESIA_INLINE bool across_seed(int64_t y, int64_t z, bool fact) const {
+        if (!frozen_flag_[y] || !frozen_flag_[z]) return false;
+        return fact ? (lab_ && lab_[y] != lab_[z]) : ((frozen_flag_[y] & frozen_flag_[z]) & 2) != 0;
+    }
+
+    // ---- walls across stencils (walls.hpp) ------------------------------------------------
+    // blocked_[x] (only with walls): bit 2 k + t, side t of term k (x -+ v) lies behind a
+    // wall voxel; bit 16 + 2 k + t, so does x -+ 2 v from x -+ v (no second difference).
+    std::vector<uint32_t> blocked_;
+    GEODESIA_INLINE bool blocked(int64_t x, int k, int t) const {
+        return !blocked_.empty() && ((blocked_[x] >> (2 * k + t)) & 1u);
+    }
+    GEODESIA_INLINE bool blocked2(int64_t x, int k, int t) const {
+        return !blocked_.empty() && ((blocked_[x] >> (16 + 2 * k + t)) & 1u);
+    }
+    // The blocked sides of the stencils (riemann_stencils.hpp's blocked_sides): a wall
+    // holds whatever the offsets' length.
+    template <class S>
+    void block_walls(const S* slots) {
+        blocked_ = blocked_sides<D>(g_, wall_, st_.reach, slots);
+    }
 
     void seed() {
         const int64_t n = g_.size;
@@ -419,7 +449,7 @@ private:
             K.off[k] = st_.offset(R, k);
             for (int t = 0; t < 2; ++t) {
                 K.un[k][t] = kInf;
-                if (!(R.bits(k) & (1u << t))) continue;
+                if (!(R.bits(k) & (1u << t)) || blocked(x, k, t)) continue;
                 const int64_t y = t ? x + K.off[k] : x - K.off[k];
                 const double uy = u_[y];
                 if (!(uy <= lim)) continue;
@@ -493,9 +523,10 @@ private:
             // second order along the offset where x + 2 sg v is inside, known and the
             // values are monotone: alpha (u - v) with alpha = 3/2, v = (4 u(y) - u(z)) / 3
             double alpha = 1.0, v = uy;
-            if (in_.order == 2 && (R.bits(k) & (4u << t))) {
-                const double uz = u_[t ? x + 2 * K.off[k] : x - 2 * K.off[k]];
-                if (uz <= uy) {
+            if (in_.order == 2 && (R.bits(k) & (4u << t)) && !blocked2(x, k, t)) {
+                const int64_t y = t ? x + K.off[k] : x - K.off[k], z = t ? y + K.off[k] : y - K.off[k];
+                const double uz = u_[z];
+                if (uz <= uy && !across_seed(y, z, fact)) {
                     alpha = 1.5;
                     v = (4.0 * uy - uz) * (1.0 / 3.0);
                 }

@@ -103,12 +103,18 @@ private:
     }
 
     // The corners of the seed's cell outside walls; false when there is none.
+    // A seed off the grid flags its corners with 2 (the kink of the distance lies between
+    // them: riemann.hpp's across_seed).
     bool give_cell(int64_t s, const double* x, const std::array<int64_t, D>& base) {
         int placed = 0;
+        bool off = false;
+        for (int r = 0; r < D; ++r) off |= x[r] != std::floor(x[r]);
         st_->g.for_each_cell_corner(x, base, [&](const int64_t* c) {
-            if ((*wall_)[st_->g.index(c)]) return;
+            const int64_t i = st_->g.index(c);
+            if ((*wall_)[i]) return;
             ++placed;
             give(s, x, c);
+            if (off && (*frozen_flag_)[i]) (*frozen_flag_)[i] |= 2;
         });
         return placed > 0;
     }

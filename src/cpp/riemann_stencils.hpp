@@ -22,6 +22,7 @@
 #include "progress.hpp"  // for_blocks
 #include "selling.hpp"
 #include "upwind.hpp"  // format_index
+#include "walls.hpp"
 
 namespace geodesia {
 
@@ -385,6 +386,59 @@ private:
         });
     }
 };
+
+// Per march with walls: for each point within 2 reach + 1 (inf-norm) of a wall, the sides
+// of its stencil whose segment meets a wall voxel (walls.hpp): bit 2 k + t, side t of term
+// k (x -+ v); bit 16 + 2 k + t, x -+ 2 v from x -+ v (no second difference). Empty without
+// walls. A march then reads no value across a wall, whatever the offsets' length.
+template <int D, class S>
+std::vector<uint32_t> blocked_sides(const Grid<D>& g, const std::vector<uint8_t>& wall, double reach, const S* slots) {
+    constexpr int M = D * (D + 1) / 2;
+    const int64_t n = g.size;
+    std::vector<uint32_t> out;
+    if (std::find(wall.begin(), wall.end(), uint8_t(1)) == wall.end()) return out;
+    // the points near a wall: a separable dilation per axis (running counts along lines)
+    const int64_t R = static_cast<int64_t>(std::ceil(2 * reach)) + 1;
+    std::vector<uint8_t> near(wall.begin(), wall.end()), next(static_cast<size_t>(n));
+    std::vector<int64_t> run;
+    for (int r = 0; r < D; ++r) {
+        const int64_t len = g.n[r], sr = g.stride[r];
+        run.assign(static_cast<size_t>(len + 1), 0);
+        for (int64_t i = 0; i < n; ++i) {
+            if ((i / sr) % len) continue;  // a line's first point
+            for (int64_t j = 0; j < len; ++j) run[j + 1] = run[j] + near[i + j * sr];
+            for (int64_t j = 0; j < len; ++j)
+                next[i + j * sr] = run[std::min(len, j + R + 1)] - run[std::max<int64_t>(0, j - R)] > 0;
+        }
+        near.swap(next);
+    }
+    out.assign(static_cast<size_t>(n), 0u);
+    const auto is_wall = [&](const int64_t* c) { return wall[g.index(c)] != 0; };
+    for (int64_t x = 0; x < n; ++x) {
+        if (wall[x] || !near[x]) continue;
+        const auto& R_ = record(slots[x]);
+        int64_t c[D];
+        g.coords(x, c);
+        uint32_t b = 0;
+        for (int k = 0; k < M; ++k)
+            for (int t = 0; t < 2; ++t) {
+                const unsigned bits = R_.bits(k);
+                if (!(bits & (1u << t))) continue;
+                const double sg = t ? 1.0 : -1.0;
+                double a[D], y[D], z[D];
+                for (int r = 0; r < D; ++r) {
+                    a[r] = static_cast<double>(c[r]);
+                    y[r] = a[r] + sg * R_.v[k][r];
+                    z[r] = a[r] + 2 * sg * R_.v[k][r];
+                }
+                if (segment_meets_wall<D>(a, y, g.n.data(), is_wall)) b |= 1u << (2 * k + t);
+                else if ((bits & (4u << t)) && segment_meets_wall<D>(y, z, g.n.data(), is_wall))
+                    b |= 1u << (16 + 2 * k + t);
+            }
+        out[x] = b;
+    }
+    return out;
+}
 
 // The slots a 3D march works on, their queue values reset: the stencils' own (only the
 // scratch is written) unless another march holds them, then a copy. Released when destroyed.

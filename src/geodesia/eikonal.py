@@ -78,6 +78,8 @@ def march(
         the factored update would not be causal (a cost that jumps next to the seed) the
         plain update is used. Default: on for point sources (equal seed values, seeds
         at least 4 cells apart), off otherwise (fronts restarted or seeded from a region).
+        On grids the iterative method solves the unfactored scheme only: off by default
+        there, and ``factoring=True`` with it is a ``ValueError``.
     method : {"fast_marching", "iterative"}
         Fast marching (single pass, ``O(N log N)``), or Gauss-Seidel sweeps of the fixed
         point ``U = Gamma(U)`` with the same local update (a cross-check; it ignores

@@ -139,30 +139,27 @@ def test_first_order_converges_at_order_one():
 
 
 @pytest.mark.parametrize("order", [1, 2])
-@pytest.mark.parametrize("factoring", [False, True])
 @pytest.mark.parametrize("ndim", [2, 3])
-def test_iterative_agrees_with_fast_marching(order, factoring, ndim):
-    """Both solvers reach the same discrete solution (seed on a grid point)."""
+def test_iterative_agrees_with_fast_marching(order, ndim):
+    """Both solvers reach the same discrete solution (seed on a grid point); the iterative
+    scheme is the unfactored one (factoring=True is refused with it)."""
     n = 41 if ndim == 2 else 17
-    cost, seed, h, exact = poincare(n, ndim, cell_centered=False)
-    fm = geodesia.march(cost, [seed], spacing=h, order=order, factoring=factoring)
-    it = geodesia.march(cost, [seed], spacing=h, order=order, factoring=factoring, method="iterative")
+    cost, seed, h, _ = poincare(n, ndim, cell_centered=False)
+    fm = geodesia.march(cost, [seed], spacing=h, order=order, factoring=False)
+    it = geodesia.march(cost, [seed], spacing=h, order=order, method="iterative")
     assert it.stop == "complete" and it.sweeps < 100
-    if factoring and ndim == 3:
-        # where the factored update is not causal the plain one takes over; the two
-        # solvers can then settle on different (equally accurate) branches at a few points
-        err_fm = np.abs(fm.distance - exact).max()
-        assert np.abs(it.distance - exact).max() < 1.1 * err_fm
-        assert np.mean(np.abs(it.distance - fm.distance) < 1e-12) > 0.3
-    else:
-        np.testing.assert_allclose(it.distance, fm.distance, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(it.distance, fm.distance, rtol=1e-12, atol=1e-14)
 
 
 @pytest.mark.parametrize("cell_centered, n", [(True, 50)])
-def test_iterative_factored_is_within_discretisation_error(cell_centered, n):
-    # Near a sub-voxel seed the factored stencil is not causal, and the Gauss-Seidel
-    # iteration may settle on a neighbouring fixed point: both stay within the scheme's error.
-    cost, seed, h, exact = poincare(n, 2, cell_centered=cell_centered)
-    fm = geodesia.march(cost, [seed], spacing=h)
+def test_iterative_at_a_sub_voxel_seed_is_the_unfactored_fast_march(cell_centered, n):
+    """A sub-voxel seed: the factored sweeps settled on another fixed point than fast
+    marching (issue 15: 2.0708 for 1.8628 at [1, 0, 0] from [1.3, 1.3, 1.3] on a constant
+    cost); the iterative scheme is now the unfactored one, equal to its fast march."""
+    cost, seed, h, _ = poincare(n, 2, cell_centered=cell_centered)
+    fm = geodesia.march(cost, [seed], spacing=h, factoring=False)
     it = geodesia.march(cost, [seed], spacing=h, method="iterative")
-    assert np.abs(it.distance - exact).max() < 2 * np.abs(fm.distance - exact).max()
+    np.testing.assert_allclose(it.distance, fm.distance, rtol=1e-12, atol=1e-14)
+    c = np.ones((8, 9, 10))
+    it = geodesia.march(c, [[1.3, 1.3, 1.3]], method="iterative")
+    np.testing.assert_allclose(it.distance, geodesia.march(c, [[1.3, 1.3, 1.3]], factoring=False).distance, atol=1e-12)

@@ -7,18 +7,21 @@ Riemannian metric with ``edges="extend"``) and calls the core with caller-alloca
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .. import _core
 from .._result import State
 from .._solve import THREAD_MIN_SIZE, MarchOptions, run_solve
 from .._validate import as_mask, as_points, as_values
+from .backtracking import tensor_unit
 from .domain import cell_corners
 from .front import Front
 from .metric import GridMetric, IsotropicMetric
 from .riemannian import RiemannianMetric
 
-__all__ = ["grid_seeds", "isolated_point_sources", "march_grid", "target_indices"]
+__all__ = ["grid_factoring", "grid_seeds", "isolated_point_sources", "march_grid", "target_indices"]
 
 
 def march_grid(
@@ -41,7 +44,7 @@ def march_grid(
     shape = metric.shape
     order = 2 if options.order is None else options.order
     pts, values = grid_seeds(seeds, seed_values, shape)
-    factoring = isolated_point_sources(pts, values) if options.factoring is None else options.factoring
+    factoring = grid_factoring(options, pts, values)
     mask8 = as_mask(mask, shape)
     tgt = target_indices(targets, shape)
     distance = np.empty(shape)
@@ -76,11 +79,12 @@ def _march_riemann(
         raise ValueError("bucket_width: not available for a RiemannianMetric (order 1 or 2, no bucket_width)")
     order = 2 if options.order is None else options.order
     pts, values = grid_seeds(seeds, seed_values, m.shape)
-    factoring = isolated_point_sources(pts, values) if options.factoring is None else options.factoring
+    factoring = grid_factoring(options, pts, values)
     walls = as_mask(mask, m.shape)
     target_idx = target_indices(targets, m.shape)
+    core, unit = _core_metric(m)
     # the solver's grid: with edges="extend", the grid inside a margin of ghost cells
-    pad = m.ghost_cells()
+    pad = core.ghost_cells()
     shape = tuple(n + a + b for n, (a, b) in zip(m.shape, pad, strict=True))
     lo = np.array([a for a, _ in pad])
     padded = shape != m.shape
@@ -97,13 +101,15 @@ def _march_riemann(
 
     def solve(progress: object) -> dict:
         return _core.march_riemann(
-            stencils=m.stencil_set, tensors=m.tensors, seeds=pts, seed_values=values, mask=walls,
+            stencils=core.stencil_set, tensors=core.tensors, seeds=pts, seed_values=values / unit, mask=walls,
             targets=np.ascontiguousarray(target_idx, dtype=np.int64), distance=distance, labels=labels, state=state,
-            order=order, factoring=factoring, max_distance=options.max_distance, iterative=options.iterative,
+            order=order, factoring=factoring, max_distance=options.max_distance / unit, iterative=options.iterative,
             tol=options.tol, max_sweeps=options.max_sweeps, progress=progress,
         )
 
     info = run_solve(solve, options.progress, options.method, big=distance.size >= THREAD_MIN_SIZE)
+    if unit != 1.0:
+        distance *= unit
     accepted = int(info["accepted"])
     if padded:
         inner = tuple(slice(a, a + n) for a, n in zip(lo, m.shape, strict=True))
@@ -115,6 +121,15 @@ def _march_riemann(
         method=options.method, stop=info["stop"], accepted=accepted, sweeps=int(info["sweeps"]),
         residual=float(info["residual"]),
     )
+
+
+def _core_metric(m: RiemannianMetric) -> tuple[RiemannianMetric, float]:
+    """The metric the core marches on and its unit of distance: ``m`` itself, or ``m``
+    with its tensors divided by ``unit**2`` (:func:`tensor_unit`), distances in ``unit``."""
+    unit = tensor_unit(m.tensors)
+    if unit == 1.0:
+        return m, 1.0
+    return RiemannianMetric(m.tensors / unit**2, m.spacing, max_anisotropy=math.inf, edges=m.edges), unit
 
 
 def grid_seeds(seeds: object, seed_values: object, shape: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
@@ -137,6 +152,23 @@ def grid_seeds(seeds: object, seed_values: object, shape: tuple[int, ...]) -> tu
         raise ValueError(f"seeds: at most 2**31 - 2 seeds are supported, got {len(pts)}")
     values = as_values("seed_values", 0.0 if seed_values is None else seed_values, len(pts))
     return np.ascontiguousarray(pts), values
+
+
+def grid_factoring(options: MarchOptions, pts: np.ndarray, values: np.ndarray) -> bool:
+    """Whether the march factors its sources: ``options.factoring``, by default on for
+    isolated point sources (:func:`isolated_point_sources`). The iterative scheme solves the
+    unfactored system only: where the factored update is not causal it hands over to the
+    plain one, and Gauss-Seidel sweeps then settle on another fixed point than fast marching
+    (0.2 off at a corner next to a sub-voxel seed of a constant cost), so it is off by default
+    there and ``factoring=True`` is refused."""
+    if options.iterative:
+        if options.factoring:
+            raise ValueError(
+                "factoring: the iterative scheme solves the unfactored system only (the factored one has several "
+                "fixed points where its update is not causal); use factoring=False, or method='fast_marching'"
+            )
+        return False
+    return isolated_point_sources(pts, values) if options.factoring is None else options.factoring
 
 
 def isolated_point_sources(pts: np.ndarray, values: np.ndarray) -> bool:

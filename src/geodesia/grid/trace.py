@@ -16,7 +16,7 @@ from collections.abc import Callable
 import numpy as np
 
 from .._solve import MarchOptions
-from .._validate import as_points, as_positive
+from .._validate import as_mask, as_points, as_positive
 from .astar import march_toward
 from .backtracking import backtrack, check_step, radii_at
 from .march import march_grid
@@ -122,6 +122,7 @@ def minimal_path(
             raise ValueError(f"points: expected shape (k, {m.ndim}), got {pts.shape}")
         points = m.grid.to_index(pts)
     pts = as_points("points", points, m.shape)
+    mask = _as_bool_mask(mask, m.shape)
     if len(pts) < 2:
         raise ValueError(f"points: a path needs at least 2 points, got {len(pts)}")
     step = check_step(step)
@@ -175,6 +176,7 @@ def trace_leg(
     m = as_grid_metric(metric)
     a = as_points("start", start, m.shape)[0]
     b = as_points("end", end, m.shape)[0]
+    mask = _as_bool_mask(mask, m.shape)
     if progress is not None and not callable(progress):
         raise TypeError(f"progress: expected a callable taking the fraction done, got {type(progress).__name__}")
     leg = _trace_leg(m, a, b, 0, order=order, mask=mask, roi=roi, step=check_step(step),
@@ -198,6 +200,12 @@ def _path_radii(m: GridMetric, points: np.ndarray) -> np.ndarray | None:
             UserWarning, stacklevel=3,
         )  # fmt: skip
     return radii
+
+
+def _as_bool_mask(mask: object, shape: tuple[int, ...]) -> np.ndarray | None:
+    """The mask checked against the metric's shape (a crop of another shape is an error)."""
+    arr = as_mask(mask, shape)
+    return None if arr is None else arr.view(bool)
 
 
 def _check_heuristic(heuristic: object, m: GridMetric) -> float:

@@ -1,0 +1,79 @@
+"""Solver answers that came back wrong without a word, and resource blow-ups on small inputs
+(issue 15): each is now the right answer or a clear error, refused up front."""
+
+import numpy as np
+import pytest
+
+import geodesia
+from geodesia import RiemannianMetric, State, march, minimal_path
+
+
+def test_iterative_tensor_march_leaves_unreachable_points_unaccepted():
+    """Points behind a closed wall were marked ACCEPTED with distance inf."""
+    H = np.broadcast_to(np.array([[3.0, 1.0], [1.0, 2.0]]), (12, 12, 2, 2)).copy()
+    mask = np.ones((12, 12), bool)
+    mask[:, 6] = False
+    for method in ("iterative", "fast_marching"):
+        f = march(RiemannianMetric(H), [[3, 2]], mask=mask, method=method, order=1)
+        assert f.stop == "complete"
+        assert np.all(f.state[:, 7:] == State.FAR) and np.all(np.isinf(f.distance[:, 7:]))
+        assert f.accepted == 12 * 6 == np.count_nonzero(f.state == State.ACCEPTED)
+
+
+def test_sub_voxel_seeds_closer_than_four_cells_do_not_undershoot():
+    """Unfactored order 2 (seeds < 4 cells apart) differenced two seeds' frozen cell corners
+    across the kink between them: 1.029 for 1.361 on a 1 x 4 grid."""
+    seeds = [[0.0, 0.3582273916864299], [0.0, 0.6390304634071294]]
+    exact = np.min(np.abs(np.arange(4.0)[:, None] - np.array(seeds)[:, 1]), axis=1)
+    for method in ("fast_marching", "iterative"):
+        f = march(np.ones((1, 4)), seeds, order=2, method=method)
+        np.testing.assert_allclose(f.distance[0], exact, atol=1e-12)
+    rng = np.random.default_rng(0)
+    for _ in range(200):  # never below the exact distance of a constant cost
+        s = np.c_[np.zeros(3), rng.uniform(0, 3, 3)]
+        f = march(np.ones((1, 4)), s, order=2)
+        ex = np.min(np.abs(np.arange(4.0)[:, None] - s[:, 1]), axis=1)
+        assert np.all(f.distance[0] >= ex - 1e-12)
+
+
+def test_tiny_bucket_width_is_refused_up_front():
+    cost = np.ones((20, 20))
+    with pytest.raises(ValueError, match="bucket_width: 1e-09 would need about"):
+        march(cost, [[0, 0]], bucket_width=1e-9)
+    spread = np.exp(np.linspace(0, np.log(1e12), 400)).reshape(20, 20)  # 12 decades
+    with pytest.raises(ValueError, match="use at least"):
+        march(spread, [[0, 0]], bucket_width=1e-3)
+    f = march(cost, [[0, 0]], bucket_width=0.5)  # fine: a few buckets
+    assert f.stop == "complete"
+
+
+def test_tiny_backtracking_step_is_refused():
+    with pytest.raises(ValueError, match=r"step: expected a value in \[0.001, 1\]"):
+        minimal_path(np.ones((10, 10)), [[1, 1], [8, 8]], step=1e-9)
+    p = minimal_path(np.ones((10, 10)), [[1, 1], [1, 8]], step=1e-3)
+    assert p.length == pytest.approx(7.0)
+
+
+def test_scales_larger_than_the_image_are_refused():
+    img = np.random.default_rng(0).random((24, 40, 40)).astype(np.float32)
+    with pytest.raises(ValueError, match="sigma: 1e\\+06 is 1e\\+06 samples along axis 0, more than"):
+        geodesia.metrics.vesselness(img, [1e6])
+    with pytest.raises(ValueError, match="sigma: 100 is"):
+        geodesia.metrics.gradient_cost(img[0], 100.0)
+
+
+def test_remeshing_a_mesh_of_two_components_is_an_error():
+    a = geodesia.TriMesh.icosphere(2)
+    b = geodesia.TriMesh(a.vertices + [3.0, 0.0, 0.0], a.faces)
+    two = geodesia.TriMesh(np.vstack([a.vertices, b.vertices]), np.vstack([a.faces, b.faces + a.n_vertices]))
+    with pytest.raises(ValueError, match="mesh: has 2 connected components"):
+        geodesia.geodesic_remesh(two, 40)
+
+
+def test_riemannian_tensors_are_read_only():
+    H = np.broadcast_to(np.eye(2), (5, 5, 2, 2)).copy()
+    m = RiemannianMetric(H).precompute()
+    with pytest.raises(ValueError, match="read-only"):
+        m.tensors[0, 0] = 100 * np.eye(2)
+    H[0, 0] = 100 * np.eye(2)  # the caller's array is a copy's source, not the metric's
+    assert m.tensors[0, 0, 0, 0] == 1.0
