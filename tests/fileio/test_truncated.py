@@ -114,3 +114,26 @@ def test_cli_exits_1_on_a_truncated_volume(tmp_path):
     assert r.returncode == 1, r.stderr
     assert "v.nii.gz: truncated" in r.stderr
     assert not out.exists()
+
+
+@pytest.mark.parametrize("compressed", [True, False])
+def test_truncated_metaimage_names_declared_and_held_sizes(tmp_path, compressed):
+    import SimpleITK as sitk
+
+    f = tmp_path / "v.mha"
+    sitk.WriteImage(sitk.GetImageFromArray(_volume()), str(f), compressed)
+    np.testing.assert_array_equal(read_image(f).array, _volume())
+    _truncate(f, 0.6)
+    what = r"bytes of compressed data" if compressed else r"2880 bytes \(8 x 9 x 10 voxels of MET_FLOAT\)"
+    with pytest.raises(ValueError, match=rf"v\.mha: truncated: the header declares \d* ?{what}, the file holds \d+"):
+        read_image(f)
+
+
+def test_metaimage_with_a_short_raw_file_names_it(tmp_path):
+    import SimpleITK as sitk
+
+    f = tmp_path / "v.mhd"
+    sitk.WriteImage(sitk.GetImageFromArray(_volume()), str(f), False)
+    _truncate(tmp_path / "v.raw", 0.5)
+    with pytest.raises(ValueError, match=r"v\.mhd: truncated: the header declares 2880 bytes .* the file holds 1440"):
+        read_image(f)

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..grid.domain import Grid
 from ._atomic import atomic_path
-from .integrity import check_dicom_slices, check_nifti_size, check_tiff_pages, tiff_errors
+from .integrity import check_dicom_slices, check_metaimage_size, check_nifti_size, check_tiff_pages, tiff_errors
 
 __all__ = ["Image", "image_suffix", "read_image", "write_image"]
 
@@ -223,6 +223,8 @@ def _read_itk(p: Path) -> Image:
 
     if image_suffix(p) in (".nii", ".nii.gz"):
         check_nifti_size(p)  # ITK zero-fills what a truncated file lacks
+    elif image_suffix(p) in (".mha", ".mhd"):
+        check_metaimage_size(p)  # ITK fails, but names no size and prints MetaIO's complaint
     reader = sitk.ImageFileReader()
     reader.SetFileName(str(p))
     reader.ReadImageInformation()

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["check_dicom_slices", "check_nifti_size", "check_tiff_pages", "tiff_errors"]
+__all__ = ["check_dicom_slices", "check_metaimage_size", "check_nifti_size", "check_tiff_pages", "tiff_errors"]
 
 _CHUNK = 1 << 20
 
@@ -103,6 +103,58 @@ def check_nifti_size(p: Path) -> None:
         held = f"{problem}: it holds {size} bytes of data" if problem else f"the file holds {size}"
         raise ValueError(f"{p}: {'truncated' if size < expected else 'corrupt'}: the header promises {expected} bytes ({offset} of header, "
                          f"{' x '.join(map(str, shape))} voxels of {bitpix} bits), {held}")  # fmt: skip
+
+
+_MET_BYTES = {"MET_CHAR": 1, "MET_UCHAR": 1, "MET_SHORT": 2, "MET_USHORT": 2, "MET_INT": 4, "MET_UINT": 4,
+              "MET_LONG_LONG": 8, "MET_ULONG_LONG": 8, "MET_FLOAT": 4, "MET_DOUBLE": 8}  # fmt: skip
+
+
+def _metaimage_header(p: Path) -> tuple[dict[str, str], int]:
+    """The ``key = value`` fields of a MetaImage header and the offset after it (the
+    ``ElementDataFile`` line ends it)."""
+    fields: dict[str, str] = {}
+    with open(p, "rb") as fh:
+        while True:
+            line = fh.readline(4096)
+            if not line:
+                break
+            key, sep, value = line.decode("latin-1").partition("=")
+            if not sep:
+                break
+            fields[key.strip()] = value.strip()
+            if key.strip() == "ElementDataFile":
+                break
+        return fields, fh.tell()
+
+
+def check_metaimage_size(p: Path) -> None:
+    """Raise ``ValueError`` naming the file when a binary ``.mha`` / ``.mhd`` holds fewer
+    bytes of data than its header declares (ITK raises too, but prints MetaIO's complaint
+    on stderr and names no size)."""
+    fields, start = _metaimage_header(p)
+    name = fields.get("ElementDataFile", "")
+    if fields.get("BinaryData", "True").lower() != "true" or "HeaderSize" in fields or not name or name == "LIST" or "%" in name:
+        return
+    data = p if name == "LOCAL" else p.parent / name
+    if not data.is_file():
+        raise ValueError(f"{p}: its data file {data} does not exist")
+    held = data.stat().st_size - (start if name == "LOCAL" else 0)
+    if fields.get("CompressedData", "False").lower() == "true":
+        expected = int(fields.get("CompressedDataSize", "0") or 0)
+        what = "of compressed data"
+    else:
+        size = _MET_BYTES.get(fields.get("ElementType", ""))
+        try:
+            dims = [int(d) for d in fields.get("DimSize", "").split()]
+            channels = int(fields.get("ElementNumberOfChannels", "1"))
+        except ValueError:
+            raise ValueError(f"{p}: corrupt MetaImage header (DimSize {fields.get('DimSize')!r})") from None
+        if size is None or not dims:
+            return
+        expected = int(np.prod(dims, dtype=object)) * channels * size
+        what = f"({' x '.join(map(str, dims[::-1]))} voxels of {fields['ElementType']})"
+    if held < expected:
+        raise ValueError(f"{p}: truncated: the header declares {expected} bytes {what}, the file holds {max(held, 0)}")
 
 
 class _Collect(logging.Handler):
