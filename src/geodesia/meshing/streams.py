@@ -8,9 +8,11 @@ with one point codes one bit per halving, a full or an empty half codes nothing)
 spread samples split near evenly, so most differences are 0 or +-1. The points come out in
 the tree's depth-first order, which is the order the values are coded in.
 
-Values: integers (quantised), each predicted by the rounded mean of the neighbours already
-coded (in the Delaunay graph of the positions, which the decoder builds first), else the
-value coded just before it; the residual is coded as a signed Exp-Golomb integer.
+Values: integers (quantised), each predicted by the median of the neighbours already coded
+(in the Delaunay graph of the positions, which the decoder builds first), else the value
+coded just before it; the residual is coded as a signed Exp-Golomb integer under one of
+four sets of contexts, chosen by the spread (max - min) of those neighbours: 0, <= 2,
+<= 6, more (or no neighbour).
 
 Connectivity: the decoder's mesh starts as the Delaunay triangulation of the positions,
 flipped by the data-dependent (total variation) rule; then come ``rounds`` rounds of
@@ -119,14 +121,18 @@ def decode_points(dec: RangeDecoder, n: int, shape: tuple[int, int]) -> np.ndarr
     return np.asarray(out, dtype=np.int64).reshape(-1, 2)
 
 
-def _prediction(nbrs: list[list[int]], i: int, q: list[int], last: int) -> int:
-    """The rounded mean of the values of ``i``'s neighbours coded before it, else ``last``."""
-    s = n = 0
-    for j in nbrs[i]:
-        if j < i:
-            s += q[j]
-            n += 1
-    return last if n == 0 else (2 * s + n) // (2 * n)
+_SPREADS = (0, 2, 6)  # context bounds of the spread of the coded neighbours' values
+
+
+def _prediction(nbrs: list[list[int]], i: int, q: list[int], last: int) -> tuple[int, int]:
+    """The median (the upper one of an even count) of the values of ``i``'s neighbours
+    coded before it, else ``last``; and the residual's context: how far those values
+    spread (0, <= 2, <= 6, more or none)."""
+    v = sorted(q[j] for j in nbrs[i] if j < i)
+    if not v:
+        return last, len(_SPREADS)
+    spread = v[-1] - v[0]
+    return v[len(v) // 2], sum(spread > b for b in _SPREADS)
 
 
 def _lists(neighbours: tuple[np.ndarray, np.ndarray]) -> list[list[int]]:
@@ -141,10 +147,11 @@ def encode_values(enc: RangeEncoder, values: np.ndarray, neighbours: tuple[np.nd
     (``neighbours``: the CSR adjacency ``(indptr, indices)`` of the Delaunay graph)."""
     q = [int(v) for v in values]
     nbrs = _lists(neighbours)
-    probs = contexts(24)
+    probs = [contexts(24) for _ in range(len(_SPREADS) + 1)]
     last = start
     for i in range(len(q)):
-        enc.sint(q[i] - _prediction(nbrs, i, q, last), probs)
+        pred, ctx = _prediction(nbrs, i, q, last)
+        enc.sint(q[i] - pred, probs[ctx])
         last = q[i]
 
 
@@ -152,10 +159,11 @@ def decode_values(dec: RangeDecoder, n: int, neighbours: tuple[np.ndarray, np.nd
     """Decode ``n`` integers coded by :func:`encode_values`."""
     q = [0] * n
     nbrs = _lists(neighbours)
-    probs = contexts(24)
+    probs = [contexts(24) for _ in range(len(_SPREADS) + 1)]
     last = start
     for i in range(n):
-        q[i] = _prediction(nbrs, i, q, last) + dec.sint(probs)
+        pred, ctx = _prediction(nbrs, i, q, last)
+        q[i] = pred + dec.sint(probs[ctx])
         last = q[i]
     return np.asarray(q, dtype=np.int64)
 
