@@ -187,3 +187,32 @@ def test_minimal_path_rejects_a_mask_of_another_shape():
         minimal_path(np.ones((10, 10)), [[1, 1], [8, 8]], mask=np.ones((12, 12), bool))
     with pytest.raises(ValueError, match="mask: shape"):
         trace_leg(np.ones((10, 10)), [1, 1], [8, 8], mask=np.ones((10, 9), bool))
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    kind=st.sampled_from(["gram", "needles", "constant"]),
+    order=st.sampled_from([1, 2]),
+    walls=st.floats(0.0, 0.3),
+)
+def test_riemannian_iterative_equals_fast_marching(seed, kind, order, walls):
+    """The iterative scheme (unfactored: factoring=True is refused with it) solves fast
+    marching's system: equal to 1e-9, with the same reached set, at order 1 on any field and
+    at order 2 on a constant one. (Order 2 on rough tensor fields is not covered: there the
+    sweeps converge about 1e-3 relative away from fast marching; issue 15, open.)"""
+    if order == 2 and kind != "constant":
+        order = 1
+    rng = np.random.default_rng(seed)
+    shape = (11, 13)
+    m = RiemannianMetric(_rough_tensors(rng, shape, kind), max_anisotropy=1e5)
+    mask = rng.random(shape) >= walls
+    mask[5, 6] = True
+    it = geodesia.march(m, [[5, 6]], order=order, mask=mask, method="iterative", max_sweeps=400)
+    fm = geodesia.march(m, [[5, 6]], order=order, mask=mask, factoring=False)
+    assert it.stop == "complete"
+    np.testing.assert_array_equal(it.state, fm.state)
+    fin = np.isfinite(fm.distance)
+    np.testing.assert_allclose(it.distance[fin], fm.distance[fin], rtol=1e-9, atol=1e-9)
+    with pytest.raises(ValueError, match="factoring"):
+        geodesia.march(m, [[5, 6]], order=order, mask=mask, method="iterative", factoring=True)
