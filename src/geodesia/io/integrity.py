@@ -211,8 +211,11 @@ def _slice_info(f: Path) -> tuple[np.ndarray, np.ndarray] | None:
         r.ReadImageInformation()
     except RuntimeError:
         return None
-    d = np.asarray(r.GetDirection(), dtype=float).reshape(r.GetDimension(), r.GetDimension())
-    return np.asarray(r.GetOrigin(), dtype=float)[:3], d[:, -1][:3] if d.shape[0] == 3 else np.array([0.0, 0.0, 1.0])
+    nd = r.GetDimension()
+    d = np.asarray(r.GetDirection(), dtype=float).reshape(nd, nd)
+    origin = np.zeros(3)
+    origin[: min(nd, 3)] = np.asarray(r.GetOrigin(), dtype=float)[:3]
+    return origin, d[:, -1] if nd == 3 else np.array([0.0, 0.0, 1.0])
 
 
 def check_dicom_slices(folder: Path, files: list[str]) -> None:
