@@ -10,6 +10,7 @@ canonical forms of triangle meshes, and the demo::
     geodesia batch 'scans/*.nii.gz' --task trace --points-from seeds/ -o out/
     geodesia flatten MESH -o OUT [--method smacof|mds] [--landmarks N] [--max-iterations N]
     geodesia canonical MESH -o OUT [--method smacof|mds] [--landmarks N] [--max-iterations N]
+    geodesia shapes DIR --out scores.csv [--matrix D.npy] [--sources N] [--rerank]
 
 Exit codes: 0 success, 1 processing error (the message names the file and the cause),
 2 usage error. ``--debug`` shows tracebacks.

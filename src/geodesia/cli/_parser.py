@@ -9,7 +9,7 @@ from typing import Any
 
 from .. import __version__
 from ..metrics.names import METRIC_KINDS
-from . import batch, commands, demo
+from . import batch, commands, demo, shapes
 from . import meshing as meshing_cli
 from .defaults import DEFAULT_METRIC
 from .inputs import METRIC_FLAGS
@@ -205,4 +205,5 @@ def build_parser() -> argparse.ArgumentParser:
     b.set_defaults(run=batch.run)
     _mesh_commands(sub, fmt)
     meshing_cli.add_commands(sub, fmt)
+    shapes.add_command(sub, fmt)
     return p

@@ -1,0 +1,55 @@
+"""Descriptors of rotated, scaled, mirrored and bent copies of a silhouette stay close; a
+different shape is far. The shapes are drawn from skeletons (tests/shapes/cases.py)."""
+
+import numpy as np
+import pytest
+
+from geodesia import shapes
+
+from .cases import blob, figure, tripod
+
+VARIANTS = {
+    "rotated 37 deg": {"angle": 37},
+    "scaled 0.6": {"scale": 0.6},
+    "mirrored": {"mirror": True},
+    "bent 40 deg at 3 joints": {"bend": 40},
+    "all at once": {"bend": 40, "angle": -60, "scale": 0.8, "mirror": True},
+}
+
+
+@pytest.fixture(scope="module")
+def distances():
+    masks = [figure(), *(figure(**kw) for kw in VARIANTS.values()), tripod(), blob()]
+    ds = [shapes.describe(m, 64, area=3000) for m in masks]
+    return shapes.descriptor_distances(ds, workers=2)
+
+
+def test_variants_stay_within_a_tolerance_that_other_shapes_exceed(distances):
+    same = distances[0, 1 : 1 + len(VARIANTS)]
+    other = distances[0, 1 + len(VARIANTS) :]
+    # measured: variants 0.013-0.034, other shapes >= 0.22 (100 sources, area 4000)
+    assert same.max() < 0.06, dict(zip(VARIANTS, same.round(4), strict=True))
+    assert other.min() > 0.15
+    assert other.min() > 3 * same.max()
+
+
+def test_each_variant_is_nearer_the_figure_than_any_other_shape(distances):
+    n = 1 + len(VARIANTS)
+    for i in range(1, n):
+        assert distances[i, :n].max() < distances[i, n:].min()
+
+
+def test_the_distance_matrix_is_symmetric_with_a_zero_diagonal(distances):
+    np.testing.assert_allclose(distances, distances.T, atol=1e-12)
+    np.testing.assert_array_equal(np.diag(distances), 0.0)
+    assert (distances >= 0).all()
+
+
+def test_statistics_of_a_bent_shape_match_the_straight_one():
+    """Geodesic eccentricity and distances to the contour are bending invariant: their
+    quantiles (W1) move little when the joints turn, much more for another shape."""
+    a, b, c = (shapes.describe(m, 64, area=3000) for m in (figure(), figure(bend=40), tripod()))
+    for name in ("eccentricity", "median", "min"):
+        near = shapes.wasserstein_1d(a.quantiles[name], b.quantiles[name])
+        far = shapes.wasserstein_1d(a.quantiles[name], c.quantiles[name])
+        assert near < 0.5 * far, name
