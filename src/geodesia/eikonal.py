@@ -83,7 +83,9 @@ def march(
     method : {"fast_marching", "iterative"}
         Fast marching (single pass, ``O(N log N)``), or Gauss-Seidel sweeps of the fixed
         point ``U = Gamma(U)`` with the same local update (a cross-check; it ignores
-        ``targets`` and applies ``max_distance`` at the end).
+        ``targets`` and applies ``max_distance`` at the end). On grids it solves the
+        unfactored scheme; with a tensor metric at order 2 on a rough field its sweeps can
+        settle on another fixed point, about 1e-3 relative from fast marching's.
     tol, max_sweeps
         Convergence test of the iterative method: it stops after ``2**ndim`` sweeps in a
         row change no value by more than ``tol * (1 + |u|)``, or after ``max_sweeps``.
