@@ -200,7 +200,8 @@ def test_riemannian_iterative_equals_fast_marching(seed, kind, order, walls):
     """The iterative scheme (unfactored: factoring=True is refused with it) solves fast
     marching's system: equal to 1e-9, with the same reached set, at order 1 on any field and
     at order 2 on a constant one. (Order 2 on rough tensor fields is not covered: there the
-    sweeps converge about 1e-3 relative away from fast marching; issue 15, open.)"""
+    sweeps settle on another fixed point, a largest relative difference per field of
+    1e-3 to 3e-3 in the median, up to 0.1; issue 15, open.)"""
     if order == 2 and kind != "constant":
         order = 1
     rng = np.random.default_rng(seed)
