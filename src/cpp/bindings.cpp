@@ -265,10 +265,12 @@ nb::dict march_riemann(const Stencils& st, CArray<const double> tensors, CArray<
 
 void bind_paths(nb::module_& m);  // bindings_paths.cpp
 void bind_mesh(nb::module_& m);   // bindings_mesh.cpp
+void bind_filters(nb::module_& m);  // bindings_filters.cpp
 
 NB_MODULE(_core, m) {
     bind_paths(m);
     bind_mesh(m);
+    bind_filters(m);
     m.doc() = "geodesia native core (fast marching and iterative eikonal solvers)";
     nb::class_<geodesia::Progress>(m, "Progress",
                                    "Progress of a solve running in another thread, and a way to stop it.")

@@ -19,6 +19,7 @@ from .._validate import as_spacing
 __all__ = [
     "as_image",
     "as_scales",
+    "axis_sigmas",
     "check_progress",
     "finish_cost",
     "gaussian_gradient",
@@ -119,7 +120,7 @@ def finish_cost(cost: np.ndarray) -> np.ndarray:
     return cost
 
 
-def _axis_sigmas(sigma: float, spacing: Sequence[float], shape: Sequence[int]) -> list[float]:
+def axis_sigmas(sigma: float, spacing: Sequence[float], shape: Sequence[int]) -> list[float]:
     """``sigma / spacing[i]``: the scale in samples per axis, which must be finite and at
     most the image's largest side (a larger Gaussian is the image's mean, and its kernel of
     ``8 sigma`` samples made ``sigmas=1e6`` run for minutes on a small volume)."""
@@ -141,12 +142,12 @@ def _axis_sigmas(sigma: float, spacing: Sequence[float], shape: Sequence[int]) -
 
 def gaussian_smooth(image: np.ndarray, sigma: float, spacing: Sequence[float], *, dtype: type = np.float64) -> np.ndarray:
     """``G_sigma * f`` with a physical ``sigma``."""
-    return ndi.gaussian_filter(image, _axis_sigmas(sigma, spacing, image.shape), mode=_MODE, truncate=_TRUNCATE, output=dtype)
+    return ndi.gaussian_filter(image, axis_sigmas(sigma, spacing, image.shape), mode=_MODE, truncate=_TRUNCATE, output=dtype)
 
 
 def gaussian_gradient(image: np.ndarray, sigma: float, spacing: Sequence[float], *, dtype: type = np.float64) -> list[np.ndarray]:
     """Physical gradient ``d(G_sigma * f)/dx_i`` per axis (Gaussian derivatives)."""
-    s = _axis_sigmas(sigma, spacing, image.shape)
+    s = axis_sigmas(sigma, spacing, image.shape)
     out = []
     for i, h in enumerate(spacing):
         order = [0] * image.ndim
@@ -166,7 +167,7 @@ def gaussian_hessian(image: np.ndarray, sigma: float, spacing: Sequence[float], 
     annihilates constants exactly. Entries come one at a time to bound memory: one
     first-derivative volume is held per outer axis.
     """
-    s = [x / math.sqrt(2.0) for x in _axis_sigmas(sigma, spacing, image.shape)]
+    s = [x / math.sqrt(2.0) for x in axis_sigmas(sigma, spacing, image.shape)]
     nd = image.ndim
     for i in range(nd):
         order = [0] * nd

@@ -1,0 +1,225 @@
+// nanobind bindings of the Gaussian filters and the vesselness (filters.hpp); Python
+// (geodesia.metrics.vessels) validates the arguments and allocates the outputs, this layer
+// re-checks what the core relies on (dtypes, shapes, contiguity, finite scales) and runs
+// with the GIL released on all cores.
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/optional.h>
+
+#include <cmath>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bindings_common.hpp"
+#include "filters.hpp"
+
+namespace nb = nanobind;
+using namespace nb::literals;
+
+namespace {
+
+using geodesia::bind::CArray;
+using geodesia::bind::require;
+namespace gf = geodesia::filters;
+
+constexpr double kTruncate = 5.0;  // as geodesia.metrics._filters (scipy's truncate)
+
+template <class A>
+void same_shape(const A& a, const std::vector<int64_t>& shape, const char* name) {
+    require(a.ndim() == shape.size(), std::string(name) + " must have the image's shape");
+    for (size_t k = 0; k < shape.size(); ++k)
+        require(static_cast<int64_t>(a.shape(k)) == shape[k], std::string(name) + " must have the image's shape");
+}
+
+template <class A>
+std::vector<int64_t> shape_of(const A& a) {
+    std::vector<int64_t> s(a.ndim());
+    for (size_t k = 0; k < a.ndim(); ++k) s[k] = static_cast<int64_t>(a.shape(k));
+    return s;
+}
+
+unsigned thread_count(int threads) {
+    require(threads >= 0, "threads must be >= 0 (0: all cores)");
+    return threads == 0 ? 1024u : static_cast<unsigned>(threads);
+}
+
+struct Outputs {
+    std::optional<CArray<float>> best, before, after, prev;
+    std::optional<CArray<int32_t>> kbest;
+    bool given() const { return best || kbest || before || after || prev; }
+    bool all() const { return best && kbest && before && after && prev; }
+    gf::Best view() { return {best->data(), kbest->data(), before->data(), after->data(), prev->data()}; }
+    void check(const std::vector<int64_t>& shape) {
+        require(!given() || all(), "give all of best, kbest, before, after and prev, or none");
+        if (!all()) return;
+        same_shape(*best, shape, "best");
+        same_shape(*kbest, shape, "kbest");
+        same_shape(*before, shape, "before");
+        same_shape(*after, shape, "after");
+        same_shape(*prev, shape, "prev");
+    }
+};
+
+// One scale of the vesselness: with best & co, the response (gamma) folded into the running
+// best; else with first and s2, the gamma-free terms; else nothing. Returns max S^2.
+double vesselness_scale(CArray<const float> image, CArray<const double> spacing, double sigma, bool sato, double alpha,
+                        double beta, double gamma, int k, std::optional<CArray<float>> first,
+                        std::optional<CArray<float>> s2, std::optional<CArray<float>> best,
+                        std::optional<CArray<int32_t>> kbest, std::optional<CArray<float>> before,
+                        std::optional<CArray<float>> after, std::optional<CArray<float>> prev, int threads) {
+    const int d = static_cast<int>(image.ndim());
+    require(d == 2 || d == 3, "image must be 2- or 3-dimensional");
+    const auto shape = shape_of(image);
+    for (int a = 0; a < d; ++a) require(shape[a] > 0, "image must not be empty");
+    require(spacing.ndim() == 1 && spacing.shape(0) == size_t(d), "spacing must have one value per axis");
+    const double* h = spacing.data();
+    for (int a = 0; a < d; ++a) require(std::isfinite(h[a]) && h[a] > 0, "spacing must be finite and > 0");
+    require(std::isfinite(sigma) && sigma > 0, "sigma must be finite and > 0");
+    int64_t side = 0;
+    for (int a = 0; a < d; ++a) side = std::max(side, shape[a]);
+    for (int a = 0; a < d; ++a)
+        require(sigma / h[a] <= double(side), "sigma must be at most the image's largest side in samples");
+    require(std::isfinite(alpha) && alpha > 0 && std::isfinite(beta) && beta > 0, "alpha and beta must be > 0");
+    require(k >= 0, "k must be >= 0");
+    require(first.has_value() == s2.has_value(), "give both first and s2, or neither");
+    Outputs out{best, before, after, prev, kbest};
+    out.check(shape);
+    require(!(out.all() && first), "give either the terms (first, s2) or the running best, not both");
+    require(!out.all() || sato || (std::isfinite(gamma) && gamma > 0), "gamma must be finite and > 0");
+    if (first) {
+        same_shape(*first, shape, "first");
+        same_shape(*s2, shape, "s2");
+    }
+    const unsigned nt = thread_count(threads);
+    std::vector<gf::AxisKernels> ks(d);
+    for (int a = 0; a < d; ++a) {
+        const double s = sigma / h[a] / std::sqrt(2.0);
+        ks[a] = {gf::gaussian_kernel(s, 0, kTruncate), gf::gaussian_kernel(s, 1, kTruncate)};
+    }
+    // scale normalisation sigma^2 / (h_i h_j), in float32 as the numpy path
+    float scale[6];
+    for (int i = 0, c = 0; i < d; ++i)
+        for (int j = i; j < d; ++j, ++c) scale[c] = static_cast<float>(h[i] * h[j]);
+    const float sig2 = static_cast<float>(sigma * sigma);
+    gf::VesselParams vp{sato, alpha, beta};
+    const float two_g2 = static_cast<float>(2 * gamma * gamma);
+    float* f_out = first ? first->data() : nullptr;
+    float* s_out = s2 ? s2->data() : nullptr;
+    const bool run_best = out.all();
+    gf::Best bst = run_best ? out.view() : gf::Best{};
+    const int nc = d * (d + 1) / 2;
+    gf::Scratch scratch;
+    std::vector<double> block_max;
+    {
+        nb::gil_scoped_release release;
+        int64_t n0 = shape[0], plane = 1;
+        for (int a = 1; a < d; ++a) plane *= shape[a];
+        const int64_t per = std::max<int64_t>(1, (1 << 14) / plane);
+        block_max.assign((n0 + per - 1) / per, 0.0);
+        gf::hessian_rows(image.data(), d, shape.data(), ks, scratch, nt, nullptr,
+                         [&](int64_t b, int64_t off, int64_t n, const float* const* hr) {
+                             double m = block_max[b];
+                             for (int64_t x = 0; x < n; ++x) {
+                                 double hv[6];
+                                 for (int c = 0; c < nc; ++c) hv[c] = (hr[c][x] / scale[c]) * sig2;
+                                 double fa, sq;
+                                 gf::vessel_terms(d, hv, vp, fa, sq);
+                                 const float ff = static_cast<float>(fa), fs = static_cast<float>(sq);
+                                 m = std::max(m, double(fs));
+                                 if (f_out) {
+                                     f_out[off + x] = ff;
+                                     s_out[off + x] = fs;
+                                 }
+                                 if (run_best) bst.update(off + x, k, gf::combine(ff, fs, two_g2, sato));
+                             }
+                             block_max[b] = m;
+                         });
+    }
+    double m = 0;
+    for (double v : block_max) m = std::max(m, v);
+    return m;
+}
+
+// Scale k's response from its kept terms, folded into the running best.
+void vesselness_update(int k, CArray<const float> first, CArray<const float> s2, double gamma, bool sato,
+                       CArray<float> best, CArray<int32_t> kbest, CArray<float> before, CArray<float> after,
+                       CArray<float> prev, int threads) {
+    const auto shape = shape_of(first);
+    require(k >= 0, "k must be >= 0");
+    require(sato || (std::isfinite(gamma) && gamma > 0), "gamma must be finite and > 0");
+    same_shape(s2, shape, "s2");
+    Outputs out{best, before, after, prev, kbest};
+    out.check(shape);
+    const unsigned nt = thread_count(threads);
+    int64_t n = 1;
+    for (auto s : shape) n *= s;
+    const float two_g2 = static_cast<float>(2 * gamma * gamma);
+    gf::Best bst = out.view();
+    const float* f = first.data();
+    const float* q = s2.data();
+    nb::gil_scoped_release release;
+    const int64_t cw = 1 << 16;
+    geodesia::for_blocks((n + cw - 1) / cw, nt, [&](int64_t b) {
+        for (int64_t i = b * cw; i < std::min(n, (b + 1) * cw); ++i) bst.update(i, k, gf::combine(f[i], q[i], two_g2, sato));
+        return true;
+    });
+}
+
+// The best scale per voxel, refined on log(sigma) by a parabola through the best response
+// and its neighbours' (vessels._refine); 0 where best <= 0.
+void vesselness_refine(CArray<const double> logsig, CArray<const float> best, CArray<const int32_t> kbest,
+                       CArray<const float> before, CArray<const float> after, CArray<double> scale, int threads) {
+    const auto shape = shape_of(best);
+    same_shape(kbest, shape, "kbest");
+    same_shape(before, shape, "before");
+    same_shape(after, shape, "after");
+    same_shape(scale, shape, "scale");
+    require(logsig.ndim() == 1 && logsig.shape(0) > 0, "logsig must be a non-empty vector");
+    const int64_t ns = static_cast<int64_t>(logsig.shape(0));
+    const double* x = logsig.data();
+    int64_t n = 1;
+    for (auto s : shape) n *= s;
+    const int32_t* kb = kbest.data();
+    for (int64_t i = 0; i < n; ++i) require(kb[i] >= 0 && kb[i] < ns, "kbest must index logsig");
+    const float *bst = best.data(), *y0 = before.data(), *y2 = after.data();
+    double* out = scale.data();
+    const unsigned nt = thread_count(threads);
+    nb::gil_scoped_release release;
+    const int64_t cw = 1 << 16;
+    geodesia::for_blocks((n + cw - 1) / cw, nt, [&](int64_t blk) {
+        for (int64_t i = blk * cw; i < std::min(n, (blk + 1) * cw); ++i) {
+            const int32_t k = kb[i];
+            double v = x[k];
+            if (k > 0 && k < ns - 1 && std::isfinite(y0[i]) && std::isfinite(y2[i])) {
+                const double xa = x[k - 1], xb = x[k], xc = x[k + 1];
+                const double a = y0[i], b = bst[i], c = y2[i];
+                const double num = (xb - xa) * (xb - xa) * (b - c) - (xb - xc) * (xb - xc) * (b - a);
+                const double den = (xb - xa) * (b - c) - (xb - xc) * (b - a);
+                const double xv = den > 0 ? xb - 0.5 * num / den : xb;
+                v = std::min(std::max(xv, xa), xc);
+            }
+            out[i] = bst[i] <= 0 ? 0.0 : std::exp(v);
+        }
+        return true;
+    });
+}
+
+}  // namespace
+
+void bind_filters(nb::module_& m) {
+    m.def("vesselness_scale", &vesselness_scale, nb::kw_only(), "image"_a, "spacing"_a, "sigma"_a, "sato"_a, "alpha"_a,
+          "beta"_a, "gamma"_a, "k"_a, "first"_a.noconvert().none(), "s2"_a.noconvert().none(),
+          "best"_a.noconvert().none(), "kbest"_a.noconvert().none(), "before"_a.noconvert().none(),
+          "after"_a.noconvert().none(), "prev"_a.noconvert().none(), "threads"_a = 0,
+          "One scale of the Hessian vesselness (float32 Gaussian derivatives, closed-form eigenvalues): the "
+          "gamma-free terms into first/s2, or the response folded into the running best; see "
+          "geodesia.metrics.vesselness_filter. Returns the largest S^2.");
+    m.def("vesselness_update", &vesselness_update, nb::kw_only(), "k"_a, "first"_a, "s2"_a, "gamma"_a, "sato"_a,
+          "best"_a.noconvert(), "kbest"_a.noconvert(), "before"_a.noconvert(), "after"_a.noconvert(),
+          "prev"_a.noconvert(), "threads"_a = 0, "Scale k's response from its kept terms, folded into the running best.");
+    m.def("vesselness_refine", &vesselness_refine, nb::kw_only(), "logsig"_a, "best"_a, "kbest"_a, "before"_a,
+          "after"_a, "scale"_a.noconvert(), "threads"_a = 0,
+          "The best scale per voxel refined on log(sigma) between its neighbours (0 where best <= 0).");
+}

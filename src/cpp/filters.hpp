@@ -1,0 +1,326 @@
+// Separable Gaussian derivative filters in float32 and the multiscale Hessian vesselness
+// built on them (geodesia.metrics.vessels).
+//
+// Kernels are scipy.ndimage.gaussian_filter1d's: truncated at int(truncate * s + 0.5)
+// samples, the order-0 weights normalised to sum 1, the order-1 weights t / s^2 times them;
+// boundaries are scipy's "reflect" (half-sample symmetric, period 2n). A Hessian entry is,
+// as in scikit-image's hessian_matrix(use_gaussian_derivatives=True), two first-order passes
+// at s / sqrt(2) per axis; along each axis the two passes run one after the other on the same
+// line (reflecting the intermediate, as scipy does), so results match scipy's to float32
+// round-off (sums are float32 here, double in scipy).
+//
+// Layout of one scale's work (d = 3, axes z, y, x; d = 2 drops the plane stage's y passes):
+//  stage A, chunks of the trailing offsets: the axis-0 passes of the three axis-0 variants
+//           (g0 g0, g1 g0, g1 g1) into three volumes (reused across scales);
+//  stage B, blocks of axis-0 indices: the remaining passes of the six (three) entries in
+//           per-thread plane and row buffers, and a caller's per-row callback on the entries
+//           (eigenvalues, responses, the running best scale): no per-entry volume.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "progress.hpp"
+
+// x86-64: the passes also get an AVX2 clone, chosen at load time (portable wheels).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#define GEODESIA_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define GEODESIA_SIMD_CLONES
+#endif
+
+namespace geodesia::filters {
+
+// Half a symmetric (order 0) or antisymmetric (order 1) correlation kernel: w[t], t = 0..r.
+struct Kernel {
+    int64_t r = 0;
+    bool odd = false;
+    std::vector<float> w;
+};
+
+inline Kernel gaussian_kernel(double sigma, int order, double truncate) {
+    Kernel k;
+    k.r = static_cast<int64_t>(truncate * sigma + 0.5);
+    k.odd = order == 1;
+    std::vector<double> phi(k.r + 1);
+    double sum = 0;
+    for (int64_t t = 0; t <= k.r; ++t) {
+        phi[t] = std::exp(-0.5 / (sigma * sigma) * double(t) * double(t));
+        sum += t == 0 ? phi[t] : 2 * phi[t];
+    }
+    k.w.resize(k.r + 1);
+    for (int64_t t = 0; t <= k.r; ++t) {
+        const double p = phi[t] / sum;
+        k.w[t] = static_cast<float>(order == 1 ? double(t) / (sigma * sigma) * p : p);
+    }
+    return k;
+}
+
+// scipy's "reflect": ... b a | a b c ... c b a | a b ...
+inline int64_t reflect(int64_t i, int64_t n) {
+    const int64_t p = 2 * n;
+    i %= p;
+    if (i < 0) i += p;
+    return i < n ? i : p - 1 - i;
+}
+
+// Along a strided axis of n elements, each a contiguous vector of width w:
+// out[i * os + x] = sum_t k(t) in[reflect(i + t) * is + x].
+GEODESIA_SIMD_CLONES inline void vpass(const float* in, int64_t is, float* out, int64_t os, int64_t n, int64_t w, const Kernel& k) {
+    const float* kw = k.w.data();
+    for (int64_t i = 0; i < n; ++i) {
+        float* o = out + i * os;
+        const float* c = in + i * is;
+        if (k.odd) {
+            for (int64_t x = 0; x < w; ++x) o[x] = 0.0f;
+        } else {
+            for (int64_t x = 0; x < w; ++x) o[x] = kw[0] * c[x];
+        }
+        for (int64_t t = 1; t <= k.r; ++t) {
+            const float* a = in + reflect(i - t, n) * is;
+            const float* b = in + reflect(i + t, n) * is;
+            const float wt = kw[t];
+            if (k.odd) {
+                for (int64_t x = 0; x < w; ++x) o[x] += (b[x] - a[x]) * wt;
+            } else {
+                for (int64_t x = 0; x < w; ++x) o[x] += (a[x] + b[x]) * wt;
+            }
+        }
+    }
+}
+
+// A contiguous line of n samples: out[i] = sum_t k(t) in[reflect(i + t)]; pad holds n + 2 r.
+GEODESIA_SIMD_CLONES inline void lpass(const float* in, float* out, int64_t n, const Kernel& k, float* pad) {
+    const int64_t r = k.r;
+    for (int64_t i = -r; i < n + r; ++i) pad[i + r] = in[(i >= 0 && i < n) ? i : reflect(i, n)];
+    const float* c = pad + r;
+    const float* kw = k.w.data();
+    if (k.odd) {
+        for (int64_t i = 0; i < n; ++i) out[i] = 0.0f;
+    } else {
+        for (int64_t i = 0; i < n; ++i) out[i] = kw[0] * c[i];
+    }
+    for (int64_t t = 1; t <= r; ++t) {
+        const float wt = kw[t];
+        const float* a = c - t;
+        const float* b = c + t;
+        if (k.odd) {
+            for (int64_t i = 0; i < n; ++i) out[i] += (b[i] - a[i]) * wt;
+        } else {
+            for (int64_t i = 0; i < n; ++i) out[i] += (a[i] + b[i]) * wt;
+        }
+    }
+}
+
+// The first-order kernels of one axis at s / sqrt(2).
+struct AxisKernels {
+    Kernel g0, g1;
+};
+
+// Scratch volumes of stage A (kept by the caller across scales).
+struct Scratch {
+    std::vector<float> v00, v10, v11;
+};
+
+// Calls row(block, offset, n, h) for every row of the grid (the last axis), h[c] pointing at
+// the row's n values of the Hessian entry c in np.triu_indices order, unscaled (index units).
+// Blocks of axis-0 indices run on up to `threads` threads; returns the number of blocks (row
+// calls of one block come from one thread, in order). Throws Cancelled if asked between blocks.
+template <class Row>
+int64_t hessian_rows(const float* img, int d, const int64_t* shape, const std::vector<AxisKernels>& ks,
+                     Scratch& s, unsigned threads, Progress* prog, Row&& row) {
+    const int64_t n0 = shape[0];
+    const int64_t nx = shape[d - 1];
+    const int64_t ny = d == 3 ? shape[1] : 1;
+    const int64_t plane = ny * nx;  // voxels per axis-0 index
+    const size_t total = static_cast<size_t>(n0 * plane);
+    s.v00.resize(total);
+    s.v10.resize(total);
+    s.v11.resize(total);
+    // stage A: axis 0, chunks of the trailing offsets
+    const int64_t cw = 512;
+    const int64_t chunks = (plane + cw - 1) / cw;
+    std::atomic<bool> cancelled{false};
+    for_blocks(chunks, threads, [&](int64_t c) {
+        if (prog && prog->cancel.load(std::memory_order_relaxed)) {
+            cancelled = true;
+            return false;
+        }
+        const int64_t a = c * cw, w = std::min(cw, plane - a);
+        std::vector<float> i0(n0 * w), i1(n0 * w);
+        vpass(img + a, plane, i0.data(), w, n0, w, ks[0].g0);
+        vpass(img + a, plane, i1.data(), w, n0, w, ks[0].g1);
+        vpass(i0.data(), w, s.v00.data() + a, plane, n0, w, ks[0].g0);
+        vpass(i1.data(), w, s.v10.data() + a, plane, n0, w, ks[0].g0);
+        vpass(i1.data(), w, s.v11.data() + a, plane, n0, w, ks[0].g1);
+        return true;
+    });
+    if (cancelled) throw Cancelled();
+    // stage B: blocks of axis-0 indices
+    const int64_t per = std::max<int64_t>(1, (1 << 14) / plane);
+    const int64_t blocks = (n0 + per - 1) / per;
+    const AxisKernels& kx = ks[d - 1];
+    const int64_t rmax = std::max(kx.g0.r, kx.g1.r);
+    const int nc = d * (d + 1) / 2;
+    for_blocks(blocks, threads, [&](int64_t b) {
+        if (prog && prog->cancel.load(std::memory_order_relaxed)) {
+            cancelled = true;
+            return false;
+        }
+        std::vector<float> pad(nx + 2 * rmax), tmp(nx), out(nc * nx);
+        std::vector<float> pl;  // d = 3: 4 y intermediates, 6 y results
+        if (d == 3) pl.resize(10 * plane);
+        float* h[6];
+        for (int c = 0; c < nc; ++c) h[c] = out.data() + c * nx;
+        const auto xx = [&](const float* in, const Kernel& a, const Kernel& bk, float* o) {
+            lpass(in, tmp.data(), nx, a, pad.data());
+            lpass(tmp.data(), o, nx, bk, pad.data());
+        };
+        for (int64_t i = b * per; i < std::min(n0, (b + 1) * per); ++i) {
+            const float* p00 = s.v00.data() + i * plane;
+            const float* p10 = s.v10.data() + i * plane;
+            const float* p11 = s.v11.data() + i * plane;
+            if (d == 2) {
+                xx(p11, kx.g0, kx.g0, h[0]);
+                xx(p10, kx.g0, kx.g1, h[1]);
+                xx(p00, kx.g1, kx.g1, h[2]);
+                row(b, i * plane, nx, static_cast<const float* const*>(h));
+                continue;
+            }
+            const AxisKernels& ky = ks[1];
+            float* ja0 = pl.data();
+            float* ja1 = ja0 + plane;
+            float* jb0 = ja1 + plane;
+            float* jc0 = jb0 + plane;
+            float* y00a = jc0 + plane;  // from v00: y g0 g0, y g1 g1, y g1 g0
+            float* y11a = y00a + plane;
+            float* y10a = y11a + plane;
+            float* y01b = y10a + plane;  // from v10: y g0 g1, y g0 g0
+            float* y00b = y01b + plane;
+            float* y00c = y00b + plane;  // from v11: y g0 g0
+            vpass(p00, nx, ja0, nx, ny, nx, ky.g0);
+            vpass(p00, nx, ja1, nx, ny, nx, ky.g1);
+            vpass(p10, nx, jb0, nx, ny, nx, ky.g0);
+            vpass(p11, nx, jc0, nx, ny, nx, ky.g0);
+            vpass(ja0, nx, y00a, nx, ny, nx, ky.g0);
+            vpass(ja1, nx, y11a, nx, ny, nx, ky.g1);
+            vpass(ja1, nx, y10a, nx, ny, nx, ky.g0);
+            vpass(jb0, nx, y01b, nx, ny, nx, ky.g1);
+            vpass(jb0, nx, y00b, nx, ny, nx, ky.g0);
+            vpass(jc0, nx, y00c, nx, ny, nx, ky.g0);
+            for (int64_t y = 0; y < ny; ++y) {
+                const int64_t o = y * nx;
+                xx(y00c + o, kx.g0, kx.g0, h[0]);  // H00: z g1 g1
+                xx(y01b + o, kx.g0, kx.g0, h[1]);  // H01: z g1 g0, y g0 g1
+                xx(y00b + o, kx.g0, kx.g1, h[2]);  // H02: z g1 g0, x g0 g1
+                xx(y11a + o, kx.g0, kx.g0, h[3]);  // H11: y g1 g1
+                xx(y10a + o, kx.g0, kx.g1, h[4]);  // H12: y g1 g0, x g0 g1
+                xx(y00a + o, kx.g1, kx.g1, h[5]);  // H22: x g1 g1
+                row(b, i * plane + o, nx, static_cast<const float* const*>(h));
+            }
+        }
+        return true;
+    });
+    if (cancelled) throw Cancelled();
+    return blocks;
+}
+
+// Ascending eigenvalues of a symmetric 2 x 2 (a00, a01, a11) matrix.
+inline void eig2(const double* a, double* lam) {
+    const double m = 0.5 * (a[0] + a[2]);
+    const double r = std::hypot(0.5 * (a[0] - a[2]), a[1]);
+    lam[0] = m - r;
+    lam[1] = m + r;
+}
+
+// Ascending eigenvalues of a symmetric 3 x 3 (a00, a01, a02, a11, a12, a22) matrix: the
+// trigonometric solution of the characteristic cubic (Smith 1961), as sym_eigvals.
+inline void eig3(const double* a, double* lam) {
+    const double q = (a[0] + a[3] + a[5]) / 3.0;
+    const double b00 = a[0] - q, b11 = a[3] - q, b22 = a[5] - q;
+    const double a01 = a[1], a02 = a[2], a12 = a[4];
+    const double p2 = (b00 * b00 + b11 * b11 + b22 * b22 + 2.0 * (a01 * a01 + a02 * a02 + a12 * a12)) / 6.0;
+    const double p = std::sqrt(p2);
+    const double det = b00 * (b11 * b22 - a12 * a12) - a01 * (a01 * b22 - a12 * a02) + a02 * (a01 * a12 - b11 * a02);
+    const double r = p > 0 ? det / (2.0 * p2 * p) : 0.0;
+    const double phi = std::acos(std::min(1.0, std::max(-1.0, r))) / 3.0;
+    // cos(phi + 2 pi / 3) = -cos(phi) / 2 - sin(phi) sqrt(3) / 2: one sine and cosine
+    const double c = std::cos(phi), sn = std::sin(phi);
+    const double hi = q + 2.0 * p * c;
+    const double lo = q - p * (c + std::sqrt(3.0) * sn);
+    lam[0] = lo;
+    lam[1] = 3.0 * q - hi - lo;
+    lam[2] = hi;
+}
+
+struct VesselParams {
+    bool sato = false;
+    double alpha = 0.5, beta = 0.5;
+};
+
+// Frangi's gamma-free factor A (0 off bright tubes) or Sato's response, and S^2 = sum l_i^2,
+// of one scale-normalised Hessian h (np.triu_indices order), as vessels._terms.
+// S^2 is the squared Frobenius norm; a bright tube (the two largest |l| negative) has a
+// negative trace (l1 + l2 <= |l1| - |l2| <= 0, and ld < 0), so the others skip the eigenvalues.
+inline void vessel_terms(int d, const double* h, const VesselParams& vp, double& first, double& s2) {
+    if (d == 2) {
+        s2 = h[0] * h[0] + h[2] * h[2] + 2.0 * h[1] * h[1];
+        first = 0;
+        if (!(h[0] + h[2] < 0)) return;
+    } else {
+        s2 = h[0] * h[0] + h[3] * h[3] + h[5] * h[5] + 2.0 * (h[1] * h[1] + h[2] * h[2] + h[4] * h[4]);
+        first = 0;
+        if (!(h[0] + h[3] + h[5] < 0)) return;
+    }
+    double lam[3];
+    if (d == 2) eig2(h, lam);
+    else eig3(h, lam);
+    // |l1| <= ... <= |ld| (a stable insertion sort)
+    for (int i = 1; i < d; ++i)
+        for (int j = i; j > 0 && std::fabs(lam[j]) < std::fabs(lam[j - 1]); --j) std::swap(lam[j], lam[j - 1]);
+    const bool ok = lam[1] < 0 && (d == 2 || lam[2] < 0);
+    if (!ok) return;
+    if (vp.sato) {
+        first = d == 2 ? -lam[1] : std::sqrt(lam[1] * lam[2]);
+        return;
+    }
+    if (d == 2) {
+        const double rb = lam[0] / -lam[1];
+        first = std::exp(-(rb * rb) / (2 * vp.beta * vp.beta));
+        return;
+    }
+    const double m0 = -lam[1], m1 = -lam[2];
+    const double rb2 = lam[0] * lam[0] / (m0 * m1);
+    const double ra = m0 / m1;
+    const double plate = 1.0 - std::exp(-(ra * ra) / (2 * vp.alpha * vp.alpha));
+    first = plate * std::exp(-rb2 / (2 * vp.beta * vp.beta));
+}
+
+// The running best over the scales (vessels._best_scale, one voxel): scale k's response v.
+struct Best {
+    float* best;
+    int32_t* kbest;
+    float* before;
+    float* after;
+    float* prev;  // the previous scale's response, replaced by this one
+    inline void update(int64_t i, int k, float v) const {
+        const float nan = std::nanf("");
+        if (k > 0 && kbest[i] == k - 1) after[i] = v;
+        if (v > best[i]) {
+            best[i] = v;
+            kbest[i] = k;
+            after[i] = nan;
+            before[i] = k == 0 ? nan : prev[i];
+        }
+        prev[i] = v;
+    }
+};
+
+// Frangi's combination with gamma, in float32 as vessels._combine.
+inline float combine(float first, float s2, float two_g2, bool sato) {
+    return sato ? first : first * (1.0f - std::exp(-s2 / two_g2));
+}
+
+}  // namespace geodesia::filters
