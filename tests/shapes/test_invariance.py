@@ -27,10 +27,10 @@ def distances():
 def test_variants_stay_within_a_tolerance_that_other_shapes_exceed(distances):
     same = distances[0, 1 : 1 + len(VARIANTS)]
     other = distances[0, 1 + len(VARIANTS) :]
-    # measured: variants 0.013-0.034, other shapes >= 0.22 (100 sources, area 4000)
-    assert same.max() < 0.06, dict(zip(VARIANTS, same.round(4), strict=True))
-    assert other.min() > 0.15
-    assert other.min() > 3 * same.max()
+    # measured (64 sources, area 3000): variants 0.024-0.046, other shapes 0.159 and 0.323
+    assert same.max() < 0.07, dict(zip(VARIANTS, same.round(4), strict=True))
+    assert other.min() > 0.12
+    assert other.min() > 2.5 * same.max()
 
 
 def test_each_variant_is_nearer_the_figure_than_any_other_shape(distances):

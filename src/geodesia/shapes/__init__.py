@@ -18,7 +18,7 @@ from .._lazy import attach
 
 if TYPE_CHECKING:
     from .compare import chi_square, l1, wasserstein_1d, wasserstein_histograms
-    from .descriptors import HISTOGRAM_RANGES, QUANTILE_LEVELS, ShapeDescriptor, contour_histograms, describe
+    from .descriptors import HISTOGRAM_RANGES, QUANTILE_LEVELS, ShapeDescriptor, contour_histograms, describe, source_histograms
     from .geodesics import ShapeGeodesics, point_statistics, shape_geodesics
     from .masks import NormalizedShape, as_shape_mask, boundary_samples, largest_piece, normalize_mask, trace_boundary
     from .meshes import MeshDescriptor, describe_mesh, mesh_descriptor_distance
@@ -62,6 +62,7 @@ __getattr__, __dir__, __all__ = attach(
         "precision_recall": "retrieval",
         "rerank": "rerank",
         "shape_geodesics": "geodesics",
+        "source_histograms": "descriptors",
         "texture_cost": "texture",
         "top_k_counts": "retrieval",
         "trace_boundary": "masks",

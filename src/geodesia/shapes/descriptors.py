@@ -6,8 +6,9 @@ when a part turns about a joint):
 
 * **contour histograms** (an inner-distance shape context without angles): for each of the
   ``k`` contour samples, the joint histogram of ``log`` inner distance to the other samples
-  (over their mean) and of their arc-length offset along the contour. Compared with
-  the cyclic alignment of :mod:`geodesia.shapes.retrieval`;
+  (over their mean) and of their arc-length offset along the contour, followed by the
+  histogram of its inner distances to every pixel (:func:`source_histograms`). Compared
+  with the cyclic alignment of :mod:`geodesia.shapes.retrieval`;
 * **distributions over the shape**: histograms and quantile vectors of per-pixel
   statistics (distance to the contour, median distance, geodesic eccentricity).
 """
@@ -21,7 +22,7 @@ import numpy as np
 from .._validate import as_int, as_positive
 from .geodesics import ShapeGeodesics, point_statistics, shape_geodesics
 
-__all__ = ["HISTOGRAM_RANGES", "QUANTILE_LEVELS", "ShapeDescriptor", "contour_histograms", "describe"]
+__all__ = ["HISTOGRAM_RANGES", "QUANTILE_LEVELS", "ShapeDescriptor", "contour_histograms", "describe", "source_histograms"]
 
 #: Fixed bins (32 over each range, in units of ``sqrt(area)``) of the per-pixel statistics:
 #: ranges hold 99.9 % of the values met on the MPEG-7 development subset.
@@ -36,8 +37,9 @@ class ShapeDescriptor:
 
     Attributes
     ----------
-    contour : ndarray, shape (k, distance_bins * arc_bins)
-        One normalised histogram per contour sample, in contour order.
+    contour : ndarray, shape (k, distance_bins * arc_bins + pixel_bins)
+        One normalised histogram per contour sample, in contour order: its contour
+        histogram and its source histogram, weighted (:func:`describe`).
     mirrored : ndarray, same shape
         The same for the mirror image (order reversed, arc offsets negated).
     histograms : dict of ndarray
@@ -106,14 +108,52 @@ def contour_histograms(
     return h, np.ascontiguousarray(hm)
 
 
+def source_histograms(geo: ShapeGeodesics, bins: int = 16, distance_range: tuple[float, float] = (0.1, 3.0)) -> np.ndarray:
+    """Per-contour-sample histograms of ``log(d / mean d)`` over every pixel of the shape:
+    the distribution of the inner distances from each contour sample to the interior.
+
+    Parameters
+    ----------
+    geo : ShapeGeodesics
+    bins : int
+        Bins over ``distance_range`` (values outside go to the end bins).
+    distance_range : (float, float)
+        Of ``d / mean d`` (the mean over the pixels, per sample), ``0 < low < high``.
+
+    Returns
+    -------
+    ndarray, shape (k, bins)
+        Rows summing to 1, in contour order.
+
+    Examples
+    --------
+    >>> m = np.zeros((40, 40), bool); m[5:35, 10:30] = True
+    >>> h = source_histograms(shape_geodesics(m, 24, area=None), 8)
+    >>> h.shape, bool(np.allclose(h.sum(axis=1), 1))
+    ((24, 8), True)
+    """
+    nb = as_int("bins", bins, low=1)
+    lo, hi = (as_positive("distance_range", float(v)) for v in distance_range)
+    if not lo < hi:
+        raise ValueError(f"distance_range: expected low < high, got {distance_range}")
+    d = geo.distances
+    rel = np.log(np.maximum(d / np.maximum(d.mean(axis=1, keepdims=True), 1e-12), 1e-9))
+    b = np.clip(((rel - np.log(lo)) / (np.log(hi) - np.log(lo)) * nb).astype(np.int64), 0, nb - 1)
+    h = np.zeros((len(d), nb))
+    np.add.at(h, (np.repeat(np.arange(len(d)), d.shape[1]), b.ravel()), 1.0)
+    return h / h.sum(axis=1, keepdims=True)
+
+
 def describe(
     mask: object,
     n_sources: int = 100,
     *,
     area: float | None = 4000.0,
     cost: object = None,
-    distance_bins: int = 10,
-    arc_bins: int = 12,
+    distance_bins: int = 12,
+    arc_bins: int = 16,
+    pixel_bins: int = 16,
+    pixel_weight: float = 0.6,
     workers: int | None = None,
 ) -> ShapeDescriptor:
     """The descriptor of one shape (or of its :class:`ShapeGeodesics`).
@@ -124,7 +164,12 @@ def describe(
     n_sources, area, cost, workers
         As for :func:`shape_geodesics` (ignored for a ShapeGeodesics).
     distance_bins, arc_bins
-        As for :func:`contour_histograms`.
+        As for :func:`contour_histograms` (over ``d / mean d`` in [0.08, 3.5]).
+    pixel_bins : int
+        As ``bins`` for :func:`source_histograms`.
+    pixel_weight : float
+        In [0, 1]: each contour sample's histogram is ``(1 - w)`` times its contour
+        histogram followed by ``w`` times its source histogram (still summing to 1).
 
     Returns
     -------
@@ -134,10 +179,15 @@ def describe(
     --------
     >>> m = np.zeros((60, 60), bool); m[10:50, 20:40] = True
     >>> describe(m, 32, area=None)
-    ShapeDescriptor(contour=32x120, statistics=['eccentricity', 'median', 'min'])
+    ShapeDescriptor(contour=32x208, statistics=['eccentricity', 'median', 'min'])
     """
     geo = mask if isinstance(mask, ShapeGeodesics) else shape_geodesics(mask, n_sources, area=area, cost=cost, workers=workers)
-    h, hm = contour_histograms(geo, distance_bins, arc_bins)
+    w = as_positive("pixel_weight", pixel_weight, allow_zero=True)
+    if w > 1:
+        raise ValueError(f"pixel_weight: expected a value in [0, 1], got {pixel_weight}")
+    h, hm = contour_histograms(geo, distance_bins, arc_bins, (0.08, 3.5))
+    px = source_histograms(geo, pixel_bins)
+    h, hm = np.hstack([(1 - w) * h, w * px]), np.hstack([(1 - w) * hm, w * px[::-1]])
     stats = point_statistics(geo)
     hists, quants = {}, {}
     for name, (lo, hi) in HISTOGRAM_RANGES.items():

@@ -44,8 +44,8 @@ class DescriptorWeights:
     """
 
     contour: float = 1.0
-    min: float = 0.1
-    median: float = 0.1
+    min: float = 0.05
+    median: float = 0.05
     eccentricity: float = 0.0
 
     def __post_init__(self) -> None:
