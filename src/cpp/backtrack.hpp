@@ -127,7 +127,9 @@ class Backtracker {
                     // else, at the grid's edge, a lower point within reach; else a neighbour
                     // past the corner of a wall voxel (the closed test refuses those)
                     const double lim = std::min(up, floor_u);
-                    if (!grid || !(beyond_edge(p, lim, q, uq) || (discrete(p, q, uq, false) && uq < lim))) return r;
+                    if (!grid || !(beyond_edge(p, lim, q, uq, true) || (discrete(p, q, uq, false) && uq < lim) ||
+                                   beyond_edge(p, lim, q, uq, false)))
+                        return r;
                 }
                 floor_u = uq;
                 segment(r, p, q);
@@ -371,8 +373,9 @@ class Backtracker {
     // At a grid point g whose Selling offsets reach past the grid's edge, the value may
     // come from the ghost cells beyond it (edges="extend"), where the path cannot go: the
     // lowest reached point below lim within twice the offsets' reach plus two cells, not
-    // across a wall.
-    bool beyond_edge(const std::array<double, D>& p, double lim, std::array<double, D>& q, double& uq) const {
+    // across a wall (closed: nor past the corner of a wall voxel).
+    bool beyond_edge(const std::array<double, D>& p, double lim, std::array<double, D>& q, double& uq,
+                     bool closed) const {
         if constexpr (D >= 2) {
             if (!in_.tensors) return false;
             std::array<int64_t, D> g;
@@ -404,7 +407,7 @@ class Backtracker {
                 if (!inside(c) || !(in_.u[flat(c)] < uq) || in_.state[flat(c)] == kWall) continue;
                 std::array<double, D> cd;
                 for (int k = 0; k < D; ++k) cd[k] = static_cast<double>(c[k]);
-                if (crosses_wall(p, cd)) continue;
+                if (crosses_wall(p, cd, closed)) continue;
                 uq = in_.u[flat(c)], best = c, found = true;
             }
             for (int k = 0; k < D; ++k) q[k] = static_cast<double>(best[k]);
