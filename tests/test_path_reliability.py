@@ -17,7 +17,7 @@ from geodesia.grid.trace import trace_leg
 FINAL_APPROACH = 2.0
 
 
-def _rough_tensors(rng, shape, kind):
+def rough_tensors(rng, shape, kind):
     d = len(shape)
     if kind == "gram":  # A A^T + 0.3 I: rough, anisotropy up to ~100
         a = rng.standard_normal(shape + (d, d))
@@ -32,7 +32,7 @@ def _rough_tensors(rng, shape, kind):
 
 def _metric(rng, shape, riemannian, kind, roughness):
     if riemannian:
-        return RiemannianMetric(_rough_tensors(rng, shape, kind), max_anisotropy=1e5)
+        return RiemannianMetric(rough_tensors(rng, shape, kind), max_anisotropy=1e5)
     return IsotropicMetric(np.exp(roughness * rng.standard_normal(shape)))
 
 
@@ -72,7 +72,7 @@ def test_walled_isotropic_path_reaches_its_seed():
 
 def test_minimal_path_ends_are_the_points_without_a_jump():
     rng = np.random.default_rng(7)
-    m = RiemannianMetric(_rough_tensors(rng, (20, 20), "gram"))
+    m = RiemannianMetric(rough_tensors(rng, (20, 20), "gram"))
     a, b = [0.0, 19.0], [12.0, 3.0]
     p = minimal_path(m, [a, b])
     assert p.points[0].tolist() == a and p.points[-1].tolist() == b
@@ -117,7 +117,7 @@ def test_paths_reach_their_seed_on_rough_fields_with_walls(seed, riemannian, kin
         _check_path(f, f.geodesic(q), s)
 
 
-def _closed_wall(rng, shape, thickness):
+def closed_wall(rng, shape, thickness):
     """A random blob and the points within `thickness` (inf-norm) of it outside it: a wall
     that face-separates the blob from the rest."""
     field = ndimage.gaussian_filter(rng.standard_normal(shape), 2.0)
@@ -136,14 +136,14 @@ def _closed_wall(rng, shape, thickness):
     order=st.sampled_from([1, 2]),
     method=st.sampled_from(["fast_marching", "iterative"]),
 )
-def test_nothing_is_reached_behind_a_closed_wall(seed, kind, thickness, order, method):
+def test_nothing_is_reached_behind_aclosed_wall(seed, kind, thickness, order, method):
     """Tensor metrics with long stencil offsets: a march reaches only the points
     face-connected to its seed outside the walls, and a path between separated points is an
     error, not a path through the wall."""
     rng = np.random.default_rng(seed)
     shape = (24, 24)
-    m = RiemannianMetric(_rough_tensors(rng, shape, kind), max_anisotropy=1e5)
-    blob, wall = _closed_wall(rng, shape, thickness)
+    m = RiemannianMetric(rough_tensors(rng, shape, kind), max_anisotropy=1e5)
+    blob, wall = closed_wall(rng, shape, thickness)
     inside, outside = np.argwhere(blob), np.argwhere(~blob & ~wall)
     if not len(inside) or not len(outside):
         return
@@ -174,7 +174,7 @@ def test_a_straight_wall_holds_for_a_strongly_anisotropic_tensor(width):
 
 def test_walls_hold_in_3d():
     rng = np.random.default_rng(5)
-    m = RiemannianMetric(_rough_tensors(rng, (12, 12, 12), "needles"), max_anisotropy=1e5)
+    m = RiemannianMetric(rough_tensors(rng, (12, 12, 12), "needles"), max_anisotropy=1e5)
     mask = np.ones((12, 12, 12), bool)
     mask[:, 6, :] = False
     f = geodesia.march(m, [[6, 2, 6]], mask=mask)
@@ -206,7 +206,7 @@ def test_riemannian_iterative_equals_fast_marching(seed, kind, order, walls):
         order = 1
     rng = np.random.default_rng(seed)
     shape = (11, 13)
-    m = RiemannianMetric(_rough_tensors(rng, shape, kind), max_anisotropy=1e5)
+    m = RiemannianMetric(rough_tensors(rng, shape, kind), max_anisotropy=1e5)
     mask = rng.random(shape) >= walls
     mask[5, 6] = True
     it = geodesia.march(m, [[5, 6]], order=order, mask=mask, method="iterative", max_sweeps=400)
