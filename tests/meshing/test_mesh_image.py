@@ -129,7 +129,7 @@ def test_mesh_domain_keeps_the_contour_and_compares_with_triangle():
     m = mesh_domain(mask, size=6.0)
     area = np.abs(signed_areas(m.points, m.faces)).sum() / 2
     assert area == pytest.approx(mask.sum(), rel=0.04)  # the shape, hole left out (pixel vs polygon)
-    assert m.min_angle > 15 and m.mean_radius_ratio > 0.8  # measured 24-26 deg, 0.88
+    assert m.min_angle > 21 and m.mean_radius_ratio > 0.85  # measured 31.5 deg, 0.892 (Triangle q30: 31.6, 0.890)
     ref = triangle_reference(mask, 6.0, len(m.points))
     assert abs(len(ref.points) - len(m.points)) <= 0.02 * len(m.points) + 2
     assert ref.min_angle >= 30 - 1e-6  # Triangle's guarantee: it wins on the smallest angle
