@@ -6,7 +6,8 @@
 Protocol (issue "Image metrics and minimal paths"): skeletonise the manual mask; pick
 endpoint pairs on the skeleton 30-300 px apart along it (random, fixed seed), each pair's
 reference being the skeleton path between them; trace with geodesia on the green channel
-(vesselness cost, dark vessels, cropped to the pair's box plus a margin) and score
+(the vesselness cost with the library's defaults, ``METRIC_KINDS["vesselness"]``, dark
+vessels, cropped to the pair's box plus a margin) and score
 
 * the share of the path's samples (every pixel of length) inside the manual mask, and
   within 2 px of it (the thin vessels of 01_dr are annotated narrower than the dark band
@@ -30,7 +31,6 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 HRF = ROOT.parent / "shared" / "datasets" / "hrf_subset"
 IMAGES = ("01_h", "01_dr")
-SIGMAS = (1.5, 3.0, 5.0)
 TOLERANCE = 2.0  # px
 
 
@@ -114,7 +114,7 @@ def trace(case: Case, ref: np.ndarray, margin: int = 40):
     lo = np.maximum(ref.min(0).astype(int) - margin, 0)
     hi = np.minimum(ref.max(0).astype(int) + margin + 1, case.image.shape)
     crop = case.image[lo[0] : hi[0], lo[1] : hi[1]]
-    metric = geodesia.metrics.vesselness(crop, sigmas=SIGMAS, bright=False)
+    metric = geodesia.metrics.from_name("vesselness", crop, bright=False)  # the defaults of the CLI and the plugin
     path = geodesia.minimal_path(metric, [ref[0] - lo, ref[-1] - lo]).resample(1.0)
     pts = path.points + lo
     ij = np.rint(pts).astype(int)
@@ -161,7 +161,11 @@ def figure(out: Path, seed: int = 0) -> None:
         for a in ax:
             a.plot(pts[:, 1], pts[:, 0], "-", lw=1.5, color="tab:red" if inside < 0.95 else "tab:orange")
             a.plot(pts[[0, -1], 1], pts[[0, -1], 0], "o", ms=3, color="tab:cyan")
-    for a, title in zip(ax, ["HRF 01_h, green channel: geodesia traces (orange: >= 95 % in the mask, red: less)", "manual vessel mask"], strict=True):
+    for a, title in zip(
+        ax,
+        ["HRF 01_h, green channel: geodesia traces (orange: >= 95 % in the mask, red: less)", "manual vessel mask"],
+        strict=True,
+    ):
         a.set_title(title)
         a.set_xlim(lo[1], hi[1])
         a.set_ylim(hi[0], lo[0])
@@ -172,6 +176,9 @@ def figure(out: Path, seed: int = 0) -> None:
 
 
 def main(argv=None) -> int:
+    from geodesia.metrics import METRIC_KINDS, default_sigmas
+
+    d = {**METRIC_KINDS["vesselness"].options, "sigmas": default_sigmas(2)}
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--pairs", type=int, default=40)
     ap.add_argument("--seed", type=int, default=0)
@@ -184,9 +191,11 @@ def main(argv=None) -> int:
     lines = [
         "# Minimal paths on HRF fundus images against the manual vessel masks",
         "",
-        f"`python benchmarks/validate_hrf.py --pairs {args.pairs} --seed {args.seed}`: endpoint pairs on the skeleton "
-        f"of the manual mask, 30-300 px apart along it; vesselness cost (sigmas {SIGMAS} px, dark vessels) on the green "
-        "channel, cropped to the pair's box + 40 px.",
+        (
+            f"`python benchmarks/validate_hrf.py --pairs {args.pairs} --seed {args.seed}`: endpoint pairs on the skeleton "
+            f"of the manual mask, 30-300 px apart along it; vesselness cost with the library's defaults (sigmas {tuple(d['sigmas'])} px, "
+            f"p={d['p']:g}, eps={d['eps']:g}, dark vessels) on the green channel, cropped to the pair's box + 40 px."
+        ),
         "",
         "| image | pairs | samples inside the mask: mean (min) | within 2 px of the mask: mean (min) | length / skeleton length (8-connected) | length / smoothed skeleton length: mean (min, max) | pairs within 10 % (smoothed) | time |",
         "|---|---|---|---|---|---|---|---|",

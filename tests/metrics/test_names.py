@@ -38,7 +38,8 @@ def _direct(kind, img, **geometry):
     if kind == "background":
         return metrics.background_removal_cost(img, 1.0, bright=True, p=1.0, eps=1e-2, **geometry)
     if kind == "vesselness":
-        return metrics.vesselness(img, (1.0, 2.0, 4.0), bright=True, p=1.0, eps=1e-2, **geometry)
+        # 2-D: the scales of vessel radii 1-8 since the HRF benchmark (benchmarks/RESULTS_trace_defaults.md); (1, 2, 4) before
+        return metrics.vesselness(img, (1.0, 2.0, 4.0, 8.0), bright=True, p=1.0, eps=1e-2, **geometry)
     if kind == "structure-tensor":
         return metrics.structure_tensor_metric(img, 1.0, 3.0, alpha=10.0, **geometry)
     assert kind == "image"
@@ -138,7 +139,8 @@ def test_cli_choices_and_flags_follow_the_table():
         assert {k for k in vars(args) if k in METRIC_KEYS_SET} == METRIC_KEYS_SET, cmd
         assert args.kind == (None if cmd == "batch" else DEFAULT_METRIC[cmd]), cmd  # batch: its task's
     defaults = parser.parse_args(["metric", "in.tif", "-o", "out"])
-    assert [float(s) for s in defaults.sigmas.split(",")] == list(METRIC_KINDS["vesselness"].options["sigmas"])
+    # no --sigmas: the library's default scales (those of vessel radii 1-8 per dimension); a list before issue 17
+    assert defaults.sigmas is None and METRIC_KINDS["vesselness"].options["sigmas"] is None
     assert (defaults.sigma, defaults.rho, defaults.alpha, defaults.power) == (1.0, 3.0, 10.0, 1.0)
 
 

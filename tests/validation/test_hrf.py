@@ -23,12 +23,12 @@ def protocol():
 
 @pytest.mark.parametrize(
     ("name", "inside_min", "near_min"),
-    [("01_h", 0.90, 0.97), ("01_dr", 0.55, 0.75)],  # measured on 40 pairs: 93.4/99.8 %, 61.7/81.6 %
+    [("01_h", 0.90, 0.97), ("01_dr", 0.55, 0.75)],  # measured on 40 pairs (the library defaults): 93.5/99.8 %, 63.4/82.6 %
 )
 def test_traces_stay_on_the_manual_vessels(protocol, name, inside_min, near_min):
     res = protocol.evaluate_image(name, n_pairs=20, seed=0)
     inside, near, _, smooth = res.T
     assert inside.mean() >= inside_min
     assert near.mean() >= near_min
-    assert abs(smooth.mean() - 1) < 0.05  # measured 0.996 / 0.999
-    assert np.mean(np.abs(smooth - 1) <= 0.1) >= 0.9  # 38/40 pairs on each image
+    assert abs(smooth.mean() - 1) < 0.05  # measured 0.990 / 0.993
+    assert np.mean(np.abs(smooth - 1) <= 0.1) >= 0.9  # 38/40 and 37/40 pairs

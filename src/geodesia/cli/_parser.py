@@ -9,6 +9,7 @@ from typing import Any
 
 from .. import __version__
 from ..metrics.names import METRIC_KINDS
+from ..metrics.vessels import DEFAULT_RADII, default_sigmas
 from . import batch, commands, demo, shapes
 from . import meshing as meshing_cli
 from .defaults import DEFAULT_METRIC
@@ -25,6 +26,11 @@ def _used_by(flag: str) -> str:
     return ", ".join(k for k, e in METRIC_KINDS.items() if METRIC_FLAGS[flag] in e.options)
 
 
+def _joined(values: Sequence[float]) -> str:
+    """``1,2,4`` (three significant digits)."""
+    return ",".join(f"{v:.3g}" for v in values)
+
+
 def _default(flag: str) -> object:
     """The table's default of the option a flag sets, when all its kinds agree (else None)."""
     values = [e.options[METRIC_FLAGS[flag]] for e in METRIC_KINDS.values() if METRIC_FLAGS[flag] in e.options]
@@ -38,8 +44,9 @@ def _metric_options(p: argparse.ArgumentParser, command: str) -> None:
     default = ", ".join(f"{k} for --task {t}" for t, k in DEFAULT_METRIC.items()) if command == "batch" else "%(default)s"
     g.add_argument("--metric", "--kind", dest="kind", choices=METRICS, default=DEFAULT_METRIC.get(command),
                    help=f"how the image becomes a metric (default: {default}); {kinds}")
-    sigmas = ",".join(f"{s:g}" for s in _default("sigmas"))
-    g.add_argument("--sigmas", type=scales, default=sigmas, help=f"{_used_by('sigmas')} scales, physical units (default: %(default)s)")
+    radii = ",".join(f"{r:g}" for r in DEFAULT_RADII)
+    look = f"the scales of vessel radii {radii}: {_joined(default_sigmas(2))} in 2-D, {_joined(default_sigmas(3))} in 3-D"
+    g.add_argument("--sigmas", type=scales, default=None, help=f"{_used_by('sigmas')} scales, physical units (default: {look})")
     g.add_argument("--sigma", type=positive, default=_default("sigma"),
                    help=f"{_used_by('sigma')} scale, physical units (default: %(default)s)")
     g.add_argument("--rho", type=positive, default=_default("rho"),

@@ -32,11 +32,12 @@ if TYPE_CHECKING:
     from .names import METRIC_KINDS, MetricKind, from_name
     from .orientation import structure_tensor, structure_tensor_metric
     from .surface import first_fundamental_form, height_field_metric
-    from .vessels import RADIUS_FACTOR, Vesselness, vesselness, vesselness_filter
+    from .vessels import DEFAULT_RADII, RADIUS_FACTOR, Vesselness, default_sigmas, vesselness, vesselness_filter
 
 __getattr__, __dir__, __all__ = attach(
     __name__,
     {
+        "DEFAULT_RADII": "vessels",
         "IsotropicMetric": "..grid.metric",
         "METRIC_KINDS": "names",
         "MetricKind": "names",
@@ -44,6 +45,7 @@ __getattr__, __dir__, __all__ = attach(
         "RiemannianMetric": "..grid.riemannian",
         "Vesselness": "vessels",
         "background_removal_cost": "image",
+        "default_sigmas": "vessels",
         "dti_metric": "dti",
         "first_fundamental_form": "surface",
         "from_name": "names",

@@ -15,8 +15,8 @@ Each name has one meaning, whoever asks for it (options and their defaults in br
   :func:`~geodesia.metrics.background_removal_cost` (``sigma=1``, ``bright=True``,
   ``p=1``, ``eps=1e-2``);
 * ``"vesselness"``: multiscale Frangi vesselness with the radius attached,
-  :func:`~geodesia.metrics.vesselness` (``sigmas=(1, 2, 4)``, ``bright=True``, ``p=1``,
-  ``eps=1e-2``);
+  :func:`~geodesia.metrics.vesselness` (``sigmas=None``: the scales of vessel radii 1 to 8,
+  :func:`~geodesia.metrics.default_sigmas`; ``bright=True``, ``p=1``, ``eps=1e-2``);
 * ``"structure-tensor"``: Riemannian, cheap along the local orientation,
   :func:`~geodesia.metrics.structure_tensor_metric` (``sigma=1``, ``rho=3``,
   ``alpha=10``);
@@ -152,7 +152,7 @@ METRIC_KINDS: Mapping[str, MetricKind] = MappingProxyType(
             MetricKind("background", "background removal, cheap on thin bright (or dark) structures",
                        {"sigma": 1.0, "bright": True, **_COST}, build=_background),
             MetricKind("vesselness", "multiscale Frangi vesselness, vessel radius attached",
-                       {"sigmas": (1.0, 2.0, 4.0), "bright": True, **_COST}, build=_vesselness, reports_progress=True),
+                       {"sigmas": None, "bright": True, **_COST}, build=_vesselness, reports_progress=True),
             MetricKind("structure-tensor", "Riemannian, cheap along the local orientation",
                        {"sigma": 1.0, "rho": 3.0, "alpha": 10.0}, riemannian=True, build=_structure_tensor),
             MetricKind("image", "the image's values are the cost", {}, build=_image),

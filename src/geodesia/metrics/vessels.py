@@ -39,10 +39,36 @@ from ._filters import (
 )
 from ._hessian import vesselness_maps
 
-__all__ = ["RADIUS_FACTOR", "Vesselness", "vesselness", "vesselness_filter"]
+__all__ = ["DEFAULT_RADII", "RADIUS_FACTOR", "Vesselness", "default_sigmas", "vesselness", "vesselness_filter"]
 
 #: ``radius = RADIUS_FACTOR[ndim] * best sigma`` for solid bars (2-D) and cylinders (3-D).
 RADIUS_FACTOR: dict[int, float] = {2: 1.0, 3: math.sqrt(2.0)}
+
+#: The vessel radii (physical units) that :func:`vesselness` and :func:`vesselness_filter`
+#: look for by default, and so :data:`~geodesia.metrics.METRIC_KINDS`, the command line and the
+#: napari plugin: the scales are ``DEFAULT_RADII / RADIUS_FACTOR[ndim]`` (:func:`default_sigmas`),
+#: so 2-D and 3-D images look for the same radii. Chosen in ``benchmarks/RESULTS_trace_defaults.md``:
+#: on the HRF fundus photographs (vessel radii from 1-2 px to 14-17 px) the traces keep 78.3 %
+#: of their samples inside the manual mask with radii up to 8 (76.5 % with the scales
+#: (1, 2, 4) before), and 54 % of them read the largest scale's radius (90 % before); on the
+#: real CT the 3-D scales trace as (1, 2, 4) did, where the 2-D ones (1, 2, 4, 8) leave the
+#: contrast more. Octave-spaced scales tell radii up to about 0.7 x the largest: give larger
+#: ones (``sigmas``) for wider vessels.
+DEFAULT_RADII: tuple[float, ...] = (1.0, 2.0, 4.0, 8.0)
+
+
+def default_sigmas(ndim: int) -> tuple[float, ...]:
+    """The default scales of a ``ndim``-D image: :data:`DEFAULT_RADII` over
+    ``RADIUS_FACTOR[ndim]`` (the scale whose best response a vessel of that radius gives).
+
+    Examples
+    --------
+    >>> default_sigmas(2), [round(s, 2) for s in default_sigmas(3)]
+    ((1.0, 2.0, 4.0, 8.0), [0.71, 1.41, 2.83, 5.66])
+    """
+    if ndim not in RADIUS_FACTOR:
+        raise ValueError(f"ndim: vesselness takes 2-D or 3-D images, got {ndim}")
+    return tuple(r / RADIUS_FACTOR[ndim] for r in DEFAULT_RADII)
 
 
 
@@ -74,7 +100,7 @@ class Vesselness:
 
 def vesselness_filter(
     image: object,
-    sigmas: object,
+    sigmas: object = None,
     *,
     bright: bool = True,
     spacing: object = None,
@@ -91,7 +117,9 @@ def vesselness_filter(
     image : array_like, 2-D or 3-D
         Image or volume in numpy axis order; NaN or infinite values are errors.
     sigmas : float or sequence of float
-        Scales (Gaussian standard deviations) in physical units, e.g. ``(1, 2, 4)`` mm.
+        Scales (Gaussian standard deviations) in physical units, e.g. ``(1, 2, 4)`` mm;
+        ``None`` (the default): :func:`default_sigmas`, the scales of the radii
+        :data:`DEFAULT_RADII` (1 to 8): ``(1, 2, 4, 8)`` in 2-D, ``(1, 2, 4, 8) / sqrt(2)`` in 3-D.
         Sampling them geometrically suits the log-scale refinement. Radii between
         ``RADIUS_FACTOR[ndim] * min(sigmas)`` and ``... * max(sigmas)`` are measured.
     bright : bool
@@ -155,7 +183,7 @@ def vesselness_filter(
     True
     """
     img, spc = as_image(image, spacing, dtype=np.float32)
-    sig = as_scales("sigmas", sigmas)
+    sig = as_scales("sigmas", default_sigmas(img.ndim) if sigmas is None else sigmas)
     if method not in ("frangi", "sato"):
         raise ValueError(f"method: expected 'frangi' or 'sato', got {method!r}")
     if not isinstance(bright, bool | np.bool_):
@@ -178,7 +206,7 @@ def vesselness_filter(
 
 def vesselness(
     image: object,
-    sigmas: object,
+    sigmas: object = None,
     *,
     bright: bool = True,
     spacing: object = None,
@@ -206,7 +234,10 @@ def vesselness(
     eps : float
         Floor added to ``V`` (> 0); it bounds the cost at ``eps**-p``.
     p : float
-        Exponent (> 0): larger values make geodesics stick to vessels more tightly.
+        Exponent (> 0): larger values make geodesics stick to vessels more tightly. The
+        defaults' contrast ``(1 / eps)**p = 100`` traced best on the HRF fundus photographs
+        (``benchmarks/RESULTS_trace_defaults.md``): ``p`` = 1, 2 or 3 at that contrast
+        trace alike, and a higher one (``p=2, eps=1e-2``) leaves the vessels slightly more.
 
     Returns
     -------
@@ -239,6 +270,6 @@ def vesselness(
         r /= vmax
     with np.errstate(over="ignore", under="ignore"):
         cost = finish_cost((e + r) ** -q)
-    sig = as_scales("sigmas", sigmas)
+    sig = as_scales("sigmas", default_sigmas(v.radius.ndim) if sigmas is None else sigmas)
     limit = RADIUS_FACTOR[v.radius.ndim] * float(sig.max()) if len(sig) > 1 else None  # radii clamp there
     return IsotropicMetric(cost, spacing=spacing, origin=origin).with_radius(v.radius, limit=limit)

@@ -11,8 +11,10 @@ import numpy as np
 from magicgui.widgets import CheckBox, ComboBox, Container, FloatSpinBox, Label, LineEdit, ProgressBar, PushButton
 from napari.qt.threading import create_worker
 
+from geodesia import metrics
+
 from ._jobs import Cancelled, JobCancelled, run_with_progress
-from ._metrics import METRIC_NAMES, MetricSpec
+from ._metrics import KIND_BY_LABEL, METRIC_NAMES, MetricSpec
 
 if TYPE_CHECKING:
     import napari
@@ -95,10 +97,26 @@ def unit_name(layer: Any, default: str = "") -> str:
     return default if name in ("", "pixel") else name
 
 
+#: What an empty scales field means (its placeholder text): each metric's default scales.
+DEFAULT_SCALES = "default: radii " + ", ".join(f"{r:g}" for r in metrics.DEFAULT_RADII)
 _SCALES_TIP = (
-    "lengths in the layer's scale units (its physical units): vesselness, the vessel radii to look for; "
-    "background removal, the background's size (the largest); gradient and edges, the smoothing (the first)"
+    "lengths in the layer's scale units (its physical units): vesselness, the scales of the vessel radii to look for "
+    "(radius = scale in 2D, sqrt(2) x scale in 3D); background removal, the background's size (the largest); gradient "
+    "and edges, the smoothing (the first). Empty: the defaults of the command line, vesselness the scales of radii "
+    + ", ".join(f"{r:g}" for r in metrics.DEFAULT_RADII) + ", the others 1"
 )
+
+
+def default_p(label: str) -> float:
+    """The default exponent ``p`` of the metric a widget label names (the table's,
+    :data:`geodesia.metrics.METRIC_KINDS`, as on the command line), 1 for kinds without one.
+
+    Examples
+    --------
+    >>> default_p("vesselness") == metrics.METRIC_KINDS["vesselness"].options["p"]
+    True
+    """
+    return float(metrics.METRIC_KINDS[KIND_BY_LABEL[label]].options.get("p", 1.0))
 
 
 class MetricFields(Container):
@@ -106,11 +124,14 @@ class MetricFields(Container):
 
     def __init__(self, default: str = "vesselness") -> None:
         self.metric = ComboBox(label="metric", choices=list(METRIC_NAMES), value=default)
-        self.sigmas = LineEdit(label="scales (world units)", value="1, 2, 4", tooltip=_SCALES_TIP)
+        self.sigmas = LineEdit(label="scales (world units)", value="", tooltip=_SCALES_TIP)
+        self.sigmas.native.setPlaceholderText(DEFAULT_SCALES)
         self.bright = CheckBox(text="bright structures", value=True)
-        self.p = FloatSpinBox(label="contrast p", value=1.0, min=0.1, max=10.0, step=0.5, tooltip="larger: paths stick closer")
+        self.p = FloatSpinBox(label="contrast p", value=default_p(default), min=0.1, max=10.0, step=0.5,
+                              tooltip="larger: paths stick closer (each metric's default when chosen)")  # fmt: skip
         super().__init__(widgets=[self.metric, self.sigmas, self.bright, self.p], labels=True)
         self.margins = (0, 0, 0, 0)
+        self.metric.changed.connect(lambda label: setattr(self.p, "value", default_p(label)))
 
     def name_units(self, unit: str) -> None:
         """Name the image's length unit in the scales' label ("world units" without one)."""

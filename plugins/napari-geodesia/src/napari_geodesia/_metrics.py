@@ -99,28 +99,36 @@ class MetricSpec:
         One of :data:`METRIC_NAMES`, the label of a kind of
         :func:`geodesia.metrics.from_name` (:data:`KIND_BY_LABEL`): "gradient" avoids edges
         (fronts stop at them: segmentation), "edges" follows them (paths trace contours).
-    sigmas : tuple of float
+    sigmas : tuple of float or None
         Scales in physical units (vesselness: the radii range; background removal uses the
-        largest, gradient and edges the first one).
+        largest, gradient and edges the first one). ``None`` (or an empty text) for the
+        kind's defaults: vesselness the scales of vessel radii 1 to 8
+        (:func:`geodesia.metrics.default_sigmas`: 1, 2, 4, 8 in 2-D, divided by sqrt(2) in
+        3-D), the others ``sigma=1``.
     bright : bool
         Structures are brighter than their surroundings (angiography, fluorescence).
-    p : float
-        Exponent of the cost: larger values keep paths closer to the structure.
-    eps : float
-        Floor of the cost, ``None`` for the builder's default.
+    p : float or None
+        Exponent of the cost: larger values keep paths closer to the structure; ``None``
+        for the kind's default (:data:`geodesia.metrics.METRIC_KINDS`).
+    eps : float or None
+        Floor of the cost, ``None`` for the kind's default.
+
+    The defaults are the table's (:data:`geodesia.metrics.METRIC_KINDS`), as on the command
+    line: vesselness with its default scales.
     """
 
     name: str = "vesselness"
-    sigmas: tuple[float, ...] = (1.0, 2.0, 4.0)
+    sigmas: tuple[float, ...] | None = None
     bright: bool = True
-    p: float = 1.0
+    p: float | None = None
     eps: float | None = None
 
     def __post_init__(self) -> None:
         if self.name not in METRIC_NAMES:
             raise ValueError(f"metric: expected one of {list(METRIC_NAMES)}, got {self.name!r}")
-        object.__setattr__(self, "sigmas", parse_sigmas(self.sigmas))
-        if not (np.isfinite(self.p) and self.p > 0):
+        empty = self.sigmas is None or (isinstance(self.sigmas, str) and not self.sigmas.strip())
+        object.__setattr__(self, "sigmas", None if empty else parse_sigmas(self.sigmas))
+        if self.p is not None and not (np.isfinite(self.p) and self.p > 0):
             raise ValueError(f"p: expected a positive exponent, got {self.p!r}")
 
     def compute(
@@ -160,14 +168,16 @@ class MetricSpec:
         Examples
         --------
         >>> MetricSpec("background removal", sigmas=(1, 3), bright=False).options()
-        ('background', {'sigma': 3.0, 'bright': False, 'p': 1.0, 'eps': None})
+        ('background', {'sigma': 3.0, 'bright': False, 'p': None, 'eps': None})
+        >>> MetricSpec().options()  # the table's defaults (from_name fills them in)
+        ('vesselness', {'sigmas': None, 'bright': True, 'p': None, 'eps': None})
         """
         kind = KIND_BY_LABEL[self.name]
         fields = {
             "sigmas": self.sigmas,
-            "sigma": max(self.sigmas) if kind == "background" else self.sigmas[0],
+            "sigma": None if self.sigmas is None else max(self.sigmas) if kind == "background" else self.sigmas[0],
             "bright": self.bright,
-            "p": self.p,
+            "p": None if self.p is None else float(self.p),
             "eps": None if self.eps is None else float(self.eps),
         }
         return kind, {k: fields[k] for k in metrics.METRIC_KINDS[kind].options if k in fields}
