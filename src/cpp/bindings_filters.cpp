@@ -108,6 +108,7 @@ double vesselness_scale(CArray<const float> image, CArray<const double> spacing,
     float* f_out = first ? first->data() : nullptr;
     float* s_out = s2 ? s2->data() : nullptr;
     const bool run_best = out.all();
+    const bool norm_only = !run_best && !f_out;  // the first pass of the automatic gamma
     gf::Best bst = run_best ? out.view() : gf::Best{};
     const int nc = d * (d + 1) / 2;
     gf::Scratch scratch;
@@ -124,8 +125,9 @@ double vesselness_scale(CArray<const float> image, CArray<const double> spacing,
                              for (int64_t x = 0; x < n; ++x) {
                                  double hv[6];
                                  for (int c = 0; c < nc; ++c) hv[c] = (hr[c][x] / scale[c]) * sig2;
-                                 double fa, sq;
-                                 gf::vessel_terms(d, hv, vp, fa, sq);
+                                 double fa = 0, sq;
+                                 if (norm_only) sq = gf::frobenius2(d, hv);
+                                 else gf::vessel_terms(d, hv, vp, fa, sq);
                                  const float ff = static_cast<float>(fa), fs = static_cast<float>(sq);
                                  m = std::max(m, double(fs));
                                  if (f_out) {

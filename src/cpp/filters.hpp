@@ -66,28 +66,48 @@ inline int64_t reflect(int64_t i, int64_t n) {
     return i < n ? i : p - 1 - i;
 }
 
-// Along a strided axis of n elements, each a contiguous vector of width w:
-// out[i * os + x] = sum_t k(t) in[reflect(i + t) * is + x].
-GEODESIA_SIMD_CLONES inline void vpass(const float* in, int64_t is, float* out, int64_t os, int64_t n, int64_t w, const Kernel& k) {
+// out[x] = sum_t k(t) (p[t][x] +- p[-t][x]) (+ k(0) p[0][x]) for x in [0, w), p[t] the
+// samples t after: a block of kBlock outputs stays in registers over t.
+constexpr int64_t kBlock = 32;
+
+inline void taps(const Kernel& k, const float* const* p, float* o, int64_t w) {
     const float* kw = k.w.data();
-    for (int64_t i = 0; i < n; ++i) {
-        float* o = out + i * os;
-        const float* c = in + i * is;
+    const float* c = p[0];
+    int64_t x0 = 0;
+    for (; x0 + kBlock <= w; x0 += kBlock) {
+        float acc[kBlock];
         if (k.odd) {
-            for (int64_t x = 0; x < w; ++x) o[x] = 0.0f;
+            for (int64_t j = 0; j < kBlock; ++j) acc[j] = 0.0f;
         } else {
-            for (int64_t x = 0; x < w; ++x) o[x] = kw[0] * c[x];
+            for (int64_t j = 0; j < kBlock; ++j) acc[j] = kw[0] * c[x0 + j];
         }
         for (int64_t t = 1; t <= k.r; ++t) {
-            const float* a = in + reflect(i - t, n) * is;
-            const float* b = in + reflect(i + t, n) * is;
+            const float* a = p[-t] + x0;
+            const float* b = p[t] + x0;
             const float wt = kw[t];
             if (k.odd) {
-                for (int64_t x = 0; x < w; ++x) o[x] += (b[x] - a[x]) * wt;
+                for (int64_t j = 0; j < kBlock; ++j) acc[j] += (b[j] - a[j]) * wt;
             } else {
-                for (int64_t x = 0; x < w; ++x) o[x] += (a[x] + b[x]) * wt;
+                for (int64_t j = 0; j < kBlock; ++j) acc[j] += (a[j] + b[j]) * wt;
             }
         }
+        for (int64_t j = 0; j < kBlock; ++j) o[x0 + j] = acc[j];
+    }
+    for (int64_t x = x0; x < w; ++x) {
+        float acc = k.odd ? 0.0f : kw[0] * c[x];
+        for (int64_t t = 1; t <= k.r; ++t) acc += (k.odd ? p[t][x] - p[-t][x] : p[-t][x] + p[t][x]) * kw[t];
+        o[x] = acc;
+    }
+}
+
+// Along a strided axis of n elements, each a contiguous vector of width w:
+// out[i * os + x] = sum_t k(t) in[reflect(i + t) * is + x].
+GEODESIA_SIMD_CLONES inline void vpass(const float* in, int64_t is, float* out, int64_t os, int64_t n, int64_t w,
+                                       const Kernel& k) {
+    std::vector<const float*> ptr(2 * k.r + 1);
+    for (int64_t i = 0; i < n; ++i) {
+        for (int64_t t = -k.r; t <= k.r; ++t) ptr[t + k.r] = in + reflect(i + t, n) * is;
+        taps(k, ptr.data() + k.r, out + i * os, w);
     }
 }
 
@@ -95,23 +115,15 @@ GEODESIA_SIMD_CLONES inline void vpass(const float* in, int64_t is, float* out, 
 GEODESIA_SIMD_CLONES inline void lpass(const float* in, float* out, int64_t n, const Kernel& k, float* pad) {
     const int64_t r = k.r;
     for (int64_t i = -r; i < n + r; ++i) pad[i + r] = in[(i >= 0 && i < n) ? i : reflect(i, n)];
-    const float* c = pad + r;
-    const float* kw = k.w.data();
-    if (k.odd) {
-        for (int64_t i = 0; i < n; ++i) out[i] = 0.0f;
-    } else {
-        for (int64_t i = 0; i < n; ++i) out[i] = kw[0] * c[i];
+    const float* ptr[2 * 64 + 1];
+    std::vector<const float*> big;
+    const float** p = ptr;
+    if (r > 64) {
+        big.resize(2 * r + 1);
+        p = big.data();
     }
-    for (int64_t t = 1; t <= r; ++t) {
-        const float wt = kw[t];
-        const float* a = c - t;
-        const float* b = c + t;
-        if (k.odd) {
-            for (int64_t i = 0; i < n; ++i) out[i] += (b[i] - a[i]) * wt;
-        } else {
-            for (int64_t i = 0; i < n; ++i) out[i] += (a[i] + b[i]) * wt;
-        }
-    }
+    for (int64_t t = -r; t <= r; ++t) p[t + r] = pad + r + t;
+    taps(k, p + r, out, n);
 }
 
 // The first-order kernels of one axis at s / sqrt(2).
@@ -262,18 +274,38 @@ struct VesselParams {
 
 // Frangi's gamma-free factor A (0 off bright tubes) or Sato's response, and S^2 = sum l_i^2,
 // of one scale-normalised Hessian h (np.triu_indices order), as vessels._terms.
+// S^2 = sum l_i^2, the squared Frobenius norm of h (np.triu_indices order).
+inline double frobenius2(int d, const double* h) {
+    if (d == 2) return h[0] * h[0] + h[2] * h[2] + 2.0 * h[1] * h[1];
+    return h[0] * h[0] + h[3] * h[3] + h[5] * h[5] + 2.0 * (h[1] * h[1] + h[2] * h[2] + h[4] * h[4]);
+}
+
+// With eigenvalues a <= b <= c, the two largest |l| are negative iff b + c < 0 (then b < 0
+// too), and b + c is the largest eigenvalue of tr I - H: iff N = H - tr I is positive
+// definite. Sylvester's leading minors of N, each allowed a round-off margin (by Cauchy's
+// interlacing a minor of a matrix whose least eigenvalue is -e >= -tol is at least -e times
+// the norm's power), select the voxels whose eigenvalues are worth computing: a superset
+// of the bright-tube voxels, so the eigenvalues alone still decide.
+inline bool tube_candidate(const double* h, double tr) {
+    const double n00 = h[0] - tr, n11 = h[3] - tr, n22 = h[5] - tr;
+    const double n01 = h[1], n02 = h[2], n12 = h[4];
+    const double f2 = n00 * n00 + n11 * n11 + n22 * n22 + 2.0 * (n01 * n01 + n02 * n02 + n12 * n12);
+    const double f = std::sqrt(f2), tol = 1e-9 * f;
+    if (n00 < -tol) return false;
+    const double d2 = n00 * n11 - n01 * n01;
+    if (d2 < -tol * f) return false;
+    const double d3 = n00 * (n11 * n22 - n12 * n12) - n01 * (n01 * n22 - n12 * n02) + n02 * (n01 * n12 - n11 * n02);
+    return d3 >= -tol * f2;
+}
+
 // S^2 is the squared Frobenius norm; a bright tube (the two largest |l| negative) has a
 // negative trace (l1 + l2 <= |l1| - |l2| <= 0, and ld < 0), so the others skip the eigenvalues.
 inline void vessel_terms(int d, const double* h, const VesselParams& vp, double& first, double& s2) {
-    if (d == 2) {
-        s2 = h[0] * h[0] + h[2] * h[2] + 2.0 * h[1] * h[1];
-        first = 0;
-        if (!(h[0] + h[2] < 0)) return;
-    } else {
-        s2 = h[0] * h[0] + h[3] * h[3] + h[5] * h[5] + 2.0 * (h[1] * h[1] + h[2] * h[2] + h[4] * h[4]);
-        first = 0;
-        if (!(h[0] + h[3] + h[5] < 0)) return;
-    }
+    s2 = frobenius2(d, h);
+    first = 0;
+    const double tr = d == 2 ? h[0] + h[2] : h[0] + h[3] + h[5];
+    if (!(tr < 0)) return;
+    if (d == 3 && !tube_candidate(h, tr)) return;
     double lam[3];
     if (d == 2) eig2(h, lam);
     else eig3(h, lam);
