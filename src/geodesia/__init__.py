@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 from ._lazy import attach
 
 if TYPE_CHECKING:
-    from . import cli, data, embedding, grid, io, mesh, metrics, sampling, shapes, surface, viz
+    from . import cli, data, embedding, grid, io, mesh, meshing, metrics, sampling, shapes, surface, viz
     from ._result import State
     from .eikonal import march
     from .grid.backtracking import backtrack
@@ -74,6 +74,7 @@ __getattr__, __dir__, _names = attach(
         "io": "",
         "march": "eikonal",
         "mesh": "",
+        "meshing": "",
         "metrics": "",
         "minimal_path": "grid.trace",
         "sampling": "",
