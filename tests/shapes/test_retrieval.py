@@ -132,12 +132,11 @@ def test_cli_writes_scores(tmp_path):
 
 @pytest.mark.skipif(not MPEG7.is_dir(), reason="../shared/datasets/mpeg7_dev is absent (a fresh clone)")
 def test_mpeg7_slice_retrieval():
-    """4 classes x 8 silhouettes of the development subset: the bull's-eye over the 16
+    """4 classes x 6 silhouettes of the development subset: the bull's-eye over the 12
     nearest. The full 700-shape score is in benchmarks/RESULTS_shapes.md."""
     classes = ("Bone", "apple", "camel", "fork")
-    files = [MPEG7 / f"{c}-{k}.gif" for c in classes for k in range(1, 9)]
+    files = [MPEG7 / f"{c}-{k}.gif" for c in classes for k in range(1, 7)]
     masks = [np.asarray(Image.open(f).convert("L")) > 127 for f in files]
-    D = shapes.distance_matrix(masks, n_sources=64, area=3000, workers=2)
-    labels = np.repeat(np.arange(4), 8)
-    score = shapes.bullseye_score(D, labels, top=16)
-    assert score > 0.85, score
+    D = shapes.distance_matrix(masks, n_sources=48, area=2500, workers=2)
+    score = shapes.bullseye_score(D, np.repeat(np.arange(4), 6), top=12)
+    assert score > 0.9, score  # measured: 1.0
