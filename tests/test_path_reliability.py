@@ -149,7 +149,8 @@ def test_nothing_is_reached_behind_aclosed_wall(seed, kind, thickness, order, me
         return
     a, b = inside[rng.integers(len(inside))], outside[rng.integers(len(outside))]
     for s in (a, b):
-        f = geodesia.march(m, [s], order=order, mask=~wall, method=method, max_sweeps=300)
+        o = 1 if method == "iterative" else order  # the tensor iterative scheme is order 1 only
+        f = geodesia.march(m, [s], order=o, mask=~wall, method=method, max_sweeps=300)
         comp, _ = ndimage.label(~wall)
         behind = comp != comp[tuple(s)]
         assert not np.any(np.isfinite(f.distance[behind]))
@@ -198,17 +199,20 @@ def test_minimal_path_rejects_a_mask_of_another_shape():
 )
 def test_riemannian_iterative_equals_fast_marching(seed, kind, order, walls):
     """The iterative scheme (unfactored: factoring=True is refused with it) solves fast
-    marching's system: equal to 1e-9, with the same reached set, at order 1 on any field and
-    at order 2 on a constant one. (Order 2 on rough tensor fields is not covered: there the
-    sweeps settle on another fixed point, a largest relative difference per field of
-    1e-3 to 3e-3 in the median, up to 0.1; issue 15, open.)"""
-    if order == 2 and kind != "constant":
-        order = 1
+    marching's system: equal to 1e-9, with the same reached set, at order 1 on any field.
+    Order 2 is refused: on rough tensor fields its sweeps settled on another fixed point
+    (a largest relative difference per field of 1e-3 to 3e-3 in the median, up to 0.1)."""
     rng = np.random.default_rng(seed)
     shape = (11, 13)
     m = RiemannianMetric(rough_tensors(rng, shape, kind), max_anisotropy=1e5)
     mask = rng.random(shape) >= walls
     mask[5, 6] = True
+    if order == 2:
+        with pytest.raises(ValueError, match="^order: the iterative scheme with a RiemannianMetric solves order 1"):
+            geodesia.march(m, [[5, 6]], order=order, mask=mask, method="iterative")
+        with pytest.raises(ValueError, match="^order:"):  # the default order is 2
+            geodesia.march(m, [[5, 6]], mask=mask, method="iterative")
+        return
     it = geodesia.march(m, [[5, 6]], order=order, mask=mask, method="iterative", max_sweeps=400)
     fm = geodesia.march(m, [[5, 6]], order=order, mask=mask, factoring=False)
     assert it.stop == "complete"

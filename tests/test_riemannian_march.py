@@ -36,7 +36,7 @@ def test_progress_callable_reaches_one():
 def test_progress_iterative_counts_sweeps():
     seen = []
     metric = RiemannianMetric(rotating_field(30, 3.0), spacing=1 / 29)
-    front = geodesia.march(metric, [[15, 15]], method="iterative", factoring=False, progress=seen.append)
+    front = geodesia.march(metric, [[15, 15]], order=1, method="iterative", factoring=False, progress=seen.append)
     assert seen[-1] == front.sweeps > 0
 
 
@@ -82,9 +82,11 @@ def test_wide_offsets_take_the_int16_stencils():
     bounds = {1: (0.12, 0.081), 2: (0.054, 0.018)}
     for order in (1, 2):
         fm = geodesia.march(wide, [[n // 2, n // 2]], order=order, factoring=False)
-        it = geodesia.march(wide, [[n // 2, n // 2]], order=order, factoring=False, method="iterative")
-        assert it.stop == "complete" and np.isfinite(fm.distance).all()
-        np.testing.assert_allclose(it.distance, fm.distance, rtol=1e-12, atol=1e-14)
+        assert np.isfinite(fm.distance).all()
+        if order == 1:  # the iterative scheme with a tensor metric is order 1 only
+            it = geodesia.march(wide, [[n // 2, n // 2]], order=order, factoring=False, method="iterative")
+            assert it.stop == "complete"
+            np.testing.assert_allclose(it.distance, fm.distance, rtol=1e-12, atol=1e-14)
         err = np.abs(fm.distance - exact)
         assert err.max() / exact.max() < bounds[order][0], (order, err.max() / exact.max())
         assert np.median(err[inner] / exact[inner]) < bounds[order][1], (order, np.median(err[inner] / exact[inner]))

@@ -84,9 +84,10 @@ def march(
         Fast marching (single pass, ``O(N log N)``), or Gauss-Seidel sweeps of the fixed
         point ``U = Gamma(U)`` with the same local update (a cross-check; it ignores
         ``targets`` and applies ``max_distance`` at the end). On grids it solves the
-        unfactored scheme; with a tensor metric at order 2 on a rough field its sweeps can
-        settle on another fixed point than fast marching's (largest relative difference
-        per 11 x 13 random field: median 1e-3 to 3e-3, up to 0.1).
+        unfactored scheme, and with a :class:`RiemannianMetric` order 1 only: at order 2
+        its sweeps can settle on another fixed point than fast marching's on a rough
+        tensor field (largest relative difference per 11 x 13 random field: median 1e-3
+        to 3e-3, up to 0.1), so ``order=2`` (the default) with it is a ``ValueError``.
     tol, max_sweeps
         Convergence test of the iterative method: it stops after ``2**ndim`` sweeps in a
         row change no value by more than ``tol * (1 + |u|)``, or after ``max_sweeps``.

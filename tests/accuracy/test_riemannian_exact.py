@@ -187,21 +187,30 @@ def test_iterative_agrees_with_fast_marching_unfactored(order):
     v = np.stack([np.cos(th), np.sin(th)], -1)
     metric = RiemannianMetric(24 * v[..., :, None] * v[..., None, :] + np.eye(2), spacing=1 / (n - 1))
     fm = geodesia.march(metric, [[15, 15]], order=order, factoring=False)
+    if order == 2:  # refused: on rough tensor fields the sweeps settled elsewhere (issue 15)
+        with pytest.raises(ValueError, match="^order: the iterative scheme with a RiemannianMetric"):
+            geodesia.march(metric, [[15, 15]], order=order, factoring=False, method="iterative")
+        return
     it = geodesia.march(metric, [[15, 15]], order=order, factoring=False, method="iterative")
     assert it.stop == "complete" and 0 < it.sweeps < 100
     np.testing.assert_allclose(it.distance, fm.distance, rtol=1e-12, atol=1e-14)
 
 
-@pytest.mark.parametrize("order, tol", [(1, 1e-12), (2, 1e-7)])
+@pytest.mark.parametrize("order, tol", [(1, 1e-12), (2, None)])
 def test_iterative_agrees_with_the_two_layer_march_in_3d(order, tol):
     """In 3D the queue is ordered by the incremental unfactored scheme and each value is the
-    full update at acceptance: at order 1 that is fast marching exactly, at order 2 the
-    fixed point of the iterative scheme within 1e-7 (measured 8e-9)."""
+    full update at acceptance: at order 1 that is fast marching exactly. (At order 2 it was
+    the iterative fixed point within 8e-9 here, but not on rough fields: the tensor iterative
+    scheme at order 2 is refused.)"""
     n = 21
     g = np.indices((n, n, n), dtype=float) / (n - 1)
     th, ph = 2 * g[0] + g[1], g[2] + 0.4
     v = np.stack([np.cos(th) * np.sin(ph), np.sin(th) * np.sin(ph), np.cos(ph)], -1)
     metric = RiemannianMetric(24 * v[..., :, None] * v[..., None, :] + np.eye(3), spacing=1 / (n - 1))
+    if tol is None:
+        with pytest.raises(ValueError, match="^order: the iterative scheme with a RiemannianMetric"):
+            geodesia.march(metric, [[10, 10, 10]], order=order, factoring=False, method="iterative")
+        return
     fm = geodesia.march(metric, [[10, 10, 10]], order=order, factoring=False)
     it = geodesia.march(metric, [[10, 10, 10]], order=order, factoring=False, method="iterative")
     assert it.stop == "complete" and np.isfinite(fm.distance).all()

@@ -78,6 +78,12 @@ def _march_riemann(
     if options.bucket_width is not None:
         raise ValueError("bucket_width: not available for a RiemannianMetric (order 1 or 2, no bucket_width)")
     order = 2 if options.order is None else options.order
+    if options.iterative and order == 2:
+        raise ValueError(
+            "order: the iterative scheme with a RiemannianMetric solves order 1 only (at order 2 its sweeps can "
+            "settle on another fixed point than fast marching's on rough tensor fields); use order=1, or "
+            "method='fast_marching'"
+        )
     pts, values = grid_seeds(seeds, seed_values, m.shape)
     factoring = grid_factoring(options, pts, values)
     walls = as_mask(mask, m.shape)
