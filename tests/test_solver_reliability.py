@@ -77,3 +77,23 @@ def test_riemannian_tensors_are_read_only():
         m.tensors[0, 0] = 100 * np.eye(2)
     H[0, 0] = 100 * np.eye(2)  # the caller's array is a copy's source, not the metric's
     assert m.tensors[0, 0, 0, 0] == 1.0
+
+
+@pytest.mark.parametrize("bad", [10**20, 10**6 + 1, -1, 2.5, True])
+def test_absurd_relaxation_counts_are_refused_up_front(bad):
+    """geodesic_lloyd(s, 10**20) and geodesic_remesh(mesh, n, relax=10**20) ran forever."""
+    s = geodesia.farthest_point_sampling(geodesia.TriMesh.icosphere(2), 12)
+    with pytest.raises(ValueError, match=r"^iterations: expected an integer in \[0, 1,000,000\]"):
+        geodesia.geodesic_lloyd(s, bad)
+    with pytest.raises(ValueError, match=r"^relax: expected an integer in \[0, 1,000,000\]"):
+        geodesia.geodesic_remesh(geodesia.TriMesh.icosphere(2), 12, relax=bad)
+
+
+def test_lloyd_stops_at_its_fixed_point():
+    """Once no sample moves, more iterations change nothing: a large count returns at once
+    with the result of the iterations that reached the fixed point."""
+    s = geodesia.farthest_point_sampling(np.ones((30, 30)), 6)
+    ten = geodesia.geodesic_lloyd(s, 30)
+    many = geodesia.geodesic_lloyd(s, 10**6)
+    np.testing.assert_array_equal(many.points, ten.points)
+    np.testing.assert_array_equal(many.labels, ten.labels)

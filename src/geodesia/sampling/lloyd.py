@@ -10,6 +10,17 @@ from .sampling import Sampling
 
 __all__ = ["geodesic_lloyd"]
 
+MAX_ITERATIONS = 10**6
+"""The most relaxation iterations accepted (each is a march of the whole domain)."""
+
+
+def iteration_count(name: str, value: object) -> int:
+    """``value`` as a count of iterations in ``[0, MAX_ITERATIONS]``, or a ``ValueError``
+    naming the argument ``name``."""
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or not 0 <= value <= MAX_ITERATIONS:
+        raise ValueError(f"{name}: expected an integer in [0, {MAX_ITERATIONS:,}], got {value!r}")
+    return int(value)
+
 
 def geodesic_lloyd(
     sampling: Sampling, iterations: int = 5, *, centre: str = "centroid", **march_kwargs: object
@@ -30,6 +41,8 @@ def geodesic_lloyd(
     ----------
     sampling : Sampling
     iterations : int
+        At most ``MAX_ITERATIONS`` (10**6); the relaxation stops early once no sample
+        moves (a fixed point: further iterations would change nothing).
     centre : {"centroid", "minimax"}
     **march_kwargs
         Grids: the arguments the sampling's marches used (``spacing``, ``mask``...).
@@ -42,8 +55,7 @@ def geodesic_lloyd(
     >>> bool(geodesia.geodesic_lloyd(s, 5, centre="minimax").covering_radius < s.covering_radius)
     True
     """
-    if isinstance(iterations, bool) or not isinstance(iterations, int | np.integer) or iterations < 0:
-        raise ValueError(f"iterations: expected an integer >= 0, got {iterations!r}")
+    iterations = iteration_count("iterations", iterations)
     if not isinstance(sampling, Sampling):
         raise TypeError(f"sampling: expected a Sampling, got {type(sampling).__name__}")
     if centre not in ("centroid", "minimax"):
@@ -54,7 +66,7 @@ def geodesic_lloyd(
     n = len(points)
     front = None
     best = (sampling.covering_radius, sampling)
-    for _ in range(int(iterations)):
+    for _ in range(iterations):
         lab = labels.reshape(-1)
         idx = np.flatnonzero(lab >= 0)
         li = lab[idx]
@@ -63,11 +75,15 @@ def geodesic_lloyd(
         else:
             seed_flat = points if mesh_case else np.ravel_multi_index(tuple(points.T), labels.shape)
             c = _minimax_centres(li, coords[idx], coords[seed_flat].astype(float))
-        points, front = _move_and_march(domain, points, labels.shape, idx, li, c, coords, march_kwargs)
+        moved, front = _move_and_march(domain, points, labels.shape, idx, li, c, coords, march_kwargs)
+        still = np.array_equal(moved, points) and np.array_equal(front.labels, labels)
+        points = moved
         labels = front.labels
         radius = _covering_radius(front)
         if centre == "minimax" and radius < best[0]:
             best = (radius, (points, front))
+        if still:  # a fixed point: the next iterations would repeat this one
+            break
     if front is None:
         return sampling
     if centre == "minimax":  # the best configuration met (the covering radius is not monotone)

@@ -8,7 +8,7 @@ from ..mesh.metric import MeshMetric
 from ..mesh.trimesh import TriMesh
 from .delaunay import geodesic_delaunay
 from .fps import farthest_point_sampling
-from .lloyd import geodesic_lloyd
+from .lloyd import geodesic_lloyd, iteration_count
 from .sampling import Sampling, sample_count
 
 __all__ = ["geodesic_remesh"]
@@ -44,6 +44,7 @@ def geodesic_remesh(
     if not isinstance(mesh, TriMesh | MeshMetric):
         raise TypeError(f"mesh: expected a TriMesh or a MeshMetric, got {type(mesh).__name__}")
     n = sample_count(n)
+    relax = iteration_count("relax", relax)
     if n < 3:
         raise ValueError(f"n: a remeshed surface needs at least 3 vertices (one triangle), got {n}")
     parts = int(np.unique((mesh.mesh if isinstance(mesh, MeshMetric) else mesh).components).size)
