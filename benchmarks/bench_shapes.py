@@ -64,6 +64,12 @@ def main() -> None:
     t0 = time.perf_counter()
     one_geo = [shape_geodesics(m, 100, workers=1) for m in masks[:20:2]]
     t_single = (time.perf_counter() - t0) / len(one_geo)
+    sample = masks[::17]  # 42 shapes of every class: the thread pool over shapes, 1 thread then all
+    scaling = []
+    for w in (1, args.workers):
+        t0 = time.perf_counter()
+        shapes.distance_matrix(sample, workers=w)
+        scaling.append(time.perf_counter() - t0)
 
     def work(m: np.ndarray) -> tuple[shapes.ShapeDescriptor, np.ndarray]:
         geo = shape_geodesics(m, 100, workers=1)
@@ -101,13 +107,22 @@ def main() -> None:
               "naive statistics": shapes.precision_recall(nv, labels), "combined + re-ranking": shapes.precision_recall(R, labels)}  # fmt: skip
     args.figure.parent.mkdir(parents=True, exist_ok=True)
     shapes.plot_precision_recall(curves, args.figure, title=f"MPEG-7 development subset ({n} shapes, 35 classes)")
-    write(HERE / "RESULTS_shapes.md", n, scores, s_rerank, topk, t_single, t_describe, t_matrix, t_rerank, args)
+    write(
+        HERE / "RESULTS_shapes.md",
+        n,
+        scores,
+        s_rerank,
+        topk,
+        (t_single, t_describe, t_matrix, t_rerank, scaling, len(sample)),
+        args,
+    )
     for name, s in scores:
         print(f"{100 * s:6.2f} %  {name}")
     print(f"{100 * s_rerank:6.2f} %  combined + re-ranking")
 
 
-def write(path, n, scores, s_rerank, topk, t_single, t_describe, t_matrix, t_rerank, args) -> None:
+def write(path, n, scores, s_rerank, topk, times, args) -> None:
+    t_single, t_describe, t_matrix, t_rerank, scaling, n_sample = times
     lines = [
         "# geodesia.shapes: MPEG-7 bull's-eye (development subset)",
         "",
@@ -141,6 +156,10 @@ def write(path, n, scores, s_rerank, topk, t_single, t_describe, t_matrix, t_rer
         f"| describe all {n} shapes, {args.workers} threads | {t_describe:.1f} ({t_describe / n * 1000:.0f} ms per shape) |",
         f"| {n} x {n} descriptor distances, {args.workers} threads | {t_matrix:.1f} |",
         f"| re-ranking | {t_rerank:.2f} |",
+        (
+            f"| distance_matrix of {n_sample} shapes, 1 thread / {args.workers} threads | {scaling[0]:.1f} / {scaling[1]:.1f} "
+            f"(x{scaling[0] / scaling[1]:.2f}) |"
+        ),
         "",
         f"Figure: `{args.figure.name}` (precision/recall, mean over the queries).",
     ]
