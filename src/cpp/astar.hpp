@@ -26,6 +26,7 @@
 
 #include "grid.hpp"
 #include "heap.hpp"
+#include "progress.hpp"
 #include "state.hpp"
 #include "upwind.hpp"
 
@@ -42,6 +43,7 @@ struct AStarInput {
     int64_t n_targets = 0;
     double weight = 1.0;             // lambda
     int order = 2;
+    Progress* progress = nullptr;  // optional: progress to report, request to stop (Cancelled)
 };
 
 template <int D>
@@ -87,7 +89,7 @@ class AStarMarcher {
             if (st_[p] == kAccepted || e.key != u_[p] + heuristic(e.i)) continue;  // stale
             st_[p] = kAccepted;
             front = std::max(front, u_[p]);
-            ++r.accepted;
+            if ((++r.accepted & 0x3fff) == 0 && in_.progress) in_.progress->report(r.accepted);
             if (want[e.i]) --left;
             for (int k = 0; k < D; ++k)
                 for (int s = -1; s <= 1; s += 2) {

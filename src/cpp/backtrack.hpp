@@ -33,6 +33,7 @@
 #include <limits>
 #include <vector>
 
+#include "progress.hpp"
 #include "selling.hpp"
 #include "state.hpp"
 #include "walls.hpp"
@@ -49,6 +50,7 @@ struct BacktrackInput {
     int64_t n_seeds = 0;
     double step = 0.25;              // index units
     int64_t max_steps = 0;           // continuous steps before pure discrete descent
+    Progress* progress = nullptr;    // optional: request to stop (Cancelled)
 };
 
 struct BacktrackResult {
@@ -86,6 +88,7 @@ class Backtracker {
         double floor_u = std::numeric_limits<double>::infinity();  // the last discrete step's value
         const int64_t max_total = in_.max_steps + 4 * total() + 16;
         for (int64_t it = 0; it < max_total; ++it) {
+            if ((it & 0xfff) == 0xfff && in_.progress) in_.progress->report(it);
             const int64_t s = near_seed(p);
             if (s >= 0) {
                 std::array<double, D> q;

@@ -100,17 +100,14 @@ nb::dict march_isotropic(CArray<const double> cost, CArray<const double> spacing
     opt.tol = tol;
     opt.max_sweeps = max_sweeps;
     opt.bucket_width = bucket_width;
-    opt.progress = progress;
-
-    geodesia::MarchInfo info;
-    {
-        nb::gil_scoped_release release;
+    const geodesia::MarchInfo info = geodesia::bind::released(progress, [&](geodesia::Progress* prog) {
+        opt.progress = prog;
         switch (d) {
-            case 1: info = geodesia::solve_isotropic<1>(shape, spacing.data(), in, out, opt); break;
-            case 2: info = geodesia::solve_isotropic<2>(shape, spacing.data(), in, out, opt); break;
-            default: info = geodesia::solve_isotropic<3>(shape, spacing.data(), in, out, opt); break;
+            case 1: return geodesia::solve_isotropic<1>(shape, spacing.data(), in, out, opt);
+            case 2: return geodesia::solve_isotropic<2>(shape, spacing.data(), in, out, opt);
+            default: return geodesia::solve_isotropic<3>(shape, spacing.data(), in, out, opt);
         }
-    }
+    });
     return geodesia::bind::info_dict(info);
 }
 
@@ -245,19 +242,16 @@ nb::dict march_riemann(const Stencils& st, CArray<const double> tensors, CArray<
     in.iterative = iterative;
     in.tol = tol;
     in.max_sweeps = max_sweeps;
-    in.progress = progress;
-    geodesia::MarchInfo info;
-    {
-        nb::gil_scoped_release release;
+    const geodesia::MarchInfo info = geodesia::bind::released(progress, [&](geodesia::Progress* prog) {
+        in.progress = prog;
         auto go = [&](const auto& stencils) {
             using S = std::decay_t<decltype(stencils)>;
             geodesia::RiemannSolver<S::kDim> s(stencils, in, distance.data(), labels ? labels->data() : nullptr,
                                                state.data());
-            info = s.run();
+            return s.run();
         };
-        if (d == 2) go(*st.s2);
-        else go(*st.s3);
-    }
+        return d == 2 ? go(*st.s2) : go(*st.s3);
+    });
     return geodesia::bind::info_dict(info);
 }
 

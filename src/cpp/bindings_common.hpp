@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "progress.hpp"
 #include "state.hpp"
 
 namespace geodesia::bind {
@@ -38,6 +39,33 @@ inline nb::dict info_dict(const MarchInfo& info) {
     r["queue_peak"] = info.queue_peak;
     r["stop"] = stop_name(info.stop);
     return r;
+}
+
+// The poll hook of a solve run in the calling thread: runs Python's pending signal handlers
+// (Ctrl-C raises KeyboardInterrupt there). True when one raised; its exception stays pending.
+inline bool python_signal_raised() {
+    nb::gil_scoped_acquire gil;
+    return PyErr_CheckSignals() != 0;
+}
+
+// Runs solve(progress) with the GIL released. With no progress handle (a solve in the calling
+// thread: Python's worker-thread path passes one and cancels it itself), the solve gets a local
+// one that polls python_signal_raised, and the exception a signal handler raised (Ctrl-C's
+// KeyboardInterrupt) propagates once the solve has unwound.
+template <class Solve>
+auto released(Progress* progress, Solve&& solve) {
+    Progress local;
+    if (!progress) {
+        local.set_poll(&python_signal_raised);
+        progress = &local;
+    }
+    try {
+        nb::gil_scoped_release release;
+        return solve(progress);
+    } catch (const Cancelled&) {
+        if (PyErr_Occurred()) throw nb::python_error();
+        throw;
+    }
 }
 
 }  // namespace geodesia::bind

@@ -65,14 +65,12 @@ nb::dict march_mesh(const geodesia::MeshGeometry& geo, CArray<const int32_t> see
     opt.tol = tol;
     opt.max_sweeps = max_sweeps;
     opt.sweep_keys = sweep_keys ? sweep_keys->data() : nullptr;
-    opt.progress = progress;
-    geodesia::MarchInfo info;
-    {
-        nb::gil_scoped_release release;
+    const geodesia::MarchInfo info = geodesia::bind::released(progress, [&](geodesia::Progress* prog) {
+        opt.progress = prog;
         geodesia::MeshSolver solver(geo, distance.data(), labels ? labels->data() : nullptr, state.data(), opt);
-        info = solver.run(seeds.data(), seed_values.data(), seed_labels.data(), static_cast<int64_t>(seeds.shape(0)),
+        return solver.run(seeds.data(), seed_values.data(), seed_labels.data(), static_cast<int64_t>(seeds.shape(0)),
                           targets.data(), static_cast<int64_t>(targets.shape(0)), factor_offset);
-    }
+    });
     return geodesia::bind::info_dict(info);
 }
 

@@ -1,6 +1,6 @@
 // nanobind bindings of the path tools (backtrack: geodesia.grid.backtracking validates
 // its arguments; march_astar: geodesia.grid.astar); this layer re-checks what the core
-// relies on and releases the GIL.
+// relies on and releases the GIL (Ctrl-C still stops them: bindings_common.hpp, released).
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/optional.h>
@@ -68,15 +68,14 @@ nb::tuple backtrack(CArray<const double> u, CArray<const uint8_t> state, std::op
     in.n_seeds = static_cast<int64_t>(seeds.shape(0));
     in.step = step;
     in.max_steps = max_steps;
-    geodesia::BacktrackResult r;
-    {
-        nb::gil_scoped_release release;
+    const geodesia::BacktrackResult r = geodesia::bind::released(nullptr, [&](geodesia::Progress* prog) {
+        in.progress = prog;
         switch (d) {
-            case 1: r = run<1>(shape, in, start.data()); break;
-            case 2: r = run<2>(shape, in, start.data()); break;
-            default: r = run<3>(shape, in, start.data()); break;
+            case 1: return run<1>(shape, in, start.data());
+            case 2: return run<2>(shape, in, start.data());
+            default: return run<3>(shape, in, start.data());
         }
-    }
+    });
     const size_t n = r.points.size() / static_cast<size_t>(d);
     auto* data = new double[r.points.size()];
     std::copy(r.points.begin(), r.points.end(), data);
@@ -123,11 +122,10 @@ nb::dict march_astar(CArray<const double> cost, CArray<const double> spacing, st
     in.n_targets = static_cast<int64_t>(targets.shape(0));
     in.weight = weight;
     in.order = order;
-    geodesia::MarchInfo info;
-    {
-        nb::gil_scoped_release release;
-        info = geodesia::march_astar(d, shape, spacing.data(), in, distance.data(), state.data());
-    }
+    const geodesia::MarchInfo info = geodesia::bind::released(nullptr, [&](geodesia::Progress* prog) {
+        in.progress = prog;
+        return geodesia::march_astar(d, shape, spacing.data(), in, distance.data(), state.data());
+    });
     return geodesia::bind::info_dict(info);
 }
 

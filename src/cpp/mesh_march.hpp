@@ -355,6 +355,7 @@ private:
     MarchInfo sweep_all() {
         std::vector<std::vector<int32_t>> orders(8);
         for (int dir = 0; dir < 8; ++dir) {
+            if (opt_.progress && opt_.progress->stop_requested()) throw Cancelled();
             auto& o = orders[dir];
             o.resize(static_cast<size_t>(t_.nv));
             std::iota(o.begin(), o.end(), 0);
@@ -367,7 +368,10 @@ private:
         }
         auto sweep = [&](int dir) {
             double change = 0;
+            int32_t done = 0;
             for (int32_t x : orders[dir]) {
+                // a sweep of a big mesh takes ~0.5 s: look for a stop request within it too
+                if ((++done & 0x3fff) == 0 && opt_.progress && opt_.progress->stop_requested()) throw Cancelled();
                 if (fixed_[x] || state_[x] == kWall) continue;
                 Val best;
                 int32_t unused = 0;

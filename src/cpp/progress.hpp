@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <stdexcept>
 #include <system_error>
@@ -17,16 +18,46 @@ struct Cancelled : std::runtime_error {
 };
 
 // Shared with the thread that waits for a solve: progress to report, and a request to stop.
+// A solve run in the calling thread gets one with a poll hook instead (the bindings' Ctrl-C
+// check): stop_requested calls it on the thread that set it, at most every kPollInterval, so
+// a solve shorter than that never calls it and a longer one calls it ten times a second.
 struct Progress {
+    static constexpr std::chrono::milliseconds kPollInterval{100};
+
     std::atomic<int64_t> done{0};   // accepted points (fast marching) or sweeps (iterative)
     std::atomic<int64_t> total{0};  // open grid points (fast marching) or 0
     std::atomic<bool> cancel{false};
 
+    // Polls poll() (true: stop) from this thread from now on; other threads see only cancel.
+    void set_poll(bool (*poll)()) {
+        poll_ = poll;
+        owner_ = std::this_thread::get_id();
+        next_poll_ = std::chrono::steady_clock::now() + kPollInterval;
+    }
+
+    // True once cancel is set or the poll hook answers true (which then sets cancel, so that
+    // the other threads of the solve stop too).
+    bool stop_requested() {
+        if (cancel.load(std::memory_order_relaxed)) return true;
+        if (!poll_ || std::this_thread::get_id() != owner_) return false;
+        const auto now = std::chrono::steady_clock::now();
+        if (now < next_poll_) return false;
+        next_poll_ = now + kPollInterval;
+        if (!poll_()) return false;
+        cancel.store(true);
+        return true;
+    }
+
     // Called by the solvers every so often: publish the count, stop if asked to.
     void report(int64_t n) {
         done.store(n, std::memory_order_relaxed);
-        if (cancel.load(std::memory_order_relaxed)) throw Cancelled();
+        if (stop_requested()) throw Cancelled();
     }
+
+   private:
+    bool (*poll_)() = nullptr;
+    std::thread::id owner_{};
+    std::chrono::steady_clock::time_point next_poll_{};
 };
 
 // Runs work(b) for b in [0, blocks) on up to max_threads threads (fewer when the machine has

@@ -4,7 +4,10 @@
 stopping rules, method, progress), validated when it is made; the grid and mesh backends
 receive it and check only what is theirs (seeds, targets, masks). :func:`run_solve` runs a
 core call in a worker thread when it is big or reports progress, so that Ctrl-C and a
-progress callable that raises stop it within milliseconds.
+progress callable that raises stop it within milliseconds; a smaller call runs in the calling
+thread (a thread start costs 1-3 ms, too much for the many tiny marches of sampling and
+shapes), where the core's own poll (src/cpp/bindings_common.hpp, ``released``) runs Python's
+signal handlers every 100 ms and so turns Ctrl-C into KeyboardInterrupt.
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ from . import _core
 __all__ = ["METHODS", "THREAD_MIN_SIZE", "MarchOptions", "run_solve"]
 
 METHODS = ("fast_marching", "iterative")
-THREAD_MIN_SIZE = 1 << 20  # solves this large run in a worker thread (Ctrl-C, progress)
+THREAD_MIN_SIZE = 1 << 20  # solves this large run in a worker thread (smaller: the core polls Ctrl-C)
 Progress = bool | Callable[[float], None] | None
 
 
@@ -132,7 +135,8 @@ def run_solve(solve: Callable[..., dict], progress: Progress, method: str, *, bi
     In a worker thread when ``big`` or when ``progress`` is set: the waiting thread wakes
     ten times a second to report progress and to turn Ctrl-C, or an exception raised by
     the progress callable, into a cancellation that the core honours within a few
-    milliseconds; the exception then propagates.
+    milliseconds; the exception then propagates. Otherwise in the calling thread with
+    ``progress=None``: the binding then gives the core a handle that polls for Ctrl-C.
     """
     if not big and not progress:
         return solve(progress=None)

@@ -101,8 +101,9 @@ def march(
         is called with the fraction done (fast marching) or the sweep count (iterative)
         about ten times a second, from the calling thread; if it raises, the solve stops
         within milliseconds and the exception propagates (a way to cancel from a GUI).
-        Large grids (and any solve with ``progress``) run in a worker thread so that Ctrl-C
-        stops them promptly.
+        Large grids (and any solve with ``progress``) run in a worker thread; smaller ones
+        run in the calling thread and look for a pending Ctrl-C every 100 ms: either way
+        Ctrl-C stops a solve promptly.
 
     Returns
     -------
