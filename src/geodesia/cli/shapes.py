@@ -86,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
         step = None if bar is None else (lambda done, total: bar("shapes", done / total))
         D = shapes.distance_matrix(masks, n_sources=args.sources, workers=args.workers, progress=step)
     if args.rerank:
-        D = shapes.rerank(D, k=min(10, n - 1))
+        D = shapes.rerank(D, k=min(8, n - 1))
     labels = np.array([class_of(f.name) for f in files])
     _, counts = np.unique(labels, return_counts=True)
     top = 2 * int(counts[0]) if len(set(counts.tolist())) == 1 and counts[0] > 1 else None
