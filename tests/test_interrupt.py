@@ -1,5 +1,9 @@
 """Ctrl-C stops solves that run in the calling thread (below THREAD_MIN_SIZE points), issue 16.
 
+The cases: isotropic sweeps through a serpentine maze, Riemannian sweeps on a strongly
+anisotropic rotating field, mesh sweeps through a serpentine mesh, and one scale of the
+native vesselness filter (which always runs in the calling thread).
+
 Each case runs in a child interpreter: a slow solve smaller than THREAD_MIN_SIZE starts, the child
 sends itself SIGINT 0.3 s after the core call began, and the KeyboardInterrupt must arrive within
 2 s of the signal (a latency bound on a process; the core polls every 100 ms). The objects the
@@ -25,6 +29,7 @@ CHILD = textwrap.dedent(
     import numpy as np
     import geodesia
     from geodesia import RiemannianMetric, TriMesh, _core
+    from geodesia.metrics import vesselness_filter
 
     def serpentine(n):  # walls every other row, one gap at alternate ends: ~n/2 corridors
         mask = np.ones((n, n), bool)
@@ -65,6 +70,7 @@ CHILD = textwrap.dedent(
         return real
 
     case = sys.argv[1]
+    sweeps = dict(method="iterative", tol=0.0, max_sweeps=2**30)
     if case == "grid_iterative":
         n = 1000
         cost, mask = np.ones((n, n)), serpentine(n)
@@ -76,27 +82,36 @@ CHILD = textwrap.dedent(
         held = [metric.tensors]
         solve = lambda **kw: geodesia.march(metric, [[0, 0]], order=1, **kw)
         core = "march_riemann"
-    else:
+    elif case == "mesh_iterative":
         mesh = serpentine_mesh(300)
         held = [mesh.vertices, mesh.faces]
         solve = lambda **kw: geodesia.march(mesh, [0], **kw)
         core = "march_mesh"
+    if case == "vesselness":  # one scale of a 160^3 volume: a single core call of about a second
+        image = np.random.default_rng(0).random((160, 160, 160)).astype(np.float32)
+        held = [image]
+        slow = lambda: vesselness_filter(image, [4.0])
+        quick = lambda: vesselness_filter(image[:24, :24, :24], [1.0]).response
+        core = "vesselness_scale"
+    else:
+        slow = lambda: solve(**sweeps)
+        quick = lambda: solve(max_distance=0.05).distance
     copies = [np.copy(a) for a in held]
-    before = solve(max_distance=0.05).distance
+    before = quick()
     real = sigint_after_core_start(core)
     out = {"size": int(before.size)}
     try:
-        solve(method="iterative", tol=0.0, max_sweeps=2**30)
+        slow()
         out["finished"] = True
     except KeyboardInterrupt:
         out["latency"] = time.perf_counter() - sent[0]
     setattr(_core, core, real)
     out["held_unchanged"] = all(np.array_equal(a, c) for a, c in zip(held, copies))
-    out["same_after"] = bool(np.array_equal(solve(max_distance=0.05).distance, before))
+    out["same_after"] = bool(np.array_equal(quick(), before))
     print(json.dumps(out))
     if len(sys.argv) > 2:  # uncaught this time: the interpreter exits as killed by SIGINT
         real = sigint_after_core_start(core)
-        solve(method="iterative", tol=0.0, max_sweeps=2**30)
+        slow()
     """
 )
 
@@ -105,12 +120,13 @@ def run_child(case: str, *extra: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-c", CHILD, case, *extra], check=False, capture_output=True, text=True, timeout=120)
 
 
-@pytest.mark.parametrize("case", ["grid_iterative", "riemann_iterative", "mesh_iterative"])
+@pytest.mark.parametrize("case", ["grid_iterative", "riemann_iterative", "mesh_iterative", "vesselness"])
 def test_ctrl_c_stops_a_small_solve_in_the_calling_thread(case):
     proc = run_child(case)
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout.splitlines()[-1])
-    assert out["size"] < THREAD_MIN_SIZE  # the calling-thread path, not the worker thread
+    if case != "vesselness":
+        assert out["size"] < THREAD_MIN_SIZE  # the calling-thread path, not the worker thread
     assert "finished" not in out, "the solve ended before the signal: make it slower"
     assert out["latency"] < 2.0
     assert out["held_unchanged"] and out["same_after"]

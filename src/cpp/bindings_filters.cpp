@@ -113,13 +113,12 @@ double vesselness_scale(CArray<const float> image, CArray<const double> spacing,
     const int nc = d * (d + 1) / 2;
     gf::Scratch scratch;
     std::vector<double> block_max;
-    {
-        nb::gil_scoped_release release;
+    geodesia::bind::released(nullptr, [&](geodesia::Progress* prog) {  // Ctrl-C stops it between blocks
         int64_t n0 = shape[0], plane = 1;
         for (int a = 1; a < d; ++a) plane *= shape[a];
         const int64_t per = std::max<int64_t>(1, (1 << 14) / plane);
         block_max.assign((n0 + per - 1) / per, 0.0);
-        gf::hessian_rows(image.data(), d, shape.data(), ks, scratch, nt, nullptr,
+        gf::hessian_rows(image.data(), d, shape.data(), ks, scratch, nt, prog,
                          [&](int64_t b, int64_t off, int64_t n, const float* const* hr) {
                              double m = block_max[b];
                              for (int64_t x = 0; x < n; ++x) {
@@ -138,7 +137,8 @@ double vesselness_scale(CArray<const float> image, CArray<const double> spacing,
                              }
                              block_max[b] = m;
                          });
-    }
+        return 0;
+    });
     double m = 0;
     for (double v : block_max) m = std::max(m, v);
     return m;

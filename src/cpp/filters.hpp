@@ -156,7 +156,7 @@ int64_t hessian_rows(const float* img, int d, const int64_t* shape, const std::v
     const int64_t chunks = (plane + cw - 1) / cw;
     std::atomic<bool> cancelled{false};
     for_blocks(chunks, threads, [&](int64_t c) {
-        if (prog && prog->cancel.load(std::memory_order_relaxed)) {
+        if (prog && prog->stop_requested()) {
             cancelled = true;
             return false;
         }
@@ -177,7 +177,7 @@ int64_t hessian_rows(const float* img, int d, const int64_t* shape, const std::v
     const int64_t rmax = std::max(kx.g0.r, kx.g1.r);
     const int nc = d * (d + 1) / 2;
     for_blocks(blocks, threads, [&](int64_t b) {
-        if (prog && prog->cancel.load(std::memory_order_relaxed)) {
+        if (prog && prog->stop_requested()) {
             cancelled = true;
             return false;
         }
