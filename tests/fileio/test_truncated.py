@@ -97,6 +97,18 @@ def test_dicom_series_with_an_unreadable_slice_names_it(tmp_path, damage):
         read_image(folder)
 
 
+def test_three_slice_dicom_series_without_its_middle_slice_names_the_gap(tmp_path):
+    """Two slices left: one step, no other to compare with; the instance numbers tell the gap
+    (found by benchmarks/fuzz_reliability.py: read as 2 of 3 slices)."""
+    folder = tmp_path / "dcm"
+    write_dicom_series(folder, np.zeros((3, 4, 5), np.int16), (1.5, 0.7, 0.6), (0.0, 0.0, 0.0))
+    (folder / "slice001.dcm").unlink()
+    with pytest.raises(ValueError, match=r"dcm: the two slices are instance numbers 0 and 2: a slice is missing"):
+        read_image(folder)
+    write_dicom_series(tmp_path / "two", np.ones((2, 4, 5), np.int16), (1.5, 0.7, 0.6), (0.0, 0.0, 0.0))
+    assert read_image(tmp_path / "two").shape == (2, 4, 5)
+
+
 def test_complete_dicom_series_reads_at_its_spacing(tmp_path):
     folder, _ = _series(tmp_path)
     im = read_image(folder)

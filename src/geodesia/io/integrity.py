@@ -218,6 +218,19 @@ def _slice_info(f: Path) -> tuple[np.ndarray, np.ndarray] | None:
     return origin, d[:, -1] if nd == 3 else np.array([0.0, 0.0, 1.0])
 
 
+def _instance_number(f: Path) -> int | None:
+    """The DICOM instance number (0020,0013) of a file, or None when it has none."""
+    import SimpleITK as sitk
+
+    r = sitk.ImageFileReader()
+    r.SetFileName(str(f))
+    try:
+        r.ReadImageInformation()
+        return int(float(r.GetMetaData("0020|0013"))) if r.HasMetaDataKey("0020|0013") else None
+    except (RuntimeError, ValueError):
+        return None
+
+
 def check_dicom_slices(folder: Path, files: list[str]) -> None:
     """Raise ``ValueError`` naming the folder when its DICOM series has a gap (a slice
     missing, or unreadable and left out by GDCM) or two slices at one position, or when a
@@ -236,6 +249,11 @@ def check_dicom_slices(folder: Path, files: list[str]) -> None:
             if unreadable:
                 raise ValueError(f"{folder}: {f.name} is not a readable DICOM file (the series would miss a slice); "
                                  "fix or remove it")  # fmt: skip
+    if len(files) == 2:  # one step: no other to compare it with, but the instance numbers tell a gap
+        numbers = [_instance_number(Path(f)) for f in files]
+        if None not in numbers and abs(numbers[1] - numbers[0]) != 1:
+            raise ValueError(f"{folder}: the two slices are instance numbers {numbers[0]} and {numbers[1]}: "
+                             "a slice is missing, unreadable or repeated")  # fmt: skip
     if len(files) < 3:
         return
     infos = [_slice_info(Path(f)) for f in files]
