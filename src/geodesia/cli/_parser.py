@@ -108,7 +108,7 @@ def _write_option(p: argparse.ArgumentParser) -> None:
 
 def _mesh_commands(sub: Any, fmt: type) -> None:  # sub: what ArgumentParser.add_subparsers returns
     """``flatten`` and ``canonical``: a mesh's geodesic distances embedded in the plane or in 3-D."""
-    formats = ".off, .obj; .ply, .vtp, .vtk, .stl with pyvista"
+    read, write = ".off, .obj, .ply; .vtp, .vtk, .stl with pyvista", ".off, .obj; .ply, .vtp, .vtk, .stl with pyvista"
     for name, run, summary, written, example in (
         ("flatten", commands.flatten, "geodesic flattening of a triangle mesh", "the vertices at (u, v, 0) on the input's faces",
          "geodesia flatten roll.obj -o flat.obj"),
@@ -117,8 +117,8 @@ def _mesh_commands(sub: Any, fmt: type) -> None:  # sub: what ArgumentParser.add
     ):  # fmt: skip
         c = sub.add_parser(name, help=summary, formatter_class=fmt, epilog=f"example:\n  {example}",
                            description=f"The {summary}, by MDS of its geodesic distances.\nThe mesh must be one connected piece.")
-        c.add_argument("input", help=f"triangle mesh ({formats}); degenerate and duplicate faces are dropped")
-        c.add_argument("-o", "--output", required=True, help=f"output mesh, {written} ({formats})")
+        c.add_argument("input", help=f"triangle mesh ({read}); degenerate and duplicate faces are dropped")
+        c.add_argument("-o", "--output", required=True, help=f"output mesh, {written} ({write})")
         c.add_argument("--method", choices=("smacof", "mds"), default="smacof",
                        help="SMACOF started from classical MDS (lower stress), or classical MDS alone (default: %(default)s)")
         c.add_argument("--landmarks", type=int, default=None, metavar="N",
