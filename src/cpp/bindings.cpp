@@ -266,6 +266,8 @@ NB_MODULE(_core, m) {
     bind_mesh(m);
     bind_filters(m);
     m.doc() = "geodesia native core (fast marching and iterative eikonal solvers)";
+    geodesia::bind::signal_thread() =
+        nb::cast<unsigned long>(nb::module_::import_("threading").attr("main_thread")().attr("ident"));
     nb::class_<geodesia::Progress>(m, "Progress",
                                    "Progress of a solve running in another thread, and a way to stop it.")
         .def(nb::init<>())

@@ -41,6 +41,13 @@ inline nb::dict info_dict(const MarchInfo& info) {
     return r;
 }
 
+// The ident of the thread that runs Python's signal handlers (the main thread), read once
+// when the module is imported (bindings.cpp); other threads never see a pending Ctrl-C.
+inline unsigned long& signal_thread() {
+    static unsigned long ident = 0;
+    return ident;
+}
+
 // The poll hook of a solve run in the calling thread: runs Python's pending signal handlers
 // (Ctrl-C raises KeyboardInterrupt there). True when one raised; its exception stays pending.
 inline bool python_signal_raised() {
@@ -49,13 +56,14 @@ inline bool python_signal_raised() {
 }
 
 // Runs solve(progress) with the GIL released. With no progress handle (a solve in the calling
-// thread: Python's worker-thread path passes one and cancels it itself), the solve gets a local
-// one that polls python_signal_raised, and the exception a signal handler raised (Ctrl-C's
-// KeyboardInterrupt) propagates once the solve has unwound.
+// thread: Python's worker-thread path passes one and cancels it itself) on the main thread, the
+// solve gets a local one that polls python_signal_raised, and the exception a signal handler
+// raised (Ctrl-C's KeyboardInterrupt) propagates once the solve has unwound. Elsewhere progress
+// stays null (the solvers accept that: no reports, no stop).
 template <class Solve>
 auto released(Progress* progress, Solve&& solve) {
     Progress local;
-    if (!progress) {
+    if (!progress && PyThread_get_thread_ident() == signal_thread()) {
         local.set_poll(&python_signal_raised);
         progress = &local;
     }
