@@ -31,6 +31,7 @@
 #include <stdexcept>
 #include <sstream>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "grid.hpp"
@@ -48,7 +49,9 @@ class IsoSolver : IsoSetup<D> {
 
 public:
     IsoSolver(const Grid<D>& g, const IsoInput& in, const IsoOutput& out, const IsoOptions& opt)
-        : Base(g, in, out, opt) {}
+        : Base(g, in, out, opt) {
+        if (need_labels_ && in_.n_seeds > 1) group_seeds();
+    }
 
     MarchInfo run() {
         MarchInfo info;
@@ -92,20 +95,74 @@ private:
     using Base::seed_cost;
 
     // ---- local solver ---------------------------------------------------------------
-    // The label of the smallest neighbour of padded q with a value <= lim (-1: none).
-    GEODESIA_INLINE int32_t nearest_label(int64_t q, double lim) const {
+    // The distinct labels of the neighbours of padded q with a value <= lim, by increasing
+    // neighbour value (at most 2 D); returns how many.
+    GEODESIA_INLINE int known_labels(int64_t q, double lim, int32_t* out) const {
         const double* u = u_.get();
-        double best = kInf;
-        int32_t lbl = -1;
+        double val[2 * D];
+        int n = 0;
         for (int k = 0; k < D; ++k)
             for (int s = -1; s <= 1; s += 2) {
                 const int64_t q1 = q + s * g_.pstride[k];
-                if (u[q1] <= lim && u[q1] < best) {
-                    best = u[q1];
-                    lbl = lab_[q1];
+                const double v = u[q1];
+                if (!(v <= lim)) continue;
+                const int32_t l = lab_[q1];
+                if (l < 0) continue;  // an inf value (the iterative scheme's first sweep)
+                int m = 0;
+                while (m < n && out[m] != l) ++m;
+                if (m < n) {
+                    if (v >= val[m]) continue;
+                    for (; m > 0 && val[m - 1] > v; --m) val[m] = val[m - 1], out[m] = out[m - 1];
+                } else {
+                    for (m = n++; m > 0 && val[m - 1] > v; --m) val[m] = val[m - 1], out[m] = out[m - 1];
                 }
+                val[m] = v, out[m] = l;
             }
-        return lbl;
+        return n;
+    }
+
+    // Seeds in the same or neighbouring cells, chained, form a group (a seeded region, or
+    // one point): group_[s] is its smallest seed.
+    std::vector<int32_t> group_;
+    void group_seeds() {
+        const int64_t ns = in_.n_seeds;
+        group_.resize(static_cast<size_t>(ns));
+        for (int64_t s = 0; s < ns; ++s) group_[s] = static_cast<int32_t>(s);
+        const auto root = [&](int32_t s) {
+            while (group_[s] != s) s = group_[s] = group_[group_[s]];
+            return s;
+        };
+        std::unordered_map<int64_t, int32_t> cell;  // cell index -> a seed in it
+        std::vector<std::array<int64_t, D>> base(static_cast<size_t>(ns));
+        for (int64_t s = 0; s < ns; ++s) {
+            g_.cell_base(in_.seeds + s * D, base[s]);
+            const auto [it, fresh] = cell.emplace(g_.index(base[s].data()), static_cast<int32_t>(s));
+            if (!fresh) group_[root(static_cast<int32_t>(s))] = root(it->second);
+        }
+        for (int64_t s = 0; s < ns; ++s) {
+            int64_t code = 0;
+            for (int k = 0; k < D; ++k) code = code * 3 + 2;
+            for (int64_t o = 0; o <= code; ++o) {
+                std::array<int64_t, D> c = base[s];
+                bool inside = true;
+                for (int64_t r = o, k = D - 1; k >= 0; --k, r /= 3) {
+                    c[k] += r % 3 - 1;
+                    inside &= c[k] >= 0 && c[k] < g_.n[k];
+                }
+                if (!inside) continue;
+                const auto it = cell.find(g_.index(c.data()));
+                if (it == cell.end()) continue;
+                const int32_t a = root(static_cast<int32_t>(s)), b = root(it->second);
+                if (a != b) group_[std::max(a, b)] = std::min(a, b);
+            }
+        }
+        for (int64_t s = 0; s < ns; ++s) group_[s] = root(static_cast<int32_t>(s));
+    }
+    // Whether padded q holds a label of group grp (any: grp < 0).
+    GEODESIA_INLINE bool in_group(int64_t q, int32_t grp) const {
+        if (grp < 0) return true;
+        const int32_t l = lab_[q];
+        return l >= 0 && group_[l] == grp;
     }
 
     // Source factoring at grid point c around seed lbl: u0 = W(s) |x - s|.
@@ -127,20 +184,22 @@ private:
         return f;
     }
 
-    // The upwind term of axis k at padded q from the neighbours whose value is <= lim:
-    // w (inf when neither side is known), alpha, and the neighbour value u1 behind it.
+    // The upwind term of axis k at padded q from the neighbours whose value is <= lim and,
+    // when grp >= 0, whose label is a seed of group grp (its second neighbour too, at
+    // order 2): w (inf when neither side is known), alpha, and the neighbour value u1.
     struct AxisTerm {
         double w, alpha, u1;
     };
     template <int Order, bool Fact, bool Loose>
-    GEODESIA_INLINE AxisTerm axis_term(int64_t q, int k, double lim, const Source& f) const {
+    GEODESIA_INLINE AxisTerm axis_term(int64_t q, int k, double lim, int32_t grp, const Source& f) const {
         const double* u = u_.get();
         // unknown sides end as +inf; the data-dependent choices avoid branches
         double bw = kInf, ba = 0, bu = 0;
         for (int s = -1; s <= 1; s += 2) {
             const int64_t q1 = q + s * g_.pstride[k];
             const double u1 = u[q1];
-            const bool known = u1 <= lim;  // false for NaN walls and unreached points
+            // false for NaN walls, unreached points and (grp >= 0) other groups' points
+            const bool known = u1 <= lim && in_group(q1, grp);
             double alpha = ih_[k], v = u1;
             [[maybe_unused]] bool second = false;
             if constexpr (Order == 2) {
@@ -152,6 +211,7 @@ private:
                 const int64_t q2 = q1 + s * g_.pstride[k];
                 const double u2 = u[q2];
                 second = Loose ? u2 <= u1 : u2 < u1;
+                second = second && in_group(q2, grp);
                 // nor across a seed: two frozen corners of sub-voxel seeds' cells in a row
                 // along k hold a seed between them, where the distance has its kink (the
                 // factored scheme models the kink of its own seed: there only two seeds'
@@ -192,24 +252,49 @@ private:
     }
 
     // New value at padded q / unpadded j / coordinates c from the neighbours whose value
-    // is <= lim (the known ones); label of the smallest known neighbour in *label.
-    template <int Order, bool Fact, bool Lab, bool Loose = Fact>
+    // is <= lim (the known ones), and its label in *label. With labels, each group of
+    // seeds among the known neighbours' labels (group_seeds: a region, or a point) gets
+    // its own update from its own neighbours only, and the smallest wins with its label.
+    // An update that mixed the neighbours of two seeds across their Voronoi boundary
+    // (where their distances meet at a kink) fell below both seeds' distances, and its
+    // label, taken from one neighbour, drifted from its value: the wrong label then
+    // travelled on along that seed's characteristics, away from the boundary. A region's
+    // points still share their updates (their distances meet smoothly).
+    template <int Order, bool Fact, bool Lab>
     double local(int64_t q, int64_t j, const int64_t* c, double lim, int32_t* label) const {
-        int32_t lbl = 0;
         if constexpr (Lab) {
-            lbl = nearest_label(q, lim);
-            if (lbl < 0) {
-                *label = lbl;
-                return kInf;
+            int32_t lbls[2 * D];
+            const int n = known_labels(q, lim, lbls);
+            *label = n ? lbls[0] : -1;
+            if (n == 0) return kInf;
+            if (group_.empty()) return local_one<Order, Fact>(q, j, c, lim, lbls[0], -1);
+            // one update per group, labelled by the seed of its nearest neighbour
+            double best = kInf;
+            for (int m = 0; m < n; ++m) {
+                const int32_t gm = group_[lbls[m]];
+                bool seen = false;
+                for (int i = 0; i < m; ++i) seen |= group_[lbls[i]] == gm;
+                if (seen) continue;
+                const double v = local_one<Order, Fact>(q, j, c, lim, lbls[m], gm);
+                if (v < best) best = v, *label = lbls[m];
             }
+            return best;
+        } else {
+            *label = 0;
+            return local_one<Order, Fact>(q, j, c, lim, 0, -1);
         }
-        *label = lbl;
+    }
+
+    // The update at q from the known neighbours labelled by the seeds of group grp (any:
+    // grp < 0) with the factoring centre lbl.
+    template <int Order, bool Fact, bool Loose = Fact>
+    double local_one(int64_t q, int64_t j, const int64_t* c, double lim, int32_t lbl, int32_t grp) const {
         [[maybe_unused]] Source f;
         if constexpr (Fact) f = source(lbl, c);
         Terms<D> t;
         [[maybe_unused]] double extra = 0;
         for (int k = 0; k < D; ++k) {
-            const AxisTerm a = axis_term<Order, Fact, Loose>(q, k, lim, f);
+            const AxisTerm a = axis_term<Order, Fact, Loose>(q, k, lim, grp, f);
             t.w[k] = a.w;
             t.a2[k] = a.alpha * a.alpha;
             t.u1[k] = a.u1;
@@ -232,8 +317,7 @@ private:
             // takes over, so distances never decrease along the front.
             const double r = solve_terms(t, std::max(0.0, W * W - extra), &umax);
             if (r >= umax) return r;
-            int32_t unused;
-            return local<Order, false, false, true>(q, j, c, lim, &unused);
+            return local_one<Order, false, true>(q, j, c, lim, lbl, grp);
         } else {
             return solve_terms(t, W * W, &umax);
         }
