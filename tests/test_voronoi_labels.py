@@ -1,4 +1,5 @@
-"""Fast marching's Voronoi labels agree with the distances (several seeds on a grid).
+"""Fast marching's Voronoi labels agree with the distances (several seeds on a grid;
+isotropic and Riemannian solvers).
 
 Every labelled point's label is the seed whose own (single-seed) march reaches it first,
 except where two seeds' distances tie within the discretisation error of the multi-seed
@@ -65,15 +66,25 @@ def test_labels_are_the_nearest_seed_up_to_ties(k: int, order: int, factoring: b
         assert ndimage.label(front.labels == lbl)[1] == 1
 
 
+def isotropic_tensors(cost: np.ndarray) -> geo.RiemannianMetric:
+    tensors = np.zeros(cost.shape + (2, 2))
+    tensors[..., 0, 0] = tensors[..., 1, 1] = cost**2
+    return geo.RiemannianMetric(tensors)
+
+
+@pytest.mark.parametrize("riemannian", [False, True])
 @pytest.mark.parametrize("factoring", [False, True])
 @pytest.mark.parametrize("order", [1, 2])
-def test_issue_reproducer(order: int, factoring: bool) -> None:
+def test_issue_reproducer(order: int, factoring: bool, riemannian: bool) -> None:
     # three seeds on a 128^2 smooth cost: 125-171 points mislabelled before, up to 4.7
-    # inside the wrong cell; now 24-43, all within 0.77 of a tie
+    # inside the wrong cell; now 24-44, all within 0.77 of a tie (the same with the
+    # Riemannian solver and the tensors cost^2 I)
     n = 128
     y, x = np.indices((n, n)).astype(float)
     cost = 1 + 0.5 * np.sin(x / 9) * np.cos(y / 13)
     seeds = [(20.3, 30.7), (100.2, 90.1), (60, 110)]
+    if riemannian:
+        cost = isotropic_tensors(cost)
     kw = {"factoring": factoring, "order": order}
     front = geo.march(cost, seeds, labels=True, **kw)
     single = single_seed_distances(cost, seeds, **kw)
@@ -93,6 +104,7 @@ def test_a_seeded_region_is_one_front(order: int) -> None:
     r = np.hypot(x - 48.3, y - 45.2)
     ring = np.abs(r - 15) < 0.5
     cost = 1 + 0.3 * np.sin(x / 7)
-    plain = geo.march(cost, ring, order=order)
-    labelled = geo.march(cost, ring, labels=True, order=order)
-    np.testing.assert_array_equal(plain.distance, labelled.distance)
+    for metric in (cost, isotropic_tensors(cost)):
+        plain = geo.march(metric, ring, order=order)
+        labelled = geo.march(metric, ring, labels=True, order=order)
+        np.testing.assert_array_equal(plain.distance, labelled.distance)

@@ -31,13 +31,13 @@
 #include <stdexcept>
 #include <sstream>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "grid.hpp"
 #include "heap.hpp"
 #include "isotropic_setup.hpp"
 #include "progress.hpp"
+#include "seed_groups.hpp"
 #include "state.hpp"
 #include "upwind.hpp"
 
@@ -50,7 +50,7 @@ class IsoSolver : IsoSetup<D> {
 public:
     IsoSolver(const Grid<D>& g, const IsoInput& in, const IsoOutput& out, const IsoOptions& opt)
         : Base(g, in, out, opt) {
-        if (need_labels_ && in_.n_seeds > 1) group_seeds();
+        if (need_labels_ && in_.n_seeds > 1) group_ = seed_groups<D>(g_, in_.seeds, in_.n_seeds);
     }
 
     MarchInfo run() {
@@ -121,43 +121,9 @@ private:
         return n;
     }
 
-    // Seeds in the same or neighbouring cells, chained, form a group (a seeded region, or
-    // one point): group_[s] is its smallest seed.
+    // The seeds' groups (seed_groups.hpp: a region, or a point), with labels and several
+    // seeds; else empty.
     std::vector<int32_t> group_;
-    void group_seeds() {
-        const int64_t ns = in_.n_seeds;
-        group_.resize(static_cast<size_t>(ns));
-        for (int64_t s = 0; s < ns; ++s) group_[s] = static_cast<int32_t>(s);
-        const auto root = [&](int32_t s) {
-            while (group_[s] != s) s = group_[s] = group_[group_[s]];
-            return s;
-        };
-        std::unordered_map<int64_t, int32_t> cell;  // cell index -> a seed in it
-        std::vector<std::array<int64_t, D>> base(static_cast<size_t>(ns));
-        for (int64_t s = 0; s < ns; ++s) {
-            g_.cell_base(in_.seeds + s * D, base[s]);
-            const auto [it, fresh] = cell.emplace(g_.index(base[s].data()), static_cast<int32_t>(s));
-            if (!fresh) group_[root(static_cast<int32_t>(s))] = root(it->second);
-        }
-        for (int64_t s = 0; s < ns; ++s) {
-            int64_t code = 0;
-            for (int k = 0; k < D; ++k) code = code * 3 + 2;
-            for (int64_t o = 0; o <= code; ++o) {
-                std::array<int64_t, D> c = base[s];
-                bool inside = true;
-                for (int64_t r = o, k = D - 1; k >= 0; --k, r /= 3) {
-                    c[k] += r % 3 - 1;
-                    inside &= c[k] >= 0 && c[k] < g_.n[k];
-                }
-                if (!inside) continue;
-                const auto it = cell.find(g_.index(c.data()));
-                if (it == cell.end()) continue;
-                const int32_t a = root(static_cast<int32_t>(s)), b = root(it->second);
-                if (a != b) group_[std::max(a, b)] = std::min(a, b);
-            }
-        }
-        for (int64_t s = 0; s < ns; ++s) group_[s] = root(static_cast<int32_t>(s));
-    }
     // Whether padded q holds a label of group grp (any: grp < 0).
     GEODESIA_INLINE bool in_group(int64_t q, int32_t grp) const {
         if (grp < 0) return true;
@@ -253,7 +219,7 @@ private:
 
     // New value at padded q / unpadded j / coordinates c from the neighbours whose value
     // is <= lim (the known ones), and its label in *label. With labels, each group of
-    // seeds among the known neighbours' labels (group_seeds: a region, or a point) gets
+    // seeds among the known neighbours' labels (seed_groups.hpp: a region, or a point) gets
     // its own update from its own neighbours only, and the smallest wins with its label.
     // An update that mixed the neighbours of two seeds across their Voronoi boundary
     // (where their distances meet at a kink) fell below both seeds' distances, and its

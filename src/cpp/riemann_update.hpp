@@ -17,6 +17,7 @@
 #include "progress.hpp"
 #include "riemann_seeds.hpp"
 #include "riemann_stencils.hpp"
+#include "seed_groups.hpp"
 #include "state.hpp"
 #include "upwind.hpp"
 
@@ -58,6 +59,7 @@ protected:
             for (int64_t i = 0; i < g_.size; ++i) wall_[i] = !in_.mask[i];
         for (int r = 0; r < D; ++r) inv_stride_[r] = 1.0 / static_cast<double>(g_.stride[r]);
         seed();
+        if (lab_ && in_.n_seeds > 1) group_ = seed_groups<D>(g_, in_.seeds, in_.n_seeds);
     }
 
     const RiemannStencils<D>& st_;
@@ -70,6 +72,13 @@ protected:
     std::vector<int64_t> frozen_;
     std::vector<uint8_t> frozen_flag_;
     std::vector<int32_t> own_labels_;
+    std::vector<int32_t> group_;  // the seeds' groups (seed_groups.hpp), with labels and several seeds
+    // Whether point y holds a label of group grp (any: grp < 0).
+    GEODESIA_INLINE bool in_group(int64_t y, int32_t grp) const {
+        if (grp < 0) return true;
+        const int32_t l = lab_[y];
+        return l >= 0 && group_[l] == grp;
+    }
     double inv_stride_[D];
     RiemannSources<D> sources_;  // the seeds' metrics (source factoring) and their frozen values
 
@@ -130,6 +139,7 @@ protected:
     struct Known {
         int64_t off[M];
         double un[M][2];
+        int64_t y[M][2];
         int live[M], n = 0;
         int64_t arg = -1;
     };
@@ -145,6 +155,7 @@ protected:
                 const double uy = u_[y];
                 if (!(uy <= lim)) continue;
                 K.un[k][t] = uy;
+                K.y[k][t] = y;
                 if (uy < best) best = uy, K.arg = y;
             }
             K.live[K.n] = k;
@@ -202,14 +213,17 @@ protected:
     struct Term {
         double w, a, up, wp, ap;
     };
+    // (grp >= 0: the sides labelled by group grp, with at order 2 their second point.)
     template <class Rec>
-    GEODESIA_INLINE Term term(const Rec& R, int k, int64_t x, const Known& K, bool fact, const Centre& f) const {
+    GEODESIA_INLINE Term term(const Rec& R, int k, int64_t x, const Known& K, bool fact, const Centre& f,
+                              int32_t grp) const {
         double dv = 0, vav = 0;
         if (fact) along(R, k, f, dv, vav);
         double bw = kInf, bp = kInf, aw = 1.0, apk = 1.0, bu = 0.0;
         for (int t = 0; t < 2; ++t) {
             const double uy = K.un[k][t];
             if (uy == kInf) continue;
+            if (!in_group(K.y[k][t], grp)) continue;
             const double sg = t ? 1.0 : -1.0;
             // second order along the offset where x + 2 sg v is inside, known and the
             // values are monotone: alpha (u - v) with alpha = 3/2, v = (4 u(y) - u(z)) / 3
@@ -217,7 +231,7 @@ protected:
             if (in_.order == 2 && (R.bits(k) & (4u << t)) && !blocked2(x, k, t)) {
                 const int64_t y = t ? x + K.off[k] : x - K.off[k], z = t ? y + K.off[k] : y - K.off[k];
                 const double uz = u_[z];
-                if (uz <= uy && !across_seed(y, z, fact)) {
+                if (uz <= uy && !across_seed(y, z, fact) && in_group(z, grp)) {
                     alpha = 1.5;
                     v = (4.0 * uy - uz) * (1.0 / 3.0);
                 }
@@ -229,8 +243,13 @@ protected:
         return Term{bw, R.rho[k] * aw * aw, bu, bp, R.rho[k] * apk * apk};
     }
 
-    // Local update of x from its known stencil neighbours (value <= lim). Walls are never
-    // known: their value stays inf. Only the terms with a known side take part (n <= M).
+    // Local update of x from its known stencil neighbours (value <= lim), and its label.
+    // Walls are never known: their value stays inf. With labels and several seeds, each
+    // group of seeds (seed_groups.hpp: a region, or a point) among the known neighbours'
+    // labels gets its own update from its own neighbours only, and the smallest wins with
+    // the label of its nearest neighbour (as on grids, isotropic.hpp: an update mixing two
+    // seeds' neighbours across their Voronoi boundary fell below both seeds' distances,
+    // and its label travelled on along the characteristics into the other cell).
     template <class Rec>
     double local(const Rec& R, int64_t x, double lim, int32_t* label) const {
         Known K;
@@ -241,12 +260,43 @@ protected:
         }
         const int32_t lbl = lab_ ? lab_[K.arg] : 0;
         *label = lbl;
+        if (group_.empty() || lbl < 0) return local_one(R, x, K, lbl, -1);
+        // the groups by their nearest neighbour: the one of K.arg first
+        int32_t grp[2 * M], lab[2 * M];
+        double val[2 * M];
+        int ng = 0;
+        for (int k = 0; k < M; ++k)
+            for (int t = 0; t < 2; ++t) {
+                const double v = K.un[k][t];
+                if (v == kInf) continue;
+                const int32_t l = lab_[K.y[k][t]];
+                if (l < 0) continue;
+                const int32_t gl = group_[l];
+                int m = 0;
+                while (m < ng && grp[m] != gl) ++m;
+                if (m == ng) grp[ng] = gl, lab[ng] = l, val[ng++] = v;
+                else if (v < val[m]) lab[m] = l, val[m] = v;
+            }
+        if (ng == 1) return local_one(R, x, K, lbl, grp[0]);
+        double best = kInf;
+        for (int m = 0; m < ng; ++m) {
+            const int32_t l = grp[m] == group_[lbl] ? lbl : lab[m];
+            const double v = local_one(R, x, K, l, grp[m]);
+            if (v < best || (v == best && l == lbl)) best = v, *label = l;
+        }
+        return best;
+    }
+
+    // The update of x from the known neighbours K labelled by group grp (any: grp < 0),
+    // with the factoring centre lbl.
+    template <class Rec>
+    double local_one(const Rec& R, int64_t x, const Known& K, int32_t lbl, int32_t grp) const {
         const bool fact = in_.factoring && lbl >= 0;
         Centre f;
         if (fact) centre(x, lbl, f);
         double w[M], a[M], up[M], wp[M], ap[M];
         for (int j = 0; j < K.n; ++j) {
-            const Term t = term(R, K.live[j], x, K, fact, f);
+            const Term t = term(R, K.live[j], x, K, fact, f, grp);
             w[j] = t.w, up[j] = t.up, a[j] = t.a;
             wp[j] = t.wp, ap[j] = t.ap;
         }
