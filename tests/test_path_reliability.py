@@ -67,7 +67,9 @@ def test_walled_isotropic_path_reaches_its_seed():
     f = geodesia.march(c, [[10, 10]])
     p = f.geodesic([17.76001566, 9.70807607])
     _check_path(f, p, [10, 10])
-    assert p.geodesic_length == pytest.approx(40.3179748, rel=1e-6)
+    # 40.3179748 before the factored update's bound (1.5 W h above a neighbour) of the
+    # wild-cost fix: this rough cost (e^(2 N(0,1))) moves by 7e-5 relative there
+    assert p.geodesic_length == pytest.approx(40.3152344, rel=1e-6)
 
 
 def test_minimal_path_ends_are_the_points_without_a_jump():

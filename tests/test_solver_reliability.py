@@ -97,3 +97,22 @@ def test_lloyd_stops_at_its_fixed_point():
     many = geodesia.geodesic_lloyd(s, 10**6)
     np.testing.assert_array_equal(many.points, ten.points)
     np.testing.assert_array_equal(many.labels, ten.labels)
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_factored_order_2_stays_near_the_first_order_scheme_on_wild_costs(seed):
+    """Costs jumping by e^7 between cells made the factored order-2 update (the default for a
+    point source) land far above any other scheme: 4.66 where plain fast marching gives 0.154
+    (rng seed 8), up to 71x plain order 1 on these 30 fields. It now falls back to the plain
+    update when it exceeds a known neighbour's value by more than 1.5 W h; smooth costs are
+    untouched (bit-identical on the smooth
+    costs compared, single and two seeds, orders 1 and 2). Measured here: at most 1.39x plain
+    order 1 (whose own first-order error it is) outside the seed's cell."""
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(6, 14))
+    c = np.exp(3.5 * rng.standard_normal((n, n)))
+    f = march(c, [(3, 2)]).distance
+    first = march(c, [(3, 2)], order=1, factoring=False).distance
+    far = np.ones(c.shape, bool)
+    far[2:5, 1:4] = False  # the seed cell's points keep their point-source values by design
+    assert np.all(f[far] <= 2.0 * first[far])

@@ -43,6 +43,10 @@
 
 namespace geodesia {
 
+// How far above a known neighbour's value plus its one-sided step W h a factored update may
+// land before the plain update replaces it (see IsoSolver::local_one).
+inline constexpr double kFactoredSlack = 1.5;
+
 template <int D, class Idx>
 class IsoSolver : IsoSetup<D> {
     using Base = IsoSetup<D>;
@@ -281,8 +285,14 @@ private:
             // neighbours it uses): it is wherever the cost is smooth around the seed. A
             // cost that jumps near the seed makes u0 a poor model; the plain update then
             // takes over, so distances never decrease along the front.
+            // Nor may it exceed the one-sided step from a known neighbour by much (a cost
+            // that jumps by orders of magnitude between cells gave values up to 30x the
+            // plain scheme's): 1.5 W h above the neighbour leaves smooth costs untouched.
+            double ub = kInf;
+            for (int k = 0; k < D; ++k)
+                if (t.w[k] < kInf) ub = std::min(ub, t.u1[k] + kFactoredSlack * W * g_.h[k]);
             const double r = solve_terms(t, std::max(0.0, W * W - extra), &umax);
-            if (r >= umax) return r;
+            if (r >= umax && r <= ub) return r;
             return local_one<Order, false, true>(q, j, c, lim, lbl, grp);
         } else {
             return solve_terms(t, W * W, &umax);
