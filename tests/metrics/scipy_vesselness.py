@@ -1,20 +1,20 @@
 """The scipy.ndimage vesselness that geodesia used before its native core (issue 22): the
 reference the core is compared with (tests/metrics/test_vesselness_core.py) and timed against
 (benchmarks/bench_filters.py). ``vesselness_filter`` here is geodesia.metrics.vesselness_filter
-as of commit 2a0c467, less its docstring; the filters are geodesia.metrics._filters'
-(scipy.ndimage.gaussian_filter, truncate 5, mode "reflect") and its closed-form eigenvalues.
+as of commit 2a0c467, less its docstring; its result class and RADIUS_FACTOR are
+geodesia.metrics' own, imported. The filters are geodesia.metrics._filters' (scipy.ndimage
+gaussian_filter, truncate 5, mode "reflect") and its closed-form eigenvalues.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Iterable, Iterator, Sequence
-from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 
 from geodesia._validate import as_positive
+from geodesia.metrics import RADIUS_FACTOR, Vesselness
 from geodesia.metrics._filters import (
     as_image,
     as_scales,
@@ -25,37 +25,9 @@ from geodesia.metrics._filters import (
 
 __all__ = ["vesselness_filter"]
 
-#: ``radius = RADIUS_FACTOR[ndim] * best sigma`` for solid bars (2-D) and cylinders (3-D).
-RADIUS_FACTOR: dict[int, float] = {2: 1.0, 3: math.sqrt(2.0)}
 
 _CHUNK = 1 << 18  # voxels per eigen-decomposition slab
 _KEEP_BYTES = 1 << 30  # per-scale terms kept to spare a second Hessian pass (auto gamma)
-
-
-@dataclass(frozen=True, repr=False)
-class Vesselness:
-    """Result of :func:`vesselness_filter`.
-
-    Attributes
-    ----------
-    response : ndarray of float32
-        Best response over the scales (Frangi: in ``[0, 1)``; Sato: scale-normalised
-        eigenvalue magnitude, image units). 0 where no scale responds.
-    scale : ndarray of float64
-        Physical scale ``sigma`` of the best response, refined between sampled scales;
-        0 where the response is 0.
-    radius : ndarray of float64
-        Estimated vessel radius in physical units, ``RADIUS_FACTOR[ndim] * scale``.
-    """
-
-    response: np.ndarray
-    scale: np.ndarray
-    radius: np.ndarray
-
-    def __repr__(self) -> str:
-        on = self.response > 0
-        scales = f"{float(self.scale[on].min()):.3g}..{float(self.scale[on].max()):.3g}" if on.any() else "none"
-        return f"Vesselness(shape={self.response.shape}, max_response={float(self.response.max()):.3g}, scales={scales})"
 
 
 def _hessian_components(image: np.ndarray, sigma: float, spacing: Sequence[float]) -> list[np.ndarray]:
