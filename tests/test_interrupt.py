@@ -137,3 +137,23 @@ def test_uncaught_ctrl_c_exits_like_python():
     assert proc.returncode == -signal.SIGINT, proc.stderr
     assert proc.stderr.rstrip().endswith("KeyboardInterrupt")
     assert json.loads(proc.stdout.splitlines()[-1])["latency"] < 2.0
+
+
+def test_ctrl_c_while_the_cli_imports_is_an_interruption_not_a_traceback():
+    """A SIGINT during the command line's imports (~0.4 s of them) exits 130 with one line:
+    here the import of geodesia.cli.app raises KeyboardInterrupt, as Python does then."""
+    code = textwrap.dedent(
+        """
+        import sys
+        class Interrupt:
+            def find_spec(self, name, path=None, target=None):
+                if name == "geodesia.cli.app":
+                    raise KeyboardInterrupt
+        sys.meta_path.insert(0, Interrupt())
+        from geodesia.cli import main
+        sys.exit(main(["--version"]))
+        """
+    )
+    r = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 130
+    assert r.stderr.strip() == "geodesia: interrupted"

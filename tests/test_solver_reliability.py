@@ -116,3 +116,43 @@ def test_factored_order_2_stays_near_the_first_order_scheme_on_wild_costs(seed):
     far = np.ones(c.shape, bool)
     far[2:5, 1:4] = False  # the seed cell's points keep their point-source values by design
     assert np.all(f[far] <= 2.0 * first[far])
+
+
+def _line_metric(shape, direction, k):
+    """H = I + k v v^T everywhere: strongly anisotropic along v (unit)."""
+    v = np.asarray(direction, float) / np.linalg.norm(direction)
+    H = np.eye(len(v)) + k * np.outer(v, v)
+    return np.broadcast_to(H, (*shape, *H.shape)).copy()
+
+
+@pytest.mark.parametrize("method,order", [("fast_marching", 1), ("fast_marching", 2), ("iterative", 1)])
+def test_a_one_cell_gap_in_a_mask_lets_an_anisotropic_front_through(method, order):
+    """No offset of the stencil of H = I + 9 v v^T (v at 30 degrees) passes a one-cell gap
+    without touching a wall's corner: the 4 points behind it stayed at inf. Beside walls a
+    point now also takes the straight face steps, |e_r|_H = sqrt(H_rr)."""
+    H = _line_metric((8, 3), [np.cos(np.pi / 6), np.sin(np.pi / 6)], 9.0)
+    mask = np.ones((8, 3), bool)
+    mask[1] = [False, True, False]
+    f = march(RiemannianMetric(H), [[6, 1]], mask=mask, method=method, order=order)
+    assert np.all(np.isfinite(f.distance[mask]))
+    assert f.distance[1, 1] == pytest.approx(f.distance[2, 1] + np.sqrt(H[1, 1, 0, 0]), rel=1e-12)
+    assert f.distance[0, 1] == pytest.approx(f.distance[1, 1] + np.sqrt(H[0, 1, 0, 0]), rel=1e-12)
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_every_point_face_connected_to_the_seed_is_reached_through_a_random_mask(d):
+    """Finite distance exactly where the mask connects a point to the seed by faces, for
+    random masks and random line metrics of anisotropy up to 50 (60 cases per dimension)."""
+    from scipy import ndimage
+
+    rng = np.random.default_rng(d)
+    shape = (9, 9) if d == 2 else (7, 7, 7)
+    for _ in range(60):
+        H = _line_metric(shape, rng.normal(size=d), rng.uniform(0, 50))
+        mask = rng.uniform(size=shape) > rng.uniform(0.2, 0.5)
+        seed = np.argwhere(mask)[rng.integers(np.count_nonzero(mask))]
+        lab, _ = ndimage.label(mask)
+        connected = lab == lab[tuple(seed)]
+        for method in ("fast_marching", "iterative"):
+            f = march(RiemannianMetric(H), [seed], mask=mask, method=method, order=1)
+            np.testing.assert_array_equal(np.isfinite(f.distance), connected)

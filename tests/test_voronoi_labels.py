@@ -108,3 +108,21 @@ def test_a_seeded_region_is_one_front(order: int) -> None:
         plain = geo.march(metric, ring, order=order)
         labelled = geo.march(metric, ring, labels=True, order=order)
         np.testing.assert_array_equal(plain.distance, labelled.distance)
+
+
+@pytest.mark.parametrize("method", ["fast_marching", "iterative"])
+@pytest.mark.parametrize("riemannian", [False, True])
+def test_distances_do_not_depend_on_labels(method: str, riemannian: bool) -> None:
+    """Several seeds: the solver keeps labels internally when they are not asked for, so
+    ``labels=False`` runs the same per-group update (the old mixed update differed from
+    ``labels=True`` by up to ~0.8 W h)."""
+    for k in CASES:
+        cost, seeds = smooth_case(k)
+        metric: object = cost
+        if riemannian:
+            metric = geo.RiemannianMetric(cost[..., None, None] ** 2 * np.eye(2))
+        kw: dict = {"order": 1} if method == "iterative" else {}
+        a = geo.march(metric, seeds, method=method, labels=True, **kw)
+        b = geo.march(metric, seeds, method=method, **kw)
+        assert b.labels is None
+        np.testing.assert_array_equal(a.distance, b.distance)

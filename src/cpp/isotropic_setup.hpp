@@ -57,7 +57,9 @@ protected:
     IsoSetup(const Grid<D>& g, const IsoInput& in, const IsoOutput& out, const IsoOptions& opt)
         : g_(g), in_(in), out_(out), opt_(opt) {
         for (int k = 0; k < D; ++k) ih_[k] = 1.0 / g_.h[k];
-        need_labels_ = out_.labels || (opt_.factoring && in_.n_seeds > 1);
+        // several seeds: labels kept (internally when not asked) so that each seed group gets its
+        // own update (seed_groups.hpp) and the distances do not depend on `labels`
+        need_labels_ = out_.labels || in_.n_seeds > 1;
         u_.reset(new double[static_cast<size_t>(g_.psize)]);
         if (need_labels_) lab_.reset(new int32_t[static_cast<size_t>(g_.psize)]);
         frozen_.assign(static_cast<size_t>((g_.psize + 63) / 64), 0);

@@ -84,6 +84,7 @@ private:
     using Base::factored_shift;
     using Base::term;
     using Base::local;
+    using Base::near_wall;
 
     // In 3D, fast marching runs in two layers (as HFM does): the queue is ordered by the
     // unfactored scheme (at order 2 with the second differences of accepted values), whose
@@ -295,6 +296,21 @@ private:
             if (near && near_seed(x, seed, kFullRadius)) full_update(m, x, front);
             else if constexpr (kLayered) incremental_update(m, x, p, up, front);
         }
+        if (!blocked_.empty()) relax_face_steps(m, p, front);
+    }
+
+    // Beside walls the points also take face steps (RiemannUpdate::face_steps): p's face
+    // neighbours there that p's acceptance may lower get the full update.
+    template <class S>
+    void relax_face_steps(Marcher<S>& m, int64_t p, double front) const {
+        int64_t c[D];
+        g_.coords(p, c);
+        for (int r = 0; r < D; ++r)
+            for (int t = 0; t < 2; ++t) {
+                if (t ? c[r] + 1 >= g_.n[r] : c[r] < 1) continue;
+                const int64_t x = t ? p + g_.stride[r] : p - g_.stride[r];
+                if (!(m.skip[x] & 7) && near_wall(x)) full_update(m, x, front);
+            }
     }
 
     template <class S>

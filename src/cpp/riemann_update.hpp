@@ -48,9 +48,10 @@ protected:
 
     RiemannUpdate(const RiemannStencils<D>& st, const RiemannInput& in, double* u, int32_t* labels, uint8_t* state)
         : st_(st), g_(st.g), in_(in), u_(u), lab_(labels), state_(state) {
-        // the factoring centre at x is the seed that labels x: keep labels when asked or
-        // when several seeds are factored
-        if (!lab_ && in_.factoring && in_.n_seeds > 1) {
+        // labels kept (internally when not asked) with several seeds: the factoring centre at x
+        // is the seed that labels x, and each seed group gets its own update (seed_groups.hpp),
+        // so the distances do not depend on `labels`
+        if (!lab_ && in_.n_seeds > 1) {
             own_labels_.resize(static_cast<size_t>(g_.size));
             lab_ = own_labels_.data();
         }
@@ -252,6 +253,58 @@ protected:
     // and its label travelled on along the characteristics into the other cell).
     template <class Rec>
     double local(const Rec& R, int64_t x, double lim, int32_t* label) const {
+        const double v = local_scheme(R, x, lim, label);
+        return near_wall(x) ? face_steps(R, x, lim, v, label) : v;
+    }
+
+    // Whether a side of x's stencil is blocked by a wall (walls.hpp).
+    GEODESIA_INLINE bool near_wall(int64_t x) const { return !blocked_.empty() && blocked_[x] != 0; }
+
+    // Beside a wall a stencil can lose every side that leads on (in a one-cell gap no offset
+    // of a strongly anisotropic stencil may pass without touching a wall's corner), and the
+    // points behind it would stay unreached. There x also takes the straight steps from its
+    // known face neighbours y, u(y) + |e|_H(x) (e the axis step; a face step never crosses a
+    // wall), which bound the distance from above: the march reaches every point
+    // face-connected to a seed. v: the scheme's value; the label follows the step taken.
+    template <class Rec>
+    double face_steps(const Rec& R, int64_t x, double lim, double v, int32_t* label) const {
+        double h[D];
+        axis_lengths(R, h);
+        double cx[D];
+        coords(x, cx);
+        for (int r = 0; r < D; ++r)
+            for (int t = 0; t < 2; ++t) {
+                if (t ? cx[r] + 1 >= static_cast<double>(g_.n[r]) : cx[r] < 1) continue;
+                const int64_t y = t ? x + g_.stride[r] : x - g_.stride[r];
+                if (wall_[y] || !(u_[y] <= lim)) continue;
+                const double c = u_[y] + h[r];
+                if (c < v) v = c, *label = lab_ ? lab_[y] : 0;
+            }
+        return v;
+    }
+    // |e_r|_H for each axis r, H = D^-1 and D = sum rho_k v_k v_k^T the stencil's dual metric
+    template <class Rec>
+    static void axis_lengths(const Rec& R, double* h) {
+        double d[D][D] = {};
+        for (int k = 0; k < M; ++k)
+            for (int a = 0; a < D; ++a)
+                for (int b = 0; b < D; ++b)
+                    d[a][b] += R.rho[k] * static_cast<double>(R.v[k][a]) * static_cast<double>(R.v[k][b]);
+        if constexpr (D == 2) {
+            const double det = d[0][0] * d[1][1] - d[0][1] * d[1][0];
+            h[0] = std::sqrt(d[1][1] / det), h[1] = std::sqrt(d[0][0] / det);
+        } else {
+            const double c0 = d[1][1] * d[2][2] - d[1][2] * d[2][1], c1 = d[0][0] * d[2][2] - d[0][2] * d[2][0],
+                         c2 = d[0][0] * d[1][1] - d[0][1] * d[1][0];
+            const double det = d[0][0] * c0 - d[0][1] * (d[1][0] * d[2][2] - d[1][2] * d[2][0]) +
+                               d[0][2] * (d[1][0] * d[2][1] - d[1][1] * d[2][0]);
+            h[0] = std::sqrt(c0 / det), h[1] = std::sqrt(c1 / det), h[2] = std::sqrt(c2 / det);
+        }
+    }
+
+    // The scheme's update of x (inf: no known side).
+    template <class Rec>
+    double local_scheme(const Rec& R, int64_t x, double lim, int32_t* label) const {
         Known K;
         known(R, x, lim, K);
         if (K.arg < 0) {

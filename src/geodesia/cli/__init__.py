@@ -16,6 +16,11 @@ Exit codes: 0 success, 1 processing error (the message names the file and the ca
 2 usage error. ``--debug`` shows tracebacks.
 """
 
-from .app import main
+from typing import TYPE_CHECKING
 
-__all__ = ["main"]
+from .._lazy import attach
+
+if TYPE_CHECKING:
+    from .entry import main
+
+__getattr__, __dir__, __all__ = attach(__name__, {"main": "entry"})

@@ -8,7 +8,7 @@ import warnings
 from ._errors import UsageError
 from ._parser import build_parser, join_negative_points
 
-__all__ = ["main"]
+__all__ = ["run"]
 
 
 def _warn_in_one_line(command: str) -> object:
@@ -21,23 +21,12 @@ def _warn_in_one_line(command: str) -> object:
     return show
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``geodesia`` command; returns the exit code.
-
-    Parameters
-    ----------
-    argv : list of str, optional
-        The arguments after the program's name (``sys.argv[1:]`` when None).
-
-    Returns
-    -------
-    int
-        0 on success, 1 for a processing error, 2 for a usage error.
+def run(argv: list[str] | None = None) -> int:
+    """Parse ``argv`` and run its command; returns the exit code (:func:`geodesia.cli.main`).
 
     Examples
     --------
-    >>> from geodesia.cli import main
-    >>> main(["distance", "no-such-file.png", "--seeds", "1,1", "-o", "distance.tif"])  # one line on stderr
+    >>> run(["distance", "no-such-file.png", "--seeds", "1,1", "-o", "distance.tif"])  # one line on stderr
     1
     """
     parser = build_parser()
