@@ -36,7 +36,7 @@ import validate_hrf as hrf
 
 import geodesia
 from geodesia import metrics
-from geodesia.metrics.vessels import RADIUS_FACTOR
+from geodesia.metrics.radii import RADIUS_FACTOR
 
 ROOT = Path(__file__).resolve().parents[1]
 PS = (1.0, 2.0, 3.0)

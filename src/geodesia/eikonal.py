@@ -13,6 +13,7 @@ from ._solve import MarchOptions
 from .grid.front import Front
 from .grid.march import march_grid
 from .grid.metric import GridMetric, as_grid_metric
+from .grid.window import WindowedMetric
 from .mesh.front import MeshFront
 from .mesh.march import march_mesh
 from .mesh.metric import MeshMetric
@@ -134,4 +135,9 @@ def march(
         if spacing is not None:
             raise ValueError("spacing: a mesh carries its own coordinates (scale the vertices instead)")
         return march_mesh(metric, seeds, options, seed_values=seed_values, targets=targets, mask=mask)
+    if isinstance(metric, WindowedMetric):
+        raise TypeError(
+            f"metric: a {type(metric).__name__} is computed window by window: trace it with minimal_path, or march "
+            "on metric.window(lo, hi) (an in-memory box of it)"
+        )
     return march_grid(as_grid_metric(metric, spacing), seeds, options, seed_values=seed_values, targets=targets, mask=mask)

@@ -9,7 +9,7 @@ from typing import Any
 
 from .. import __version__
 from ..metrics.names import METRIC_KINDS
-from ..metrics.vessels import DEFAULT_RADII, default_sigmas
+from ..metrics.radii import DEFAULT_RADII, default_sigmas
 from . import batch, commands, demo, shapes
 from . import meshing as meshing_cli
 from .defaults import DEFAULT_METRIC
@@ -177,7 +177,7 @@ def build_parser() -> argparse.ArgumentParser:
                        epilog="example:\n  geodesia trace cta.nii.gz --points 12,40,33 30,88,41 -o trace.swc")
     t.add_argument("input")
     t.add_argument("-o", "--output", required=True, help="trace file: .swc, .csv or .vtp")
-    t.add_argument("--roi", type=roi_margin, default="auto", help="crop margin in voxels, 'auto' or 'none' (default: %(default)s)")
+    t.add_argument("--roi", type=roi_margin, default=None, help="crop margin in voxels, 'auto' or 'none' (default: auto; 16 for a zarr store)")
     t.add_argument("--snap", type=radius, default=0.0, help="snap points to the cheapest voxel within this radius (voxels)")
     _points_options(t, "points", "start, waypoints and end")
     _metric_options(t, "trace")

@@ -19,9 +19,12 @@ from .values import option_errors
 __all__ = ["METRIC_FLAGS", "build_metric", "integral_labels", "kind_options", "load_image", "option_flags", "parse_points", "read_points_file", "to_index"]
 
 
-def load_image(path: str | Path) -> Image:
-    """A 2D image or 3D volume as float64 (colour pictures averaged to grey)."""
+def load_image(path: str | Path, lazy: bool = False) -> Image:
+    """A 2D image or 3D volume as float64 (colour pictures averaged to grey); with ``lazy``,
+    a chunked store (zarr) as it is, unread."""
     im = read_image(path)
+    if lazy and im.chunked:
+        return im
     arr = np.asarray(im.array)
     if arr.ndim == im.ndim + 1:
         if arr.shape[-1] in (3, 4) and im.ndim == 2:
@@ -44,12 +47,19 @@ METRIC_FLAGS: dict[str, str] = {
 }  # fmt: skip
 
 
-def build_metric(image: Image, opts: dict, progress: Callable[[float], None] | None = None) -> IsotropicMetric | RiemannianMetric:
+def build_metric(
+    image: Image, opts: dict, progress: Callable[[float], None] | None = None
+) -> IsotropicMetric | RiemannianMetric | metrics.LazyVesselness:
     """The metric of ``opts["kind"]`` on ``image`` (its spacing and origin kept), built by
     :func:`geodesia.metrics.from_name` from the flags of :data:`METRIC_FLAGS` that the kind
     takes (the others are the other kinds' and are left out)."""
     kind = opts.get("kind", "vesselness")
     options = kind_options(kind, opts)
+    if image.chunked:  # a zarr store: the vesselness of the boxes the trace goes through
+        if kind != "vesselness":
+            raise UsageError(f"--kind: a chunked (zarr) input is traced with the lazy vesselness only, not {kind!r}")
+        with option_errors(option_flags(kind)):
+            return metrics.vesselness(image.array, spacing=image.spacing, origin=image.origin, lazy=True, **options)
     with option_errors(option_flags(kind)):  # a scale wider than the image: a usage error naming --sigmas
         return metrics.from_name(kind, image.array, spacing=image.spacing, origin=image.origin, progress=progress, **options)
 

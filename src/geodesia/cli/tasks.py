@@ -178,13 +178,18 @@ def trace_task(inp: Path, out: Path, opts: dict, points: dict, progress: Progres
     """Minimal path through the points; SWC/CSV/VTP in the image's physical space."""
     check_output(out, "trace")  # before any work: VTP needs pyvista
     suffix = out.suffix.lower()
-    image = load_image(inp)
+    image = load_image(inp, lazy=True)  # a zarr store stays on disk: the metric is computed where the trace goes
     pts, _ = _points(image, points, "points")
     if len(pts) < 2:
         raise UsageError("--points: a trace needs at least 2 points")
     m = build_metric(image, opts, _stage(progress, "metric"))
-    roi = opts.get("roi", "auto")
-    roi = None if roi in (None, "none") else roi if roi == "auto" else float(roi)
+    roi = opts.get("roi")
+    if image.chunked and roi == "none":
+        raise UsageError("--roi none: a zarr store is traced box by box; give a margin or 'auto'")
+    if roi is None:  # a zarr store: minimal_path's margin for windowed metrics (16 voxels, grown as needed)
+        roi = None if image.chunked else "auto"
+    else:
+        roi = None if roi == "none" else roi if roi == "auto" else float(roi)
     path = minimal_path(m, pts, roi=roi, snap=opts.get("snap", 0.0), progress=_stage(progress, "trace"))
     path = dataclasses.replace(path, grid=image.grid)  # physical space with the direction cosines
     {".swc": write_swc, ".csv": write_csv, ".vtp": write_vtp}[suffix](out, [path])

@@ -2,7 +2,8 @@
 
 Layered bottom up: ``domain`` (:class:`Grid`, interpolation) < ``metric``, ``riemannian``
 (the metric types) < ``path`` < ``backtracking`` < ``front`` < ``march``, ``astar``, ``flow`` <
-``snap``, ``trace`` (:func:`minimal_path`). Names load on first use.
+``snap``, ``window`` (:class:`WindowedMetric`: metrics read box by box), ``trace``
+(:func:`minimal_path`). Names load on first use.
 """
 
 from typing import TYPE_CHECKING
@@ -21,6 +22,7 @@ if TYPE_CHECKING:
     from .riemannian import RiemannianMetric, selling_decomposition
     from .snap import snap_points
     from .trace import leg_targets, minimal_path, trace_leg
+    from .window import WindowedMetric
 
 __getattr__, __dir__, __all__ = attach(
     __name__,
@@ -31,6 +33,7 @@ __getattr__, __dir__, __all__ = attach(
         "IsotropicMetric": "metric",
         "Path": "path",
         "RiemannianMetric": "riemannian",
+        "WindowedMetric": "window",
         "as_grid_metric": "metric",
         "backtrack": "backtracking",
         "geodesic_flow": "flow",

@@ -16,7 +16,7 @@ from collections.abc import Callable
 import numpy as np
 
 from .._solve import MarchOptions
-from .._validate import as_mask, as_points, as_positive
+from .._validate import as_mask, as_points, as_positive, as_spacing
 from .astar import march_toward
 from .backtracking import backtrack, check_step, radii_at
 from .march import march_grid
@@ -24,15 +24,20 @@ from .metric import GridMetric, IsotropicMetric, as_grid_metric
 from .path import Path
 from .riemannian import RiemannianMetric
 from .snap import snap_points
+from .window import WindowedMetric
 
-__all__ = ["CLAMPED_SHARE", "leg_targets", "minimal_path", "trace_leg"]
+__all__ = ["CLAMPED_SHARE", "WINDOW_MARGIN", "leg_targets", "minimal_path", "trace_leg"]
 
 #: The share of a path's points at the metric's radius limit from which tracing warns.
 CLAMPED_SHARE = 0.05
 
+#: The first margin (grid cells) of a leg's window on a windowed metric with ``roi=None``;
+#: it doubles while the path touches the window's sides.
+WINDOW_MARGIN = 16.0
+
 
 def minimal_path(
-    metric: np.ndarray | GridMetric,
+    metric: np.ndarray | GridMetric | WindowedMetric,
     points: object,
     *,
     spacing: object = None,
@@ -52,9 +57,10 @@ def minimal_path(
 
     Parameters
     ----------
-    metric : array_like, IsotropicMetric or RiemannianMetric
+    metric : array_like, IsotropicMetric, RiemannianMetric or WindowedMetric
         Cost array (with ``spacing``) or metric object, e.g. from
-        :func:`geodesia.metrics.vesselness`.
+        :func:`geodesia.metrics.vesselness`; a :class:`~geodesia.grid.window.WindowedMetric`
+        (``vesselness(..., lazy=True)``) is computed only on the legs' boxes (``roi``).
     points : array_like, shape (k, ndim), k >= 2
         Start, waypoints and end; index coordinates unless ``physical``.
     spacing : optional
@@ -71,7 +77,8 @@ def minimal_path(
         touches the crop where it is not the grid's border (the box constrained it), the
         margin doubles and the leg is redone. A better path that leaves the box and comes
         back far from it is not detected: use ``roi`` where the structure joins the points
-        without long detours (vessel segments between clicks). ``None``: whole grid.
+        without long detours (vessel segments between clicks). ``None``: whole grid
+        (a windowed metric: a margin of :data:`WINDOW_MARGIN` cells, grown as above).
     snap : float
         Move each point to the lowest-cost grid point within this radius (grid cells)
         first; 0 disables. See :func:`snap_points`.
@@ -115,7 +122,7 @@ def minimal_path(
     >>> bool(p.points[:, 0].min() < 10.5 or p.points[:, 0].max() > 38.5)   # around it
     True
     """
-    m = as_grid_metric(metric, spacing)
+    m = _trace_metric(metric, spacing)
     if physical:
         pts = np.atleast_2d(np.asarray(points, dtype=np.float64))
         if pts.ndim != 2 or pts.shape[1] != m.ndim:
@@ -131,8 +138,9 @@ def minimal_path(
         raise TypeError(f"progress: expected a callable taking the fraction done, got {type(progress).__name__}")
     snap = as_positive("snap", snap, allow_zero=True)  # a radius in grid cells
     if snap:
-        pts = snap_points(m, pts, snap, mask=mask)
+        pts = _snap(m, pts, snap, mask)
     pieces: list[np.ndarray] = []
+    radii: list[np.ndarray | None] = []
     way = [0]
     total = 0.0
     nd = 0
@@ -141,15 +149,17 @@ def minimal_path(
         report = None if progress is None else (lambda f, i=i: progress((i + min(max(f, 0.0), 1.0)) / n_legs))
         leg = _trace_leg(m, pts[i], pts[i + 1], i, order=order, mask=mask, roi=roi, step=step, heuristic=heuristic, progress=report)
         pieces.append(leg.points if i == 0 else leg.points[1:])
+        radii.append(None if leg.radii is None else leg.radii if i == 0 else leg.radii[1:])
         way.append(way[-1] + len(leg) - 1)
         total += leg.geodesic_length
         nd += leg.discrete_steps
     out = np.concatenate(pieces)
-    return Path(out, m.grid, total, _path_radii(m, out), np.asarray(way, dtype=np.int64), nd)
+    r = None if any(x is None for x in radii) else np.concatenate(radii)  # type: ignore[arg-type]
+    return Path(out, m.grid, total, _checked_radii(r, m.radius_limit), np.asarray(way, dtype=np.int64), nd)
 
 
 def trace_leg(
-    metric: np.ndarray | GridMetric,
+    metric: np.ndarray | GridMetric | WindowedMetric,
     start: object,
     end: object,
     *,
@@ -173,7 +183,7 @@ def trace_leg(
     >>> leg.points[0].tolist(), leg.points[-1].tolist(), round(leg.geodesic_length, 6)
     ([1.0, 1.0], [1.0, 8.0], 7.0)
     """
-    m = as_grid_metric(metric)
+    m = _trace_metric(metric, None)
     a = as_points("start", start, m.shape)[0]
     b = as_points("end", end, m.shape)[0]
     mask = _as_bool_mask(mask, m.shape)
@@ -181,15 +191,36 @@ def trace_leg(
         raise TypeError(f"progress: expected a callable taking the fraction done, got {type(progress).__name__}")
     leg = _trace_leg(m, a, b, 0, order=order, mask=mask, roi=roi, step=check_step(step),
                      heuristic=_check_heuristic(heuristic, m), progress=progress)  # fmt: skip
-    return Path(leg.points, m.grid, leg.geodesic_length, _path_radii(m, leg.points), leg.waypoints, leg.discrete_steps)
+    return Path(leg.points, m.grid, leg.geodesic_length, _checked_radii(leg.radii, m.radius_limit), leg.waypoints,
+                leg.discrete_steps)  # fmt: skip
 
 
-def _path_radii(m: GridMetric, points: np.ndarray) -> np.ndarray | None:
-    """The metric's radius map along a path; a warning when at least CLAMPED_SHARE of the
-    points are at the map's limit (:attr:`~geodesia.IsotropicMetric.radius_limit`), where a
-    wider vessel reads as the limit."""
-    radii = radii_at(m.radius, points)
-    limit = m.radius_limit
+def _trace_metric(metric: object, spacing: object) -> GridMetric | WindowedMetric:
+    """``metric`` as a grid metric (:func:`as_grid_metric`), or a windowed one as it is."""
+    if not isinstance(metric, WindowedMetric):
+        return as_grid_metric(metric, spacing)
+    if spacing is not None and as_spacing(spacing, metric.ndim) != metric.spacing:
+        raise ValueError(f"spacing: {spacing!r} conflicts with the metric's spacing {metric.spacing}; pass one or the other")
+    return metric
+
+
+def _snap(m: GridMetric | WindowedMetric, pts: np.ndarray, radius: float, mask: np.ndarray | None) -> np.ndarray:
+    """:func:`snap_points`; on a windowed metric, each point in the window around it."""
+    if not isinstance(m, WindowedMetric):
+        return snap_points(m, pts, radius, mask=mask)
+    out = np.empty_like(pts)
+    for i, p in enumerate(pts):
+        lo = np.maximum(np.floor(p - radius).astype(int) - 1, 0)
+        hi = np.minimum(np.ceil(p + radius).astype(int) + 2, m.shape)
+        sub = None if mask is None else mask[tuple(slice(int(a), int(b)) for a, b in zip(lo, hi, strict=True))]
+        out[i] = snap_points(m.window(lo, hi), (p - lo)[None], radius, mask=sub)[0] + lo
+    return out
+
+
+def _checked_radii(radii: np.ndarray | None, limit: float | None) -> np.ndarray | None:
+    """A path's radii, with a warning when at least CLAMPED_SHARE of the points are at the
+    radius map's limit (:attr:`~geodesia.IsotropicMetric.radius_limit`), where a wider vessel
+    reads as the limit."""
     if radii is None or limit is None or not len(radii):
         return radii
     at = int(np.count_nonzero(radii >= limit * (1 - 1e-6)))
@@ -215,16 +246,16 @@ def _check_heuristic(heuristic: object, m: GridMetric) -> float:
         raise TypeError(f"heuristic: expected a number in [0, 1], got {type(heuristic).__name__}") from None
     if not (0 <= w <= 1):
         raise ValueError(f"heuristic: expected a weight in [0, 1], got {heuristic!r}")
-    if w > 0 and not isinstance(m, IsotropicMetric):
+    if w > 0 and not isinstance(m, IsotropicMetric | WindowedMetric):  # a window's kind: march_toward checks
         raise ValueError("heuristic: goal-directed marching is available for isotropic costs only")
     return w
 
 
-def _trace_leg(m: GridMetric, a: np.ndarray, b: np.ndarray, i: int, *, order, mask, roi, step, heuristic, progress) -> Path:
-    """Leg ``i`` from a to b (index coordinates of m); its radii are left to the caller."""
+def _trace_leg(m: GridMetric | WindowedMetric, a: np.ndarray, b: np.ndarray, i: int, *, order, mask, roi, step, heuristic, progress) -> Path:
+    """Leg ``i`` from a to b (index coordinates of m), with the radii along it."""
     shape = np.asarray(m.shape)
     if roi is None:
-        margin = None
+        margin = WINDOW_MARGIN if isinstance(m, WindowedMetric) else None
     elif roi == "auto":
         margin = max(16.0, 0.5 * float(np.max(np.abs(a - b))))
     else:
@@ -243,7 +274,7 @@ def _trace_leg(m: GridMetric, a: np.ndarray, b: np.ndarray, i: int, *, order, ma
             hi = np.minimum(np.ceil(np.maximum(a, b) + margin).astype(int) + 1, shape)
         full = bool(np.all(lo == 0) and np.all(hi == shape))
         sl = tuple(slice(int(x), int(y)) for x, y in zip(lo, hi, strict=True))
-        sub = m if full else _crop(m, sl, lo)
+        sub = _crop(m, sl, lo, full)
         submask = None if mask is None else np.asarray(mask)[sl]
         # stop once the cells around the start are final, so the descent starts on
         # accepted values only
@@ -270,7 +301,8 @@ def _trace_leg(m: GridMetric, a: np.ndarray, b: np.ndarray, i: int, *, order, ma
         pts = path.points + lo
         if full or not _touches_crop(path.points, lo, hi, shape):
             pts[0], pts[-1] = a, b
-            return Path(pts, m.grid, path.geodesic_length, None, np.array([0, len(pts) - 1]), path.discrete_steps)
+            radii = radii_at(sub.radius, pts - lo)
+            return Path(pts, m.grid, path.geodesic_length, radii, np.array([0, len(pts) - 1]), path.discrete_steps)
         margin = _grow(margin)
 
 
@@ -304,7 +336,12 @@ def _touches_crop(p: np.ndarray, lo: np.ndarray, hi: np.ndarray, shape: np.ndarr
     return bool(np.any(low | high))
 
 
-def _crop(m: GridMetric, sl: tuple[slice, ...], lo: np.ndarray) -> GridMetric:
+def _crop(m: GridMetric | WindowedMetric, sl: tuple[slice, ...], lo: np.ndarray, full: bool) -> GridMetric:
+    """The metric on the box ``sl`` (from ``lo``): a window of a windowed metric, else a view."""
+    if isinstance(m, WindowedMetric):
+        return m.window(lo, [s.stop for s in sl])
+    if full:
+        return m
     origin = m.grid.to_physical(lo[None].astype(float))[0]
     if isinstance(m, IsotropicMetric):
         out: GridMetric = IsotropicMetric(m.cost[sl], m.spacing, origin)

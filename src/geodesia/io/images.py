@@ -19,6 +19,7 @@ import numpy as np
 
 from ..grid.domain import Grid
 from ._atomic import atomic_path
+from .chunked import is_zarr, open_zarr
 from .integrity import check_dicom_slices, check_metaimage_size, check_nifti_size, check_tiff_pages, tiff_errors
 
 __all__ = ["Image", "image_suffix", "read_image", "write_image"]
@@ -34,8 +35,10 @@ class Image:
 
     Attributes
     ----------
-    array : ndarray
+    array : ndarray or chunked array
         Samples, ``(y, x)`` or ``(z, y, x)``; colour images keep a trailing channel axis.
+        A chunked array (zarr, dask: :func:`~geodesia.io.chunked.read_zarr`) is kept as it
+        is, unread.
     spacing, origin : tuple of float
         Per spatial axis.
     direction : ndarray, shape (ndim, ndim)
@@ -57,7 +60,7 @@ class Image:
     direction: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
 
     def __post_init__(self) -> None:
-        arr = np.asarray(self.array)
+        arr = self.array if _is_chunked(self.array) else np.asarray(self.array)
         nd = len(self.spacing) if self.spacing and arr.ndim in (len(self.spacing), len(self.spacing) + 1) else _spatial_ndim(arr)
         spacing = tuple(float(s) for s in (self.spacing or (1.0,) * nd))
         origin = tuple(float(o) for o in (self.origin or (0.0,) * nd))
@@ -81,6 +84,11 @@ class Image:
         return f"Image(shape={self.shape}{channels}, dtype={self.array.dtype}, spacing=({spacing}), origin=({origin}){rotated})"
 
     @property
+    def chunked(self) -> bool:
+        """Whether ``array`` is a chunked array (zarr, dask) read on demand."""
+        return not isinstance(self.array, np.ndarray)
+
+    @property
     def ndim(self) -> int:
         """Number of spatial axes."""
         return len(self.spacing)
@@ -102,6 +110,12 @@ class Image:
     def to_index(self, points: object) -> np.ndarray:
         """Physical points (n, ndim) -> index coordinates."""
         return self.grid.to_index(np.atleast_2d(np.asarray(points, dtype=np.float64)))
+
+
+def _is_chunked(arr: object) -> bool:
+    """A zarr or dask array (or a view of one): sliced on demand, never converted whole."""
+    mod = type(arr).__module__.split(".")[0]
+    return mod in ("zarr", "dask", "geodesia") and all(hasattr(arr, a) for a in ("shape", "dtype", "__getitem__"))
 
 
 def _spatial_ndim(arr: np.ndarray) -> int:
@@ -141,8 +155,9 @@ def read_image(path: str | os.PathLike[str]) -> Image:
     ----------
     path : path-like
         A file (``.png``, ``.jpg``, ``.tif``/``.tiff`` (ImageJ or OME spacing), ``.nii``,
-        ``.nii.gz``, ``.nrrd``, ``.mha``, ``.mhd``, ``.dcm``) or a folder holding one
-        DICOM series.
+        ``.nii.gz``, ``.nrrd``, ``.mha``, ``.mhd``, ``.dcm``), a folder holding one
+        DICOM series, or a zarr / OME-Zarr store (read lazily: the image's ``array`` is
+        the zarr array, :mod:`geodesia.io.chunked`).
 
     Returns
     -------
@@ -171,6 +186,9 @@ def read_image(path: str | os.PathLike[str]) -> Image:
         raise FileNotFoundError(f"{p}: no such file or folder")
     try:
         if p.is_dir():
+            if is_zarr(p):
+                arr, spacing, origin = open_zarr(p)
+                return Image(arr, spacing or (), origin or ())
             return _read_dicom_series(p)
         suffix = image_suffix(p)
         if suffix in _TIFF_SUFFIXES:

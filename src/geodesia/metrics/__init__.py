@@ -12,6 +12,8 @@ Builders (all scales in physical units, numpy axis order, spacing honoured):
 * :func:`intensity_cost`, :func:`gradient_cost`, :func:`background_removal_cost` (module
   ``image``): isotropic costs from values, edges and the course's background removal;
 * :func:`vesselness`, :func:`vesselness_filter`: multiscale Frangi / Sato with radius maps;
+  :class:`LazyVesselness` (``vesselness(..., lazy=True)``): the same cost of a chunked volume
+  (zarr, dask, memmap), filtered tile by tile where a trace goes;
 * :func:`structure_tensor_metric`: Riemannian metrics along or across local orientation;
 * :func:`first_fundamental_form`, :func:`height_field_metric`: geodesics on parametric
   surfaces and height maps, marched on their parameter grid;
@@ -32,20 +34,23 @@ if TYPE_CHECKING:
     from .names import METRIC_KINDS, MetricKind, from_name
     from .orientation import structure_tensor, structure_tensor_metric
     from .surface import first_fundamental_form, height_field_metric
-    from .vessels import DEFAULT_RADII, RADIUS_FACTOR, Vesselness, default_sigmas, vesselness, vesselness_filter
+    from .lazy import LazyVesselness
+    from .radii import DEFAULT_RADII, RADIUS_FACTOR, default_sigmas
+    from .vessels import Vesselness, vesselness, vesselness_filter
 
 __getattr__, __dir__, __all__ = attach(
     __name__,
     {
-        "DEFAULT_RADII": "vessels",
+        "DEFAULT_RADII": "radii",
         "IsotropicMetric": "..grid.metric",
+        "LazyVesselness": "lazy",
         "METRIC_KINDS": "names",
         "MetricKind": "names",
-        "RADIUS_FACTOR": "vessels",
+        "RADIUS_FACTOR": "radii",
         "RiemannianMetric": "..grid.riemannian",
         "Vesselness": "vessels",
         "background_removal_cost": "image",
-        "default_sigmas": "vessels",
+        "default_sigmas": "radii",
         "dti_metric": "dti",
         "first_fundamental_form": "surface",
         "from_name": "names",

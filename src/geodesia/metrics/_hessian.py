@@ -53,10 +53,11 @@ def vesselness_maps(
     beta: float,
     gamma: float | None,
     report: Callable[[float], None] | None,
-) -> tuple[np.ndarray, np.ndarray]:
-    """The best response (float32) over ``sigmas`` and its refined scale (float64, 0 where
-    the response is 0) of bright tubes in ``img`` (a C-contiguous float32 array);
-    ``gamma=None`` with Frangi: half the largest Hessian norm over the grid and scales."""
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """The best response (float32) over ``sigmas``, its refined scale (float64, 0 where
+    the response is 0) of bright tubes in ``img`` (a C-contiguous float32 array), and the
+    gamma used (Frangi; ``gamma=None``: half the largest Hessian norm over the grid and
+    scales)."""
     for s in sigmas:
         axis_sigmas(float(s), spacing, img.shape)  # ValueError naming sigma
     sato = method == "sato"
@@ -105,4 +106,4 @@ def vesselness_maps(
         after=state.after,
         scale=scale,
     )
-    return state.best, scale
+    return state.best, scale, g

@@ -38,39 +38,10 @@ from ._filters import (
     finish_cost,
 )
 from ._hessian import vesselness_maps
+from .lazy import LazyVesselness
+from .radii import RADIUS_FACTOR, default_sigmas
 
-__all__ = ["DEFAULT_RADII", "RADIUS_FACTOR", "Vesselness", "default_sigmas", "vesselness", "vesselness_filter"]
-
-#: ``radius = RADIUS_FACTOR[ndim] * best sigma`` for solid bars (2-D) and cylinders (3-D).
-RADIUS_FACTOR: dict[int, float] = {2: 1.0, 3: math.sqrt(2.0)}
-
-#: The vessel radii (physical units) that :func:`vesselness` and :func:`vesselness_filter`
-#: look for by default, and so :data:`~geodesia.metrics.METRIC_KINDS`, the command line and the
-#: napari plugin: the scales are ``DEFAULT_RADII / RADIUS_FACTOR[ndim]`` (:func:`default_sigmas`),
-#: so 2-D and 3-D images look for the same radii. Chosen in ``benchmarks/RESULTS_trace_defaults.md``:
-#: on the HRF fundus photographs (vessel radii from 1-2 px to 14-17 px) the traces keep 78.3 %
-#: of their samples inside the manual mask with radii up to 8 (76.5 % with the scales
-#: (1, 2, 4) before), and 54 % of them read the largest scale's radius (90 % before); on the
-#: real CT the 3-D scales trace as (1, 2, 4) did, where the 2-D ones (1, 2, 4, 8) leave the
-#: contrast more. Octave-spaced scales tell radii up to about 0.7 x the largest: give larger
-#: ones (``sigmas``) for wider vessels.
-DEFAULT_RADII: tuple[float, ...] = (1.0, 2.0, 4.0, 8.0)
-
-
-def default_sigmas(ndim: int) -> tuple[float, ...]:
-    """The default scales of a ``ndim``-D image: :data:`DEFAULT_RADII` over
-    ``RADIUS_FACTOR[ndim]`` (the scale whose best response a vessel of that radius gives).
-
-    Examples
-    --------
-    >>> default_sigmas(2), [round(s, 2) for s in default_sigmas(3)]
-    ((1.0, 2.0, 4.0, 8.0), [0.71, 1.41, 2.83, 5.66])
-    """
-    if ndim not in RADIUS_FACTOR:
-        raise ValueError(f"ndim: vesselness takes 2-D or 3-D images, got {ndim}")
-    return tuple(r / RADIUS_FACTOR[ndim] for r in DEFAULT_RADII)
-
-
+__all__ = ["Vesselness", "vesselness", "vesselness_filter"]
 
 @dataclass(frozen=True, repr=False)
 class Vesselness:
@@ -199,7 +170,7 @@ def vesselness_filter(
     if not bright:
         img = -img
     g = None if gamma is None or method == "sato" else as_positive("gamma", gamma)
-    best, scale = vesselness_maps(img, sig, spc, method, a, b, g, report)
+    best, scale, _ = vesselness_maps(img, sig, spc, method, a, b, g, report)
     shape = img.shape
     return Vesselness(best.reshape(shape), scale.reshape(shape), (RADIUS_FACTOR[img.ndim] * scale).reshape(shape))
 
@@ -217,11 +188,13 @@ def vesselness(
     gamma: float | None = None,
     eps: float = 1e-2,
     p: float = 1.0,
+    vmax: float | None = None,
+    lazy: bool = False,
     progress: Callable[[float], None] | None = None,
-) -> IsotropicMetric:
+) -> IsotropicMetric | LazyVesselness:
     """Vessel-following cost ``W = 1 / (eps + V)**p`` with the vessel radius attached.
 
-    ``V`` is :func:`vesselness_filter`'s response divided by its maximum (so in
+    ``V`` is :func:`vesselness_filter`'s response divided by its maximum ``vmax`` (so in
     ``[0, 1]``): travel is cheapest (``W = 1 / (1 + eps)**p``) on the strongest vessel
     and costs ``eps**-p`` in the background, a contrast of about ``(1 / eps)**p``.
 
@@ -238,10 +211,18 @@ def vesselness(
         defaults' contrast ``(1 / eps)**p = 100`` traced best on the HRF fundus photographs
         (``benchmarks/RESULTS_trace_defaults.md``): ``p`` = 1, 2 or 3 at that contrast
         trace alike, and a higher one (``p=2, eps=1e-2``) leaves the vessels slightly more.
+    vmax : float, optional
+        The response that maps to ``V = 1`` (larger ones count as ``vmax``); default: the
+        largest response over the image.
+    lazy : bool
+        Return a :class:`~geodesia.metrics.LazyVesselness` instead: the same cost of a
+        chunked volume (zarr, dask, memmap), never read whole, filtered tile by tile where
+        :func:`~geodesia.minimal_path` goes (``gamma`` and ``vmax`` then default to the first
+        box's; ``progress`` is not used).
 
     Returns
     -------
-    IsotropicMetric
+    IsotropicMetric or LazyVesselness
         The cost on the image's grid, carrying ``spacing``, ``origin``, ``radius_limit``
         (``RADIUS_FACTOR[ndim] * max(sigmas)``, where radii clamp; with two scales or more) and ``radius``
         (:attr:`~geodesia.metrics.IsotropicMetric.radius`, physical units, 0 where
@@ -259,15 +240,22 @@ def vesselness(
     >>> bool(front.distance[26, 59] < front.distance[6, 59])        # along beats across
     True
     """
+    if not isinstance(lazy, bool | np.bool_):
+        raise TypeError(f"lazy: expected a bool, got {type(lazy).__name__}")
+    if lazy:
+        return LazyVesselness(image, sigmas, bright=bright, spacing=spacing, origin=origin, method=method, alpha=alpha,
+                              beta=beta, gamma=gamma, vmax=vmax, eps=eps, p=p)  # fmt: skip
     e = as_positive("eps", eps)
     q = as_positive("p", p)
+    top = None if vmax is None else as_positive("vmax", vmax)
     v = vesselness_filter(
         image, sigmas, bright=bright, spacing=spacing, method=method, alpha=alpha, beta=beta, gamma=gamma, progress=progress
     )
     r = v.response.astype(np.float64)
-    vmax = float(r.max())
-    if vmax > 0:
-        r /= vmax
+    top = float(r.max()) if top is None else top
+    if top > 0:
+        r /= top
+        np.minimum(r, 1.0, out=r)
     with np.errstate(over="ignore", under="ignore"):
         cost = finish_cost((e + r) ** -q)
     sig = as_scales("sigmas", default_sigmas(v.radius.ndim) if sigmas is None else sigmas)

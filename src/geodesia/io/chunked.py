@@ -1,0 +1,196 @@
+"""Chunked volumes read lazily: zarr arrays and OME-Zarr images (NGFF 0.4 and 0.5).
+
+:func:`open_zarr` opens the store and returns the zarr array itself with its spacing and
+origin (:func:`geodesia.io.read_image` wraps them in an :class:`~geodesia.io.Image`):
+nothing is read until a box of it is sliced (by :class:`~geodesia.metrics.LazyVesselness`,
+for instance). :func:`write_zarr` writes an
+array or a generator of blocks as OME-Zarr with its spacing and origin, chunk by chunk.
+
+OME-Zarr's axes are ``(t, c, z, y, x)`` or a subset: a time or channel axis must have
+length 1 (it is dropped); the spatial scale and translation of the first (full resolution)
+dataset give ``spacing`` and ``origin``. A plain zarr array takes ``spacing`` / ``origin``
+from its attributes when present (1 and 0 otherwise).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["is_zarr", "open_zarr", "write_zarr"]
+
+_MARKERS = ("zarr.json", ".zarray", ".zgroup")
+
+
+def is_zarr(path: str | os.PathLike[str]) -> bool:
+    """Whether ``path`` is a zarr store on disk (a folder with zarr metadata).
+
+    Examples
+    --------
+    >>> is_zarr("no-such.zarr")
+    False
+    """
+    p = Path(path)
+    return p.is_dir() and any((p / m).exists() for m in _MARKERS)
+
+
+def _zarr():  # type: ignore[no-untyped-def]
+    try:
+        import zarr
+    except ImportError:
+        raise ImportError("zarr: reading .zarr stores needs zarr (pip install 'geodesia[lazy]')") from None
+    return zarr
+
+
+def _multiscales(attrs: dict) -> list | None:
+    ms = attrs.get("ome", {}).get("multiscales") if isinstance(attrs.get("ome"), dict) else None
+    return ms if ms is not None else attrs.get("multiscales")
+
+
+def open_zarr(path: str | os.PathLike[str]) -> tuple[object, tuple[float, ...] | None, tuple[float, ...] | None]:
+    """Open a zarr array or an OME-Zarr image lazily, with its spacing and origin.
+
+    Parameters
+    ----------
+    path : path-like
+        The store's folder (``.zarr``).
+
+    Returns
+    -------
+    array, spacing, origin
+        The zarr array (sliced on demand, never read whole here; time / channel axes of
+        length 1 dropped), and the spacing and origin (None where the store gives none).
+
+    Raises
+    ------
+    ValueError
+        Not a 2-D or 3-D array (after dropping time / channel axes of length 1), an
+        OME-Zarr group without ``multiscales``, or a store zarr cannot open.
+
+    Examples
+    --------
+    >>> import numpy as np, tempfile, os
+    >>> f = os.path.join(tempfile.mkdtemp(), "v.zarr")
+    >>> write_zarr(f, np.zeros((4, 5, 6), np.uint8), spacing=(3.0, 1.0, 0.5))
+    >>> arr, spacing, origin = open_zarr(f)
+    >>> type(arr).__name__, arr.shape, spacing, origin
+    ('Array', (4, 5, 6), (3.0, 1.0, 0.5), (0.0, 0.0, 0.0))
+    """
+    zarr = _zarr()
+    p = Path(path)
+    try:
+        node = zarr.open(str(p), mode="r")
+    except Exception as exc:  # noqa: BLE001 - zarr raises many types for bad stores
+        raise ValueError(f"{p}: cannot open as zarr ({type(exc).__name__}: {exc})") from None
+    attrs = dict(node.attrs)
+    if isinstance(node, zarr.Array):
+        arr, spacing, origin = node, attrs.get("spacing"), attrs.get("origin")
+        names = None
+    else:
+        ms = _multiscales(attrs)
+        if not ms:
+            raise ValueError(f"{p}: a zarr group without OME-Zarr 'multiscales' metadata; open the array inside it")
+        first = ms[0]["datasets"][0]
+        arr = node[first["path"]]
+        names = [a["name"] if isinstance(a, dict) else str(a) for a in ms[0].get("axes", [])] or None
+        spacing = origin = None
+        for t in first.get("coordinateTransformations", []):
+            if t.get("type") == "scale":
+                spacing = t.get("scale")
+            elif t.get("type") == "translation":
+                origin = t.get("translation")
+    names = names or [None] * arr.ndim
+    if len(names) != arr.ndim:
+        raise ValueError(f"{p}: {len(names)} axes in the metadata for an array of {arr.ndim} dimensions")
+    keep = [i for i, n in enumerate(names) if n not in ("t", "c")]
+    for i in set(range(arr.ndim)) - set(keep):
+        if arr.shape[i] != 1:
+            raise ValueError(f"{p}: axis {names[i]!r} has length {arr.shape[i]}; geodesia reads one time point and channel")
+    if len(keep) not in (2, 3):
+        raise ValueError(f"{p}: expected a 2-D image or a 3-D volume, got spatial shape {tuple(arr.shape[i] for i in keep)}")
+    if len(keep) != arr.ndim:
+        arr = _Squeezed(arr, keep)
+    sp = None if spacing is None else tuple(float(spacing[i]) for i in keep) if len(spacing) == len(names) else tuple(map(float, spacing))
+    og = None if origin is None else tuple(float(origin[i]) for i in keep) if len(origin) == len(names) else tuple(map(float, origin))
+    return arr, sp, og
+
+
+class _Squeezed:
+    """A zarr array seen without its length-1 time / channel axes (slicing stays lazy)."""
+
+    def __init__(self, arr: object, keep: list[int]) -> None:
+        self._arr, self._keep = arr, keep
+        self.shape = tuple(arr.shape[i] for i in keep)  # type: ignore[attr-defined]
+        self.dtype = arr.dtype  # type: ignore[attr-defined]
+        self.ndim = len(keep)
+
+    def __getitem__(self, key: tuple[slice, ...]) -> np.ndarray:
+        key = key if isinstance(key, tuple) else (key,)
+        full: list[object] = [0] * len(self._arr.shape)  # type: ignore[attr-defined]
+        for i, k in zip(self._keep, list(key) + [slice(None)] * (self.ndim - len(key)), strict=True):
+            full[i] = k
+        return np.asarray(self._arr[tuple(full)])  # type: ignore[index]
+
+
+def write_zarr(
+    path: str | os.PathLike[str],
+    data: np.ndarray | Iterable[tuple[tuple[slice, ...], np.ndarray]],
+    *,
+    shape: tuple[int, ...] | None = None,
+    dtype: object = None,
+    chunks: int | tuple[int, ...] = 64,
+    spacing: object = None,
+    origin: object = None,
+) -> None:
+    """Write an OME-Zarr image (NGFF 0.5, one resolution) from an array or from blocks.
+
+    Parameters
+    ----------
+    path : path-like
+        The store's folder (created; an existing one is an error).
+    data : ndarray or iterable of (box, block)
+        The array, or ``(slices, values)`` pairs written one by one (``shape`` and
+        ``dtype`` then required): a volume larger than memory is written chunk by chunk.
+        Chunks never written read as 0 and take no space.
+    chunks : int or tuple of int
+        Chunk side(s) in voxels.
+    spacing, origin : optional
+        Physical spacing and origin per axis (numpy order).
+
+    Examples
+    --------
+    >>> import numpy as np, tempfile, os
+    >>> f = os.path.join(tempfile.mkdtemp(), "blocks.zarr")
+    >>> blocks = [((slice(0, 8), slice(0, 8)), np.ones((8, 8), np.uint8))]
+    >>> write_zarr(f, blocks, shape=(64, 64), dtype=np.uint8, chunks=8)
+    >>> int(np.asarray(open_zarr(f)[0][:16, :16]).sum())
+    64
+    """
+    zarr = _zarr()
+    p = Path(path)
+    if p.exists():
+        raise ValueError(f"path: {p} exists; remove it or write elsewhere")
+    whole = isinstance(data, np.ndarray)
+    if whole:
+        shape, dtype = data.shape, data.dtype  # type: ignore[union-attr]
+    if shape is None or dtype is None:
+        raise ValueError("shape, dtype: required when data is an iterable of blocks")
+    nd = len(shape)
+    if nd not in (2, 3):
+        raise ValueError(f"shape: expected a 2-D or 3-D image, got {shape}")
+    sp = [1.0] * nd if spacing is None else [float(s) for s in np.broadcast_to(np.asarray(spacing, float), (nd,))]
+    og = [0.0] * nd if origin is None else [float(o) for o in np.asarray(origin, float)]
+    group = zarr.open_group(str(p), mode="w-")
+    axes = [{"name": n, "type": "space"} for n in ("zyx"[-nd:])]
+    transforms = [{"type": "scale", "scale": sp}, {"type": "translation", "translation": og}]
+    group.attrs["ome"] = {"version": "0.5", "multiscales": [{"axes": axes, "datasets": [{"path": "0", "coordinateTransformations": transforms}]}]}
+    ch = (chunks,) * nd if isinstance(chunks, int) else tuple(chunks)
+    arr = group.create_array("0", shape=tuple(shape), chunks=ch, dtype=dtype, fill_value=0)
+    if whole:
+        arr[...] = data
+    else:
+        for box, block in data:  # type: ignore[union-attr]
+            arr[box] = block

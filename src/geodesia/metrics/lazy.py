@@ -1,0 +1,240 @@
+"""The vesselness cost of a volume too large to filter whole, computed tile by tile when a
+trace first reads it.
+
+:class:`LazyVesselness` wraps any array that slices (a zarr or OME-Zarr array, a dask array,
+a numpy memmap, tifffile's ``aszarr`` store opened with zarr) and is a
+:class:`~geodesia.grid.window.WindowedMetric`: :func:`~geodesia.minimal_path` asks it for
+the box around each leg, and only the tiles of that box are read and filtered, each with the
+filter's halo (so a tile's values equal those of the whole volume's filter), then kept in a
+least-recently-used cache bounded in bytes and reused by later legs, clicks and calls.
+
+The whole-volume :func:`~geodesia.metrics.vesselness` normalises with two global values,
+Frangi's ``gamma`` (half the largest Hessian norm) and the largest response ``vmax``. A lazy
+metric cannot see the whole volume, so both come from the first box it computes (the first
+leg's, around the first clicked vessel) unless given, and then stay fixed: give them for
+costs that do not depend on where tracing starts. Responses above ``vmax`` count as
+``vmax`` (``V`` stays in ``[0, 1]``).
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from collections import OrderedDict
+from itertools import product
+from typing import Literal
+
+import numpy as np
+
+from .._validate import as_positive, as_spacing
+from ..grid.domain import Grid
+from ..grid.metric import IsotropicMetric
+from ..grid.window import WindowedMetric, box_slices
+from ._filters import as_image, as_scales, finish_cost
+from ._hessian import vesselness_maps
+from .radii import RADIUS_FACTOR, default_sigmas
+
+__all__ = ["LazyVesselness"]
+
+_TRUNCATE = 5.0  # the kernels' extent in standard deviations (_hessian: scipy's truncate=5)
+
+
+def _halo(sigmas: np.ndarray, spacing: tuple[float, ...]) -> np.ndarray:
+    """Samples per axis that a voxel's Hessian depends on, at the largest scale: two first
+    derivative passes of scipy's kernels at ``sigma / sqrt(2)`` (radius
+    ``int(5 sd + 0.5)`` each), plus one for the scale refinement's neighbours."""
+    sd = float(sigmas.max()) / math.sqrt(2.0) / np.asarray(spacing)
+    return 2 * (_TRUNCATE * sd + 0.5).astype(np.int64) + 1
+
+
+class LazyVesselness(WindowedMetric):
+    """Vesselness cost ``W = 1 / (eps + V)**p`` of a chunked volume, filtered tile by tile.
+
+    Parameters
+    ----------
+    image : array-like that slices, 2-D or 3-D
+        The volume (zarr array, dask array, memmap, numpy array): only ``shape``, ``dtype``
+        and ``image[box]`` are used; it is never read whole.
+    sigmas, bright, method, alpha, beta, eps, p
+        As for :func:`~geodesia.metrics.vesselness`.
+    spacing, origin : optional
+        Physical spacing per axis and position of index (0, ..., 0).
+    gamma : float, optional
+        Frangi's structuredness; default: half the largest Hessian norm of the first box
+        computed (module notes).
+    vmax : float, optional
+        The response that maps to ``V = 1``; default: the largest response of the first box.
+    tile : int
+        Side of the cached tiles in voxels (the last ones along an axis may be smaller).
+    cache_bytes : int
+        Bound of the tile cache (12 bytes per voxel: response and scale); a window needing
+        more raises ValueError naming it.
+
+    Examples
+    --------
+    >>> import numpy as np, geodesia
+    >>> z, y, x = np.mgrid[:40, :48, :200]
+    >>> vol = np.exp(-((y - 24.0) ** 2 + (z - 20.0) ** 2) / 8.0)    # a tube along x
+    >>> lazy = LazyVesselness(vol, sigmas=[1, 2], tile=32)
+    >>> path = geodesia.minimal_path(lazy, [[20, 24, 10], [20, 24, 60]])
+    >>> lazy.computed < vol.size                                     # not the whole volume
+    True
+    >>> float(np.abs(path.points[:, 1] - 24).max()) < 0.5
+    True
+    """
+
+    def __init__(
+        self,
+        image: object,
+        sigmas: object = None,
+        *,
+        bright: bool = True,
+        spacing: object = None,
+        origin: object = None,
+        method: Literal["frangi", "sato"] = "frangi",
+        alpha: float = 0.5,
+        beta: float = 0.5,
+        gamma: float | None = None,
+        vmax: float | None = None,
+        eps: float = 1e-2,
+        p: float = 1.0,
+        tile: int = 64,
+        cache_bytes: int = 1 << 30,
+    ) -> None:
+        shape, dtype = getattr(image, "shape", None), getattr(image, "dtype", None)
+        if shape is None or dtype is None or not hasattr(image, "__getitem__"):
+            raise TypeError(f"image: expected an array that slices (numpy, zarr, dask), got {type(image).__name__}")
+        shape = tuple(int(n) for n in shape)
+        if len(shape) not in (2, 3) or min(shape) < 1:
+            raise ValueError(f"image: expected a non-empty 2-D or 3-D array, got shape {shape}")
+        if not (np.issubdtype(dtype, np.integer) or np.issubdtype(dtype, np.floating) or dtype == bool):
+            raise TypeError(f"image: expected a real numeric array, got dtype {dtype}")
+        if method not in ("frangi", "sato"):
+            raise ValueError(f"method: expected 'frangi' or 'sato', got {method!r}")
+        if not isinstance(bright, bool | np.bool_):
+            raise TypeError(f"bright: expected a bool, got {type(bright).__name__}")
+        if isinstance(tile, bool) or not isinstance(tile, int | np.integer) or tile < 8:
+            raise ValueError(f"tile: expected an integer >= 8 voxels, got {tile!r}")
+        if isinstance(cache_bytes, bool) or not isinstance(cache_bytes, int | np.integer) or cache_bytes < 1 << 20:
+            raise ValueError(f"cache_bytes: expected an integer >= 2**20, got {cache_bytes!r}")
+        self.image = image
+        self.sigmas = as_scales("sigmas", default_sigmas(len(shape)) if sigmas is None else sigmas)
+        self.grid = Grid(shape, as_spacing(spacing, len(shape)), origin)
+        self.bright, self.method = bool(bright), method
+        self.alpha, self.beta = as_positive("alpha", alpha), as_positive("beta", beta)
+        self.gamma = None if gamma is None or method == "sato" else as_positive("gamma", gamma)
+        self.vmax = None if vmax is None else as_positive("vmax", vmax)
+        self.eps, self.p = as_positive("eps", eps), as_positive("p", p)
+        self.tile = int(tile)
+        self.cache_bytes = int(cache_bytes)
+        self.halo = _halo(self.sigmas, self.grid.spacing)
+        self._limit = RADIUS_FACTOR[len(shape)] * float(self.sigmas.max()) if len(self.sigmas) > 1 else None
+        #: Voxels filtered so far (halos not counted), and tiles served from the cache.
+        self.computed = 0
+        self.hits = 0
+        self._tiles: OrderedDict[tuple[int, ...], tuple[np.ndarray, np.ndarray]] = OrderedDict()
+        self._bytes = 0
+        self._lock = threading.Lock()
+
+    def __repr__(self) -> str:
+        g = "auto" if self.gamma is None and self.method == "frangi" else f"{self.gamma:.4g}" if self.gamma else "-"
+        v = "auto" if self.vmax is None else f"{self.vmax:.4g}"
+        return (f"LazyVesselness(shape={self.shape}, sigmas={[round(float(s), 4) for s in self.sigmas]}, "
+                f"gamma={g}, vmax={v}, tiles={len(self._tiles)}, cached={self._bytes / 2**20:.1f} MiB)")  # fmt: skip
+
+    @property
+    def radius_limit(self) -> float | None:
+        """The radius of the largest scale, where the radius maps clamp (two scales or more)."""
+        return self._limit
+
+    @property
+    def cached_bytes(self) -> int:
+        """Bytes held by the tile cache (at most ``cache_bytes``)."""
+        return self._bytes
+
+    def window(self, lo: object, hi: object) -> IsotropicMetric:
+        """The cost on the box ``lo <= index < hi`` (origin at ``lo``), with the radius map.
+
+        Tiles not cached are read with the halo and filtered together (one filter call for
+        the bounding box of the missing tiles).
+        """
+        a, b = self.check_box(lo, hi)
+        need = int(np.prod(b - a))
+        if 12 * need > self.cache_bytes:
+            raise ValueError(
+                f"cache_bytes: a window of {need} voxels ({tuple(int(n) for n in b - a)}) needs {12 * need / 2**20:.0f} MiB, "
+                f"more than the cache's {self.cache_bytes / 2**20:.0f} MiB; put waypoints closer together or give a "
+                "larger cache_bytes"
+            )
+        with self._lock:
+            response, scale = self._assemble(a, b)
+        r = response.astype(np.float64) / self.vmax  # type: ignore[operator]
+        np.minimum(r, 1.0, out=r)
+        with np.errstate(over="ignore", under="ignore"):
+            cost = finish_cost((self.eps + r) ** -self.p)
+        origin = self.grid.to_physical(a[None].astype(np.float64))[0]
+        radius = RADIUS_FACTOR[self.ndim] * scale
+        return IsotropicMetric(cost, spacing=self.spacing, origin=origin).with_radius(radius, limit=self.radius_limit)
+
+    def _tile_range(self, a: np.ndarray, b: np.ndarray) -> list[range]:
+        return [range(int(x) // self.tile, (int(y) - 1) // self.tile + 1) for x, y in zip(a, b, strict=True)]
+
+    def _assemble(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        keys = list(product(*self._tile_range(a, b)))
+        missing = [k for k in keys if k not in self._tiles]
+        fresh: dict[tuple[int, ...], tuple[np.ndarray, np.ndarray]] = {}
+        if missing:
+            fresh = self._compute(np.min(missing, axis=0), np.max(missing, axis=0) + 1)
+        response = np.empty(tuple(b - a), dtype=np.float32)
+        scale = np.empty(tuple(b - a), dtype=np.float64)
+        for k in keys:
+            if k in fresh:
+                tile_r, tile_s = fresh[k]
+            else:
+                tile_r, tile_s = self._tiles[k]
+                self._tiles.move_to_end(k)
+                self.hits += 1
+            t0 = np.asarray(k) * self.tile
+            lo, hi = np.maximum(a, t0), np.minimum(b, t0 + np.asarray(tile_r.shape))
+            response[box_slices(lo - a, hi - a)] = tile_r[box_slices(lo - t0, hi - t0)]
+            scale[box_slices(lo - a, hi - a)] = tile_s[box_slices(lo - t0, hi - t0)]
+        for k, v in fresh.items():
+            self._store(k, v)
+        return response, scale
+
+    def _compute(self, k0: np.ndarray, k1: np.ndarray) -> dict[tuple[int, ...], tuple[np.ndarray, np.ndarray]]:
+        """Filter the tiles k0 <= k < k1 in one block read with the halo."""
+        shape = np.asarray(self.shape)
+        t0, t1 = k0 * self.tile, np.minimum(k1 * self.tile, shape)
+        r0, r1 = np.maximum(t0 - self.halo, 0), np.minimum(t1 + self.halo, shape)
+        block, _ = as_image(np.asarray(self.image[box_slices(r0, r1)]), self.spacing, dtype=np.float32)
+        if not self.bright:
+            block = np.ascontiguousarray(-block)
+        if float(block.min()) == float(block.max()):  # no structure: no round-off responses
+            best, sc = np.zeros(block.shape, np.float32), np.zeros(block.shape)
+        else:
+            best, sc, g = vesselness_maps(block, self.sigmas, self.spacing, self.method, self.alpha, self.beta,
+                                          self.gamma, None)  # fmt: skip
+            best, sc = best.reshape(block.shape), sc.reshape(block.shape)
+            if self.gamma is None and self.method == "frangi":
+                self.gamma = g  # the first block's: fixed from now on
+        inner = box_slices(t0 - r0, t1 - r0)
+        best, sc = best[inner], sc[inner]
+        if self.vmax is None:
+            self.vmax = float(best.max()) if float(best.max()) > 0 else 1.0
+        self.computed += best.size
+        out = {}
+        for k in product(*(range(int(x), int(y)) for x, y in zip(k0, k1, strict=True))):
+            lo = np.asarray(k) * self.tile - t0
+            hi = np.minimum(lo + self.tile, t1 - t0)
+            out[k] = (best[box_slices(lo, hi)].copy(), sc[box_slices(lo, hi)].copy())
+        return out
+
+    def _store(self, key: tuple[int, ...], value: tuple[np.ndarray, np.ndarray]) -> None:
+        if key in self._tiles:
+            return
+        self._tiles[key] = value
+        self._bytes += value[0].nbytes + value[1].nbytes
+        while self._bytes > self.cache_bytes and len(self._tiles) > 1:
+            _, (r, s) = self._tiles.popitem(last=False)
+            self._bytes -= r.nbytes + s.nbytes

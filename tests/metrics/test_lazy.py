@@ -1,0 +1,179 @@
+"""The lazy vesselness (issue 22): windows equal to the whole-volume filter, traces equal to
+the in-memory ones, only the tiles near a trace computed, the cache bounded, zarr / dask /
+memmap inputs, and clear errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import geodesia
+from geodesia.metrics import LazyVesselness, vesselness
+
+# the test tubes are wider than the largest scale's radius: tracing warns, as it should
+pytestmark = pytest.mark.filterwarnings("ignore:radii:UserWarning")
+
+
+def tube(shape: tuple[int, ...], wiggle: float = 4.0) -> np.ndarray:
+    """A bright tube along the last axis (a wavy bar in 2-D), plus mild noise."""
+    idx = np.indices(shape).astype(float)
+    x = idx[-1]
+    c = [n / 2 for n in shape[:-1]]
+    d2 = (idx[-2] - c[-1] - wiggle * np.sin(x / 17)) ** 2
+    if len(shape) == 3:
+        d2 = d2 + (idx[0] - c[0]) ** 2
+    rng = np.random.default_rng(0)
+    return 200 * np.exp(-d2 / 6.0) + rng.normal(0, 4, shape)
+
+
+class CountingArray:
+    """An array that records the voxels read through it (a stand-in for a zarr store)."""
+
+    def __init__(self, arr: np.ndarray) -> None:
+        self.arr, self.shape, self.dtype, self.read = arr, arr.shape, arr.dtype, 0
+
+    def __getitem__(self, key: tuple[slice, ...]) -> np.ndarray:
+        out = self.arr[key]
+        self.read += out.size
+        return out
+
+
+@pytest.mark.parametrize(
+    "shape,spacing,kw",
+    [
+        ((40, 30, 90), (1.5, 1.0, 0.8), {}),
+        ((40, 30, 90), 1.0, {"bright": False, "method": "sato"}),
+        ((70, 150), (0.7, 1.0), {"sigmas": [1, 2, 4]}),
+    ],
+)
+def test_windows_equal_the_whole_volume_filter(shape, spacing, kw):
+    """Each tile is filtered with the kernels' halo, so any box reads what the whole-volume
+    cost holds there, bit for bit (same gamma and vmax)."""
+    vol = tube(shape)
+    if kw.get("bright") is False:
+        vol = -vol
+    kw = {"sigmas": [1.0, 2.0], **kw}
+    lazy = LazyVesselness(vol, spacing=spacing, tile=16, **kw)
+    rng = np.random.default_rng(1)
+    first = True
+    for _ in range(6):
+        lo = rng.integers(0, np.array(shape) - 4)
+        hi = np.minimum(lo + rng.integers(4, 40, len(shape)), shape)
+        w = lazy.window(lo, hi)
+        if first:  # the whole-volume cost with the lazy metric's normalisation
+            full = vesselness(vol, spacing=spacing, gamma=lazy.gamma, vmax=lazy.vmax, **kw)
+            first = False
+        box = tuple(slice(int(a), int(b)) for a, b in zip(lo, hi, strict=True))
+        np.testing.assert_array_equal(w.cost, full.cost[box])
+        np.testing.assert_array_equal(w.radius, full.radius[box])
+        assert w.spacing == full.spacing
+        np.testing.assert_allclose(w.grid.origin, full.grid.to_physical(lo[None].astype(float))[0])
+
+
+def test_gamma_and_vmax_are_fixed_by_the_first_box_unless_given():
+    vol = tube((30, 30, 120))
+    lazy = LazyVesselness(vol, sigmas=[1, 2], tile=16)
+    assert lazy.gamma is None and lazy.vmax is None
+    lazy.window([0, 0, 0], [30, 30, 40])
+    g, v = lazy.gamma, lazy.vmax
+    assert g > 0 and v > 0
+    lazy.window([0, 0, 60], [30, 30, 120])
+    assert (lazy.gamma, lazy.vmax) == (g, v)
+    given = LazyVesselness(vol, sigmas=[1, 2], gamma=3.0, vmax=0.5)
+    given.window([0, 0, 0], [8, 8, 8])
+    assert (given.gamma, given.vmax) == (3.0, 0.5)
+
+
+def test_a_lazy_trace_equals_the_in_memory_trace():
+    vol = tube((36, 40, 220))
+    pts = [[18, 20, 10], [18, 20, 120], [18, 21, 200]]
+    lazy = LazyVesselness(vol, sigmas=[1, 2], spacing=(1.2, 1.0, 1.0), tile=24)
+    a = geodesia.minimal_path(lazy, pts, roi="auto", snap=1.5)
+    m = vesselness(vol, sigmas=[1, 2], spacing=(1.2, 1.0, 1.0), gamma=lazy.gamma, vmax=lazy.vmax)
+    b = geodesia.minimal_path(m, pts, roi="auto", snap=1.5)
+    np.testing.assert_array_equal(a.points, b.points)
+    np.testing.assert_array_equal(a.radii, b.radii)
+    assert a.geodesic_length == b.geodesic_length
+    np.testing.assert_array_equal(a.waypoints, b.waypoints)
+    # roi=None on a windowed metric: the WINDOW_MARGIN box, grown while the path touches it
+    c = geodesia.minimal_path(lazy, pts, snap=1.5)
+    d = geodesia.minimal_path(m, pts, roi=16, snap=1.5)
+    np.testing.assert_array_equal(c.points, d.points)
+
+
+def test_a_trace_reads_and_filters_only_the_tiles_near_it():
+    vol = tube((24, 32, 640))
+    src = CountingArray(vol)
+    lazy = LazyVesselness(src, sigmas=[1, 2], tile=16)
+    geodesia.minimal_path(lazy, [[12, 16, 300], [12, 16, 360]], roi=12)
+    first = lazy.computed
+    assert first <= 0.25 * vol.size and src.read <= 0.35 * vol.size
+    read = src.read
+    geodesia.minimal_path(lazy, [[12, 16, 310], [12, 16, 350]], roi=12)  # inside the cached tiles
+    assert lazy.computed == first and src.read == read and lazy.hits > 0
+
+
+def test_the_cache_stays_within_its_bound():
+    vol = tube((16, 16, 400))
+    lazy = LazyVesselness(vol, sigmas=[1], tile=8, cache_bytes=1 << 20)
+    for x in range(0, 380, 20):
+        lazy.window([0, 0, x], [16, 16, x + 20])
+        assert lazy.cached_bytes <= 1 << 20
+    assert "LazyVesselness(shape=(16, 16, 400)" in repr(lazy)
+    with pytest.raises(ValueError, match="cache_bytes"):
+        lazy.window([0, 0, 0], [16, 16, 400])  # 1.2 MiB of tiles at once
+
+
+def test_zarr_dask_and_memmap_inputs_give_the_same_windows(tmp_path):
+    import dask.array as da
+    import zarr
+
+    vol = tube((20, 24, 64)).astype(np.float32)
+    z = zarr.create_array(store=str(tmp_path / "v.zarr"), shape=vol.shape, chunks=(8, 8, 8), dtype=np.float32)
+    z[...] = vol
+    mm = np.lib.format.open_memmap(tmp_path / "v.npy", mode="w+", dtype=np.float32, shape=vol.shape)
+    mm[...] = vol
+    ref = LazyVesselness(vol, sigmas=[1, 2], gamma=5.0, vmax=0.5).window([2, 3, 4], [18, 20, 60]).cost
+    for src in (z, da.from_array(vol, chunks=8), mm):
+        got = LazyVesselness(src, sigmas=[1, 2], gamma=5.0, vmax=0.5).window([2, 3, 4], [18, 20, 60]).cost
+        np.testing.assert_array_equal(got, ref)
+
+
+def test_vesselness_lazy_spelling_and_march_refusal():
+    vol = tube((20, 20, 60))
+    lazy = vesselness(vol, [1, 2], lazy=True, spacing=0.5)
+    assert isinstance(lazy, LazyVesselness) and lazy.spacing == (0.5, 0.5, 0.5)
+    with pytest.raises(TypeError, match="window"):
+        geodesia.march(lazy, [[10, 10, 10]])
+    with pytest.raises(TypeError, match="lazy"):
+        vesselness(vol, [1, 2], lazy="yes")
+
+
+@pytest.mark.parametrize(
+    "args,kw,err,name",
+    [
+        ([[1, 2], [3, 4]], {}, TypeError, "image"),
+        (np.zeros((4, 4, 4, 4)), {}, ValueError, "image"),
+        (np.zeros((8, 8), dtype=complex), {}, TypeError, "image"),
+        (np.zeros((8, 8)), {"tile": 4}, ValueError, "tile"),
+        (np.zeros((8, 8)), {"cache_bytes": 100}, ValueError, "cache_bytes"),
+        (np.zeros((8, 8)), {"method": "hessian"}, ValueError, "method"),
+        (np.zeros((8, 8)), {"vmax": -1}, ValueError, "vmax"),
+    ],
+)
+def test_bad_arguments_name_themselves(args, kw, err, name):
+    with pytest.raises(err, match=name):
+        LazyVesselness(args, **kw)
+
+
+def test_bad_windows_and_bad_blocks_are_errors():
+    vol = tube((16, 16, 40))
+    lazy = LazyVesselness(vol, [1])
+    for lo, hi in (([0, 0], [4, 4]), ([0, 0, 5], [4, 4, 5]), ([0, 0, -1], [4, 4, 4]), ([0, 0, 0], [4, 4, 41]),
+                   ([0, 0, 0.5], [4, 4, 4])):  # fmt: skip
+        with pytest.raises(ValueError, match="lo, hi"):
+            lazy.window(lo, hi)
+    bad = vol.copy()
+    bad[8, 8, 30] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        LazyVesselness(bad, [1]).window([0, 0, 20], [16, 16, 40])
