@@ -66,14 +66,23 @@ def _brachistochrone(n, riemannian):
 
 @pytest.mark.parametrize("riemannian", [False, True])
 def test_brachistochrone_follows_the_cycloid_and_converges(riemannian):
-    """ANCHORS case 5: metric Id / z, minimal path = cycloid (t - sin t, 1 - cos t)."""
+    """ANCHORS case 5: metric Id / z, minimal path = cycloid (t - sin t, 1 - cos t).
+
+    Measured at 128 / 256 / 512 points per side, max distance to the cycloid and relative
+    excess of the geodesic length over sqrt(2) (t_b - t_a): isotropic 1.61e-2 / 4.90e-3 /
+    1.02e-3 and 1.28e-2 / 4.32e-3 / 6.9e-4; Riemannian 1.64e-2 / 3.60e-3 / 8.0e-4 and
+    1.71e-2 / 5.80e-3 / 1.01e-3."""
+    bounds = {  # n: (distance, length), about 1.4x the measured values
+        False: {128: (2.2e-2, 1.75e-2), 256: (6.7e-3, 6e-3), 512: (1.4e-3, 9.5e-4)},
+        True: {128: (2.2e-2, 2.3e-2), 256: (5e-3, 8e-3), 512: (1.1e-3, 1.4e-3)},
+    }[riemannian]
     errors = []
     for n in (128, 256, 512):
         h, err, length, exact = _brachistochrone(n, riemannian)
         errors.append(err)
-        assert err < 0.2 * h if n == 512 else err < 1.5 * h
-        assert length == pytest.approx(exact, rel=2.5e-2 if n == 128 else 1e-2)
-    assert errors[2] < 0.2 * errors[0]  # measured 1.6e-2 -> 1.0e-3 (iso), 1.3e-2 -> 1.2e-3
+        assert err < bounds[n][0], (n, err)
+        assert 0 < length / exact - 1 < bounds[n][1], (n, length / exact - 1)
+    assert errors[2] < 0.2 * errors[0]
 
 
 def test_waypoints_are_visited_in_order():

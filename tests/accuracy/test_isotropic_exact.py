@@ -45,7 +45,8 @@ def orders(errs):
 def test_constant_cost_is_exact_with_factoring(shape, seed, spacing, order):
     cost, seed, spacing, exact = constant(shape, seed, spacing)
     front = geodesia.march(cost, [seed], spacing=spacing, order=order)
-    assert np.abs(front.distance - exact).max() < 1e-9 * exact.max()
+    # exact up to rounding: measured at most 3.4e-13 (5.2e-15 of the largest distance)
+    assert np.abs(front.distance - exact).max() < 1e-12
 
 
 def test_constant_cost_without_factoring_is_close():
@@ -95,7 +96,7 @@ def test_poincare_3d_convergence():
     errs = [errors(poincare(n, 3, False)) for n in (17, 33, 65)]
     o_inf, o_l1 = orders(errs)
     assert np.all(o_inf > 1.8) and np.all(o_l1 > 1.8)
-    assert errs[-1][0] < 3e-4
+    assert errs[-1][0] < 2.8e-4 and errs[-1][1] < 1.2e-4  # n = 65, measured 1.98e-4 / 8.86e-5
     errs = [errors(poincare(n, 3, True)) for n in (16, 32, 64)]
     o_inf, o_l1 = orders(errs)
     assert np.all(o_l1 > 1.6) and np.all(o_inf > 1.3)
@@ -114,7 +115,7 @@ def test_linear_velocity_2d_convergence():
     errs = [errors(linear_velocity(n, 2)) for n in (51, 101, 201)]
     o_inf, o_l1 = orders(errs)
     assert np.all(o_inf > 1.9) and np.all(o_l1 > 1.9)
-    assert errs[1][0] < 1.5e-4
+    assert errs[1][0] < 1.5e-4 and errs[1][1] < 6e-5  # n = 101, measured 1.04e-4 / 4.35e-5
     errs = [errors(linear_velocity(n, 2, True)) for n in (50, 100, 200)]
     o_inf, o_l1 = orders(errs)
     assert np.all(o_l1 > 1.8) and np.all(o_inf > 1.35)
@@ -124,6 +125,7 @@ def test_linear_velocity_3d_convergence():
     errs = [errors(linear_velocity(n, 3)) for n in (17, 33, 65)]
     o_inf, o_l1 = orders(errs)
     assert np.all(o_inf > 1.8) and np.all(o_l1 > 1.85)
+    assert errs[-1][0] < 4e-4 and errs[-1][1] < 1.45e-4  # n = 65, measured 2.90e-4 / 1.07e-4
     errs = [errors(linear_velocity(n, 3, True)) for n in (16, 32, 64)]
     o_inf, o_l1 = orders(errs)
     assert np.all(o_l1 > 1.7) and np.all(o_inf > 1.6)

@@ -3,7 +3,7 @@
 On a flat lattice of 153-degree isosceles triangles the exact distance is Euclidean.
 Measured (41 x 121 points, source in the middle), max / mean error:
 naive 7.1 / 2.2, unfolded 0.26 / 0.076 (linear update), 3.2e-3 / 8.6e-6 with virtual
-sources; distances reach 20.
+sources; distances reach 21.7.
 """
 
 from __future__ import annotations
@@ -34,9 +34,10 @@ def test_naive_update_fails_unfolding_passes(lattice, factoring):
     naive = geodesia.march(geodesia.MeshMetric(lattice, unfolding=False), source, factoring=factoring).distance
     unfolded = geodesia.march(lattice, source, factoring=factoring).distance
     e_naive, e_unf = np.abs(naive - exact), np.abs(unfolded - exact)
+    assert exact.max() == pytest.approx(21.69, abs=0.01)
     assert e_naive.max() > 5.0 and e_naive.mean() > 1.5  # 25 % and more of the distance
-    assert e_unf.max() < (0.3 if not factoring else 5e-3)
-    assert e_unf.mean() < (0.08 if not factoring else 2e-5)
+    assert e_unf.max() < (0.3 if not factoring else 4.5e-3)  # measured 0.257, 3.19e-3
+    assert e_unf.mean() < (0.08 if not factoring else 1.2e-5)  # measured 0.0762, 8.57e-6
 
 
 def test_perturbed_sphere(lattice):

@@ -41,7 +41,7 @@ def test_icosphere_40962_beats_potpourri3d(spheres):
     mesh = spheres[6]
     assert mesh.n_vertices == 40_962
     emax, emean = sphere_errors(mesh)
-    assert emax < 0.5 * 1.1e-2 and emean < 0.02 * 5.7e-3, (emax, emean)
+    assert emax < 0.5 * 1.1e-2 and emean < 5.2e-5, (emax, emean)  # measured 4.59e-3 / 3.72e-5
     # the course's linear update alone (no virtual sources) is first order everywhere
     lmax, lmean = sphere_errors(mesh, factoring=False)
     assert 5e-3 < lmax < 2e-2 and lmean < 1e-2

@@ -166,13 +166,14 @@ def test_diffeomorphism_metric_200x100():
     assert l_inf2 < 2.8e-4 and l1_2 < 1.19e-4
     l_inf_wall, l1_wall = diffeomorphism_errors(200, 2, edges="wall")
     assert l_inf_wall > 5 * l_inf2 and l1_wall > l1_2
+    assert l_inf_wall < 2.2e-3 and l1_wall < 1.7e-4  # measured 1.664e-3 / 1.252e-4
 
 
 def test_diffeomorphism_metric_converges_at_order_two():
     """100 x 50, 200 x 100, 400 x 200: L1 4.56e-4, 1.186e-4, 3.07e-5 (orders 1.94, 1.95;
     800 x 400: 8.3e-6); L-inf 1.02e-3, 2.70e-4, 1.37e-4 (1.92, 0.98; 800 x 400: 7.0e-5).
-    From 400 x 200 on, the largest error sits in two symmetric interior spots, about 0.4
-    from the seed, and converges at order 1 there."""
+    From 400 x 200 on, the largest error sits in two symmetric interior spots (at 400 x 200:
+    (y, x) = +-(0.2075, -0.1025), 0.23 from the seed), and converges at order 1 there."""
     err = np.array([diffeomorphism_errors(nx, 2) for nx in (100, 200, 400)])
     rates = np.log2(err[:-1] / err[1:])
     assert np.all(rates[:, 1] > 1.9), rates
@@ -256,14 +257,17 @@ def conformal_case(n):
     return M, np.full(3, (n - 1) / 2), 1.0 / (n - 1), exact
 
 
-@pytest.mark.parametrize("order, sizes, l1_order, l1_max", [(1, (33, 65), 0.9, 1.5e-3), (2, (33, 65), 1.6, 6e-5)])
-def test_conformal_map_metric_3d_converges(order, sizes, l1_order, l1_max):
+@pytest.mark.parametrize(
+    "order, sizes, l1_order, l1_max, linf_max, walls_max",
+    [(1, (33, 65), 0.9, 1.5e-3, 7.5e-3, None), (2, (33, 65), 1.6, 6e-5, 5e-4, (1.4e-3, 6.8e-5))],
+)
+def test_conformal_map_metric_3d_converges(order, sizes, l1_order, l1_max, linf_max, walls_max):
     """Measured L-inf / L1 (ghost cells, 1 cell here): order 1 1.1e-2 / 2.4e-3 at n = 33,
     5.6e-3 / 1.2e-3 at n = 65 (L1 order 0.99; from n = 17 it is 0.86, pre-asymptotic: the
     full-update ball of 12 grid units around the seed covers most of that grid); order 2
     1.15e-3 / 1.45e-4 at n = 33, 3.7e-4 / 4.6e-5 at n = 65 (L1 order 1.65: the seed disc of 4
     grid points is a large part of the coarse grids). With edges="wall": order 2 2.0e-3 /
-    1.6e-4 and 1.05e-3 / 5.0e-5."""
+    1.6e-4 and 1.05e-3 / 5.0e-5 (asserted at n = 65)."""
     errs = []
     for n in sizes:
         M, seed, h, exact = conformal_case(n)
@@ -271,7 +275,12 @@ def test_conformal_map_metric_3d_converges(order, sizes, l1_order, l1_max):
         e = np.abs(front.distance - exact)
         errs.append((e.max(), e.mean()))
     assert np.log2(errs[0][1] / errs[1][1]) > l1_order and errs[1][0] < errs[0][0]
-    assert errs[1][1] < l1_max
+    assert errs[1][1] < l1_max and errs[1][0] < linf_max
+    if walls_max is not None:
+        M, seed, h, exact = conformal_case(sizes[-1])
+        front = geodesia.march(RiemannianMetric(M, spacing=h, edges="wall"), [seed], order=order)
+        e = np.abs(front.distance - exact)
+        assert e.max() < walls_max[0] and e.mean() < walls_max[1]
 
 
 def test_max_distance_in_3d_bounds_the_values():

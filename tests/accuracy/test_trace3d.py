@@ -28,9 +28,9 @@ def test_branch_centreline_and_radius(case, branch):
     p = geodesia.minimal_path(metric, [c[ia], c[ib]], roi="auto")
     dense = _dense(c)
     d, k = cKDTree(dense).query(p.points)  # voxels
-    assert d.mean() < 0.5 and d.max() < 1.0  # measured: mean 0.15-0.32, max 0.29-0.61
+    assert d.mean() < 0.45 and d.max() < 0.85  # measured: mean 0.149-0.318, max 0.294-0.607
     rel = np.abs(p.radii / r[np.minimum(k // 10, len(r) - 1)] - 1)
-    assert rel.mean() < 0.2  # measured 0.04-0.13
+    assert rel.mean() < 0.17  # measured 0.037-0.126
     assert np.median(rel) < 0.25
 
 
