@@ -9,7 +9,7 @@ import pytest
 import geodesia
 from geodesia import TriMesh
 
-from .cases import flat_grid, great_circle, needle_lattice
+from .cases import flat_grid, great_circle, needle_lattice, perturbed_sphere
 
 
 def off_line(path, a, b):
@@ -89,16 +89,9 @@ def test_bad_path_arguments():
         stopped.geodesic(int(np.argmin(mesh.vertices @ mesh.vertices[0])))
 
 
-def test_paths_against_exact_polyhedral_geodesics():
-    """Path lengths against gdist (exact polyhedral distances) on the bunny, with and
-    without pulling the path taut. Measured over 60 paths: mean excess 2.2e-3 traced,
-    5.8e-4 straightened (max 1.5e-2 / 9.8e-3)."""
-    gdist = pytest.importorskip("gdist")
-    from .cases import dataset_mesh
-
-    mesh = dataset_mesh("bunny")
-    if mesh is None:
-        pytest.skip("../shared/datasets is absent")
+def _excess_over_gdist(gdist, mesh):
+    """Relative excess of path lengths over gdist (exact polyhedral distances) from vertex 0
+    to 30 random vertices, pulled taut and not."""
     exact = gdist.compute_gdist(mesh.vertices, mesh.faces.astype(np.int32), np.array([0], dtype=np.int32))
     front = geodesia.march(mesh, 0)
     rng = np.random.default_rng(0)
@@ -108,6 +101,36 @@ def test_paths_against_exact_polyhedral_geodesics():
             path = front.geodesic(int(v), straighten=straighten)
             assert path.complete
             excess[straighten].append(path.length / exact[v] - 1)
-    taut, traced = np.array(excess[True]), np.array(excess[False])
-    assert taut.min() > -1e-9 and taut.mean() < 1.5e-3 and taut.max() < 2e-2
+    return np.array(excess[True]), np.array(excess[False])
+
+
+def test_paths_against_exact_polyhedral_geodesics():
+    """Path lengths against gdist on the bunny, with and without pulling the path taut.
+    Measured over 30 paths: mean excess 2.2e-3 traced, 6.1e-4 straightened (max 1.5e-2 /
+    9.8e-3)."""
+    gdist = pytest.importorskip("gdist")
+    from .cases import dataset_mesh
+
+    mesh = dataset_mesh("bunny")
+    if mesh is None:
+        pytest.skip("../shared/datasets is absent")
+    taut, traced = _excess_over_gdist(gdist, mesh)
+    assert taut.min() > -1e-9 and taut.mean() < 8.5e-4 and taut.max() < 1.35e-2
+    assert taut.mean() < traced.mean()
+
+
+@pytest.mark.parametrize(
+    ("make", "mean_max", "max_max"),
+    [
+        (lambda: TriMesh.icosphere(5), 3.2e-6, 3.1e-5),  # measured 2.26e-6 / 2.20e-5
+        (lambda: perturbed_sphere(4, 0.35, seed=0), 3.8e-2, 0.155),  # measured 2.69e-2 / 0.112
+    ],
+    ids=["icosphere", "perturbed"],
+)
+def test_taut_paths_against_gdist_on_spheres(make, mean_max, max_max):
+    """Straightened path lengths over gdist's on the icosphere (10,242 vertices) and on a
+    sphere with strongly perturbed vertices (2,562)."""
+    gdist = pytest.importorskip("gdist")
+    taut, traced = _excess_over_gdist(gdist, make())
+    assert taut.min() > -1e-9 and taut.mean() < mean_max and taut.max() < max_max
     assert taut.mean() < traced.mean()

@@ -94,6 +94,15 @@ def test_remesh_bunny():
     assert geodesia.hausdorff_distance(out, mesh) < 0.03 * diag  # measured 0.0057 (2.3 %)
 
 
+@pytest.mark.parametrize(("name", "n"), [("bunny", 100), ("fertility", 300), ("elephant-50kv", 500)])
+def test_remesh_with_too_few_samples_asks_for_more(name, n):
+    mesh = dataset_mesh(name)
+    if mesh is None:
+        pytest.skip("../shared/datasets is absent")
+    with pytest.raises(ValueError, match="use more samples"):
+        geodesia.geodesic_remesh(mesh, n)
+
+
 def test_hausdorff_of_offset_spheres():
     a = TriMesh.icosphere(3)
     b = TriMesh(a.vertices * 1.1, a.faces)

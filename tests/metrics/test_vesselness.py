@@ -31,7 +31,7 @@ def test_bar_radius_2d(spacing, blur):
         img = bar2d(r * h, spacing, blur=blur * h)
         v = vesselness_filter(img, SIGMAS * h, spacing=spacing)
         est = v.radius[7, 30]
-        assert abs(est / (r * h) - 1) < 0.25, (r, est / h)
+        assert abs(est / (r * h) - 1) < 0.09, (r, est / h)  # measured at most 0.0645 (r = 2, blurred)
         assert v.scale[7, 30] == pytest.approx(est / RADIUS_FACTOR[2])
 
 
@@ -44,7 +44,7 @@ def test_cylinder_radius_3d(spacing, blur):
         img = cylinder3d(r * h, spacing, blur=blur * h)
         v = vesselness_filter(img, SIGMAS * h, spacing=spacing)
         est = v.radius[3, 20, 20]
-        assert abs(est / (r * h) - 1) < 0.25, (r, est / h)
+        assert abs(est / (r * h) - 1) < 0.1, (r, est / h)  # measured at most 0.0719 (r = 1.5)
 
 
 def test_oblique_bar_on_anisotropic_grid():
@@ -110,6 +110,7 @@ def test_matches_skimage_frangi_scale_by_scale():
         ours.append(vesselness_filter(img, [s], gamma=gamma).response)
         theirs.append(frangi(img, sigmas=[s], gamma=gamma / s**2, black_ridges=False, mode="reflect"))
         assert _corr(ours[-1], theirs[-1]) > 0.99
+        assert np.abs(ours[-1] - theirs[-1]).max() < 4.8e-6 * theirs[-1].max()  # measured at most 3.42e-6 (max ~1)
     ours, theirs = np.array(ours), np.array(theirs)
     vessel = theirs.max(0) > 0.2 * theirs.max()
     same = np.argmax(ours, 0)[vessel] == np.argmax(theirs, 0)[vessel]
@@ -141,4 +142,5 @@ def test_radius_between_voxels():
         v2 = vesselness_filter(bar2d(r, offset=0.5), SIGMAS)
         v3 = vesselness_filter(cylinder3d(r, offset=0.5), SIGMAS)
         worst[r] = max(abs(v2.radius[7, 30:32].mean() / r - 1), abs(v3.radius[3, 20:22, 20:22].mean() / r - 1))
-    assert all(e < 0.25 for r, e in worst.items() if r >= 2) and worst[1.5] < 0.3, worst
+    # measured: 0.208 at r = 1.5 (3D), at most 0.0317 from r = 2
+    assert all(e < 0.045 for r, e in worst.items() if r >= 2) and worst[1.5] < 0.3, worst

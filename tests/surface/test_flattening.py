@@ -34,6 +34,9 @@ def test_a_rolled_sheet_unrolls_to_the_sheet_up_to_a_rigid_motion(n_landmarks, b
     assert np.allclose(f.uv.mean(axis=0), 0, atol=1e-12 * np.ptp(sheet))  # centred
     assert (f.landmarks is None) == (n_landmarks is None)
     assert "\n" not in repr(f) and repr(f).startswith("Flattening(smacof, 600 vertices")
+    if n_landmarks is None:  # the README's example (measured 1.8e-15, no flipped face)
+        small = flatten(swiss_roll(40, 10)[0])
+        assert small.stress < bound and small.distortion.n_flipped == 0
 
 
 def _cap() -> geodesia.TriMesh:
@@ -110,5 +113,12 @@ def test_two_cat_poses_are_closer_than_a_cat_and_another_class():
     others = [_load(MESHES / f"{name}.off") for name in ("camel", "horse")]
     forms = [canonical_form(m, n_landmarks=300) for m in cats + others]
     D = form_distances(forms)
+    # geodesic distances from 50 of the reference pose's landmarks to all 300, in both poses
+    # (measured median 7.97 %; 8.03 % over all pairs)
+    marks = forms[0].landmarks
+    d0, d1 = (np.array([geodesia.march(c, int(s)).distance[marks] for s in marks[:50]]) for c in cats)
+    apart = d0 > 0
+    stretch = np.median(np.abs(d1[apart] / d0[apart] - 1))
+    assert 0.055 < stretch < 0.11
     assert D[0, 1] < min(D[0, 2], D[0, 3], D[1, 2], D[1, 3])  # measured 0.079 against at least 0.118 (RESULTS_embedding)
-    assert D[0, 1] < 0.12  # 1.5x the measured 0.079
+    assert D[0, 1] < 0.11  # 1.4x the measured 0.079
