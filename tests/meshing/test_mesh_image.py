@@ -133,6 +133,7 @@ def test_mesh_domain_keeps_the_contour_and_compares_with_triangle():
     ref = triangle_reference(mask, 6.0, len(m.points))
     assert abs(len(ref.points) - len(m.points)) <= 0.02 * len(m.points) + 2
     assert ref.min_angle >= 30 - 1e-6  # Triangle's guarantee: it wins on the smallest angle
+    assert ref.mean_radius_ratio > 0.85  # measured 0.890 (and 31.6 deg)
     ang, _ = triangle_quality(m.points, m.faces)
     assert ang.min() == pytest.approx(m.min_angle) and repr(m).startswith("DomainMesh(")
     with pytest.raises(ValueError, match="mask"):

@@ -51,7 +51,7 @@ def test_inner_distances_in_a_convex_shape_are_euclidean():
     p = g.sources.astype(float)
     euclid = np.linalg.norm(p[:, None] - p[None], axis=-1) / g.scale
     assert g.scale == 30.0
-    np.testing.assert_allclose(g.inner, euclid, atol=1e-6)  # source factoring: exact for a constant cost (measured 7e-8)
+    np.testing.assert_allclose(g.inner, euclid, rtol=0, atol=1e-7)  # source factoring: exact for constant cost (measured 7.3e-8)
 
 
 def test_inner_distance_goes_around_the_corner_of_an_l_shape():

@@ -28,9 +28,18 @@ def test_variants_stay_within_a_tolerance_that_other_shapes_exceed(distances):
     same = distances[0, 1 : 1 + len(VARIANTS)]
     other = distances[0, 1 + len(VARIANTS) :]
     # measured (64 sources, area 3000): variants 0.024-0.046, other shapes 0.159 and 0.323
-    assert same.max() < 0.07, dict(zip(VARIANTS, same.round(4), strict=True))
-    assert other.min() > 0.12
+    assert same.max() < 0.064, dict(zip(VARIANTS, same.round(4), strict=True))
+    assert other[0] > 0.12 and other[1] > 0.23
     assert other.min() > 2.5 * same.max()
+
+
+def test_with_the_default_settings_variants_come_closer():
+    masks = [figure(), *(figure(**kw) for kw in VARIANTS.values()), tripod(), blob()]
+    d = shapes.descriptor_distances([shapes.describe(m) for m in masks], workers=2)[0, 1:]
+    same, other = d[: len(VARIANTS)], d[len(VARIANTS) :]
+    # measured: variants 0.0096-0.0229, other shapes 0.151 and 0.312
+    assert same.max() < 0.032, dict(zip(VARIANTS, same.round(4), strict=True))
+    assert other[0] > 0.11 and other[1] > 0.22
 
 
 def test_each_variant_is_nearer_the_figure_than_any_other_shape(distances):
