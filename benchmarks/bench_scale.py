@@ -124,7 +124,8 @@ def cold_trace(store: Path, pts: list) -> dict:
 
 
 def crop_trace(store: Path, pts: list, cold: dict) -> dict:
-    """The same trace on an in-memory crop: the arc's box plus twice the filter's halo."""
+    """The same trace on an in-memory crop: the arc's box, 64 voxels and twice the filter's halo
+    around it."""
     import zarr
 
     import geodesia
@@ -133,16 +134,16 @@ def crop_trace(store: Path, pts: list, cold: dict) -> dict:
     arr = zarr.open(str(store), mode="r")["0"]
     halo = LazyVesselness(np.zeros((8, 8, 8)), SIGMAS).halo
     p = np.array(pts)
-    lo = np.maximum(np.floor(p.min(0) - 200 - 2 * halo).astype(int), 0)
-    hi = np.minimum(np.ceil(p.max(0) + 200 + 2 * halo).astype(int), SHAPE)
+    lo = np.maximum(np.floor(p.min(0) - 64 - 2 * halo).astype(int), 0)
+    hi = np.minimum(np.ceil(p.max(0) + 64 + 2 * halo).astype(int), SHAPE)
     crop = np.asarray(arr[tuple(slice(int(a), int(b)) for a, b in zip(lo, hi))])
     t = time.perf_counter()
     m = vesselness(crop, SIGMAS, gamma=cold["gamma"], vmax=cold["vmax"])
     path = geodesia.minimal_path(m, p - lo, roi=16)
     dt = time.perf_counter() - t
     lazy_pts = np.array(cold["points"])
-    same = path.points.shape == lazy_pts.shape and bool(np.array_equal(path.points + lo, lazy_pts))
-    dev = float(np.abs(path.points + lo - lazy_pts).max()) if path.points.shape == lazy_pts.shape else float("nan")
+    dev = float(np.abs(path.points + lo - lazy_pts).max()) if path.points.shape == lazy_pts.shape else float("inf")
+    same = dev < 1e-9  # the same vertices up to the rounding of the two offsets (crop vs window origin)
     return {"crop_shape": crop.shape, "crop_s": dt, "equal": same, "max_dev": dev, "vertices": len(path.points)}
 
 
@@ -193,7 +194,8 @@ def main() -> None:
         f"Every run: total {totals} s; RSS {rss} MiB.",
         "",
         f"In-memory crop {tuple(int(n) for n in crop['crop_shape'])} around the arc (the lazy metric's gamma and vmax, `roi=16`): "
-        f"paths {'identical' if crop['equal'] else 'NOT identical'} ({crop['vertices']} vertices, max deviation {crop['max_dev']:.3g} voxels); "
+        f"paths {'equal' if crop['equal'] else 'NOT equal'} ({crop['vertices']} vertices, largest difference {crop['max_dev']:.2g} voxels, "
+        "the rounding of the two origins); "
         f"filtering the crop and tracing took {crop['crop_s']:.2f} s.",
     ]
     (HERE / "RESULTS_scale.md").write_text("\n".join(lines) + "\n", encoding="utf-8")

@@ -98,7 +98,7 @@ class LazyVesselness(WindowedMetric):
         vmax: float | None = None,
         eps: float = 1e-2,
         p: float = 1.0,
-        tile: int = 64,
+        tile: int = 32,
         cache_bytes: int = 1 << 30,
     ) -> None:
         shape, dtype = getattr(image, "shape", None), getattr(image, "dtype", None)
