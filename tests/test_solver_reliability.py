@@ -156,3 +156,32 @@ def test_every_point_face_connected_to_the_seed_is_reached_through_a_random_mask
         for method in ("fast_marching", "iterative"):
             f = march(RiemannianMetric(H), [seed], mask=mask, method=method, order=1)
             np.testing.assert_array_equal(np.isfinite(f.distance), connected)
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_rough_tensor_fronts_reach_every_masked_point_face_connected_to_a_seed(order):
+    """Rough 3-D tensors (A A^T + 0.3 I), random masks, one to three seeds: finite distance
+    exactly where a seed is face-connected. The fuzzer's case (9 x 5 x 5, two seeds, order
+    2) left a point whose one open face neighbour had been accepted above the front (the 3-D
+    layered scheme's final value exceeds its queue key) unreached."""
+    from pathlib import Path
+
+    from scipy import ndimage
+
+    case = np.load(Path(__file__).parent / "data" / "fuzz_march_3637.npz")  # benchmarks/fuzz_reliability.py --repro march 3637
+    lab, _ = ndimage.label(case["mask"])
+    for labels in (False, True):
+        f = march(RiemannianMetric(case["tensors"]), case["seeds"], seed_values=float(case["seed_values"]), mask=case["mask"],
+                  order=order, labels=labels)  # fmt: skip
+        np.testing.assert_array_equal(np.isfinite(f.distance), np.isin(lab, lab[tuple(case["seeds"].astype(int).T)]))
+    rng = np.random.default_rng(37)
+    for _ in range(40):
+        shape = (9, 5, 5)
+        a = rng.standard_normal((*shape, 3, 3))
+        metric = RiemannianMetric(a @ a.swapaxes(-1, -2) + 0.3 * np.eye(3), max_anisotropy=1e5)
+        mask = rng.random(shape) > rng.uniform(0.2, 0.4)
+        seeds = np.argwhere(mask)[rng.choice(np.count_nonzero(mask), int(rng.integers(1, 4)), replace=False)]
+        lab, _ = ndimage.label(mask)
+        connected = np.isin(lab, lab[tuple(seeds.T)])
+        f = march(metric, seeds.astype(float), mask=mask, order=order)
+        np.testing.assert_array_equal(np.isfinite(f.distance), connected)

@@ -300,23 +300,27 @@ private:
     }
 
     // Beside walls the points also take face steps (RiemannUpdate::face_steps): p's face
-    // neighbours there that p's acceptance may lower get the full update.
+    // neighbours there that p's acceptance may lower get the full update, with p known
+    // even where its final value lies above the front (3D: the layered scheme accepts by
+    // the unfactored key, and the final value may exceed it).
     template <class S>
     void relax_face_steps(Marcher<S>& m, int64_t p, double front) const {
         int64_t c[D];
         g_.coords(p, c);
+        const double lim = std::max(front, u_[p]);
         for (int r = 0; r < D; ++r)
             for (int t = 0; t < 2; ++t) {
                 if (t ? c[r] + 1 >= g_.n[r] : c[r] < 1) continue;
                 const int64_t x = t ? p + g_.stride[r] : p - g_.stride[r];
-                if (!(m.skip[x] & 7) && near_wall(x)) full_update(m, x, front);
+                if (!(m.skip[x] & 7) && near_wall(x)) full_update(m, x, front, lim);
             }
     }
 
+    // x's full update, from its neighbours known below lim (the front, by default)
     template <class S>
-    GEODESIA_INLINE void full_update(Marcher<S>& m, int64_t x, double front) const {
+    GEODESIA_INLINE void full_update(Marcher<S>& m, int64_t x, double front, double lim = -1.0) const {
         int32_t lbl;
-        const double nv = std::max(front, local(m.rec(x), x, front, &lbl));
+        const double nv = std::max(front, local(m.rec(x), x, lim < front ? front : lim, &lbl));
         if (nv < m.key(x)) {
             if (!kLayered && lab_) lab_[x] = lbl;
             m.push(x, nv);
