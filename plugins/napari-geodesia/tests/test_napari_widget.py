@@ -216,3 +216,31 @@ def test_a_job_cancelled_from_inside_reports_and_frees_the_bar(make_napari_viewe
     qtbot.waitUntil(lambda: not bar.busy, timeout=TIMEOUT)
     qtbot.waitUntil(lambda: "always" in results, timeout=TIMEOUT)
     assert "cancelled" in bar.status.value and "finished" not in results
+
+
+def test_a_dask_layer_is_traced_with_the_lazy_vesselness(make_napari_viewer, qtbot):
+    """A dask (or zarr) layer is never read whole: the metric is a LazyVesselness that
+    filters the boxes around the clicked legs only, and the trace follows the tube as on
+    the in-memory image."""
+    import dask.array as da
+
+    from geodesia.metrics import LazyVesselness
+
+    viewer = make_napari_viewer()
+    img, centre = tube_image((160, 720))
+    layer = viewer.add_image(da.from_array(img, chunks=64), name="lazy tube", scale=(0.5, 0.25))
+    widget = plugin_widget(viewer, "Trace vessels")
+    widget._image.value = layer
+    widget.fields.metric.value = "vesselness"
+    widget.fields.sigmas.value = "0.5, 1"
+    widget.start()
+    qtbot.waitUntil(lambda: widget.session is not None and widget.session.metric is not None, timeout=TIMEOUT)
+    metric = widget.session.metric
+    assert isinstance(metric, LazyVesselness) and metric.computed == 0
+    for x in (300, 360, 420):
+        _click(widget, qtbot, _centre_at(centre, x))
+    d = distance_to(centre, widget.binding.shapes.data[0])
+    assert d.mean() < 0.6 and d.max() < 1.5, (d.mean(), d.max())
+    assert 0 < metric.computed < 0.5 * img.size  # only the legs' boxes were filtered
+    path = widget.paths()[0]
+    assert path.radii is not None and len(path.radii) == len(path.points)

@@ -138,7 +138,7 @@ def minimal_path(
         raise TypeError(f"progress: expected a callable taking the fraction done, got {type(progress).__name__}")
     snap = as_positive("snap", snap, allow_zero=True)  # a radius in grid cells
     if snap:
-        pts = _snap(m, pts, snap, mask)
+        pts = snap_points(m, pts, snap, mask=mask)
     pieces: list[np.ndarray] = []
     radii: list[np.ndarray | None] = []
     way = [0]
@@ -202,19 +202,6 @@ def _trace_metric(metric: object, spacing: object) -> GridMetric | WindowedMetri
     if spacing is not None and as_spacing(spacing, metric.ndim) != metric.spacing:
         raise ValueError(f"spacing: {spacing!r} conflicts with the metric's spacing {metric.spacing}; pass one or the other")
     return metric
-
-
-def _snap(m: GridMetric | WindowedMetric, pts: np.ndarray, radius: float, mask: np.ndarray | None) -> np.ndarray:
-    """:func:`snap_points`; on a windowed metric, each point in the window around it."""
-    if not isinstance(m, WindowedMetric):
-        return snap_points(m, pts, radius, mask=mask)
-    out = np.empty_like(pts)
-    for i, p in enumerate(pts):
-        lo = np.maximum(np.floor(p - radius).astype(int) - 1, 0)
-        hi = np.minimum(np.ceil(p + radius).astype(int) + 2, m.shape)
-        sub = None if mask is None else mask[tuple(slice(int(a), int(b)) for a, b in zip(lo, hi, strict=True))]
-        out[i] = snap_points(m.window(lo, hi), (p - lo)[None], radius, mask=sub)[0] + lo
-    return out
 
 
 def _checked_radii(radii: np.ndarray | None, limit: float | None) -> np.ndarray | None:

@@ -20,7 +20,7 @@ import numpy as np
 import geodesia as geo
 from geodesia import metrics
 
-__all__ = ["KIND_BY_LABEL", "METRIC_NAMES", "Cancelled", "MetricCache", "MetricSpec", "as_scalar_image", "parse_sigmas"]
+__all__ = ["KIND_BY_LABEL", "METRIC_NAMES", "Cancelled", "MetricCache", "MetricSpec", "as_scalar_image", "is_chunked", "parse_sigmas"]
 
 #: Display labels of the kinds of :data:`geodesia.metrics.METRIC_KINDS` whose label is not their key.
 _LABELS: dict[str, str] = {"background": "background removal"}
@@ -66,11 +66,13 @@ def parse_sigmas(text: str | Sequence[float]) -> tuple[float, ...]:
     return out
 
 
-def as_scalar_image(data: object, *, rgb: bool = False) -> np.ndarray:
+def as_scalar_image(data: object, *, rgb: bool = False, chunked: bool = False) -> np.ndarray:
     """A layer's data as a float array the metric builders accept.
 
     RGB(A) pictures become grey (mean of the colour channels); multiscale data are
-    refused with a clear message.
+    refused with a clear message. With ``chunked``, a dask or zarr array (a volume that
+    may not fit in memory) is returned as it is, unread: :meth:`MetricSpec.compute` then
+    builds the lazy vesselness on it.
 
     Examples
     --------
@@ -79,6 +81,10 @@ def as_scalar_image(data: object, *, rgb: bool = False) -> np.ndarray:
     """
     if isinstance(data, list | tuple):
         raise TypeError("image: multiscale layers are not supported; add the full-resolution level as its own layer")
+    if chunked and is_chunked(data) and not rgb:
+        if len(data.shape) not in (2, 3):  # type: ignore[attr-defined]
+            raise ValueError(f"image: geodesia traces on 2D images and 3D volumes, got an array of shape {data.shape}")  # type: ignore[attr-defined]
+        return getattr(data, "__wrapped__", data)  # type: ignore[no-any-return]
     arr = np.asarray(data)
     if rgb:
         arr = arr[..., :3].astype(np.float32).mean(axis=-1)
@@ -87,6 +93,19 @@ def as_scalar_image(data: object, *, rgb: bool = False) -> np.ndarray:
     if not np.issubdtype(arr.dtype, np.floating):
         arr = arr.astype(np.float32)
     return arr
+
+
+def is_chunked(data: object) -> bool:
+    """Whether a layer's data is a chunked array (dask, zarr) that slices without loading.
+
+    Examples
+    --------
+    >>> is_chunked(np.zeros((4, 4)))
+    False
+    """
+    data = getattr(data, "__wrapped__", data)  # napari hands plugins its layers' data through proxies
+    mod = type(data).__module__.split(".")[0]
+    return mod in ("dask", "zarr") and all(hasattr(data, a) for a in ("shape", "dtype", "__getitem__"))
 
 
 @dataclass(frozen=True)
@@ -137,13 +156,15 @@ class MetricSpec:
         spacing: Sequence[float],
         origin: Sequence[float] | None = None,
         progress: Callable[[float], None] | None = None,
-    ) -> geo.IsotropicMetric:
+    ) -> geo.IsotropicMetric | metrics.LazyVesselness:
         """Build the metric on ``image`` with the layer's physical geometry.
 
         Parameters
         ----------
-        image : ndarray
-            2D or 3D, numpy axis order.
+        image : ndarray, or a dask / zarr array
+            2D or 3D, numpy axis order. A chunked array gets the lazy vesselness
+            (:class:`geodesia.metrics.LazyVesselness`: only the boxes around the traced legs
+            are read and filtered); other kinds need the data in memory.
         spacing, origin : sequence of float
             Physical voxel size and position of index 0 (the layer's scale and translate).
         progress : callable, optional
@@ -151,12 +172,17 @@ class MetricSpec:
 
         Returns
         -------
-        geodesia.IsotropicMetric
+        geodesia.IsotropicMetric or geodesia.metrics.LazyVesselness
             Carrying the spacing and origin (and radii for vesselness).
         """
         spc = tuple(float(s) for s in spacing)
         org = None if origin is None else tuple(float(o) for o in origin)
         kind, options = self.options()
+        if is_chunked(image):
+            if kind != "vesselness":
+                raise ValueError(f"metric: a dask or zarr layer is traced with vesselness only (box by box), not {self.name!r}")
+            given = {k: v for k, v in options.items() if v is not None}
+            return metrics.vesselness(image, spacing=spc, origin=org, lazy=True, **given)
         if progress:
             progress(0.0)
         # the widgets offer isotropic kinds only

@@ -24,7 +24,8 @@ from scipy import ndimage
 
 import geodesia as geo
 from geodesia import snap_points
-from geodesia.grid import trace_leg
+from geodesia.grid import WindowedMetric, trace_leg
+from geodesia.grid.trace import WINDOW_MARGIN
 
 __all__ = ["Leg", "TracingSession"]
 
@@ -33,10 +34,12 @@ _ROUND = 6  # decimals of the endpoint coordinates in the leg keys
 
 @dataclass(frozen=True, eq=False)
 class Leg:
-    """A minimal path between two waypoints (index coordinates), from ``a`` to ``b``."""
+    """A minimal path between two waypoints (index coordinates), from ``a`` to ``b``; on a
+    windowed metric (a lazy vesselness) with its radii, read from the leg's window."""
 
     points: np.ndarray
     geodesic_length: float
+    radii: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -100,7 +103,7 @@ class TracingSession:
 
     def __init__(
         self,
-        metric: geo.IsotropicMetric | geo.RiemannianMetric | None = None,
+        metric: geo.IsotropicMetric | geo.RiemannianMetric | WindowedMetric | None = None,
         *,
         metric_key: Hashable | None = None,
         ndim: int | None = None,
@@ -122,8 +125,8 @@ class TracingSession:
         self.heuristic = float(heuristic)
         self.max_legs = int(max_legs)
         self.history = int(history)
-        self.metric: geo.IsotropicMetric | geo.RiemannianMetric | None = None
-        self._leg_metric: geo.IsotropicMetric | geo.RiemannianMetric | None = None
+        self.metric: geo.IsotropicMetric | geo.RiemannianMetric | WindowedMetric | None = None
+        self._leg_metric: geo.IsotropicMetric | geo.RiemannianMetric | WindowedMetric | None = None
         self.metric_key: Hashable | None = None
         self._legs: OrderedDict[Hashable, Leg] = OrderedDict()
         self._lock = threading.Lock()
@@ -139,7 +142,7 @@ class TracingSession:
 
     # ---- metric ------------------------------------------------------------------------
 
-    def set_metric(self, metric: geo.IsotropicMetric | geo.RiemannianMetric, key: Hashable | None = None) -> None:
+    def set_metric(self, metric: geo.IsotropicMetric | geo.RiemannianMetric | WindowedMetric, key: Hashable | None = None) -> None:
         """Trace on ``metric`` from now on; legs of other metrics stay cached under their key.
 
         Raises
@@ -152,8 +155,9 @@ class TracingSession:
         self.metric = metric
         self.metric_key = id(metric) if key is None else key
         # legs march on one radius-free copy (its stencils built once): the radii are sampled
-        # for a whole trace in path(), so a leg neither carries them nor warns about them
-        self._leg_metric = metric.without_radius()
+        # for a whole trace in path(), so a leg neither carries them nor warns about them;
+        # a windowed metric (never held whole) gives each leg its window's radii instead
+        self._leg_metric = metric if isinstance(metric, WindowedMetric) else metric.without_radius()
 
     @property
     def shape(self) -> tuple[int, ...] | None:
@@ -321,10 +325,14 @@ class TracingSession:
         if self.metric is None:
             raise RuntimeError("no metric yet: set one with set_metric() before tracing")
         shape = np.asarray(self.metric.shape)
-        if self.roi is None:
+        windowed = isinstance(self.metric, WindowedMetric)
+        if self.roi is None and not windowed:
             return int(np.prod(shape))
         a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-        margin = max(16.0, 0.5 * float(np.max(np.abs(a - b)))) if self.roi == "auto" else float(self.roi)
+        if self.roi is None:
+            margin = WINDOW_MARGIN
+        else:
+            margin = max(16.0, 0.5 * float(np.max(np.abs(a - b)))) if self.roi == "auto" else float(self.roi)
         lo = np.maximum(np.floor(np.minimum(a, b) - margin), 0)
         hi = np.minimum(np.ceil(np.maximum(a, b) + margin) + 1, shape)
         return int(np.prod(hi - lo))
@@ -354,7 +362,8 @@ class TracingSession:
             metric, a, b, order=self.order, roi=self.roi, heuristic=self.heuristic,
             progress=progress if not self.heuristic else None,
         )
-        leg = Leg(_frozen(path.points), float(path.geodesic_length))
+        radii = None if path.radii is None else _frozen(path.radii)
+        leg = Leg(_frozen(path.points), float(path.geodesic_length), radii if isinstance(metric, WindowedMetric) else None)
         with self._lock:
             self._legs[key] = leg
             self.legs_computed += 1
@@ -384,20 +393,22 @@ class TracingSession:
         wp = self._waypoints[t]
         if len(wp) < 2 or self.metric is None:
             return None
-        pieces: list[np.ndarray] = []
-        way = [0]
-        total = 0.0
+        legs = []
         for a, b in itertools.pairwise(wp):
             leg = self.compute_leg(a, b) if compute else self.cached_leg(a, b)
             if leg is None:
                 return None
-            pieces.append(leg.points if not pieces else leg.points[1:])
-            way.append(way[-1] + len(leg.points) - 1)
-            total += leg.geodesic_length
-        pts = np.concatenate(pieces)
-        radius = self.metric.radius
-        radii = None if radius is None else ndimage.map_coordinates(radius, pts.T, order=1, mode="nearest")
-        return geo.Path(pts, self.metric.grid, total, radii, np.asarray(way, dtype=np.int64))
+            legs.append(leg)
+        pts = np.concatenate([leg.points if i == 0 else leg.points[1:] for i, leg in enumerate(legs)])
+        way = np.r_[0, np.cumsum([len(leg.points) - 1 for leg in legs])]
+        total = float(sum(leg.geodesic_length for leg in legs))
+        if isinstance(self.metric, WindowedMetric):
+            parts = [leg.radii if i == 0 else leg.radii[1:] for i, leg in enumerate(legs) if leg.radii is not None]
+            radii = np.concatenate(parts) if len(parts) == len(legs) else None
+        else:
+            radius = self.metric.radius
+            radii = None if radius is None else ndimage.map_coordinates(radius, pts.T, order=1, mode="nearest")
+        return geo.Path(pts, self.metric.grid, total, radii, way.astype(np.int64))
 
     def paths(self, *, compute: bool = False) -> dict[int, geo.Path]:
         """The paths of every trace that has one (see :meth:`path`), by trace id."""

@@ -170,7 +170,7 @@ class TracingWidget(Container):
         if cached is not None:
             self._set_metric(b, cached, key)
             return
-        data = as_scalar_image(full_resolution(source), rgb=source.rgb)
+        data = as_scalar_image(full_resolution(source), rgb=source.rgb, chunked=True)  # dask / zarr: lazy vesselness
 
         def compute(progress: Callable[[float], None]) -> geo.IsotropicMetric:
             return self._metrics.get_or_compute(key[0], spec, data, spacing, origin, progress)
