@@ -94,6 +94,16 @@ def test_remesh_bunny():
     assert geodesia.hausdorff_distance(out, mesh) < 0.03 * diag  # measured 0.0057 (2.3 %)
 
 
+def test_remesh_retries_on_a_finer_mesh_when_no_sampling_gives_a_manifold():
+    """cheburashka, 500 samples, no relaxation: every sampling of the mesh as subdivided for
+    30 vertices per cell left cells that are not discs; once more subdivided, it remeshes."""
+    mesh = dataset_mesh("cheburashka")
+    if mesh is None:
+        pytest.skip("../shared/datasets is absent")
+    out = geodesia.geodesic_remesh(mesh, 500, relax=0)
+    assert out.n_vertices == 500 and out.is_closed and out.euler_characteristic == mesh.euler_characteristic
+
+
 @pytest.mark.parametrize(("name", "n"), [("bunny", 100), ("fertility", 300), ("elephant-50kv", 500)])
 def test_remesh_with_too_few_samples_asks_for_more(name, n):
     mesh = dataset_mesh(name)

@@ -68,6 +68,25 @@ class MeshMetric:
         kind = "unit" if self.cost is None and self.tensors is None else ("cost" if self.cost is not None else "tensors")
         return f"MeshMetric({self.mesh!r}, {kind}, unfolding={self.unfolding})"
 
+    def subdivide(self, levels: int = 1) -> MeshMetric:
+        """The same metric on the mesh split ``levels`` times into four (each child face
+        keeps its parent's cost or tensor: :meth:`TriMesh.subdivide` is flat).
+
+        Examples
+        --------
+        >>> import numpy as np, geodesia
+        >>> m = geodesia.MeshMetric(geodesia.TriMesh.icosphere(1), cost=np.arange(1.0, 81.0))
+        >>> m.subdivide(1).cost.shape
+        (320,)
+        """
+        fine = self.mesh.subdivide(levels)  # checks levels; face i's children are i + k m
+        reps = fine.n_faces // self.mesh.n_faces
+        if self.cost is not None:
+            return MeshMetric(fine, cost=np.tile(self.cost, reps), unfolding=self.unfolding)
+        if self.tensors is not None:
+            return MeshMetric(fine, tensors=np.tile(self.tensors, (reps, 1, 1)), unfolding=self.unfolding)
+        return MeshMetric(fine, unfolding=self.unfolding)
+
     def precompute(self) -> MeshMetric:
         """Find the splits of obtuse corners now (else on the first march)."""
         self.geometry  # noqa: B018 - builds it

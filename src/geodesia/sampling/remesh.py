@@ -11,7 +11,10 @@ from .fps import farthest_point_sampling
 from .lloyd import geodesic_lloyd, iteration_count
 from .sampling import Sampling, sample_count
 
-__all__ = ["geodesic_remesh"]
+__all__ = ["MAX_VERTICES", "geodesic_remesh"]
+
+#: The largest mesh :func:`geodesic_remesh` subdivides to when a sampling's dual is not a manifold.
+MAX_VERTICES = 1_000_000
 
 
 def geodesic_remesh(
@@ -29,9 +32,11 @@ def geodesic_remesh(
     The result is checked as any :class:`TriMesh` (a manifold), for a consistent
     orientation and, on a closed surface, for no holes and the input's Euler
     characteristic. When a sampling fails these checks, two others are tried (without
-    relaxation, and from another first sample); when all fail (too few samples for the
-    surface's features: cells that are not discs, around thin handles) it raises a
-    ``ValueError`` that says so. A mesh of several connected components is refused
+    relaxation, and from another first sample), then the three again on the mesh (or the
+    metric) subdivided once more (finer cells have cleaner borders; up to
+    :data:`MAX_VERTICES` mesh vertices); when all fail (too few samples for the surface's
+    features: cells that are not discs, around thin handles) it raises a ``ValueError``
+    that says so. A mesh of several connected components is refused
     (``ValueError``): the samples would all lie on one of them.
 
     Examples
@@ -58,17 +63,30 @@ def geodesic_remesh(
         while mesh.n_vertices * 4**levels < min_cell * n and levels < 3:
             levels += 1
         mesh = mesh.subdivide(levels) if levels else mesh
+    for extra in (0, 1):  # no sampling gives a manifold: once more on a finer mesh (cleaner cells)
+        problem = _remesh_attempts(mesh, n, start, relax)
+        if isinstance(problem, TriMesh):
+            return problem
+        base = mesh.mesh if isinstance(mesh, MeshMetric) else mesh
+        if extra or base.n_vertices * 4 > MAX_VERTICES:
+            break
+        mesh = mesh.subdivide(1)
+    raise ValueError(f"n: the geodesic Delaunay triangulation of {n} samples {problem}; use more samples")
+
+
+def _remesh_attempts(mesh: TriMesh | MeshMetric, n: int, start: object, relax: int) -> TriMesh | str:
+    """The remeshed surface of the first of three samplings that gives one, or the last problem."""
     base = mesh.mesh if isinstance(mesh, MeshMetric) else mesh
     first = farthest_point_sampling(mesh, n, start=start)
     attempts = [(first, relax), (first, 0), (farthest_point_sampling(mesh, n, start=int(first.points[1])), relax)]
-    problem = ""
+    problem: TriMesh | str = ""
     for s, iterations in attempts:
         if iterations:
             s = geodesic_lloyd(s, iterations)
         problem = _remesh_problem(base, s)
         if isinstance(problem, TriMesh):
             return problem
-    raise ValueError(f"n: the geodesic Delaunay triangulation of {n} samples {problem}; use more samples")
+    return problem
 
 
 def _remesh_problem(base: TriMesh, s: Sampling) -> TriMesh | str:
