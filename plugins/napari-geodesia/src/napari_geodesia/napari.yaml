@@ -13,6 +13,9 @@ contributions:
     - id: napari-geodesia.flatten_widget
       python_name: napari_geodesia._flatten_widget:FlattenWidget
       title: Flatten a surface (parameterization and checkerboard texture)
+    - id: napari-geodesia.mesh_widget
+      python_name: napari_geodesia._mesh_widget:MeshImageWidget
+      title: Mesh an image (anisotropic geodesic triangles and their P1 approximation)
     - id: napari-geodesia.get_reader
       python_name: napari_geodesia._io:get_reader
       title: Open images and volumes with their spacing (geodesia.io)
@@ -54,6 +57,8 @@ contributions:
       display_name: Geodesic segmentation
     - command: napari-geodesia.flatten_widget
       display_name: Flatten surface
+    - command: napari-geodesia.mesh_widget
+      display_name: Mesh image
   sample_data:
     - key: vessels2d
       display_name: Vessels (2D)

@@ -1,0 +1,54 @@
+"""The Mesh image widget in a real (headless) napari viewer, opened as the Plugins menu
+opens it: the mesh and the approximation come back over the image, in its geometry."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from napari.layers import Image, Surface
+
+from conftest import plugin_widget
+from geodesia.meshing import cartoon_image
+
+pytestmark = pytest.mark.viewer
+
+TIMEOUT = 60_000  # ms
+
+
+def test_meshing_an_image_layer_shows_the_mesh_and_its_approximation(make_napari_viewer, qtbot):
+    viewer = make_napari_viewer()
+    img = cartoon_image(96, seed=1)
+    layer = viewer.add_image(img, name="cartoon", scale=(0.5, 0.5), translate=(3.0, -2.0))
+    widget = plugin_widget(viewer, "Mesh image")
+    widget._layer.value = layer
+    widget._vertices.value = 400
+    widget.run()
+    qtbot.waitUntil(lambda: not widget.busy and widget.result is not None, timeout=TIMEOUT)
+    m = widget.result
+    assert m.n_vertices == 400 and m.raster.covered
+    mesh, approx = viewer.layers["mesh: cartoon"], viewer.layers["approximation: cartoon"]
+    assert isinstance(mesh, Surface) and isinstance(approx, Image)
+    assert mesh.data[0].shape == (400, 2) and len(mesh.data[1]) == m.n_faces
+    assert tuple(mesh.scale) == tuple(layer.scale) == tuple(approx.scale)
+    assert tuple(approx.translate) == tuple(layer.translate)
+    np.testing.assert_allclose(approx.data, m.render(), rtol=1e-6)
+    assert m.psnr(img, peak=float(np.ptp(img))) > 20
+    assert "400 vertices" in widget.jobs.status.value and "PSNR" in widget.jobs.status.value
+    # a second run updates the same two layers
+    widget._vertices.value = 200
+    widget.run()
+    qtbot.waitUntil(lambda: not widget.busy and widget.result.n_vertices == 200, timeout=TIMEOUT)
+    assert len([x for x in viewer.layers if x.name.startswith(("mesh:", "approximation:"))]) == 2
+    assert viewer.layers["mesh: cartoon"].data[0].shape == (200, 2)
+
+
+def test_too_many_vertices_and_no_layer_are_reported(make_napari_viewer, qtbot):
+    viewer = make_napari_viewer()
+    widget = plugin_widget(viewer, "Mesh image")
+    widget.run()
+    assert "choose a 2-D image" in widget.jobs.status.value
+    layer = viewer.add_image(np.random.default_rng(0).random((8, 8)), name="tiny")
+    widget._layer.value = layer
+    widget._vertices.value = 100
+    widget.run()
+    assert "more than the image's 64 pixels" in widget.jobs.status.value
