@@ -18,7 +18,15 @@ from .._lazy import attach
 
 if TYPE_CHECKING:
     from .compare import chi_square, l1, wasserstein_1d, wasserstein_histograms
-    from .descriptors import HISTOGRAM_RANGES, QUANTILE_LEVELS, ShapeDescriptor, contour_histograms, describe, source_histograms
+    from .descriptors import (
+        HISTOGRAM_RANGES,
+        QUANTILE_LEVELS,
+        ShapeDescriptor,
+        angle_histograms,
+        contour_histograms,
+        describe,
+        source_histograms,
+    )
     from .geodesics import ShapeGeodesics, point_statistics, shape_geodesics
     from .masks import NormalizedShape, as_shape_mask, boundary_samples, largest_piece, normalize_mask, trace_boundary
     from .meshes import MeshDescriptor, describe_mesh, mesh_descriptor_distance
@@ -44,6 +52,7 @@ __getattr__, __dir__, __all__ = attach(
         "QUANTILE_LEVELS": "descriptors",
         "ShapeDescriptor": "descriptors",
         "ShapeGeodesics": "geodesics",
+        "angle_histograms": "descriptors",
         "as_shape_mask": "masks",
         "boundary_samples": "masks",
         "bullseye_score": "retrieval",

@@ -4,11 +4,14 @@ Two kinds, both invariant to rotation, translation, scale (distances over ``sqrt
 and, up to discretisation, to bending (geodesic distances inside the shape do not change
 when a part turns about a joint):
 
-* **contour histograms** (an inner-distance shape context without angles): for each of the
-  ``k`` contour samples, the joint histogram of ``log`` inner distance to the other samples
-  (over their mean) and of their arc-length offset along the contour, followed by the
-  histogram of its inner distances to every pixel (:func:`source_histograms`). Compared
-  with the cyclic alignment of :mod:`geodesia.shapes.retrieval`;
+* **contour histograms**: for each of the ``k`` contour samples, the joint histogram of
+  ``log`` inner distance to the other samples (over their mean) and of their arc-length
+  offset along the contour (:func:`contour_histograms`), the inner-distance shape context
+  proper (``log`` inner distance and inner angle: the direction in which the shortest path
+  inside the shape leaves the sample, against the contour's tangent, Ling and Jacobs 2007;
+  :func:`angle_histograms`), and the histogram of its inner distances to every pixel
+  (:func:`source_histograms`). Compared with the cyclic alignment of
+  :mod:`geodesia.shapes.retrieval`;
 * **distributions over the shape**: histograms and quantile vectors of per-pixel
   statistics (distance to the contour, median distance, geodesic eccentricity).
 """
@@ -22,7 +25,8 @@ import numpy as np
 from .._validate import as_int, as_positive
 from .geodesics import ShapeGeodesics, point_statistics, shape_geodesics
 
-__all__ = ["HISTOGRAM_RANGES", "QUANTILE_LEVELS", "ShapeDescriptor", "contour_histograms", "describe", "source_histograms"]
+__all__ = ["HISTOGRAM_RANGES", "QUANTILE_LEVELS", "ShapeDescriptor", "angle_histograms", "contour_histograms", "describe",
+           "source_histograms"]  # fmt: skip
 
 #: Fixed bins (32 over each range, in units of ``sqrt(area)``) of the per-pixel statistics:
 #: ranges hold 99.9 % of the values met on the MPEG-7 development subset.
@@ -108,6 +112,96 @@ def contour_histograms(
     return h, np.ascontiguousarray(hm)
 
 
+def _inner_angles(geo: ShapeGeodesics, radius: int = 2) -> np.ndarray:
+    """(k, k) angle in [0, 2 pi) at sample i between the contour's tangent (in contour order)
+    and the direction of the shortest path to sample j, ``-grad u_j``; the gradient is the
+    least-squares plane through the distance map of j at the shape's pixels within
+    ``radius`` of i (symmetric, so rotations and mirrors see the same estimate)."""
+    m, s = geo.mask, geo.sources
+    idx = -np.ones(m.shape, np.int64)
+    idx[m] = np.arange(int(m.sum()))
+    off = np.array([(a, b) for a in range(-radius, radius + 1) for b in range(-radius, radius + 1) if 0 < a * a + b * b <= radius * radius])
+    r, c = s[:, None, 0] + off[None, :, 0], s[:, None, 1] + off[None, :, 1]  # (k, o)
+    inside = (r >= 0) & (r < m.shape[0]) & (c >= 0) & (c < m.shape[1])
+    col = np.where(inside, idx[np.clip(r, 0, m.shape[0] - 1), np.clip(c, 0, m.shape[1] - 1)], -1)
+    ok = (col >= 0).astype(np.float64)  # (k, o): which neighbours of i are in the shape
+    here = idx[s[:, 0], s[:, 1]]
+    a = off[None, :, :] * ok[:, :, None]  # (k, o, 2), rows of missing neighbours zero
+    ata = np.einsum("koa,kob->kab", a, a) + 1e-9 * np.eye(2)
+    pinv = np.linalg.solve(ata, a.transpose(0, 2, 1))  # (k, 2, o)
+    d = geo.distances.astype(np.float64)  # (j, pixel)
+    du = (d[:, np.maximum(col, 0)] - d[:, here][:, :, None]) * ok[None]  # (j, i, o)
+    g = np.einsum("iao,jio->ija", pinv, du)  # (i, j, 2): grad u_j at sample i
+    dr, dc = -g[..., 0], -g[..., 1]  # towards j
+    p = s.astype(np.float64)
+    t = np.roll(p, -1, axis=0) - np.roll(p, 1, axis=0)
+    t /= np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-12)
+    return np.mod(np.arctan2(t[:, :1] * dc - t[:, 1:] * dr, t[:, :1] * dr + t[:, 1:] * dc), 2 * np.pi)
+
+
+def angle_histograms(
+    geo: ShapeGeodesics, distance_bins: int = 12, angle_bins: int = 24, distance_range: tuple[float, float] = (0.08, 3.5)
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per-contour-sample joint histograms of log inner distance and inner angle (bilinear
+    soft binning): the inner-distance shape context (Ling and Jacobs, 2007) on the
+    fast-marching distances.
+
+    The inner angle at sample i towards sample j is the angle between the contour's tangent
+    at i and the direction in which the shortest path inside the shape leaves i for j
+    (``-grad u_j`` at i, from the distance map of j): invariant to rotation, scale and, up to
+    discretisation, bending.
+
+    Parameters
+    ----------
+    geo : ShapeGeodesics
+    distance_bins, angle_bins : int
+        Bins of ``log(d / mean d)`` over ``distance_range`` (outside: the end bins) and of
+        the angle over ``[0, 2 pi)`` (``angle_bins`` even, so that a mirror maps bins to bins).
+    distance_range : (float, float)
+        Of ``d / mean d``, ``0 < low < high``.
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        The histograms (k, distance_bins * angle_bins), rows summing to 1, and those of the
+        mirrored shape (contour reversed, angle ``a`` -> ``pi - a``).
+
+    Examples
+    --------
+    >>> m = np.zeros((40, 40), bool); m[5:35, 10:30] = True
+    >>> h, hm = angle_histograms(shape_geodesics(m, 24, area=None), 4, 8)
+    >>> h.shape, bool(np.allclose(h.sum(axis=1), 1))
+    ((24, 32), True)
+    """
+    nd = as_int("distance_bins", distance_bins, low=1)
+    na = as_int("angle_bins", angle_bins, low=2)
+    if na % 2:
+        raise ValueError(f"angle_bins: expected an even number (a mirror maps its bins to bins), got {na}")
+    lo, hi = (as_positive("distance_range", float(v)) for v in distance_range)
+    if not lo < hi:
+        raise ValueError(f"distance_range: expected low < high, got {distance_range}")
+    d = geo.inner
+    k = len(d)
+    rel = np.log(np.maximum(d / max(float(d.mean()), 1e-12), 1e-9))
+    # soft (bilinear) binning: ~100 pairs per row over nd x na bins would be too sparse for
+    # hard bins (a pixel's worth of rotation would move counts between bins)
+    fd = np.clip((rel - np.log(lo)) / (np.log(hi) - np.log(lo)) * nd - 0.5, 0, nd - 1)
+    fa = _inner_angles(geo) / (2 * np.pi) * na - 0.5  # circular
+    d0, a0 = np.minimum(np.floor(fd).astype(np.int64), nd - 1), np.floor(fa).astype(np.int64)
+    wd, wa = fd - d0, fa - a0
+    rows = np.repeat(np.arange(k), k)
+    keep = rows != np.tile(np.arange(k), k)
+    h = np.zeros((k, nd, na))
+    for dd, wdd in ((d0, 1 - wd), (np.minimum(d0 + 1, nd - 1), wd)):
+        for aa, waa in ((a0 % na, 1 - wa), ((a0 + 1) % na, wa)):
+            np.add.at(h, (rows[keep], dd.ravel()[keep], aa.ravel()[keep]), (wdd * waa).ravel()[keep])
+    h = h.reshape(k, -1)
+    h /= np.maximum(h.sum(axis=1, keepdims=True), 1.0)
+    # mirror: the contour runs the other way and angles turn over: a -> pi - a (bin b -> na/2 - 1 - b)
+    hm = h.reshape(k, nd, na)[::-1][:, :, (na // 2 - 1 - np.arange(na)) % na].reshape(k, -1)
+    return h, np.ascontiguousarray(hm)
+
+
 def source_histograms(geo: ShapeGeodesics, bins: int = 16, distance_range: tuple[float, float] = (0.1, 3.0)) -> np.ndarray:
     """Per-contour-sample histograms of ``log(d / mean d)`` over every pixel of the shape:
     the distribution of the inner distances from each contour sample to the interior.
@@ -153,7 +247,8 @@ def describe(
     distance_bins: int = 12,
     arc_bins: int = 16,
     pixel_bins: int = 16,
-    pixel_weight: float = 0.6,
+    pixel_weight: float = 0.4,
+    angle_weight: float = 0.3,
     workers: int | None = None,
 ) -> ShapeDescriptor:
     """The descriptor of one shape (or of its :class:`ShapeGeodesics`).
@@ -167,9 +262,13 @@ def describe(
         As for :func:`contour_histograms` (over ``d / mean d`` in [0.08, 3.5]).
     pixel_bins : int
         As ``bins`` for :func:`source_histograms`.
-    pixel_weight : float
-        In [0, 1]: each contour sample's histogram is ``(1 - w)`` times its contour
-        histogram followed by ``w`` times its source histogram (still summing to 1).
+    pixel_weight, angle_weight : float
+        ``w, a >= 0`` with ``w + a <= 1``: each contour sample's row is ``1 - w - a`` times
+        its contour histogram, ``w`` times its source histogram and ``a`` times its
+        inner-distance shape context (:func:`angle_histograms`, 12 x 24 bins), still summing
+        to 1. The defaults scored best on the MPEG-7 development subset
+        (``benchmarks/RESULTS_shapes.md``; ``angle_weight=0`` and ``pixel_weight=0.6`` give the
+        former descriptor).
 
     Returns
     -------
@@ -179,15 +278,21 @@ def describe(
     --------
     >>> m = np.zeros((60, 60), bool); m[10:50, 20:40] = True
     >>> describe(m, 32, area=None)
-    ShapeDescriptor(contour=32x208, statistics=['eccentricity', 'median', 'min'])
+    ShapeDescriptor(contour=32x496, statistics=['eccentricity', 'median', 'min'])
     """
     geo = mask if isinstance(mask, ShapeGeodesics) else shape_geodesics(mask, n_sources, area=area, cost=cost, workers=workers)
     w = as_positive("pixel_weight", pixel_weight, allow_zero=True)
-    if w > 1:
-        raise ValueError(f"pixel_weight: expected a value in [0, 1], got {pixel_weight}")
+    a = as_positive("angle_weight", angle_weight, allow_zero=True)
+    if w + a > 1:
+        raise ValueError(f"pixel_weight, angle_weight: expected a sum in [0, 1], got {pixel_weight} + {angle_weight}")
     h, hm = contour_histograms(geo, distance_bins, arc_bins, (0.08, 3.5))
     px = source_histograms(geo, pixel_bins)
-    h, hm = np.hstack([(1 - w) * h, w * px]), np.hstack([(1 - w) * hm, w * px[::-1]])
+    parts, mirrored = [(1 - w - a) * h, w * px], [(1 - w - a) * hm, w * px[::-1]]
+    if a > 0:
+        ha, ham = angle_histograms(geo)
+        parts.append(a * ha)
+        mirrored.append(a * ham)
+    h, hm = np.hstack(parts), np.hstack(mirrored)
     stats = point_statistics(geo)
     hists, quants = {}, {}
     for name, (lo, hi) in HISTOGRAM_RANGES.items():
