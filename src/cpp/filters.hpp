@@ -24,8 +24,10 @@
 
 #include "progress.hpp"
 
-// x86-64: the passes also get an AVX2 clone, chosen at load time (portable wheels).
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+// x86-64: the passes also get an AVX2 clone, chosen at load time (portable wheels). Not
+// under ThreadSanitizer: the clones' IFUNC resolvers are instrumented and run while the
+// loader relocates the module, before the sanitizer's runtime can serve them (a crash).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && !defined(__SANITIZE_THREAD__)
 #define GEODESIA_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
 #else
 #define GEODESIA_SIMD_CLONES

@@ -177,3 +177,41 @@ def test_bad_windows_and_bad_blocks_are_errors():
     bad[8, 8, 30] = np.nan
     with pytest.raises(ValueError, match="NaN"):
         LazyVesselness(bad, [1]).window([0, 0, 20], [16, 16, 40])
+
+
+def test_a_blank_first_box_leaves_vmax_to_the_first_box_that_responds():
+    """A first window on empty chunks (zeros: no response) must not fix vmax at a default:
+    the tube's own window sets it, and the costs equal the whole-volume ones."""
+    vol = tube((24, 24, 200))
+    vol[:, :, :60] = 0.0  # the first window reads only zeros
+    lazy = LazyVesselness(vol, sigmas=[1, 2], tile=16, method="sato")
+    blank = lazy.window([0, 0, 0], [24, 24, 20])
+    assert lazy.vmax is None and np.all(blank.cost == blank.cost.flat[0])
+    w = lazy.window([0, 0, 120], [24, 24, 160])
+    assert lazy.vmax is not None and lazy.vmax > 1.0  # Sato responses are in image units
+    full = vesselness(vol, [1, 2], method="sato", vmax=lazy.vmax)
+    np.testing.assert_array_equal(w.cost, full.cost[:, :, 120:160])
+
+
+def test_a_tile_larger_than_the_cache_is_refused_up_front():
+    with pytest.raises(ValueError, match="tile, cache_bytes"):
+        LazyVesselness(np.zeros((64, 64, 64)), [1], tile=64, cache_bytes=1 << 20)
+
+
+def test_ome_zarr_axes_by_type_and_length_one_time_axes_are_dropped(tmp_path):
+    import zarr
+
+    from geodesia.io import read_image
+
+    vol = tube((1, 12, 16, 20)).astype(np.float32)
+    group = zarr.open_group(str(tmp_path / "t.zarr"), mode="w")
+    axes = [{"name": "time", "type": "time"}, {"name": "z", "type": "space"}, {"name": "y", "type": "space"},
+            {"name": "x", "type": "space"}]  # fmt: skip
+    ds = [{"path": "0", "coordinateTransformations": [{"type": "scale", "scale": [1.0, 2.0, 0.5, 0.5]}]}]
+    group.attrs["ome"] = {"version": "0.5", "multiscales": [{"axes": axes, "datasets": ds,
+                          "coordinateTransformations": [{"type": "scale", "scale": [1.0, 1.0, 2.0, 2.0]}]}]}  # fmt: skip
+    group.create_array("0", shape=vol.shape, chunks=(1, 8, 8, 8), dtype=np.float32)[...] = vol
+    im = read_image(tmp_path / "t.zarr")
+    assert im.shape == (12, 16, 20) and im.spacing == (2.0, 1.0, 1.0) and im.chunked
+    np.testing.assert_array_equal(np.asarray(im.array), vol[0])  # loading the whole view
+    np.testing.assert_array_equal(im.array[2:5, :, 3], vol[0, 2:5, :, 3])

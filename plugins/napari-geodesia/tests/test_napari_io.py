@@ -103,7 +103,7 @@ def test_manifest_is_valid_and_registered():
     path = Path(__file__).resolve().parents[1] / "src" / "napari_geodesia" / "napari.yaml"
     manifest = npe2.PluginManifest.from_file(path)
     c = manifest.contributions
-    assert {w.display_name for w in c.widgets} == {"Trace vessels", "Geodesic segmentation", "Flatten surface"}
+    assert {w.display_name for w in c.widgets} == {"Trace vessels", "Geodesic segmentation", "Flatten surface", "Mesh image"}
     assert {s.key for s in c.sample_data} == {"vessels2d", "vessel_tree_3d"}
     assert c.readers[0].accepts_directories and "*.nii.gz" in c.readers[0].filename_patterns
     assert c.readers[1].filename_patterns == ["*.swc"]

@@ -93,15 +93,19 @@ def open_zarr(path: str | os.PathLike[str]) -> tuple[object, tuple[float, ...] |
         ms = _multiscales(attrs)
         if not ms:
             raise ValueError(f"{p}: a zarr group without OME-Zarr 'multiscales' metadata; open the array inside it")
-        first = ms[0]["datasets"][0]
-        arr = node[first["path"]]
-        names = [a["name"] if isinstance(a, dict) else str(a) for a in ms[0].get("axes", [])] or None
-        spacing = origin = None
-        for t in first.get("coordinateTransformations", []):
-            if t.get("type") == "scale":
-                spacing = t.get("scale")
-            elif t.get("type") == "translation":
-                origin = t.get("translation")
+        try:
+            first = ms[0]["datasets"][0]
+            arr = node[first["path"]]
+            names = [_axis_name(a) for a in ms[0].get("axes", [])] or None
+            spacing, origin = _transforms(first.get("coordinateTransformations", []))
+            top, shift = _transforms(ms[0].get("coordinateTransformations", []))  # the multiscale level's, applied after
+        except (KeyError, IndexError, TypeError, AttributeError, ValueError) as exc:
+            raise ValueError(f"{p}: malformed OME-Zarr 'multiscales' metadata ({type(exc).__name__}: {exc})") from None
+        if top is not None:
+            spacing = [a * b for a, b in zip(spacing or [1.0] * len(top), top, strict=False)]
+            origin = None if origin is None else [a * b for a, b in zip(origin, top, strict=False)]
+        if shift is not None:
+            origin = [a + b for a, b in zip(origin or [0.0] * len(shift), shift, strict=False)]
     names = names or [None] * arr.ndim
     if len(names) != arr.ndim:
         raise ValueError(f"{p}: {len(names)} axes in the metadata for an array of {arr.ndim} dimensions")
@@ -113,9 +117,38 @@ def open_zarr(path: str | os.PathLike[str]) -> tuple[object, tuple[float, ...] |
         raise ValueError(f"{p}: expected a 2-D image or a 3-D volume, got spatial shape {tuple(arr.shape[i] for i in keep)}")
     if len(keep) != arr.ndim:
         arr = _Squeezed(arr, keep)
-    sp = None if spacing is None else tuple(float(spacing[i]) for i in keep) if len(spacing) == len(names) else tuple(map(float, spacing))
-    og = None if origin is None else tuple(float(origin[i]) for i in keep) if len(origin) == len(names) else tuple(map(float, origin))
-    return arr, sp, og
+    return arr, _spatial(p, "spacing", spacing, keep, len(names)), _spatial(p, "origin", origin, keep, len(names))
+
+
+def _axis_name(axis: object) -> str | None:
+    """An OME-Zarr axis as ``t``, ``c`` or its name: NGFF gives the kind as its type."""
+    if not isinstance(axis, dict):
+        return str(axis)
+    kind = axis.get("type")
+    return "t" if kind == "time" else "c" if kind == "channel" else axis.get("name")
+
+
+def _transforms(items: list) -> tuple[list | None, list | None]:
+    """The scale and translation of an OME-Zarr ``coordinateTransformations`` list."""
+    scale = shift = None
+    for t in items:
+        if t.get("type") == "scale":
+            scale = [float(v) for v in t["scale"]]
+        elif t.get("type") == "translation":
+            shift = [float(v) for v in t["translation"]]
+    return scale, shift
+
+
+def _spatial(p: Path, what: str, values: object, keep: list[int], n: int) -> tuple[float, ...] | None:
+    """A per-axis list of the store's metadata cut down to the spatial axes, checked."""
+    if values is None:
+        return None
+    v = [float(x) for x in values]  # type: ignore[union-attr]
+    if len(v) == n:
+        return tuple(v[i] for i in keep)
+    if len(v) == len(keep):
+        return tuple(v)
+    raise ValueError(f"{p}: {what} has {len(v)} values for {n} axes ({len(keep)} spatial)")
 
 
 class _Squeezed:
@@ -127,8 +160,13 @@ class _Squeezed:
         self.dtype = arr.dtype  # type: ignore[attr-defined]
         self.ndim = len(keep)
 
+    def __array__(self, dtype: object = None, copy: object = None) -> np.ndarray:
+        return np.asarray(self[tuple(slice(None) for _ in range(self.ndim))], dtype=dtype)
+
     def __getitem__(self, key: tuple[slice, ...]) -> np.ndarray:
         key = key if isinstance(key, tuple) else (key,)
+        if len(key) > self.ndim:
+            raise IndexError(f"too many indices: {len(key)} for a {self.ndim}-D array")
         full: list[object] = [0] * len(self._arr.shape)  # type: ignore[attr-defined]
         for i, k in zip(self._keep, list(key) + [slice(None)] * (self.ndim - len(key)), strict=True):
             full[i] = k

@@ -37,7 +37,7 @@ class Image:
     ----------
     array : ndarray or chunked array
         Samples, ``(y, x)`` or ``(z, y, x)``; colour images keep a trailing channel axis.
-        A chunked array (zarr, dask: :func:`~geodesia.io.chunked.read_zarr`) is kept as it
+        A chunked array (zarr, dask: :func:`~geodesia.io.chunked.open_zarr`) is kept as it
         is, unread.
     spacing, origin : tuple of float
         Per spatial axis.

@@ -11,7 +11,8 @@ least-recently-used cache bounded in bytes and reused by later legs, clicks and 
 The whole-volume :func:`~geodesia.metrics.vesselness` normalises with two global values,
 Frangi's ``gamma`` (half the largest Hessian norm) and the largest response ``vmax``. A lazy
 metric cannot see the whole volume, so both come from the first box it computes (the first
-leg's, around the first clicked vessel) unless given, and then stay fixed: give them for
+leg's or the first snapping ball's, around the first clicked vessel; ``vmax`` from the first
+box that responds at all) unless given, and then stay fixed: give them for
 costs that do not depend on where tracing starts. Responses above ``vmax`` count as
 ``vmax`` (``V`` stays in ``[0, 1]``).
 """
@@ -42,7 +43,7 @@ _TRUNCATE = 5.0  # the kernels' extent in standard deviations (_hessian: scipy's
 def _halo(sigmas: np.ndarray, spacing: tuple[float, ...]) -> np.ndarray:
     """Samples per axis that a voxel's Hessian depends on, at the largest scale: two first
     derivative passes of scipy's kernels at ``sigma / sqrt(2)`` (radius
-    ``int(5 sd + 0.5)`` each), plus one for the scale refinement's neighbours."""
+    ``int(5 sd + 0.5)`` each), plus one for safety."""
     sd = float(sigmas.max()) / math.sqrt(2.0) / np.asarray(spacing)
     return 2 * (_TRUNCATE * sd + 0.5).astype(np.int64) + 1
 
@@ -61,9 +62,10 @@ class LazyVesselness(WindowedMetric):
         Physical spacing per axis and position of index (0, ..., 0).
     gamma : float, optional
         Frangi's structuredness; default: half the largest Hessian norm of the first box
-        computed (module notes).
+        read with structure (its halo included; module notes).
     vmax : float, optional
-        The response that maps to ``V = 1``; default: the largest response of the first box.
+        The response that maps to ``V = 1``; default: the largest response of the first box
+        that responds (until then every response read is 0).
     tile : int
         Side of the cached tiles in voxels (the last ones along an axis may be smaller).
     cache_bytes : int
@@ -117,6 +119,8 @@ class LazyVesselness(WindowedMetric):
             raise ValueError(f"tile: expected an integer >= 8 voxels, got {tile!r}")
         if isinstance(cache_bytes, bool) or not isinstance(cache_bytes, int | np.integer) or cache_bytes < 1 << 20:
             raise ValueError(f"cache_bytes: expected an integer >= 2**20, got {cache_bytes!r}")
+        if 12 * int(tile) ** len(shape) > cache_bytes:
+            raise ValueError(f"tile, cache_bytes: a tile of {tile}^{len(shape)} voxels (12 bytes each) does not fit in {cache_bytes} bytes")
         self.image = image
         self.sigmas = as_scales("sigmas", default_sigmas(len(shape)) if sigmas is None else sigmas)
         self.grid = Grid(shape, as_spacing(spacing, len(shape)), origin)
@@ -129,7 +133,8 @@ class LazyVesselness(WindowedMetric):
         self.cache_bytes = int(cache_bytes)
         self.halo = _halo(self.sigmas, self.grid.spacing)
         self._limit = RADIUS_FACTOR[len(shape)] * float(self.sigmas.max()) if len(self.sigmas) > 1 else None
-        #: Voxels filtered so far (halos not counted), and tiles served from the cache.
+        #: Voxels filtered so far (halos not counted; a cached tile inside the bounding box of
+        #: missing ones is filtered again and counted), and tiles served from the cache.
         self.computed = 0
         self.hits = 0
         self._tiles: OrderedDict[tuple[int, ...], tuple[np.ndarray, np.ndarray]] = OrderedDict()
@@ -159,16 +164,18 @@ class LazyVesselness(WindowedMetric):
         the bounding box of the missing tiles).
         """
         a, b = self.check_box(lo, hi)
-        need = int(np.prod(b - a))
+        # the window's tiles must fit in the cache together (they are assembled from it)
+        t0, t1 = (a // self.tile) * self.tile, np.minimum(-(-b // self.tile) * self.tile, self.shape)
+        need = int(np.prod(t1 - t0))
         if 12 * need > self.cache_bytes:
             raise ValueError(
-                f"cache_bytes: a window of {need} voxels ({tuple(int(n) for n in b - a)}) needs {12 * need / 2**20:.0f} MiB, "
-                f"more than the cache's {self.cache_bytes / 2**20:.0f} MiB; put waypoints closer together or give a "
-                "larger cache_bytes"
+                f"cache_bytes: a window of {tuple(int(n) for n in b - a)} voxels needs tiles of {need} voxels, "
+                f"{12 * need / 2**20:.0f} MiB, more than the cache's {self.cache_bytes / 2**20:.0f} MiB; put waypoints closer "
+                "together, trace with a smaller roi, or give a larger cache_bytes"
             )
         with self._lock:
             response, scale = self._assemble(a, b)
-        r = response.astype(np.float64) / self.vmax  # type: ignore[operator]
+        r = response.astype(np.float64) / (self.vmax or 1.0)  # no vmax yet: every response so far is 0
         np.minimum(r, 1.0, out=r)
         with np.errstate(over="ignore", under="ignore"):
             cost = finish_cost((self.eps + r) ** -self.p)
@@ -220,8 +227,8 @@ class LazyVesselness(WindowedMetric):
                 self.gamma = g  # the first block's: fixed from now on
         inner = box_slices(t0 - r0, t1 - r0)
         best, sc = best[inner], sc[inner]
-        if self.vmax is None:
-            self.vmax = float(best.max()) if float(best.max()) > 0 else 1.0
+        if self.vmax is None and float(best.max()) > 0:  # the first box that responds fixes it
+            self.vmax = float(best.max())
         self.computed += best.size
         out = {}
         for k in product(*(range(int(x), int(y)) for x, y in zip(k0, k1, strict=True))):

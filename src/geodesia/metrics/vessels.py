@@ -22,7 +22,6 @@ scales by a parabola through the three best responses on ``log(sigma)``.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal

@@ -164,7 +164,7 @@ class MetricSpec:
         image : ndarray, or a dask / zarr array
             2D or 3D, numpy axis order. A chunked array gets the lazy vesselness
             (:class:`geodesia.metrics.LazyVesselness`: only the boxes around the traced legs
-            are read and filtered); other kinds need the data in memory.
+            are read and filtered); for the other kinds the data are loaded into memory.
         spacing, origin : sequence of float
             Physical voxel size and position of index 0 (the layer's scale and translate).
         progress : callable, optional
@@ -179,10 +179,10 @@ class MetricSpec:
         org = None if origin is None else tuple(float(o) for o in origin)
         kind, options = self.options()
         if is_chunked(image):
-            if kind != "vesselness":
-                raise ValueError(f"metric: a dask or zarr layer is traced with vesselness only (box by box), not {self.name!r}")
-            given = {k: v for k, v in options.items() if v is not None}
-            return metrics.vesselness(image, spacing=spc, origin=org, lazy=True, **given)
+            if kind == "vesselness":
+                given = {k: v for k, v in options.items() if v is not None}
+                return metrics.vesselness(image, spacing=spc, origin=org, lazy=True, **given)
+            image = np.asarray(image, dtype=np.float32)  # the other kinds: loaded (small dask layers)
         if progress:
             progress(0.0)
         # the widgets offer isotropic kinds only

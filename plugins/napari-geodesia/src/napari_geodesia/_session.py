@@ -25,7 +25,6 @@ from scipy import ndimage
 import geodesia as geo
 from geodesia import snap_points
 from geodesia.grid import WindowedMetric, trace_leg
-from geodesia.grid.trace import WINDOW_MARGIN
 
 __all__ = ["Leg", "TracingSession"]
 
@@ -325,14 +324,11 @@ class TracingSession:
         if self.metric is None:
             raise RuntimeError("no metric yet: set one with set_metric() before tracing")
         shape = np.asarray(self.metric.shape)
-        windowed = isinstance(self.metric, WindowedMetric)
-        if self.roi is None and not windowed:
+        # a windowed metric's first read of a box filters tiles with their halo: the worker's job
+        if self.roi is None or isinstance(self.metric, WindowedMetric):
             return int(np.prod(shape))
         a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-        if self.roi is None:
-            margin = WINDOW_MARGIN
-        else:
-            margin = max(16.0, 0.5 * float(np.max(np.abs(a - b)))) if self.roi == "auto" else float(self.roi)
+        margin = max(16.0, 0.5 * float(np.max(np.abs(a - b)))) if self.roi == "auto" else float(self.roi)
         lo = np.maximum(np.floor(np.minimum(a, b) - margin), 0)
         hi = np.minimum(np.ceil(np.maximum(a, b) + margin) + 1, shape)
         return int(np.prod(hi - lo))
