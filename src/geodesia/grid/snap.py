@@ -19,7 +19,8 @@ def snap_points(
     """Move each point to the lowest-cost grid point within ``radius`` grid cells (the
     nearest one among equals).
 
-    A :class:`~geodesia.grid.window.WindowedMetric` is read on each ball's box only. For a tensor metric the cost of a point is ``sqrt(trace H) / ndim``. Points whose ball
+    A :class:`~geodesia.grid.window.WindowedMetric` is read on each ball's box only. For a
+    tensor metric the cost of a point is ``sqrt(trace H) / ndim``. Points whose ball
     holds only walls are left where they are.
 
     Examples

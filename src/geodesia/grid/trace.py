@@ -147,7 +147,8 @@ def minimal_path(
     n_legs = len(pts) - 1
     for i in range(n_legs):
         report = None if progress is None else (lambda f, i=i: progress((i + min(max(f, 0.0), 1.0)) / n_legs))
-        leg = _trace_leg(m, pts[i], pts[i + 1], i, order=order, mask=mask, roi=roi, step=step, heuristic=heuristic, progress=report)
+        leg = _trace_leg(m, pts[i], pts[i + 1], i, order=order, mask=mask, roi=roi, step=step, heuristic=heuristic,
+                         progress=report)  # fmt: skip
         pieces.append(leg.points if i == 0 else leg.points[1:])
         radii.append(None if leg.radii is None else leg.radii if i == 0 else leg.radii[1:])
         way.append(way[-1] + len(leg) - 1)
@@ -238,7 +239,9 @@ def _check_heuristic(heuristic: object, m: GridMetric) -> float:
     return w
 
 
-def _trace_leg(m: GridMetric | WindowedMetric, a: np.ndarray, b: np.ndarray, i: int, *, order, mask, roi, step, heuristic, progress) -> Path:
+def _trace_leg(
+    m: GridMetric | WindowedMetric, a: np.ndarray, b: np.ndarray, i: int, *, order, mask, roi, step, heuristic, progress
+) -> Path:
     """Leg ``i`` from a to b (index coordinates of m), with the radii along it."""
     shape = np.asarray(m.shape)
     if roi is None:

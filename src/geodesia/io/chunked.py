@@ -224,7 +224,8 @@ def write_zarr(
     group = zarr.open_group(str(p), mode="w-")
     axes = [{"name": n, "type": "space"} for n in ("zyx"[-nd:])]
     transforms = [{"type": "scale", "scale": sp}, {"type": "translation", "translation": og}]
-    group.attrs["ome"] = {"version": "0.5", "multiscales": [{"axes": axes, "datasets": [{"path": "0", "coordinateTransformations": transforms}]}]}
+    datasets = [{"path": "0", "coordinateTransformations": transforms}]
+    group.attrs["ome"] = {"version": "0.5", "multiscales": [{"axes": axes, "datasets": datasets}]}
     ch = (chunks,) * nd if isinstance(chunks, int) else tuple(chunks)
     arr = group.create_array("0", shape=tuple(shape), chunks=ch, dtype=dtype, fill_value=0)
     if whole:

@@ -120,7 +120,9 @@ class LazyVesselness(WindowedMetric):
         if isinstance(cache_bytes, bool) or not isinstance(cache_bytes, int | np.integer) or cache_bytes < 1 << 20:
             raise ValueError(f"cache_bytes: expected an integer >= 2**20, got {cache_bytes!r}")
         if 12 * int(tile) ** len(shape) > cache_bytes:
-            raise ValueError(f"tile, cache_bytes: a tile of {tile}^{len(shape)} voxels (12 bytes each) does not fit in {cache_bytes} bytes")
+            raise ValueError(
+                f"tile, cache_bytes: a tile of {tile}^{len(shape)} voxels (12 bytes each) does not fit in {cache_bytes} bytes"
+            )
         self.image = image
         self.sigmas = as_scales("sigmas", default_sigmas(len(shape)) if sigmas is None else sigmas)
         self.grid = Grid(shape, as_spacing(spacing, len(shape)), origin)

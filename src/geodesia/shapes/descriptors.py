@@ -120,7 +120,8 @@ def _inner_angles(geo: ShapeGeodesics, radius: int = 2) -> np.ndarray:
     m, s = geo.mask, geo.sources
     idx = -np.ones(m.shape, np.int64)
     idx[m] = np.arange(int(m.sum()))
-    off = np.array([(a, b) for a in range(-radius, radius + 1) for b in range(-radius, radius + 1) if 0 < a * a + b * b <= radius * radius])
+    span = range(-radius, radius + 1)
+    off = np.array([(a, b) for a in span for b in span if 0 < a * a + b * b <= radius * radius])
     r, c = s[:, None, 0] + off[None, :, 0], s[:, None, 1] + off[None, :, 1]  # (k, o)
     inside = (r >= 0) & (r < m.shape[0]) & (c >= 0) & (c < m.shape[1])
     col = np.where(inside, idx[np.clip(r, 0, m.shape[0] - 1), np.clip(c, 0, m.shape[1] - 1)], -1)

@@ -20,7 +20,9 @@ import numpy as np
 import geodesia as geo
 from geodesia import metrics
 
-__all__ = ["KIND_BY_LABEL", "METRIC_NAMES", "Cancelled", "MetricCache", "MetricSpec", "as_scalar_image", "is_chunked", "parse_sigmas"]
+__all__ = [
+    "KIND_BY_LABEL", "METRIC_NAMES", "Cancelled", "MetricCache", "MetricSpec", "as_scalar_image", "is_chunked", "parse_sigmas",
+]  # fmt: skip
 
 #: Display labels of the kinds of :data:`geodesia.metrics.METRIC_KINDS` whose label is not their key.
 _LABELS: dict[str, str] = {"background": "background removal"}
@@ -83,7 +85,8 @@ def as_scalar_image(data: object, *, rgb: bool = False, chunked: bool = False) -
         raise TypeError("image: multiscale layers are not supported; add the full-resolution level as its own layer")
     if chunked and is_chunked(data) and not rgb:
         if len(data.shape) not in (2, 3):  # type: ignore[attr-defined]
-            raise ValueError(f"image: geodesia traces on 2D images and 3D volumes, got an array of shape {data.shape}")  # type: ignore[attr-defined]
+            shape = data.shape  # type: ignore[attr-defined]
+            raise ValueError(f"image: geodesia traces on 2D images and 3D volumes, got an array of shape {shape}")
         return getattr(data, "__wrapped__", data)  # type: ignore[no-any-return]
     arr = np.asarray(data)
     if rgb:

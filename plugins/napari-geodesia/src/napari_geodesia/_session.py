@@ -141,7 +141,9 @@ class TracingSession:
 
     # ---- metric ------------------------------------------------------------------------
 
-    def set_metric(self, metric: geo.IsotropicMetric | geo.RiemannianMetric | WindowedMetric, key: Hashable | None = None) -> None:
+    def set_metric(
+        self, metric: geo.IsotropicMetric | geo.RiemannianMetric | WindowedMetric, key: Hashable | None = None
+    ) -> None:
         """Trace on ``metric`` from now on; legs of other metrics stay cached under their key.
 
         Raises
