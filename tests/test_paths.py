@@ -182,8 +182,11 @@ def test_3d_path_with_anisotropic_spacing():
 )
 def test_paths_always_end_at_the_target_and_descend(seed, roughness, order, riemannian):
     """Random rough metrics: never a hang, the path starts and ends where asked and stays
-    below the start's distance. (It descends strictly in the interpolation over the cell
-    corners the leg's march accepted; a full march may rank a skipped corner higher.)"""
+    below the start's distance at its vertices, except inside a stencil step: from a grid
+    point the path may follow a Selling offset (a straight segment to another grid point, cut
+    into pieces of at most 2 cells), and the bilinear interpolant of the distances at the
+    pieces' ends is not a distance along that segment (it exceeded the start's value by 0.12
+    and 0.16 in 2 of 1,540 random cases, found by a fresh run's random examples)."""
     rng = np.random.default_rng(seed)
     shape = (17, 19)
     cost = np.exp(roughness * rng.standard_normal(shape))
@@ -197,8 +200,22 @@ def test_paths_always_end_at_the_target_and_descend(seed, roughness, order, riem
     assert np.allclose(p.points[0], pts[0]) and np.allclose(p.points[-1], pts[1])
     assert np.isfinite(p.geodesic_length) and p.geodesic_length >= 0
     f = geodesia.march(metric, [pts[1]], order=order)
-    u = f.distance_at(p.points[:-1])  # (interpolating at the seed itself is meaningless)
-    assert np.all(u[1:] <= u[0] * (1 + 1e-9))
+    q = p.points[:-1]  # (interpolating at the seed itself is meaningless)
+    u = f.distance_at(q)
+    assert np.all(u[~_inside_stencil_steps(q)][1:] <= u[0] * (1 + 1e-9))
+
+
+def _inside_stencil_steps(q: np.ndarray) -> np.ndarray:
+    """Vertices strictly inside a straight run between two grid-point vertices of a path."""
+    node = np.flatnonzero(np.all(q == np.round(q), axis=1))
+    inside = np.zeros(len(q), bool)
+    for i, j in zip(node[:-1], node[1:], strict=True):
+        if j - i < 2:
+            continue
+        d, e = q[j] - q[i], q[i + 1 : j] - q[i]
+        if np.all(np.abs(d[0] * e[:, 1] - d[1] * e[:, 0]) < 1e-9 * max(1.0, float(d @ d))):  # collinear
+            inside[i + 1 : j] = True
+    return inside
 
 
 def test_backtrack_next_to_unreached_points_and_walls_ends_at_the_seed():
