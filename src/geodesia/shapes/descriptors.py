@@ -18,6 +18,7 @@ when a part turns about a joint):
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -63,6 +64,25 @@ class ShapeDescriptor:
         return f"ShapeDescriptor(contour={k}x{b}, statistics={sorted(self.histograms)})"
 
 
+def _log_bins(distance_range: tuple[float, float]) -> Callable[[np.ndarray, int], np.ndarray]:
+    """The position, in bins of ``n`` over ``log(distance_range)``, of log distance ratios
+    (the range checked: ``0 < low < high``)."""
+    try:
+        lo, hi = (as_positive("distance_range", float(v)) for v in distance_range)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"distance_range: expected (low, high) with 0 < low < high, got {distance_range!r}") from exc
+    if not lo < hi:
+        raise ValueError(f"distance_range: expected low < high, got {distance_range}")
+    a, b = np.log(lo), np.log(hi)
+    return lambda rel, n: (rel - a) / (b - a) * n
+
+
+def _log_inner(geo: ShapeGeodesics) -> np.ndarray:
+    """(k, k) log of the inner distances between the sources over their mean."""
+    d = geo.inner
+    return np.log(np.maximum(d / max(float(d.mean()), 1e-12), 1e-9))
+
+
 def contour_histograms(
     geo: ShapeGeodesics, distance_bins: int = 10, arc_bins: int = 12, distance_range: tuple[float, float] = (0.1, 3.0)
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -92,13 +112,9 @@ def contour_histograms(
     """
     nd = as_int("distance_bins", distance_bins, low=1)
     na = as_int("arc_bins", arc_bins, low=1)
-    lo, hi = (as_positive("distance_range", float(v)) for v in distance_range)
-    if not lo < hi:
-        raise ValueError(f"distance_range: expected low < high, got {distance_range}")
-    d = geo.inner
-    k = len(d)
-    rel = np.log(np.maximum(d / max(float(d.mean()), 1e-12), 1e-9))
-    bi = np.clip(((rel - np.log(lo)) / (np.log(hi) - np.log(lo)) * nd).astype(np.int64), 0, nd - 1)
+    position = _log_bins(distance_range)
+    k = len(geo.inner)
+    bi = np.clip(position(_log_inner(geo), nd).astype(np.int64), 0, nd - 1)
     offset = (geo.arc[None, :] - geo.arc[:, None]) % 1.0
     ai = np.minimum((offset * na).astype(np.int64), na - 1)
     rows = np.repeat(np.arange(k), k)
@@ -178,15 +194,11 @@ def angle_histograms(
     na = as_int("angle_bins", angle_bins, low=2)
     if na % 2:
         raise ValueError(f"angle_bins: expected an even number (a mirror maps its bins to bins), got {na}")
-    lo, hi = (as_positive("distance_range", float(v)) for v in distance_range)
-    if not lo < hi:
-        raise ValueError(f"distance_range: expected low < high, got {distance_range}")
-    d = geo.inner
-    k = len(d)
-    rel = np.log(np.maximum(d / max(float(d.mean()), 1e-12), 1e-9))
+    position = _log_bins(distance_range)
+    k = len(geo.inner)
     # soft (bilinear) binning: ~100 pairs per row over nd x na bins would be too sparse for
     # hard bins (a pixel's worth of rotation would move counts between bins)
-    fd = np.clip((rel - np.log(lo)) / (np.log(hi) - np.log(lo)) * nd - 0.5, 0, nd - 1)
+    fd = np.clip(position(_log_inner(geo), nd) - 0.5, 0, nd - 1)
     fa = _inner_angles(geo) / (2 * np.pi) * na - 0.5  # circular
     d0, a0 = np.minimum(np.floor(fd).astype(np.int64), nd - 1), np.floor(fa).astype(np.int64)
     wd, wa = fd - d0, fa - a0
@@ -228,12 +240,10 @@ def source_histograms(geo: ShapeGeodesics, bins: int = 16, distance_range: tuple
     ((24, 8), True)
     """
     nb = as_int("bins", bins, low=1)
-    lo, hi = (as_positive("distance_range", float(v)) for v in distance_range)
-    if not lo < hi:
-        raise ValueError(f"distance_range: expected low < high, got {distance_range}")
+    position = _log_bins(distance_range)
     d = geo.distances
     rel = np.log(np.maximum(d / np.maximum(d.mean(axis=1, keepdims=True), 1e-12), 1e-9))
-    b = np.clip(((rel - np.log(lo)) / (np.log(hi) - np.log(lo)) * nb).astype(np.int64), 0, nb - 1)
+    b = np.clip(position(rel, nb).astype(np.int64), 0, nb - 1)
     h = np.zeros((len(d), nb))
     np.add.at(h, (np.repeat(np.arange(len(d)), d.shape[1]), b.ravel()), 1.0)
     return h / h.sum(axis=1, keepdims=True)
