@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 from collections.abc import Callable
 from pathlib import Path
 
@@ -19,12 +20,27 @@ from .values import option_errors
 __all__ = ["METRIC_FLAGS", "build_metric", "integral_labels", "kind_options", "load_image", "option_flags", "parse_points", "read_points_file", "to_index"]
 
 
+def _memory_bytes() -> float:
+    """The machine's physical memory (inf where the platform does not say)."""
+    try:
+        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return float("inf")
+
+
 def load_image(path: str | Path, lazy: bool = False) -> Image:
     """A 2D image or 3D volume as float64 (colour pictures averaged to grey); with ``lazy``,
     a chunked store (zarr) as it is, unread."""
     im = read_image(path)
     if lazy and im.chunked:
         return im
+    if im.chunked:  # a zarr store read whole: refuse one that cannot fit before trying
+        need = 8 * int(np.prod(im.array.shape))
+        if need > 0.8 * _memory_bytes():
+            raise ValueError(
+                f"{path}: {np.prod(im.array.shape):,.0f} voxels ({need / 2**30:.1f} GiB as float64) do not fit in memory "
+                f"({_memory_bytes() / 2**30:.1f} GiB); only `geodesia trace` reads a zarr store lazily"
+            )
     arr = np.asarray(im.array)
     if arr.ndim == im.ndim + 1:
         if arr.shape[-1] in (3, 4) and im.ndim == 2:

@@ -1,0 +1,38 @@
+"""The command line on zarr stores: `trace` reads them lazily (only the boxes around the
+trace), the other commands read them whole and refuse one too big for memory up front."""
+
+from __future__ import annotations
+
+import numpy as np
+import zarr
+
+from geodesia.io.chunked import write_zarr
+
+from .conftest import run_cli
+
+
+def _tube_store(path):
+    z, y, x = np.mgrid[:24, :32, :120]
+    vol = (200 * np.exp(-((y - 16.0 - 3 * np.sin(x / 15)) ** 2 + (z - 12.0) ** 2) / 6.0)).astype(np.uint8)
+    write_zarr(path, vol, spacing=(1.0, 0.8, 0.8), chunks=16)
+    return vol
+
+
+def test_trace_reads_a_zarr_store_and_refuses_roi_none(tmp_path):
+    _tube_store(tmp_path / "t.zarr")
+    rc, out, err = run_cli("trace", tmp_path / "t.zarr", "--points", "12,16,5", "12,16,110", "--sigmas", "1,2", "-o", tmp_path / "t.swc")
+    assert rc == 0, err
+    rows = [r for r in (tmp_path / "t.swc").read_text().splitlines() if not r.startswith("#")]
+    xyz = np.array([[float(v) for v in r.split()[2:5]] for r in rows])
+    assert abs(xyz[0, 0] - 5 * 0.8) < 1e-6 and abs(xyz[-1, 0] - 110 * 0.8) < 1e-6  # physical x, spacing kept
+    rc, _, err = run_cli("trace", tmp_path / "t.zarr", "--points", "12,16,5", "12,16,110", "--roi", "none", "-o", tmp_path / "u.swc")
+    assert rc == 2 and "--roi none" in err and not (tmp_path / "u.swc").exists()
+
+
+def test_other_commands_read_a_small_store_whole_and_refuse_a_huge_one(tmp_path):
+    _tube_store(tmp_path / "t.zarr")
+    rc, _, err = run_cli("distance", tmp_path / "t.zarr", "--seeds", "12,16,5", "-o", tmp_path / "d.tif")
+    assert rc == 0, err
+    zarr.create_array(store=str(tmp_path / "big.zarr"), shape=(4096, 4096, 4096), chunks=(64, 64, 64), dtype=np.uint8)
+    rc, _, err = run_cli("distance", tmp_path / "big.zarr", "--seeds", "1,1,1", "-o", tmp_path / "e.tif")
+    assert rc == 1 and "do not fit in memory" in err and "geodesia trace" in err and not (tmp_path / "e.tif").exists()
