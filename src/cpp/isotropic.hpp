@@ -54,7 +54,7 @@ class IsoSolver : IsoSetup<D> {
 public:
     IsoSolver(const Grid<D>& g, const IsoInput& in, const IsoOutput& out, const IsoOptions& opt)
         : Base(g, in, out, opt) {
-        if (need_labels_ && in_.n_seeds > 1) group_ = seed_groups<D>(g_, in_.seeds, in_.n_seeds);
+        if (need_labels_) group_ = std::move(Base::groups_);
     }
 
     MarchInfo run() {

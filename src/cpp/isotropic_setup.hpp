@@ -16,6 +16,7 @@
 
 #include "grid.hpp"
 #include "progress.hpp"
+#include "seed_groups.hpp"
 #include "state.hpp"
 #include "upwind.hpp"
 
@@ -57,9 +58,11 @@ protected:
     IsoSetup(const Grid<D>& g, const IsoInput& in, const IsoOutput& out, const IsoOptions& opt)
         : g_(g), in_(in), out_(out), opt_(opt) {
         for (int k = 0; k < D; ++k) ih_[k] = 1.0 / g_.h[k];
-        // several seeds: labels kept (internally when not asked) so that each seed group gets its
-        // own update (seed_groups.hpp) and the distances do not depend on `labels`
-        need_labels_ = out_.labels || in_.n_seeds > 1;
+        // several seed groups: labels kept (internally when not asked) so that each group gets its
+        // own update (seed_groups.hpp) and the distances do not depend on `labels`; one group (a
+        // region, or one point) needs none (its update is the plain one)
+        if (in_.n_seeds > 1) groups_ = seed_groups<D>(g_, in_.seeds, in_.n_seeds);
+        need_labels_ = out_.labels || (opt_.factoring && in_.n_seeds > 1) || several_groups(groups_);
         u_.reset(new double[static_cast<size_t>(g_.psize)]);
         if (need_labels_) lab_.reset(new int32_t[static_cast<size_t>(g_.psize)]);
         frozen_.assign(static_cast<size_t>((g_.psize + 63) / 64), 0);
@@ -89,6 +92,7 @@ protected:
     std::vector<int64_t> targets_;
     std::array<double, D> ih_{};
     bool need_labels_ = false;
+    std::vector<int32_t> groups_;  // the seeds' groups (seed_groups.hpp), with several seeds
     double front_ = -kInf;  // value of the last accepted point
     double wmin_ = kInf;    // smallest finite cost (scaled)
     double wmax_ = 0;       // largest finite cost

@@ -48,10 +48,12 @@ protected:
 
     RiemannUpdate(const RiemannStencils<D>& st, const RiemannInput& in, double* u, int32_t* labels, uint8_t* state)
         : st_(st), g_(st.g), in_(in), u_(u), lab_(labels), state_(state) {
-        // labels kept (internally when not asked) with several seeds: the factoring centre at x
-        // is the seed that labels x, and each seed group gets its own update (seed_groups.hpp),
-        // so the distances do not depend on `labels`
-        if (!lab_ && in_.n_seeds > 1) {
+        // labels kept (internally when not asked) with several factored seeds (the factoring
+        // centre at x is the seed that labels x) or several seed groups (each gets its own
+        // update, seed_groups.hpp, so the distances do not depend on `labels`)
+        std::vector<int32_t> groups;
+        if (in_.n_seeds > 1) groups = seed_groups<D>(g_, in_.seeds, in_.n_seeds);
+        if (!lab_ && ((in_.factoring && in_.n_seeds > 1) || several_groups(groups))) {
             own_labels_.resize(static_cast<size_t>(g_.size));
             lab_ = own_labels_.data();
         }
@@ -60,7 +62,7 @@ protected:
             for (int64_t i = 0; i < g_.size; ++i) wall_[i] = !in_.mask[i];
         for (int r = 0; r < D; ++r) inv_stride_[r] = 1.0 / static_cast<double>(g_.stride[r]);
         seed();
-        if (lab_ && in_.n_seeds > 1) group_ = seed_groups<D>(g_, in_.seeds, in_.n_seeds);
+        if (lab_ && in_.n_seeds > 1) group_ = std::move(groups);
     }
 
     const RiemannStencils<D>& st_;

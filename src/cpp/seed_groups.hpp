@@ -54,4 +54,11 @@ std::vector<int32_t> seed_groups(const Grid<D>& g, const double* seeds, int64_t 
     return group;
 }
 
+// Whether the seeds form more than one group (seed_groups' result: roots are their own group).
+inline bool several_groups(const std::vector<int32_t>& group) {
+    int64_t roots = 0;
+    for (size_t s = 0; s < group.size() && roots < 2; ++s) roots += group[s] == static_cast<int32_t>(s);
+    return roots > 1;
+}
+
 }  // namespace geodesia
