@@ -39,6 +39,37 @@ def _face_frames(mesh: TriMesh) -> tuple[np.ndarray, np.ndarray]:
     return u, w
 
 
+def _lift(basis: np.ndarray, m2: np.ndarray) -> np.ndarray:
+    """2x2 tangent forms (m, 2, 2) as ambient 3x3 tensors ``B M B^T``; basis (m, 3, 2)."""
+    return np.einsum("mia,mab,mjb->mij", basis, m2, basis)
+
+
+def _project(basis: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Ambient 3x3 tensors restricted to the faces' planes: ``B^T T B`` (m, 2, 2)."""
+    return np.einsum("mia,mij,mjb->mab", basis, t, basis)
+
+
+def _second_forms(mesh: TriMesh) -> tuple[np.ndarray, np.ndarray]:
+    """Per face, the fitted 2x2 second fundamental form in its tangent basis, and that basis
+    (m, 3, 2): see :func:`curvature_tensors`."""
+    v, f, n = mesh.vertices, mesh.faces, vertex_normals_max(mesh)
+    bu, bv = _face_frames(mesh)
+    rows, rhs = [], []
+    for i, j in ((0, 1), (1, 2), (2, 0)):
+        e, dn = v[f[:, j]] - v[f[:, i]], n[f[:, j]] - n[f[:, i]]
+        eu, ev = np.einsum("ij,ij->i", e, bu), np.einsum("ij,ij->i", e, bv)
+        du, dv = np.einsum("ij,ij->i", dn, bu), np.einsum("ij,ij->i", dn, bv)
+        z = np.zeros_like(eu)
+        # [eu ev 0; 0 eu ev] @ (a, b, c) = (du, dv), S = [[a, b], [b, c]]
+        rows += [np.stack([eu, ev, z], -1), np.stack([z, eu, ev], -1)]
+        rhs += [du, dv]
+    a = np.stack(rows, 1)  # (m, 6, 3)
+    y = np.stack(rhs, 1)  # (m, 6)
+    sol = np.linalg.solve(np.einsum("mki,mkj->mij", a, a), np.einsum("mki,mk->mi", a, y)[..., None])[..., 0]
+    s = np.stack([np.stack([sol[:, 0], sol[:, 1]], -1), np.stack([sol[:, 1], sol[:, 2]], -1)], 1)  # (m, 2, 2)
+    return s, np.stack([bu, bv], -1)
+
+
 def vertex_normals_max(mesh: TriMesh) -> np.ndarray:
     """Unit vertex normals with Max's weights (1999): the sum over a vertex's faces of
     ``e1 x e2 / (|e1|^2 |e2|^2)`` (its two edges there), exact for vertices on a sphere."""
@@ -56,8 +87,9 @@ def curvature_tensors(mesh: TriMesh) -> np.ndarray:
     """The second fundamental form per face, as a symmetric 3x3 tensor in the ambient frame.
 
     Per face, the symmetric 2x2 ``S`` (in a tangent basis) that best maps the face's edges
-    to the changes of the vertex normals (:func:`vertex_normals_max`) along them, least squares over the three edges
-    (Rusinkiewicz, "Estimating curvatures and their derivatives on triangle meshes", 2004);
+    to the changes of the vertex normals (:func:`vertex_normals_max`) along them, least
+    squares over the three edges (Rusinkiewicz, "Estimating curvatures and their
+    derivatives on triangle meshes", 2004);
     returned as ``B S B^T`` with ``B`` the face's tangent basis. Its eigenvalues on the face
     are the principal curvatures (1 / radius: a sphere of radius r gives ``1 / r`` twice).
 
@@ -79,23 +111,8 @@ def curvature_tensors(mesh: TriMesh) -> np.ndarray:
     """
     if not isinstance(mesh, TriMesh):
         raise TypeError(f"mesh: expected a TriMesh, got {type(mesh).__name__}")
-    v, f, n = mesh.vertices, mesh.faces, vertex_normals_max(mesh)
-    bu, bv = _face_frames(mesh)
-    rows, rhs = [], []
-    for i, j in ((0, 1), (1, 2), (2, 0)):
-        e, dn = v[f[:, j]] - v[f[:, i]], n[f[:, j]] - n[f[:, i]]
-        eu, ev = np.einsum("ij,ij->i", e, bu), np.einsum("ij,ij->i", e, bv)
-        du, dv = np.einsum("ij,ij->i", dn, bu), np.einsum("ij,ij->i", dn, bv)
-        z = np.zeros_like(eu)
-        # [eu ev 0; 0 eu ev] @ (a, b, c) = (du, dv), S = [[a, b], [b, c]]
-        rows += [np.stack([eu, ev, z], -1), np.stack([z, eu, ev], -1)]
-        rhs += [du, dv]
-    a = np.stack(rows, 1)  # (m, 6, 3)
-    y = np.stack(rhs, 1)  # (m, 6)
-    sol = np.linalg.solve(np.einsum("mki,mkj->mij", a, a), np.einsum("mki,mk->mi", a, y)[..., None])[..., 0]
-    s = np.stack([np.stack([sol[:, 0], sol[:, 1]], -1), np.stack([sol[:, 1], sol[:, 2]], -1)], 1)  # (m, 2, 2)
-    basis = np.stack([bu, bv], -1)  # (m, 3, 2)
-    return np.einsum("mia,mab,mjb->mij", basis, s, basis)
+    s, basis = _second_forms(mesh)
+    return _lift(basis, s)
 
 
 def curvature_metric(mesh: TriMesh, *, anisotropy: float = 4.0, floor: float = 0.05, smooth: int = 2) -> MeshMetric:
@@ -133,10 +150,9 @@ def curvature_metric(mesh: TriMesh, *, anisotropy: float = 4.0, floor: float = 0
     if fl > 1:
         raise ValueError(f"floor: expected a value in (0, 1], got {floor}")
     passes = as_int("smooth", smooth, low=0)
-    ii = curvature_tensors(mesh)
-    bu, bv = _face_frames(mesh)
-    basis = np.stack([bu, bv], -1)
-    s = np.einsum("mia,mij,mjb->mab", basis, ii, basis)  # back to the 2x2 tangent form
+    if not isinstance(mesh, TriMesh):
+        raise TypeError(f"mesh: expected a TriMesh, got {type(mesh).__name__}")
+    s, basis = _second_forms(mesh)
     w, q = np.linalg.eigh(s)
     k = np.abs(w)
     kmax = k.max(axis=1)
@@ -151,12 +167,11 @@ def curvature_metric(mesh: TriMesh, *, anisotropy: float = 4.0, floor: float = 0
         incid = sparse.csr_matrix((np.repeat(area, 3), (rows, cols)), shape=(mesh.n_vertices, mesh.n_faces))
         to_vertex = sparse.diags(1.0 / np.maximum(np.asarray(incid.sum(axis=1)).ravel(), 1e-300)) @ incid
         to_face = sparse.csr_matrix((np.full(rows.size, 1.0 / 3.0), (cols, rows)), shape=(mesh.n_faces, mesh.n_vertices))
-        t3 = np.einsum("mia,mab,mjb->mij", basis, m2, basis).reshape(mesh.n_faces, 9)
+        t3 = _lift(basis, m2).reshape(mesh.n_faces, 9)
         for _ in range(passes):
             t3 = to_face @ (to_vertex @ t3)
-        m2 = np.einsum("mia,mij,mjb->mab", basis, t3.reshape(-1, 3, 3), basis)
-    t = np.einsum("mia,mab,mjb->mij", basis, m2, basis)
-    return MeshMetric(mesh, tensors=t)
+        m2 = _project(basis, t3.reshape(-1, 3, 3))
+    return MeshMetric(mesh, tensors=_lift(basis, m2))
 
 
 def remesh_surface(mesh: TriMesh, n: int, *, anisotropy: float = 4.0, floor: float = 0.05, relax: int = 0) -> TriMesh:
