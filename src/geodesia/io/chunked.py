@@ -20,9 +20,25 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["is_zarr", "open_zarr", "write_zarr"]
+__all__ = ["is_chunked_array", "is_zarr", "open_zarr", "write_zarr"]
 
 _MARKERS = ("zarr.json", ".zarray", ".zgroup")
+
+
+def is_chunked_array(arr: object) -> bool:
+    """Whether ``arr`` is a zarr or dask array (or this module's view of one): sliced on
+    demand, never to be converted whole by accident.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> is_chunked_array(np.zeros(3))
+    False
+    """
+    mod = type(arr).__module__.split(".")[0]
+    return (mod in ("zarr", "dask") or isinstance(arr, _Squeezed)) and all(
+        hasattr(arr, a) for a in ("shape", "dtype", "__getitem__")
+    )
 
 
 def is_zarr(path: str | os.PathLike[str]) -> bool:

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..grid.domain import Grid
 from ._atomic import atomic_path
-from .chunked import is_zarr, open_zarr
+from .chunked import is_chunked_array, is_zarr, open_zarr
 from .integrity import check_dicom_slices, check_metaimage_size, check_nifti_size, check_tiff_pages, tiff_errors
 
 __all__ = ["Image", "image_suffix", "read_image", "write_image"]
@@ -60,7 +60,7 @@ class Image:
     direction: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
 
     def __post_init__(self) -> None:
-        arr = self.array if _is_chunked(self.array) else np.asarray(self.array)
+        arr = self.array if is_chunked_array(self.array) else np.asarray(self.array)
         nd = len(self.spacing) if self.spacing and arr.ndim in (len(self.spacing), len(self.spacing) + 1) else _spatial_ndim(arr)
         spacing = tuple(float(s) for s in (self.spacing or (1.0,) * nd))
         origin = tuple(float(o) for o in (self.origin or (0.0,) * nd))
@@ -110,12 +110,6 @@ class Image:
     def to_index(self, points: object) -> np.ndarray:
         """Physical points (n, ndim) -> index coordinates."""
         return self.grid.to_index(np.atleast_2d(np.asarray(points, dtype=np.float64)))
-
-
-def _is_chunked(arr: object) -> bool:
-    """A zarr or dask array (or a view of one): sliced on demand, never converted whole."""
-    mod = type(arr).__module__.split(".")[0]
-    return mod in ("zarr", "dask", "geodesia") and all(hasattr(arr, a) for a in ("shape", "dtype", "__getitem__"))
 
 
 def _spatial_ndim(arr: np.ndarray) -> int:

@@ -19,6 +19,7 @@ import numpy as np
 
 import geodesia as geo
 from geodesia import metrics
+from geodesia.io.chunked import is_chunked_array
 
 __all__ = [
     "KIND_BY_LABEL", "METRIC_NAMES", "Cancelled", "MetricCache", "MetricSpec", "as_scalar_image", "is_chunked", "parse_sigmas",
@@ -106,9 +107,7 @@ def is_chunked(data: object) -> bool:
     >>> is_chunked(np.zeros((4, 4)))
     False
     """
-    data = getattr(data, "__wrapped__", data)  # napari hands plugins its layers' data through proxies
-    mod = type(data).__module__.split(".")[0]
-    return mod in ("dask", "zarr") and all(hasattr(data, a) for a in ("shape", "dtype", "__getitem__"))
+    return is_chunked_array(getattr(data, "__wrapped__", data))  # napari hands plugins proxies of its layers' data
 
 
 @dataclass(frozen=True)
