@@ -9,7 +9,8 @@ Writes RESULTS_shapes.md beside this script:
   normalised mask, statistics, histograms) on all cores, per shape, and the time of the
   700 x 700 descriptor distance matrix;
 - the bull's-eye score (each shape queries the 700, itself included; same-class shapes among
-  the 40 nearest, over 700 x 20) of the default combined distance, of each of its parts,
+  the 40 nearest, over 700 x 20) of the default combined distance (DP contour matching), of
+  each of its parts, of the rigid cyclic alignment in place of the DP matching,
   and of the naive geodesic statistics (quantiles of the per-pixel mean, median and
   eccentricity compared by 1-D Wasserstein), without re-ranking; then, separately, after
   the graph re-ranking of :func:`geodesia.shapes.rerank`;
@@ -85,11 +86,22 @@ def main() -> None:
     t0 = time.perf_counter()
     D = shapes.descriptor_distances(descs, workers=args.workers)
     t_matrix = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    D_cyclic = shapes.descriptor_distances(descs, matching="cyclic", workers=args.workers)
+    t_cyclic = time.perf_counter() - t0
 
     rows = []
-    contour_only = shapes.descriptor_distances(descs, shapes.DescriptorWeights(min=0.0, median=0.0), workers=args.workers)
-    rows.append(("combined (default weights)", D))
-    rows.append(("contour histograms alone (cyclic alignment + mirror)", contour_only))
+    alone = shapes.DescriptorWeights(min=0.0, median=0.0)
+    contour_only = shapes.descriptor_distances(descs, alone, workers=args.workers)
+    rows.append(("combined (default: DP contour matching + per-pixel histograms)", D))
+    rows.append(("contour histograms alone, DP matching (both orientations)", contour_only))
+    rows.append(("combined, cyclic alignment instead of DP", D_cyclic))
+    rows.append(
+        (
+            "contour histograms alone, cyclic alignment + mirror",
+            shapes.descriptor_distances(descs, alone, matching="cyclic", workers=args.workers),
+        )
+    )
     for name in ("min", "median", "eccentricity"):
         h = np.stack([d.histograms[name] for d in descs])
         rows.append((f"chi-square of the per-pixel '{name}' histogram alone", np.stack([chi_square(r, h) for r in h])))
@@ -113,7 +125,7 @@ def main() -> None:
         scores,
         s_rerank,
         topk,
-        (t_single, t_describe, t_matrix, t_rerank, scaling, len(sample)),
+        (t_single, t_describe, t_matrix, t_cyclic, t_rerank, scaling, len(sample)),
         args,
     )
     for name, s in scores:
@@ -122,7 +134,7 @@ def main() -> None:
 
 
 def write(path, n, scores, s_rerank, topk, times, args) -> None:
-    t_single, t_describe, t_matrix, t_rerank, scaling, n_sample = times
+    t_single, t_describe, t_matrix, t_cyclic, t_rerank, scaling, n_sample = times
     lines = [
         "# geodesia.shapes: MPEG-7 bull's-eye (development subset)",
         "",
@@ -154,7 +166,8 @@ def write(path, n, scores, s_rerank, topk, times, args) -> None:
         "|---|---|",
         f"| one shape, one thread (normalise, 100 marches, statistics; mean of 10) | {t_single:.3f} |",
         f"| describe all {n} shapes, {args.workers} threads | {t_describe:.1f} ({t_describe / n * 1000:.0f} ms per shape) |",
-        f"| {n} x {n} descriptor distances, {args.workers} threads | {t_matrix:.1f} |",
+        f"| {n} x {n} descriptor distances (DP matching), {args.workers} threads | {t_matrix:.1f} |",
+        f"| {n} x {n} descriptor distances (cyclic alignment), {args.workers} threads | {t_cyclic:.1f} |",
         f"| re-ranking | {t_rerank:.2f} |",
         (
             f"| distance_matrix of {n_sample} shapes, 1 thread / {args.workers} threads | {scaling[0]:.1f} / {scaling[1]:.1f} "

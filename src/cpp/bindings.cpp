@@ -260,11 +260,13 @@ nb::dict march_riemann(const Stencils& st, CArray<const double> tensors, CArray<
 void bind_paths(nb::module_& m);  // bindings_paths.cpp
 void bind_mesh(nb::module_& m);   // bindings_mesh.cpp
 void bind_filters(nb::module_& m);  // bindings_filters.cpp
+void bind_shapes(nb::module_& m);   // bindings_shapes.cpp
 
 NB_MODULE(_core, m) {
     bind_paths(m);
     bind_mesh(m);
     bind_filters(m);
+    bind_shapes(m);
     m.doc() = "geodesia native core (fast marching and iterative eikonal solvers)";
     geodesia::bind::signal_thread() =
         nb::cast<unsigned long>(nb::module_::import_("threading").attr("main_thread")().attr("ident"));

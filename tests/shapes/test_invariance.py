@@ -27,25 +27,25 @@ def distances():
 def test_variants_stay_within_a_tolerance_that_other_shapes_exceed(distances):
     same = distances[0, 1 : 1 + len(VARIANTS)]
     other = distances[0, 1 + len(VARIANTS) :]
-    # measured (64 sources, area 3000): variants 0.060-0.142, other shapes 0.260 and 0.453 (the
-    # inner angles' histograms, noisier on pixel contours, widen the variants' spread: 0.024-0.046
-    # without them, angle_weight=0)
+    # measured (64 sources, area 3000, DP matching): variants 0.052-0.138, other shapes 0.234 and
+    # 0.358 (the inner angles' histograms, noisier on pixel contours, widen the variants' spread:
+    # 0.024-0.046 without them, angle_weight=0)
     assert same.max() < 0.20, dict(zip(VARIANTS, same.round(4), strict=True))
     assert other[0] > 0.185 and other[1] > 0.32
-    assert other.min() > 1.5 * same.max()  # measured 1.83
+    assert other.min() > 1.5 * same.max()  # measured 1.70
 
 
 def test_with_the_default_settings_variants_come_closer():
     masks = [figure(), *(figure(**kw) for kw in VARIANTS.values()), tripod(), blob()]
     d = shapes.descriptor_distances([shapes.describe(m) for m in masks], workers=2)[0, 1:]
     same, other = d[: len(VARIANTS)], d[len(VARIANTS) :]
-    # measured: variants 0.046-0.123, other shapes 0.256 and 0.443
-    assert same.max() < 0.172, dict(zip(VARIANTS, same.round(4), strict=True))
+    # measured (DP matching): variants 0.035-0.107, other shapes 0.222 and 0.360
+    assert same.max() < 0.155, dict(zip(VARIANTS, same.round(4), strict=True))
     assert other[0] > 0.18 and other[1] > 0.31
 
 
 def test_without_inner_angles_the_variants_stay_closer():
-    """angle_weight=0 (the former descriptor): variants 0.024-0.046 (measured), others 0.159 / 0.323."""
+    """angle_weight=0 (the former descriptor): variants 0.024-0.046 (measured), others 0.155 / 0.311."""
     masks = [figure(), *(figure(**kw) for kw in VARIANTS.values()), tripod(), blob()]
     ds = [shapes.describe(m, 64, area=3000, angle_weight=0.0, pixel_weight=0.6) for m in masks]
     d = shapes.descriptor_distances(ds, workers=2)[0, 1:]

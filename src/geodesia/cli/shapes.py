@@ -50,6 +50,12 @@ def add_command(sub: Any, fmt: type) -> None:  # sub: what ArgumentParser.add_su
     c.add_argument("--matrix", default=None, help="also save the distance matrix (.npy, files in sorted order)")
     c.add_argument("--sources", type=int, default=100, help="contour samples per shape (default: %(default)s)")
     c.add_argument("--neighbours", type=int, default=5, help="nearest shapes listed per row (default: %(default)s)")
+    c.add_argument(
+        "--matching",
+        choices=("dp", "cyclic"),
+        default="dp",
+        help="contour matching: order-preserving DP, or the faster rigid cyclic alignment (default: %(default)s)",
+    )
     c.add_argument("--workers", type=int, default=None, help="threads (default: all cores)")
     c.add_argument("--rerank", action="store_true", help="re-rank by kNN-graph diffusion (shapes.rerank)")
     c.set_defaults(run=run)
@@ -84,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
     n = len(files)
     with progress_bars(args.quiet) as bar:
         step = None if bar is None else (lambda done, total: bar("shapes", done / total))
-        D = shapes.distance_matrix(masks, n_sources=args.sources, workers=args.workers, progress=step)
+        D = shapes.distance_matrix(masks, n_sources=args.sources, matching=args.matching, workers=args.workers, progress=step)
     if args.rerank:
         D = shapes.rerank(D, k=min(8, n - 1))
     labels = np.array([class_of(f.name) for f in files])

@@ -7,7 +7,7 @@ Layered bottom up: ``masks`` (checked masks, scale normalisation, the traced con
 ``texture`` (a weighted metric from a textured shape's image) < ``geodesics`` (fast
 marching from contour samples inside the mask, per-pixel statistics) < ``compare`` (L1,
 chi-square, 1-D Wasserstein) < ``descriptors`` (contour histograms, distributions) <
-``retrieval`` (combined distance, distance matrices on all cores, bull's-eye, top-k,
+``matching`` (the contour matching: DP or cyclic alignment) < ``retrieval`` (combined distance, distance matrices on all cores, bull's-eye, top-k,
 precision/recall) and ``rerank`` (kNN-graph diffusion), ``plots``; ``meshes`` (the same
 statistics on triangle meshes). Names load on first use.
 """
@@ -29,6 +29,7 @@ if TYPE_CHECKING:
     )
     from .geodesics import ShapeGeodesics, point_statistics, shape_geodesics
     from .masks import NormalizedShape, as_shape_mask, boundary_samples, largest_piece, normalize_mask, trace_boundary
+    from .matching import MATCHINGS, contour_distances
     from .meshes import MeshDescriptor, describe_mesh, mesh_descriptor_distance
     from .plots import plot_precision_recall
     from .rerank import rerank
@@ -47,6 +48,7 @@ __getattr__, __dir__, __all__ = attach(
     {
         "DescriptorWeights": "retrieval",
         "HISTOGRAM_RANGES": "descriptors",
+        "MATCHINGS": "matching",
         "MeshDescriptor": "meshes",
         "NormalizedShape": "masks",
         "QUANTILE_LEVELS": "descriptors",
@@ -57,6 +59,7 @@ __getattr__, __dir__, __all__ = attach(
         "boundary_samples": "masks",
         "bullseye_score": "retrieval",
         "chi_square": "compare",
+        "contour_distances": "matching",
         "contour_histograms": "descriptors",
         "describe": "descriptors",
         "describe_mesh": "meshes",

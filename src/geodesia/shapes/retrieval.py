@@ -1,11 +1,9 @@
 """Retrieval: distances between shape descriptors, the distance matrix of a collection
 (all cores), and the scores of a retrieval (bull's-eye, top-k, precision/recall).
 
-The contour part of the distance aligns the two contours: the cost of a cyclic shift
-``s`` is the mean squared Hellinger distance between the histograms of sample ``i`` and
-sample ``i + s``, minimised over every shift and over the mirror image. All the shifts of
-one query against all the shapes come from one FFT product (circular cross-correlation of
-the square-rooted histograms).
+The contour part of the distance matches the two contours' per-sample histograms
+(:mod:`geodesia.shapes.matching`: order-preserving DP matching by default, or the rigid
+cyclic alignment); the per-pixel statistics add chi-square distances of their histograms.
 """
 
 from __future__ import annotations
@@ -20,6 +18,7 @@ import numpy as np
 from .._validate import as_int, as_numeric, as_positive
 from .compare import chi_square
 from .descriptors import ShapeDescriptor, describe
+from .matching import contour_distances
 
 __all__ = [
     "DescriptorWeights",
@@ -39,7 +38,8 @@ class DescriptorWeights:
     subset, see ``docs/shapes.md``; not learned per query or per class).
 
     ``d = contour + min * chi2(min) + median * chi2(median) + eccentricity * chi2(eccentricity)``
-    where ``contour`` is the aligned contour-histogram distance (in [0, 1]) and each
+    where ``contour`` is the matched contour-histogram distance
+    (:func:`geodesia.shapes.matching.contour_distances`) and each
     ``chi2`` compares the 32-bin histograms of a per-pixel statistic.
     """
 
@@ -53,32 +53,6 @@ class DescriptorWeights:
             as_positive(name, getattr(self, name), allow_zero=True)
 
 
-def _stack(descriptors: Sequence[ShapeDescriptor]) -> tuple[np.ndarray, np.ndarray]:
-    """rfft along the contour of the square-rooted histograms: (n, k//2+1, B) twice."""
-    ks = {d.contour.shape for d in descriptors}
-    if len(ks) != 1:
-        raise ValueError(f"descriptors: contour histograms differ in shape ({sorted(ks)}); describe all with the same settings")
-    h = np.sqrt(np.stack([d.contour for d in descriptors]).astype(np.float32))
-    hm = np.sqrt(np.stack([d.mirrored for d in descriptors]).astype(np.float32))
-    return np.fft.rfft(h, axis=1).astype(np.complex64), np.fft.rfft(hm, axis=1).astype(np.complex64)
-
-
-def _contour_rows(f: np.ndarray, fm: np.ndarray, rows: np.ndarray, k: int) -> np.ndarray:
-    """Aligned contour distances of the given queries to every shape, (len(rows), n).
-
-    Per frequency, one matrix product of the queries' spectra with every shape's
-    (``conj(A_f) B_f^T``, BLAS); the inverse FFT along the frequencies gives, for every
-    pair, ``sum_i <a_i, b_(i+s)>`` at every shift ``s``.
-    """
-    q = np.conj(f[rows]).transpose(1, 0, 2)  # (freq, q, B)
-    best = None
-    for target in (f, fm):
-        corr = np.fft.irfft(q @ target.transpose(1, 2, 0), n=k, axis=0)  # (shift, q, n)
-        c = corr.max(axis=0)
-        best = c if best is None else np.maximum(best, c)
-    return np.clip(1.0 - best / k, 0.0, None)
-
-
 def _chi2_matrix(h: np.ndarray) -> np.ndarray:
     return np.stack([chi_square(row, h) for row in h])
 
@@ -87,6 +61,9 @@ def descriptor_distances(
     descriptors: Sequence[ShapeDescriptor],
     weights: DescriptorWeights | None = None,
     *,
+    matching: str = "dp",
+    skip_cost: float = 0.15,
+    band: int = 20,
     workers: int | None = None,
     progress: Progress = None,
 ) -> np.ndarray:
@@ -98,11 +75,14 @@ def descriptor_distances(
     descriptors : sequence of ShapeDescriptor
         Made with the same settings.
     weights : DescriptorWeights, optional
+    matching, skip_cost, band
+        The contour matching (:func:`geodesia.shapes.matching.contour_distances`): ``"dp"``
+        (order-preserving, the default) or ``"cyclic"`` (rigid, faster).
     workers : int, optional
-        Threads over blocks of queries (default all cores; numpy's FFT and products release
+        Threads (default all cores; numpy's FFT and products and the C++ matching release
         the GIL).
     progress : callable, optional
-        ``progress(done, n)`` after each block of query rows.
+        ``progress(done, n)`` as rows of the matrix are done.
 
     Returns
     -------
@@ -121,21 +101,7 @@ def descriptor_distances(
     if not isinstance(w, DescriptorWeights):
         raise TypeError(f"weights: expected DescriptorWeights or None, got {type(w).__name__}")
     ds = list(descriptors)
-    if not ds or not all(isinstance(d, ShapeDescriptor) for d in ds):
-        raise TypeError("descriptors: expected a non-empty sequence of ShapeDescriptor")
-    n, k = len(ds), ds[0].contour.shape[0]
-    workers = (os.cpu_count() or 1) if workers is None else as_int("workers", workers, low=1)
-    f, fm = _stack(ds)
-    size = max(1, min(64, -(-n // workers)))  # rows per block: (k, size, n) floats at a time
-    blocks = [np.arange(i, min(i + size, n)) for i in range(0, n, size)]
-    out = np.zeros((n, n))
-    with ThreadPoolExecutor(max_workers=workers, thread_name_prefix="geodesia-shapes") as pool:
-        done = 0
-        for rows, block in zip(blocks, pool.map(lambda r: _contour_rows(f, fm, r, k), blocks), strict=True):
-            out[rows] = w.contour * block
-            done += len(rows)
-            if progress is not None:
-                progress(done, n)
+    out = w.contour * contour_distances(ds, matching=matching, skip_cost=skip_cost, band=band, workers=workers, progress=progress)
     for name in ("min", "median", "eccentricity"):
         if getattr(w, name) > 0:
             out += getattr(w, name) * _chi2_matrix(np.stack([d.histograms[name] for d in ds]))
@@ -151,6 +117,9 @@ def distance_matrix(
     area: float | None = 4000.0,
     costs: Sequence[object] | None = None,
     weights: DescriptorWeights | None = None,
+    matching: str = "dp",
+    skip_cost: float = 0.15,
+    band: int = 20,
     workers: int | None = None,
     progress: Progress = None,
 ) -> np.ndarray:
@@ -168,6 +137,8 @@ def distance_matrix(
     costs : sequence of array_like, optional
         One cost image per mask (textured shapes, :func:`texture_cost`), or None.
     weights : DescriptorWeights, optional
+    matching, skip_cost, band
+        As for :func:`descriptor_distances`.
     workers : int, optional
         Threads (default all cores).
     progress : callable, optional
@@ -201,7 +172,7 @@ def distance_matrix(
             if progress is not None:
                 progress(i + 1, 2 * n)
     rows = None if progress is None else (lambda done, _n: progress(n + done, 2 * n))
-    return descriptor_distances(ds, weights, workers=workers, progress=rows)  # type: ignore[arg-type]
+    return descriptor_distances(ds, weights, matching=matching, skip_cost=skip_cost, band=band, workers=workers, progress=rows)  # type: ignore[arg-type]
 
 
 def _check(D: object, labels: object) -> tuple[np.ndarray, np.ndarray]:
