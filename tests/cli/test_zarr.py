@@ -4,6 +4,7 @@ trace), the other commands read them whole and refuse one too big for memory up 
 from __future__ import annotations
 
 import numpy as np
+import tifffile
 import zarr
 
 from geodesia.io.chunked import write_zarr
@@ -36,3 +37,32 @@ def test_other_commands_read_a_small_store_whole_and_refuse_a_huge_one(tmp_path)
     zarr.create_array(store=str(tmp_path / "big.zarr"), shape=(4096, 4096, 4096), chunks=(64, 64, 64), dtype=np.uint8)
     rc, _, err = run_cli("distance", tmp_path / "big.zarr", "--seeds", "1,1,1", "-o", tmp_path / "e.tif")
     assert rc == 1 and "do not fit in memory" in err and "geodesia trace" in err and not (tmp_path / "e.tif").exists()
+
+
+def test_trace_prints_the_normalisation_and_calibrate_makes_it_independent_of_the_points(tmp_path):
+    _tube_store(tmp_path / "t.zarr")
+    swc = tmp_path / "t.swc"
+
+    def trace(*points, extra=()):
+        rc, out, err = run_cli("trace", tmp_path / "t.zarr", "--points", *points, "--sigmas", "1,2", "-o", swc, *extra)
+        assert rc == 0, err
+        line = [r for r in out.splitlines() if "lazy vesselness" in r]
+        assert len(line) == 1, out
+        return line[0].split("lazy vesselness ")[1], swc.read_text()
+
+    # from the first box read: the normalisation depends on where the trace starts
+    left, _ = trace("12,16,5", "12,16,40")
+    right, _ = trace("12,16,80", "12,16,115")
+    assert left != right and left.startswith("--gamma ")
+    # calibrated: the same for any points, and given back it reproduces the trace exactly
+    a, _ = trace("12,16,5", "12,16,40", extra=("--calibrate", "8"))
+    b, first = trace("12,16,80", "12,16,115", extra=("--calibrate", "8"))
+    assert a == b
+    c, again = trace("12,16,80", "12,16,115", extra=tuple(b.split()))
+    assert c == b and again == first
+    # the flags are for stores only, and --calibrate counts boxes
+    rc, _, err = run_cli("trace", tmp_path / "t.zarr", "--points", "12,16,5", "12,16,40", "--calibrate", "-1", "-o", swc)
+    assert rc == 2 and "--calibrate" in err
+    tifffile.imwrite(tmp_path / "v.tif", np.zeros((8, 8, 8), np.uint8))
+    rc, _, err = run_cli("trace", tmp_path / "v.tif", "--points", "1,1,1", "5,5,5", "--vmax", "0.5", "-o", swc)
+    assert rc == 2 and "zarr store only" in err

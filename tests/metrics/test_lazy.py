@@ -84,6 +84,36 @@ def test_gamma_and_vmax_are_fixed_by_the_first_box_unless_given():
     assert (given.gamma, given.vmax) == (3.0, 0.5)
 
 
+def test_calibrate_makes_the_costs_independent_of_the_read_order():
+    vol = tube((30, 30, 160))
+    a, b = (LazyVesselness(vol, sigmas=[1, 2], tile=16) for _ in range(2))
+    a.window([0, 0, 0], [30, 30, 40])  # a read first near one end, b near the other
+    b.window([0, 0, 120], [30, 30, 160])
+    assert (a.gamma, a.vmax) != (b.gamma, b.vmax)
+    ga, va = a.calibrate(samples=8, size=24)
+    assert (b.calibrate(samples=8, size=24)) == (ga, va) == (a.gamma, a.vmax)
+    assert a.cached_bytes == 0  # tiles of the former normalisation dropped
+    box = ([4, 4, 50], [26, 26, 90])
+    np.testing.assert_array_equal(a.window(*box).cost, b.window(*box).cost)
+    # vmax is the largest response in the sample boxes: their cheapest voxel costs 1 / (eps + 1)
+    shape = np.array(vol.shape)
+    lows = [np.clip(((np.array(i) + 0.5) / 2 * shape).astype(int) - 12, 0, shape - 24) for i in np.ndindex(2, 2, 2)]
+    cheapest = min(float(a.window(lo, lo + 24).cost.min()) for lo in lows)
+    assert cheapest == pytest.approx(1 / 1.01, rel=1e-12)
+    assert float(a.window([0, 0, 0], [30, 30, 160]).cost.min()) >= cheapest * (1 - 1e-12)
+    # given values are kept
+    d = LazyVesselness(vol, sigmas=[1, 2], gamma=3.0)
+    g, v = d.calibrate(samples=1, size=16)
+    assert g == 3.0 and v > 0
+    assert LazyVesselness(vol, sigmas=[1, 2], gamma=3.0, vmax=0.25).calibrate() == (3.0, 0.25)
+    # a blank volume: nothing responds, vmax left to the first box that does
+    assert LazyVesselness(np.zeros((20, 20, 20)), sigmas=[1]).calibrate(samples=1, size=8) == (None, None)
+    with pytest.raises(ValueError, match="samples"):
+        a.calibrate(samples=0)
+    with pytest.raises(ValueError, match="size"):
+        a.calibrate(size=4)
+
+
 def test_a_lazy_trace_equals_the_in_memory_trace():
     vol = tube((36, 40, 220))
     pts = [[18, 20, 10], [18, 20, 120], [18, 21, 200]]

@@ -181,6 +181,12 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--snap", type=radius, default=0.0, help="snap points to the cheapest voxel within this radius (voxels)")
     _points_options(t, "points", "start, waypoints and end")
     _metric_options(t, "trace")
+    z = t.add_argument_group("zarr store (the lazy vesselness: boxes filtered where the trace goes)")
+    z.add_argument("--calibrate", type=int, default=0, metavar="N",
+                   help="fix the normalisation from about N sample boxes spread over the store, the same for any points "
+                        "(default: 0, from the first box read)")
+    z.add_argument("--gamma", type=positive, default=None, help="Frangi's gamma (printed after a trace; default: as --calibrate)")
+    z.add_argument("--vmax", type=positive, default=None, help="the response that maps to V = 1 (printed after a trace)")
     t.set_defaults(run=commands.trace)
 
     s = sub.add_parser("segment", help="geodesic Voronoi segmentation from labelled seeds", formatter_class=fmt,

@@ -55,10 +55,13 @@ def segment(args: argparse.Namespace) -> int:
 
 
 def trace(args: argparse.Namespace) -> int:
-    opts = metric_options(args) | {"roi": args.roi, "snap": args.snap}
+    lazy = {"calibrate": args.calibrate, "gamma": args.gamma, "vmax": args.vmax}  # a zarr store's normalisation
+    opts = metric_options(args) | {"roi": args.roi, "snap": args.snap, "lazy": lazy}
     with progress_bars(args.quiet) as bar:
         r = trace_task(Path(args.input), Path(args.output), opts, _spec(args, "points"), bar)
     print(f"geodesia trace: {r['vertices']} vertices, length {r['length']:.6g} (physical units)")
+    if "normalisation" in r:  # a zarr store: what the next trace of it needs for the same costs
+        print(f"geodesia trace: lazy vesselness {r['normalisation']}")
     return _report(args, r)
 
 

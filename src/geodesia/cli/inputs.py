@@ -74,8 +74,14 @@ def build_metric(
     if image.chunked:  # a zarr store: the vesselness of the boxes the trace goes through
         if kind != "vesselness":
             raise UsageError(f"--kind: a chunked (zarr) input is traced with the lazy vesselness only, not {kind!r}")
+        if opts.get("calibrate", 0) < 0:
+            raise UsageError(f"--calibrate: expected a number of sample boxes >= 0, got {opts['calibrate']}")
         with option_errors(option_flags(kind)):
-            return metrics.vesselness(image.array, spacing=image.spacing, origin=image.origin, lazy=True, **options)
+            m = metrics.vesselness(image.array, spacing=image.spacing, origin=image.origin, lazy=True,
+                                   gamma=opts.get("gamma"), vmax=opts.get("vmax"), **options)  # fmt: skip
+            if opts.get("calibrate"):
+                m.calibrate(samples=opts["calibrate"])
+            return m
     with option_errors(option_flags(kind)):  # a scale wider than the image: a usage error naming --sigmas
         return metrics.from_name(kind, image.array, spacing=image.spacing, origin=image.origin, progress=progress, **options)
 

@@ -182,7 +182,10 @@ def trace_task(inp: Path, out: Path, opts: dict, points: dict, progress: Progres
     pts, _ = _points(image, points, "points")
     if len(pts) < 2:
         raise UsageError("--points: a trace needs at least 2 points")
-    m = build_metric(image, opts, _stage(progress, "metric"))
+    lazy = opts.get("lazy", {})
+    if not image.chunked and (lazy.get("calibrate") or lazy.get("gamma") or lazy.get("vmax")):
+        raise UsageError("--calibrate, --gamma, --vmax: for a zarr store only (an image in memory is normalised whole)")
+    m = build_metric(image, opts | lazy, _stage(progress, "metric"))
     roi = opts.get("roi")
     if image.chunked and roi == "none":
         raise UsageError("--roi none: a zarr store is traced box by box; give a margin or 'auto'")
@@ -193,7 +196,10 @@ def trace_task(inp: Path, out: Path, opts: dict, points: dict, progress: Progres
     path = minimal_path(m, pts, roi=roi, snap=opts.get("snap", 0.0), progress=_stage(progress, "trace"))
     path = dataclasses.replace(path, grid=image.grid)  # physical space with the direction cosines
     {".swc": write_swc, ".csv": write_csv, ".vtp": write_vtp}[suffix](out, [path])
-    return {"outputs": [str(out)], "length": path.length, "geodesic_length": path.geodesic_length, "vertices": len(path)}
+    result = {"outputs": [str(out)], "length": path.length, "geodesic_length": path.geodesic_length, "vertices": len(path)}
+    if image.chunked:
+        result["normalisation"] = f"--gamma {m.gamma!r} --vmax {m.vmax!r}" if m.gamma else f"--vmax {m.vmax!r}"
+    return result
 
 
 def _embedding_options(opts: dict) -> dict:

@@ -12,9 +12,11 @@ The whole-volume :func:`~geodesia.metrics.vesselness` normalises with two global
 Frangi's ``gamma`` (half the largest Hessian norm) and the largest response ``vmax``. A lazy
 metric cannot see the whole volume, so both come from the first box it computes (the first
 leg's or the first snapping ball's, around the first clicked vessel; ``vmax`` from the first
-box that responds at all) unless given, and then stay fixed: give them for
-costs that do not depend on where tracing starts. Responses above ``vmax`` count as
-``vmax`` (``V`` stays in ``[0, 1]``).
+box that responds at all) unless given or calibrated, and then stay fixed. For costs that do
+not depend on where tracing starts, give them, or call :meth:`LazyVesselness.calibrate`
+first: it reads a fixed grid of sample boxes spread over the volume (the same boxes for any
+trace) and takes the largest values met there. Responses above ``vmax`` count as ``vmax``
+(``V`` stays in ``[0, 1]``).
 """
 
 from __future__ import annotations
@@ -130,6 +132,7 @@ class LazyVesselness(WindowedMetric):
         self.alpha, self.beta = as_positive("alpha", alpha), as_positive("beta", beta)
         self.gamma = None if gamma is None or method == "sato" else as_positive("gamma", gamma)
         self.vmax = None if vmax is None else as_positive("vmax", vmax)
+        self._given = (self.gamma is not None, self.vmax is not None)  # kept by calibrate()
         self.eps, self.p = as_positive("eps", eps), as_positive("p", p)
         self.tile = int(tile)
         self.cache_bytes = int(cache_bytes)
@@ -211,24 +214,26 @@ class LazyVesselness(WindowedMetric):
             self._store(k, v)
         return response, scale
 
-    def _compute(self, k0: np.ndarray, k1: np.ndarray) -> dict[tuple[int, ...], tuple[np.ndarray, np.ndarray]]:
-        """Filter the tiles k0 <= k < k1 in one block read with the halo."""
+    def _filter(self, t0: np.ndarray, t1: np.ndarray, gamma: float | None) -> tuple[np.ndarray, np.ndarray, float | None]:
+        """The response and scale of the box ``t0 <= index < t1``, read with the halo (so
+        equal to the whole volume's filter there), and the gamma used (None: no structure)."""
         shape = np.asarray(self.shape)
-        t0, t1 = k0 * self.tile, np.minimum(k1 * self.tile, shape)
         r0, r1 = np.maximum(t0 - self.halo, 0), np.minimum(t1 + self.halo, shape)
         block, _ = as_image(np.asarray(self.image[box_slices(r0, r1)]), self.spacing, dtype=np.float32)
+        inner = box_slices(t0 - r0, t1 - r0)
         if not self.bright:
             block = np.ascontiguousarray(-block)
         if float(block.min()) == float(block.max()):  # no structure: no round-off responses
-            best, sc = np.zeros(block.shape, np.float32), np.zeros(block.shape)
-        else:
-            best, sc, g = vesselness_maps(block, self.sigmas, self.spacing, self.method, self.alpha, self.beta,
-                                          self.gamma, None)  # fmt: skip
-            best, sc = best.reshape(block.shape), sc.reshape(block.shape)
-            if self.gamma is None and self.method == "frangi":
-                self.gamma = g  # the first block's: fixed from now on
-        inner = box_slices(t0 - r0, t1 - r0)
-        best, sc = best[inner], sc[inner]
+            return np.zeros(tuple(t1 - t0), np.float32), np.zeros(tuple(t1 - t0)), None
+        best, sc, g = vesselness_maps(block, self.sigmas, self.spacing, self.method, self.alpha, self.beta, gamma, None)
+        return best.reshape(block.shape)[inner], sc.reshape(block.shape)[inner], g
+
+    def _compute(self, k0: np.ndarray, k1: np.ndarray) -> dict[tuple[int, ...], tuple[np.ndarray, np.ndarray]]:
+        """Filter the tiles k0 <= k < k1 in one block read with the halo."""
+        t0, t1 = k0 * self.tile, np.minimum(k1 * self.tile, np.asarray(self.shape))
+        best, sc, g = self._filter(t0, t1, self.gamma)
+        if self.gamma is None and self.method == "frangi" and g is not None:
+            self.gamma = g  # the first block's: fixed from now on
         if self.vmax is None and float(best.max()) > 0:  # the first box that responds fixes it
             self.vmax = float(best.max())
         self.computed += best.size
@@ -238,6 +243,65 @@ class LazyVesselness(WindowedMetric):
             hi = np.minimum(lo + self.tile, t1 - t0)
             out[k] = (best[box_slices(lo, hi)].copy(), sc[box_slices(lo, hi)].copy())
         return out
+
+    def calibrate(self, samples: int = 8, size: int = 64) -> tuple[float | None, float | None]:
+        """Fix ``gamma`` and ``vmax`` from a grid of sample boxes spread over the volume.
+
+        ``m = round(samples ** (1 / ndim))`` boxes per axis (at least one), of ``size``
+        voxels per side (clipped to the volume), centred at ``(i + 1/2) / m`` of each axis:
+        the same boxes whatever is traced, so the costs no longer depend on which box is read
+        first. ``gamma`` (Frangi) is half the largest Hessian norm over the boxes (as the
+        whole-volume filter takes it over the volume), then ``vmax`` the largest response
+        with that gamma; a value given to the constructor is kept. The tile cache is
+        emptied (its tiles were normalised with the former values).
+
+        Parameters
+        ----------
+        samples : int
+            About how many boxes (``>= 1``).
+        size : int
+            Their side in voxels (``>= 8``).
+
+        Returns
+        -------
+        (float or None, float or None)
+            ``(gamma, vmax)`` now in use (gamma None for Sato; vmax None if no box responds,
+            which leaves it to the first box that does): pass them to a later
+            :class:`LazyVesselness` of the same volume for the same costs.
+
+        Examples
+        --------
+        >>> z, y, x = np.mgrid[:40, :48, :200]
+        >>> vol = np.exp(-((y - 24.0) ** 2 + (z - 20.0) ** 2) / 8.0)
+        >>> gamma, vmax = LazyVesselness(vol, sigmas=[1, 2]).calibrate(samples=1, size=16)  # the centre box
+        >>> gamma > 0 and vmax > 0
+        True
+        """
+        if isinstance(samples, bool) or not isinstance(samples, int | np.integer) or samples < 1:
+            raise ValueError(f"samples: expected an integer >= 1, got {samples!r}")
+        if isinstance(size, bool) or not isinstance(size, int | np.integer) or size < 8:
+            raise ValueError(f"size: expected an integer >= 8 voxels, got {size!r}")
+        shape = np.asarray(self.shape)
+        m = max(1, round(samples ** (1 / self.ndim)))
+        side = np.minimum(int(size), shape)
+        boxes = []
+        for idx in product(range(m), repeat=self.ndim):
+            centre = ((np.asarray(idx) + 0.5) / m * shape).astype(np.int64)
+            lo = np.clip(centre - side // 2, 0, shape - side)
+            boxes.append((lo, lo + side))
+        with self._lock:
+            gamma = self.gamma if self._given[0] else None
+            if gamma is None and self.method == "frangi":
+                gs = [g for g in (self._filter(a, b, None)[2] for a, b in boxes) if g is not None]
+                gamma = max(gs) if gs else None
+            vmax = self.vmax if self._given[1] else None
+            if vmax is None and (gamma is not None or self.method == "sato"):
+                top = max(float(self._filter(a, b, gamma)[0].max()) for a, b in boxes)
+                vmax = top if top > 0 else None
+            self.gamma, self.vmax = gamma, vmax
+            self._tiles.clear()
+            self._bytes = 0
+        return self.gamma, self.vmax
 
     def _store(self, key: tuple[int, ...], value: tuple[np.ndarray, np.ndarray]) -> None:
         if key in self._tiles:
