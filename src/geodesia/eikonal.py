@@ -14,6 +14,7 @@ from .grid.front import Front
 from .grid.march import march_grid
 from .grid.metric import GridMetric, as_grid_metric
 from .grid.window import WindowedMetric
+from .grid.window_march import march_windowed
 from .mesh.front import MeshFront
 from .mesh.march import march_mesh
 from .mesh.metric import MeshMetric
@@ -23,7 +24,7 @@ __all__ = ["march"]
 
 
 def march(
-    metric: np.ndarray | GridMetric | TriMesh | MeshMetric,
+    metric: np.ndarray | GridMetric | WindowedMetric | TriMesh | MeshMetric,
     seeds: object,
     *,
     spacing: object = None,
@@ -44,13 +45,17 @@ def march(
 
     Parameters
     ----------
-    metric : array_like, IsotropicMetric, RiemannianMetric, TriMesh or MeshMetric
+    metric : array_like, IsotropicMetric, RiemannianMetric, WindowedMetric, TriMesh or MeshMetric
         Cost ``W > 0`` per grid point (travel time per unit length; speed is ``1/W``).
         ``inf`` marks walls. NaN, zero or negative values are errors. A
         :class:`RiemannianMetric` (a tensor field) is marched with Selling's adaptive
         stencils (no ``bucket_width`` there). A :class:`TriMesh` or :class:`MeshMetric`
         is marched on the surface: see :func:`geodesia.mesh.march_mesh` for what differs
-        there (vertex seeds and targets, first order).
+        there (vertex seeds and targets, first order). A
+        :class:`~geodesia.grid.window.WindowedMetric` (the lazy vesselness of a volume
+        larger than memory) is marched in a box that grows until the front stops inside it,
+        so it needs ``targets`` or a finite ``max_distance``; the front then covers that box
+        (``front.box``; see :func:`geodesia.grid.window_march.march_windowed`).
     seeds : array_like, shape (n, ndim) or (ndim,), or boolean array of the grid shape
         Seed positions in index coordinates (numpy axis order), anywhere in the domain,
         sub-voxel positions included: the grid points of the cell around a seed get the
@@ -135,9 +140,8 @@ def march(
         if spacing is not None:
             raise ValueError("spacing: a mesh carries its own coordinates (scale the vertices instead)")
         return march_mesh(metric, seeds, options, seed_values=seed_values, targets=targets, mask=mask)
-    if isinstance(metric, WindowedMetric):
-        raise TypeError(
-            f"metric: a {type(metric).__name__} is computed window by window: trace it with minimal_path, or march "
-            "on metric.window(lo, hi) (an in-memory box of it)"
-        )
+    if isinstance(metric, WindowedMetric):  # marched in a box that grows until the front stops inside it
+        if spacing is not None:
+            raise ValueError("spacing: a windowed metric carries its own spacing")
+        return march_windowed(metric, seeds, options, seed_values=seed_values, targets=targets, mask=mask)
     return march_grid(as_grid_metric(metric, spacing), seeds, options, seed_values=seed_values, targets=targets, mask=mask)

@@ -169,14 +169,53 @@ def test_zarr_dask_and_memmap_inputs_give_the_same_windows(tmp_path):
         np.testing.assert_array_equal(got, ref)
 
 
-def test_vesselness_lazy_spelling_and_march_refusal():
+def test_vesselness_lazy_spelling_and_what_march_needs():
     vol = tube((20, 20, 60))
     lazy = vesselness(vol, [1, 2], lazy=True, spacing=0.5)
     assert isinstance(lazy, LazyVesselness) and lazy.spacing == (0.5, 0.5, 0.5)
-    with pytest.raises(TypeError, match="window"):
-        geodesia.march(lazy, [[10, 10, 10]])
+    with pytest.raises(ValueError, match="targets, max_distance"):
+        geodesia.march(lazy, [[10, 10, 10]])  # would cover the whole grid
+    with pytest.raises(ValueError, match="fast marching only"):
+        geodesia.march(lazy, [[10, 10, 10]], max_distance=1.0, method="iterative")
+    with pytest.raises(TypeError, match="mask"):
+        geodesia.march(lazy, [[10, 10, 10]], max_distance=1.0, mask=np.ones(vol.shape, bool))
+    with pytest.raises(TypeError, match="boolean seed region"):
+        geodesia.march(lazy, np.ones(vol.shape, bool), max_distance=1.0)
+    with pytest.raises(ValueError, match="spacing"):
+        geodesia.march(lazy, [[10, 10, 10]], max_distance=1.0, spacing=2.0)
     with pytest.raises(TypeError, match="lazy"):
         vesselness(vol, [1, 2], lazy="yes")
+
+
+@pytest.mark.parametrize("stop", ["max_distance", "targets"])
+def test_march_on_a_lazy_metric_equals_the_whole_volume_march_where_it_went(stop):
+    """The front marches in a box grown until it stops inside: its values equal the whole
+    volume's march wherever it accepted, and it filters a fraction of the volume."""
+    vol = tube((40, 40, 480))
+    lazy = LazyVesselness(vol, sigmas=[1, 2], tile=16)
+    lazy.calibrate(samples=1, size=24)
+    full_metric = vesselness(vol, sigmas=[1, 2], gamma=lazy.gamma, vmax=lazy.vmax)
+    seeds = [[20, 20, 100.5]]
+    kw = {"max_distance": 20.0} if stop == "max_distance" else {"targets": [[20, 21, 160]]}
+    front = geodesia.march(lazy, seeds, labels=True, **kw)
+    whole = geodesia.march(full_metric, seeds, labels=True, **kw)
+    (lo, hi) = front.box
+    box = tuple(slice(a, b) for a, b in zip(lo, hi, strict=True))
+    assert front.stop == whole.stop == stop
+    assert front.shape == tuple(b - a for a, b in zip(lo, hi, strict=True)) and front.shape != vol.shape
+    np.testing.assert_allclose(front.seeds, np.asarray(seeds) - lo)
+    np.testing.assert_allclose(front.metric.grid.origin, lo)  # spacing 1, origin 0: physical = index
+    got = front.reached
+    np.testing.assert_array_equal(got, whole.reached[box])  # accepted the same points ...
+    np.testing.assert_allclose(front.distance[got], whole.distance[box][got], rtol=1e-12, atol=0)  # ... with the same values
+    np.testing.assert_array_equal(front.labels[got], whole.labels[box][got])
+    assert whole.reached.sum() == got.sum()  # and none outside the box
+    assert lazy.computed < vol.size / 2  # measured: 1/3 (max_distance), 0.4 (targets)
+    if stop == "targets":  # the path descends the box's front to the seed, as on the whole grid
+        a = front.geodesic(np.array([20, 21, 160]) - lo)
+        b = whole.geodesic([20, 21, 160])
+        np.testing.assert_allclose(a.points + lo, b.points, atol=1e-9)
+    assert repr(front).endswith(f"box={front.box})")
 
 
 @pytest.mark.parametrize(

@@ -128,6 +128,24 @@ def _mesh_commands(sub: Any, fmt: type) -> None:  # sub: what ArgumentParser.add
         c.set_defaults(run=run)
 
 
+def _trace_command(sub: Any, fmt: type) -> None:  # sub: what ArgumentParser.add_subparsers returns
+    t = sub.add_parser("trace", help="minimal path through points", formatter_class=fmt,
+                       epilog="example:\n  geodesia trace cta.nii.gz --points 12,40,33 30,88,41 -o trace.swc")
+    t.add_argument("input")
+    t.add_argument("-o", "--output", required=True, help="trace file: .swc, .csv or .vtp")
+    t.add_argument("--roi", type=roi_margin, default=None, help="crop margin in voxels, 'auto' or 'none' (default: auto; 16 for a zarr store)")
+    t.add_argument("--snap", type=radius, default=0.0, help="snap points to the cheapest voxel within this radius (voxels)")
+    _points_options(t, "points", "start, waypoints and end")
+    _metric_options(t, "trace")
+    z = t.add_argument_group("zarr store (the lazy vesselness: boxes filtered where the trace goes)")
+    z.add_argument("--calibrate", type=int, default=0, metavar="N",
+                   help="fix the normalisation from about N sample boxes spread over the store, the same for any points "
+                        "(default: 0, from the first box read)")
+    z.add_argument("--gamma", type=positive, default=None, help="Frangi's gamma (printed after a trace; default: as --calibrate)")
+    z.add_argument("--vmax", type=positive, default=None, help="the response that maps to V = 1 (printed after a trace)")
+    t.set_defaults(run=commands.trace)
+
+
 def build_parser() -> argparse.ArgumentParser:
     fmt = argparse.RawDescriptionHelpFormatter
     p = argparse.ArgumentParser(
@@ -173,21 +191,7 @@ def build_parser() -> argparse.ArgumentParser:
     _metric_options(dist, "distance")
     dist.set_defaults(run=commands.distance)
 
-    t = sub.add_parser("trace", help="minimal path through points", formatter_class=fmt,
-                       epilog="example:\n  geodesia trace cta.nii.gz --points 12,40,33 30,88,41 -o trace.swc")
-    t.add_argument("input")
-    t.add_argument("-o", "--output", required=True, help="trace file: .swc, .csv or .vtp")
-    t.add_argument("--roi", type=roi_margin, default=None, help="crop margin in voxels, 'auto' or 'none' (default: auto; 16 for a zarr store)")
-    t.add_argument("--snap", type=radius, default=0.0, help="snap points to the cheapest voxel within this radius (voxels)")
-    _points_options(t, "points", "start, waypoints and end")
-    _metric_options(t, "trace")
-    z = t.add_argument_group("zarr store (the lazy vesselness: boxes filtered where the trace goes)")
-    z.add_argument("--calibrate", type=int, default=0, metavar="N",
-                   help="fix the normalisation from about N sample boxes spread over the store, the same for any points "
-                        "(default: 0, from the first box read)")
-    z.add_argument("--gamma", type=positive, default=None, help="Frangi's gamma (printed after a trace; default: as --calibrate)")
-    z.add_argument("--vmax", type=positive, default=None, help="the response that maps to V = 1 (printed after a trace)")
-    t.set_defaults(run=commands.trace)
+    _trace_command(sub, fmt)
 
     s = sub.add_parser("segment", help="geodesic Voronoi segmentation from labelled seeds", formatter_class=fmt,
                        epilog="example:\n  geodesia segment mri.nii.gz --seeds-file seeds.csv -o labels.nii.gz")

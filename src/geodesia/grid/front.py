@@ -39,6 +39,14 @@ class Front(FrontBase):
     """
 
     metric: GridMetric
+    #: ``(lo, hi)`` of the box of a larger grid this front covers (a march on a windowed
+    #: metric: the arrays and seeds are then in the box's index coordinates); None for a
+    #: whole grid.
+    box: tuple[tuple[int, ...], tuple[int, ...]] | None = None
+
+    def __repr__(self) -> str:
+        text = super().__repr__()
+        return text if self.box is None else f"{text[:-1]}, box={self.box})"
 
     @property
     def shape(self) -> tuple[int, ...]:
