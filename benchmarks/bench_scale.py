@@ -24,6 +24,7 @@ import numpy as np
 
 SHAPE = (1024, 2048, 2048)  # z, y, x: 4 G voxels of uint8
 CHUNK = 64
+MARCH_DISTANCE = 40.0  # the march: travel time from the arc's start (the cost is about 1 per voxel on a vessel)
 SIGMAS = (1.4142, 2.1213, 2.8284)  # vessel radii 2, 3, 4 voxels (RADIUS_FACTOR sqrt(2) in 3-D)
 HERE = Path(__file__).resolve().parent
 
@@ -117,6 +118,33 @@ print(json.dumps(out))
 """
 
 
+CHILD_MARCH = r"""
+import json, resource, sys, time
+t0 = time.perf_counter()
+import numpy as np
+import geodesia
+from geodesia.io import read_image
+from geodesia.metrics import vesselness
+store, pts, sigmas, dmax = sys.argv[1], json.loads(sys.argv[2]), json.loads(sys.argv[3]), float(sys.argv[4])
+im = read_image(store)
+lazy = vesselness(im.array, sigmas, spacing=im.spacing, lazy=True)
+t1 = time.perf_counter()
+lazy.calibrate()
+t2 = time.perf_counter()
+front = geodesia.march(lazy, [pts[0]], max_distance=dmax)
+t3 = time.perf_counter()
+out = {"calibrate_s": t2 - t1, "march_s": t3 - t2, "total_s": t3 - t0, "rss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+       "box": front.box, "accepted": front.accepted, "computed": lazy.computed, "stop": front.stop}
+print(json.dumps(out))
+"""
+
+
+def cold_march(store: Path, pts: list, dmax: float) -> dict:
+    r = subprocess.run([sys.executable, "-c", CHILD_MARCH, str(store), json.dumps(pts), json.dumps(SIGMAS), str(dmax)],
+                       capture_output=True, text=True, check=True, timeout=600)  # fmt: skip
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
 def cold_trace(store: Path, pts: list) -> dict:
     r = subprocess.run([sys.executable, "-c", CHILD, str(store), json.dumps(pts), json.dumps(SIGMAS)],
                        capture_output=True, text=True, check=True, timeout=600)  # fmt: skip
@@ -169,6 +197,11 @@ def main() -> None:
         print({k: v for k, v in r.items() if k != "points"}, file=sys.stderr)
     crop = crop_trace(store, pts, runs[0])
     print(crop, file=sys.stderr)
+    marches = [cold_march(store, pts, MARCH_DISTANCE) for _ in range(args.runs)]
+    for r in marches:
+        print(r, file=sys.stderr)
+    mm = {k: float(np.median([r[k] for r in marches])) for k in ("calibrate_s", "march_s", "total_s", "rss_mib")}
+    box = np.array(marches[0]["box"])
     med = {k: float(np.median([r[k] for r in runs])) for k in ("total_s", "import_s", "trace_s", "rss_mib")}
     totals = ", ".join(f"{r['total_s']:.2f}" for r in runs)
     rss = ", ".join(f"{r['rss_mib']:.0f}" for r in runs)
@@ -197,6 +230,20 @@ def main() -> None:
         f"paths {'equal' if crop['equal'] else 'NOT equal'} ({crop['vertices']} vertices, largest difference {crop['max_dev']:.2g} voxels, "
         "the rounding of the two origins); "
         f"filtering the crop and tracing took {crop['crop_s']:.2f} s.",
+        "",
+        f"`geodesia.march(lazy, [start], max_distance={MARCH_DISTANCE:g})` from the arc's start after `lazy.calibrate()` (8 boxes "
+        f"of 64^3 spread over the volume: gamma and vmax independent of where one marches), cold start, median of {args.runs}; "
+        "the box grows until the front stops inside it:",
+        "",
+        "| march on the windowed metric | value |",
+        "|---|---|",
+        f"| calibrate (8 boxes) | {mm['calibrate_s']:.2f} s |",
+        f"| march (filter the boxes + fast marching, regrown boxes included) | {mm['march_s']:.2f} s |",
+        f"| total from a cold start, imports included | {mm['total_s']:.2f} s |",
+        f"| peak RSS | {mm['rss_mib']:.0f} MiB |",
+        f"| final box | {tuple(int(n) for n in box[1] - box[0])} voxels ({np.prod(box[1] - box[0]) / np.prod(SHAPE):.1e} of the "
+        f"volume), {marches[0]['accepted']:,} points accepted, stop: {marches[0]['stop']} |",
+        f"| voxels filtered | {marches[0]['computed']:,} |",
     ]
     (HERE / "RESULTS_scale.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
     print("\n".join(lines))

@@ -96,11 +96,16 @@ def test_calibrate_makes_the_costs_independent_of_the_read_order():
     box = ([4, 4, 50], [26, 26, 90])
     np.testing.assert_array_equal(a.window(*box).cost, b.window(*box).cost)
     # vmax is the largest response in the sample boxes: their cheapest voxel costs 1 / (eps + 1)
-    shape = np.array(vol.shape)
-    lows = [np.clip(((np.array(i) + 0.5) / 2 * shape).astype(int) - 12, 0, shape - 24) for i in np.ndindex(2, 2, 2)]
-    cheapest = min(float(a.window(lo, lo + 24).cost.min()) for lo in lows)
+    assert len(a.calibration_boxes) == 8 and a.calibration_boxes == b.calibration_boxes
+    assert all(np.all(np.array(hi) - np.array(lo) == np.minimum(24, vol.shape)) for lo, hi in a.calibration_boxes)
+    cheapest = min(float(a.window(lo, hi).cost.min()) for lo, hi in a.calibration_boxes)
     assert cheapest == pytest.approx(1 / 1.01, rel=1e-12)
     assert float(a.window([0, 0, 0], [30, 30, 160]).cost.min()) >= cheapest * (1 - 1e-12)
+    # blank boxes are skipped: a volume blank but for one short tube still calibrates on it
+    sparse = np.zeros((64, 64, 64))
+    sparse[28:36, 28:36, 20:44] = tube((8, 8, 24))
+    g, v = LazyVesselness(sparse, sigmas=[1, 2]).calibrate(samples=2, size=16)
+    assert g is not None and v is not None
     # given values are kept
     d = LazyVesselness(vol, sigmas=[1, 2], gamma=3.0)
     g, v = d.calibrate(samples=1, size=16)

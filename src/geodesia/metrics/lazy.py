@@ -42,6 +42,18 @@ __all__ = ["LazyVesselness"]
 _TRUNCATE = 5.0  # the kernels' extent in standard deviations (_hessian: scipy's truncate=5)
 
 
+def _halton(index: int, ndim: int) -> np.ndarray:
+    """Point ``index`` of the Halton sequence in ``[0, 1)^ndim`` (bases 2, 3, 5)."""
+    out = np.zeros(ndim)
+    for axis, base in enumerate((2, 3, 5)[:ndim]):
+        f, i = 1.0, index
+        while i > 0:
+            f /= base
+            out[axis] += f * (i % base)
+            i //= base
+    return out
+
+
 def _halo(sigmas: np.ndarray, spacing: tuple[float, ...]) -> np.ndarray:
     """Samples per axis that a voxel's Hessian depends on, at the largest scale: two first
     derivative passes of scipy's kernels at ``sigma / sqrt(2)`` (radius
@@ -133,6 +145,8 @@ class LazyVesselness(WindowedMetric):
         self.gamma = None if gamma is None or method == "sato" else as_positive("gamma", gamma)
         self.vmax = None if vmax is None else as_positive("vmax", vmax)
         self._given = (self.gamma is not None, self.vmax is not None)  # kept by calibrate()
+        #: The boxes ``(lo, hi)`` the last :meth:`calibrate` read (empty before).
+        self.calibration_boxes: list[tuple[tuple[int, ...], tuple[int, ...]]] = []
         self.eps, self.p = as_positive("eps", eps), as_positive("p", p)
         self.tile = int(tile)
         self.cache_bytes = int(cache_bytes)
@@ -245,35 +259,37 @@ class LazyVesselness(WindowedMetric):
         return out
 
     def calibrate(self, samples: int = 8, size: int = 64) -> tuple[float | None, float | None]:
-        """Fix ``gamma`` and ``vmax`` from a grid of sample boxes spread over the volume.
+        """Fix ``gamma`` and ``vmax`` from sample boxes spread over the volume.
 
-        ``m = round(samples ** (1 / ndim))`` boxes per axis (at least one), of ``size``
-        voxels per side (clipped to the volume), centred at ``(i + 1/2) / m`` of each axis:
-        the same boxes whatever is traced, so the costs no longer depend on which box is read
-        first. ``gamma`` (Frangi) is half the largest Hessian norm over the boxes (as the
-        whole-volume filter takes it over the volume), then ``vmax`` the largest response
-        with that gamma; a value given to the constructor is kept. The tile cache is
-        emptied (its tiles were normalised with the former values).
+        The boxes (``size`` voxels per side, clipped to the volume) are centred on the points
+        of a Halton sequence over the volume, in order, keeping the first ``samples`` whose
+        voxels are not all equal (an unwritten zarr chunk, a blank margin: cheap to read and
+        skipped), out of at most ``64 * samples``: the same boxes whatever is traced, so the
+        costs no longer depend on which box is read first. ``gamma`` (Frangi) is half the
+        largest Hessian norm over the boxes (as the whole-volume filter takes it over the
+        volume), then ``vmax`` the largest response with that gamma; a value given to the
+        constructor is kept. The boxes are kept in :attr:`calibration_boxes`; the tile cache
+        is emptied (its tiles were normalised with the former values).
 
         Parameters
         ----------
         samples : int
-            About how many boxes (``>= 1``).
+            Boxes with structure to use (``>= 1``).
         size : int
             Their side in voxels (``>= 8``).
 
         Returns
         -------
         (float or None, float or None)
-            ``(gamma, vmax)`` now in use (gamma None for Sato; vmax None if no box responds,
-            which leaves it to the first box that does): pass them to a later
-            :class:`LazyVesselness` of the same volume for the same costs.
+            ``(gamma, vmax)`` now in use (gamma None for Sato; both None if no box has
+            structure or responds, which leaves them to the first box that does): pass them to
+            a later :class:`LazyVesselness` of the same volume for the same costs.
 
         Examples
         --------
         >>> z, y, x = np.mgrid[:40, :48, :200]
         >>> vol = np.exp(-((y - 24.0) ** 2 + (z - 20.0) ** 2) / 8.0)
-        >>> gamma, vmax = LazyVesselness(vol, sigmas=[1, 2]).calibrate(samples=1, size=16)  # the centre box
+        >>> gamma, vmax = LazyVesselness(vol, sigmas=[1, 2]).calibrate(samples=4, size=16)
         >>> gamma > 0 and vmax > 0
         True
         """
@@ -282,23 +298,27 @@ class LazyVesselness(WindowedMetric):
         if isinstance(size, bool) or not isinstance(size, int | np.integer) or size < 8:
             raise ValueError(f"size: expected an integer >= 8 voxels, got {size!r}")
         shape = np.asarray(self.shape)
-        m = max(1, round(samples ** (1 / self.ndim)))
         side = np.minimum(int(size), shape)
-        boxes = []
-        for idx in product(range(m), repeat=self.ndim):
-            centre = ((np.asarray(idx) + 0.5) / m * shape).astype(np.int64)
+        boxes: list[tuple[np.ndarray, np.ndarray]] = []
+        for t in range(1, 64 * int(samples) + 1):
+            centre = (_halton(t, self.ndim) * shape).astype(np.int64)
             lo = np.clip(centre - side // 2, 0, shape - side)
-            boxes.append((lo, lo + side))
+            block = np.asarray(self.image[box_slices(lo, lo + side)])
+            if float(block.min()) != float(block.max()):
+                boxes.append((lo, lo + side))
+                if len(boxes) == samples:
+                    break
         with self._lock:
             gamma = self.gamma if self._given[0] else None
             if gamma is None and self.method == "frangi":
                 gs = [g for g in (self._filter(a, b, None)[2] for a, b in boxes) if g is not None]
                 gamma = max(gs) if gs else None
             vmax = self.vmax if self._given[1] else None
-            if vmax is None and (gamma is not None or self.method == "sato"):
+            if vmax is None and boxes and (gamma is not None or self.method == "sato"):
                 top = max(float(self._filter(a, b, gamma)[0].max()) for a, b in boxes)
                 vmax = top if top > 0 else None
             self.gamma, self.vmax = gamma, vmax
+            self.calibration_boxes = [(tuple(int(v) for v in a), tuple(int(v) for v in b)) for a, b in boxes]
             self._tiles.clear()
             self._bytes = 0
         return self.gamma, self.vmax
