@@ -65,4 +65,25 @@ def test_trace_prints_the_normalisation_and_calibrate_makes_it_independent_of_th
     assert rc == 2 and "--calibrate" in err
     tifffile.imwrite(tmp_path / "v.tif", np.zeros((8, 8, 8), np.uint8))
     rc, _, err = run_cli("trace", tmp_path / "v.tif", "--points", "1,1,1", "5,5,5", "--vmax", "0.5", "-o", swc)
-    assert rc == 2 and "zarr store only" in err
+    assert rc == 2 and "zarr store or a TIFF only" in err
+
+
+def test_a_tiff_is_traced_lazily_with_lazy_and_equals_the_zarr_trace(tmp_path):
+    vol = _tube_store(tmp_path / "t.zarr")
+    tifffile.imwrite(tmp_path / "t.tif", vol, imagej=True, resolution=(1 / 0.8, 1 / 0.8), metadata={"spacing": 1.0})
+    pts = ("--points", "12,16,5", "12,16,110", "--sigmas", "1,2")
+    rc, out, err = run_cli("trace", tmp_path / "t.zarr", *pts, "--calibrate", "4", "-o", tmp_path / "z.swc")
+    assert rc == 0, err
+    norm = out.split("lazy vesselness ")[1].splitlines()[0].split()
+    rc, out, err = run_cli("trace", tmp_path / "t.tif", *pts, "--lazy", *norm, "-o", tmp_path / "t.swc")
+    assert rc == 0, err
+    assert "lazy vesselness" in out  # read lazily: the store's normalisation printed
+    assert (tmp_path / "t.swc").read_text() == (tmp_path / "z.swc").read_text()
+    # without --lazy a small TIFF is read whole (no lazy normalisation line), and --lazy needs a TIFF or store
+    rc, out, err = run_cli("trace", tmp_path / "t.tif", *pts, "-o", tmp_path / "u.swc")
+    assert rc == 0 and "lazy vesselness" not in out, err
+    import SimpleITK as sitk
+
+    sitk.WriteImage(sitk.GetImageFromArray(vol), str(tmp_path / "t.nii.gz"))
+    rc, _, err = run_cli("trace", tmp_path / "t.nii.gz", *pts, "--lazy", "-o", tmp_path / "v.swc")
+    assert rc == 2 and "--lazy" in err

@@ -96,3 +96,30 @@ def test_bad_files_are_named_errors(tmp_path):
         Image(np.zeros((3, 3)), spacing=(1.0, -1.0))
     with pytest.raises(ValueError, match="2D image or a 3D volume"):
         Image(np.zeros((2, 2, 2, 2)))
+
+
+@pytest.mark.parametrize("layout", ["imagej", "ome", "tiled"])
+def test_a_tiff_read_lazily_has_the_same_values_and_spacing(tmp_path, layout):
+    import tifffile
+
+    vol = np.random.default_rng(0).integers(0, 255, (6, 40, 56), dtype=np.uint8)
+    f = tmp_path / "s.tif"
+    if layout == "imagej":
+        write_image(f, vol, spacing=(2.5, 0.5, 0.25))
+    elif layout == "ome":
+        tifffile.imwrite(f, vol, ome=True, metadata={"axes": "ZYX", "PhysicalSizeZ": 2.5, "PhysicalSizeY": 0.5, "PhysicalSizeX": 0.25})
+    else:
+        tifffile.imwrite(f, vol, tile=(16, 16), compression="zlib", resolution=(4.0, 2.0), imagej=True, metadata={"spacing": 2.5})
+    eager, lazy = read_image(f), read_image(f, lazy=True)
+    assert lazy.chunked and not eager.chunked
+    assert lazy.spacing == eager.spacing == (2.5, 0.5, 0.25)
+    np.testing.assert_array_equal(lazy.array[1:4, 5:30, 7:9], vol[1:4, 5:30, 7:9])
+    np.testing.assert_array_equal(np.asarray(lazy.array), vol)
+
+
+def test_a_truncated_tiff_read_lazily_is_a_clear_error(tmp_path):
+    f = tmp_path / "s.tif"
+    write_image(f, np.zeros((4, 32, 32), np.uint8))
+    f.write_bytes(f.read_bytes()[:100])
+    with pytest.raises(ValueError, match=str(f)):
+        read_image(f, lazy=True)

@@ -137,7 +137,9 @@ def _trace_command(sub: Any, fmt: type) -> None:  # sub: what ArgumentParser.add
     t.add_argument("--snap", type=radius, default=0.0, help="snap points to the cheapest voxel within this radius (voxels)")
     _points_options(t, "points", "start, waypoints and end")
     _metric_options(t, "trace")
-    z = t.add_argument_group("zarr store (the lazy vesselness: boxes filtered where the trace goes)")
+    z = t.add_argument_group("zarr store or big TIFF (the lazy vesselness: boxes filtered where the trace goes)")
+    z.add_argument("--lazy", action="store_true",
+                   help="read a TIFF lazily too (default: only one whose float64 copy would not fit in half the memory)")
     z.add_argument("--calibrate", type=int, default=0, metavar="N",
                    help="fix the normalisation from about N sample boxes spread over the store, the same for any points "
                         "(default: 0, from the first box read)")

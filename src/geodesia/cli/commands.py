@@ -55,7 +55,7 @@ def segment(args: argparse.Namespace) -> int:
 
 
 def trace(args: argparse.Namespace) -> int:
-    lazy = {"calibrate": args.calibrate, "gamma": args.gamma, "vmax": args.vmax}  # a zarr store's normalisation
+    lazy = {"read": args.lazy, "calibrate": args.calibrate, "gamma": args.gamma, "vmax": args.vmax}  # a store's
     opts = metric_options(args) | {"roi": args.roi, "snap": args.snap, "lazy": lazy}
     with progress_bars(args.quiet) as bar:
         r = trace_task(Path(args.input), Path(args.output), opts, _spec(args, "points"), bar)

@@ -13,7 +13,7 @@ import numpy as np
 from .. import metrics
 from ..grid.metric import IsotropicMetric
 from ..grid.riemannian import RiemannianMetric
-from ..io.images import Image, read_image
+from ..io.images import Image, image_suffix, read_image
 from ._errors import UsageError
 from .values import option_errors
 
@@ -28,9 +28,14 @@ def _memory_bytes() -> float:
         return float("inf")
 
 
-def load_image(path: str | Path, lazy: bool = False) -> Image:
+def load_image(path: str | Path, lazy: bool = False, lazy_tiff: bool = False) -> Image:
     """A 2D image or 3D volume as float64 (colour pictures averaged to grey); with ``lazy``,
-    a chunked store (zarr) as it is, unread."""
+    a chunked store (zarr) as it is, unread, and a TIFF too when ``lazy_tiff`` is set or its
+    float64 copy would not fit in half the memory."""
+    if lazy and image_suffix(Path(path)) in (".tif", ".tiff"):
+        im = read_image(path, lazy=True)  # the tags only, and a view of the pages
+        if lazy_tiff or 8 * int(np.prod(im.shape)) > 0.5 * _memory_bytes():
+            return im
     im = read_image(path)
     if lazy and im.chunked:
         return im

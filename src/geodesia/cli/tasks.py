@@ -178,13 +178,15 @@ def trace_task(inp: Path, out: Path, opts: dict, points: dict, progress: Progres
     """Minimal path through the points; SWC/CSV/VTP in the image's physical space."""
     check_output(out, "trace")  # before any work: VTP needs pyvista
     suffix = out.suffix.lower()
-    image = load_image(inp, lazy=True)  # a zarr store stays on disk: the metric is computed where the trace goes
+    lazy = opts.get("lazy", {})
+    # a zarr store (or a big or --lazy TIFF) stays on disk: the metric is computed where the trace goes
+    image = load_image(inp, lazy=True, lazy_tiff=bool(lazy.get("read")))
     pts, _ = _points(image, points, "points")
     if len(pts) < 2:
         raise UsageError("--points: a trace needs at least 2 points")
-    lazy = opts.get("lazy", {})
-    if not image.chunked and (lazy.get("calibrate") or lazy.get("gamma") or lazy.get("vmax")):
-        raise UsageError("--calibrate, --gamma, --vmax: for a zarr store only (an image in memory is normalised whole)")
+    if not image.chunked and (lazy.get("read") or lazy.get("calibrate") or lazy.get("gamma") or lazy.get("vmax")):
+        raise UsageError("--lazy, --calibrate, --gamma, --vmax: for a zarr store or a TIFF only (an image in memory is "
+                         "normalised whole)")  # fmt: skip
     m = build_metric(image, opts | lazy, _stage(progress, "metric"))
     roi = opts.get("roi")
     if image.chunked and roi == "none":

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["is_chunked_array", "is_zarr", "open_zarr", "write_zarr"]
+__all__ = ["is_chunked_array", "is_zarr", "open_tiff", "open_zarr", "write_zarr"]
 
 _MARKERS = ("zarr.json", ".zarray", ".zgroup")
 
@@ -134,6 +134,36 @@ def open_zarr(path: str | os.PathLike[str]) -> tuple[object, tuple[float, ...] |
     if len(keep) != arr.ndim:
         arr = _Squeezed(arr, keep)
     return arr, _spatial(p, "spacing", spacing, keep, len(names)), _spatial(p, "origin", origin, keep, len(names))
+
+
+def open_tiff(path: str | os.PathLike[str]) -> object:
+    """A TIFF file (a stack, ImageJ or OME) as a chunked array, unread: tifffile's zarr view
+    of its pages, strips or tiles, decoded only where a box of it is sliced; length-1 axes
+    are dropped. Spacing is read by :func:`geodesia.io.read_image` (``lazy=True``).
+
+    Examples
+    --------
+    >>> import numpy as np, tifffile, tempfile, os
+    >>> f = os.path.join(tempfile.mkdtemp(), "s.tif")
+    >>> tifffile.imwrite(f, np.arange(2 * 3 * 4, dtype=np.uint8).reshape(2, 3, 4))
+    >>> a = open_tiff(f)
+    >>> a.shape, a[1:, :1, 2:].tolist()
+    ((2, 3, 4), [[[14, 15]]])
+    """
+    import tifffile
+
+    zarr = _zarr()
+    p = Path(path)
+    try:
+        arr = zarr.open(tifffile.imread(p, aszarr=True), mode="r")
+    except Exception as exc:  # noqa: BLE001 - tifffile and zarr raise many types for bad files
+        raise ValueError(f"{p}: cannot open as a chunked TIFF ({type(exc).__name__}: {exc})") from None
+    if not isinstance(arr, zarr.Array):  # a pyramid: the full resolution level
+        arr = arr["0"]
+    keep = [i for i, n in enumerate(arr.shape) if n != 1]
+    if len(keep) not in (2, 3):
+        raise ValueError(f"{p}: expected a 2-D image or a 3-D volume, got shape {tuple(arr.shape)}")
+    return arr if len(keep) == arr.ndim else _Squeezed(arr, keep)
 
 
 def _axis_name(axis: object) -> str | None:

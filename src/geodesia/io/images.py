@@ -19,7 +19,7 @@ import numpy as np
 
 from ..grid.domain import Grid
 from ._atomic import atomic_path
-from .chunked import is_chunked_array, is_zarr, open_zarr
+from .chunked import is_chunked_array, is_zarr, open_tiff, open_zarr
 from .integrity import check_dicom_slices, check_metaimage_size, check_nifti_size, check_tiff_pages, tiff_errors
 
 __all__ = ["Image", "image_suffix", "read_image", "write_image"]
@@ -142,7 +142,7 @@ def image_suffix(path: Path) -> str:
     return ".nii.gz" if name.endswith(".nii.gz") else path.suffix.lower()
 
 
-def read_image(path: str | os.PathLike[str]) -> Image:
+def read_image(path: str | os.PathLike[str], *, lazy: bool = False) -> Image:
     """Read an image or volume with its spacing, origin and direction.
 
     Parameters
@@ -152,6 +152,9 @@ def read_image(path: str | os.PathLike[str]) -> Image:
         ``.nii.gz``, ``.nrrd``, ``.mha``, ``.mhd``, ``.dcm``), a folder holding one
         DICOM series, or a zarr / OME-Zarr store (read lazily: the image's ``array`` is
         the zarr array, :mod:`geodesia.io.chunked`).
+    lazy : bool
+        Also open a TIFF lazily (:func:`~geodesia.io.chunked.open_tiff`: pages or tiles
+        decoded where a box is sliced), for stacks larger than memory; needs zarr.
 
     Returns
     -------
@@ -186,7 +189,7 @@ def read_image(path: str | os.PathLike[str]) -> Image:
             return _read_dicom_series(p)
         suffix = image_suffix(p)
         if suffix in _TIFF_SUFFIXES:
-            return _read_tiff(p)
+            return _read_tiff_lazy(p) if lazy else _read_tiff(p)
         if suffix in _PIL_SUFFIXES:
             return _read_pil(p)
         if suffix in _ITK_SUFFIXES:
@@ -297,6 +300,18 @@ def _read_tiff(p: Path) -> Image:
     nd = _spatial_ndim(arr)
     if len(spacing) != nd:
         spacing = spacing[-nd:] if len(spacing) > nd else (1.0,) * (nd - len(spacing)) + spacing
+    return Image(arr, spacing)
+
+
+def _read_tiff_lazy(p: Path) -> Image:
+    import tifffile
+
+    arr = open_tiff(p)
+    with tiff_errors(p), tifffile.TiffFile(p) as tf:  # the tags only
+        spacing = _tiff_spacing(tf, np.broadcast_to(np.zeros((), arr.dtype), arr.shape))
+    if len(spacing) != len(arr.shape):
+        n = len(arr.shape)
+        spacing = spacing[-n:] if len(spacing) > n else (1.0,) * (n - len(spacing)) + spacing
     return Image(arr, spacing)
 
 
