@@ -87,3 +87,22 @@ def test_a_tiff_is_traced_lazily_with_lazy_and_equals_the_zarr_trace(tmp_path):
     sitk.WriteImage(sitk.GetImageFromArray(vol), str(tmp_path / "t.nii.gz"))
     rc, _, err = run_cli("trace", tmp_path / "t.nii.gz", *pts, "--lazy", "-o", tmp_path / "v.swc")
     assert rc == 2 and "--lazy" in err
+
+
+def test_distance_on_a_store_too_big_for_memory_marches_a_box_with_max_distance(tmp_path):
+    big = zarr.create_array(store=str(tmp_path / "big.zarr"), shape=(4096, 4096, 4096), chunks=(64, 64, 64), dtype=np.uint8)
+    big[2000:2010, 3000:3010, 1000:1030] = 200  # a short bright bar; the rest never written (0)
+    out = tmp_path / "d.nii.gz"
+    rc, _, err = run_cli("distance", tmp_path / "big.zarr", "--seeds", "2005,3005,1010", "--max-distance", "12",
+                         "--kind", "vesselness", "--sigmas", "1,2", "-o", out)  # fmt: skip
+    assert rc == 0, err
+    from geodesia.io import read_image
+
+    d = read_image(out)
+    assert d.shape != big.shape and max(d.shape) < 200  # a box around the seed, not the volume
+    seed_index = np.round((np.array([2005.0, 3005.0, 1010.0]) - np.array(d.origin)) / np.array(d.spacing)).astype(int)
+    assert d.array[tuple(seed_index)] == 0.0  # the seed, placed by the output's origin
+    reached = d.array >= 0
+    assert 0 < reached.sum() < d.array.size and d.array.max() <= 12
+    rc, _, err = run_cli("distance", tmp_path / "big.zarr", "--seeds", "2005,3005,1010", "--max-distance", "12", "-o", out)
+    assert rc == 2 and "lazy vesselness only" in err  # the default kind (intensity) is not lazy

@@ -28,24 +28,26 @@ def _memory_bytes() -> float:
         return float("inf")
 
 
-def load_image(path: str | Path, lazy: bool = False, lazy_tiff: bool = False) -> Image:
+def load_image(path: str | Path, lazy: bool = False, lazy_tiff: bool = False, big_only: bool = False) -> Image:
     """A 2D image or 3D volume as float64 (colour pictures averaged to grey); with ``lazy``,
-    a chunked store (zarr) as it is, unread, and a TIFF too when ``lazy_tiff`` is set or its
-    float64 copy would not fit in half the memory."""
+    a chunked store (zarr) as it is, unread (with ``big_only``, only one that would not fit
+    in memory), and a TIFF too when ``lazy_tiff`` is set or its float64 copy would not fit in
+    half the memory."""
     if lazy and image_suffix(Path(path)) in (".tif", ".tiff"):
         im = read_image(path, lazy=True)  # the tags only, and a view of the pages
         if lazy_tiff or 8 * int(np.prod(im.shape)) > 0.5 * _memory_bytes():
             return im
     im = read_image(path)
-    if lazy and im.chunked:
+    need = 8 * int(np.prod(im.shape))
+    fits = need <= 0.8 * _memory_bytes()
+    if lazy and im.chunked and not (big_only and fits):
         return im
-    if im.chunked:  # a zarr store read whole: refuse one that cannot fit before trying
-        need = 8 * int(np.prod(im.array.shape))
-        if need > 0.8 * _memory_bytes():
-            raise ValueError(
-                f"{path}: {np.prod(im.array.shape):,.0f} voxels ({need / 2**30:.1f} GiB as float64) do not fit in memory "
-                f"({_memory_bytes() / 2**30:.1f} GiB); only `geodesia trace` reads a zarr store lazily"
-            )
+    if im.chunked and not fits:  # a zarr store read whole: refuse one that cannot fit before trying
+        raise ValueError(
+            f"{path}: {np.prod(im.shape):,.0f} voxels ({need / 2**30:.1f} GiB as float64) do not fit in memory "
+            f"({_memory_bytes() / 2**30:.1f} GiB); `geodesia trace`, and `distance` and `segment` with --max-distance, "
+            "read a zarr store lazily"
+        )
     arr = np.asarray(im.array)
     if arr.ndim == im.ndim + 1:
         if arr.shape[-1] in (3, 4) and im.ndim == 2:
@@ -78,7 +80,7 @@ def build_metric(
     options = kind_options(kind, opts)
     if image.chunked:  # a zarr store: the vesselness of the boxes the trace goes through
         if kind != "vesselness":
-            raise UsageError(f"--kind: a chunked (zarr) input is traced with the lazy vesselness only, not {kind!r}")
+            raise UsageError(f"--kind: a chunked input (zarr, lazy TIFF) is marched with the lazy vesselness only, not {kind!r}")
         if opts.get("calibrate", 0) < 0:
             raise UsageError(f"--calibrate: expected a number of sample boxes >= 0, got {opts['calibrate']}")
         with option_errors(option_flags(kind)):

@@ -105,13 +105,16 @@ def _seeded_front(inp: Path, outs: list[tuple[Path | None, str, str]], opts: dic
     ``check(seed labels, seed count)`` (before any work) and march: (image, seed labels
     from the seeds file or None, front)."""
     check_outputs(outs)
-    image = load_image(inp)
+    md = opts.get("max_distance")
+    image = load_image(inp, lazy=md is not None, big_only=True)  # a store too big to read: marched box by box
     pts, seed_labels = _points(image, seeds, "seeds")
     if check is not None:
         check(seed_labels, len(pts))
     m = build_metric(image, opts, _stage(progress, "metric"))
-    md = opts.get("max_distance")
     front = march(m, pts, labels=labels, max_distance=np.inf if md is None else float(md), progress=_stage(progress, "march"))
+    if front.box is not None:  # a windowed march: the outputs cover its box, placed by their origin
+        lo = np.asarray(front.box[0], dtype=np.float64)
+        image = Image(front.distance, image.spacing, tuple(image.grid.to_physical(lo[None])[0]), image.direction)
     return image, seed_labels, front
 
 
