@@ -51,6 +51,11 @@ export LD_PRELOAD
 export ASAN_OPTIONS="detect_leaks=0:halt_on_error=1:abort_on_error=1:detect_stack_use_after_return=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1"
+if [ "$kind" = thread ]; then
+  # libraries not built with TSan that run their own thread pools synchronise in ways it cannot
+  # see (OpenBLAS's workers spin on flags): one thread each, so what TSan reports is ours
+  export OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1
+fi
 python - "$PWD/$build/pkg" <<'EOF'
 import sys
 
