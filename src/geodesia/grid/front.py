@@ -24,6 +24,13 @@ class Front(FrontBase):
     :class:`~geodesia.RiemannianMetric` (cost or tensors, and the grid: shape, spacing,
     origin).
 
+    Attributes
+    ----------
+    box : ((int, ...), (int, ...)) or None
+        ``(lo, hi)`` of the box of a larger grid this front covers (a march on a
+        :class:`~geodesia.grid.window.WindowedMetric`: the arrays and ``seeds`` are then in
+        the box's index coordinates, ``index - lo``); None for a whole grid.
+
     Notes
     -----
     Minimal-path extraction needs, and finds here: the distance map with its accepted
@@ -39,9 +46,6 @@ class Front(FrontBase):
     """
 
     metric: GridMetric
-    #: ``(lo, hi)`` of the box of a larger grid this front covers (a march on a windowed
-    #: metric: the arrays and seeds are then in the box's index coordinates); None for a
-    #: whole grid.
     box: tuple[tuple[int, ...], tuple[int, ...]] | None = None
 
     def __repr__(self) -> str:
