@@ -29,7 +29,7 @@ from typing import Literal
 
 import numpy as np
 
-from .._validate import as_positive, as_spacing
+from .._validate import as_int, as_positive, as_spacing
 from ..grid.domain import Grid
 from ..grid.metric import IsotropicMetric
 from ..grid.window import WindowedMetric, box_slices
@@ -293,21 +293,7 @@ class LazyVesselness(WindowedMetric):
         >>> gamma > 0 and vmax > 0
         True
         """
-        if isinstance(samples, bool) or not isinstance(samples, int | np.integer) or samples < 1:
-            raise ValueError(f"samples: expected an integer >= 1, got {samples!r}")
-        if isinstance(size, bool) or not isinstance(size, int | np.integer) or size < 8:
-            raise ValueError(f"size: expected an integer >= 8 voxels, got {size!r}")
-        shape = np.asarray(self.shape)
-        side = np.minimum(int(size), shape)
-        boxes: list[tuple[np.ndarray, np.ndarray]] = []
-        for t in range(1, 64 * int(samples) + 1):
-            centre = (_halton(t, self.ndim) * shape).astype(np.int64)
-            lo = np.clip(centre - side // 2, 0, shape - side)
-            block = np.asarray(self.image[box_slices(lo, lo + side)])
-            if float(block.min()) != float(block.max()):
-                boxes.append((lo, lo + side))
-                if len(boxes) == samples:
-                    break
+        boxes = self._sample_boxes(as_int("samples", samples, low=1), as_int("size", size, low=8))
         with self._lock:
             gamma = self.gamma if self._given[0] else None
             if gamma is None and self.method == "frangi":
@@ -322,6 +308,21 @@ class LazyVesselness(WindowedMetric):
             self._tiles.clear()
             self._bytes = 0
         return self.gamma, self.vmax
+
+    def _sample_boxes(self, samples: int, size: int) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The first ``samples`` boxes of side ``size`` centred on the Halton sequence whose
+        voxels are not all equal, out of ``64 * samples`` tried."""
+        shape = np.asarray(self.shape)
+        side = np.minimum(size, shape)
+        boxes: list[tuple[np.ndarray, np.ndarray]] = []
+        for t in range(1, 64 * samples + 1):
+            lo = np.clip((_halton(t, self.ndim) * shape).astype(np.int64) - side // 2, 0, shape - side)
+            block = np.asarray(self.image[box_slices(lo, lo + side)])
+            if float(block.min()) != float(block.max()):
+                boxes.append((lo, lo + side))
+                if len(boxes) == samples:
+                    break
+        return boxes
 
     def _store(self, key: tuple[int, ...], value: tuple[np.ndarray, np.ndarray]) -> None:
         if key in self._tiles:
