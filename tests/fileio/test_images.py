@@ -117,7 +117,14 @@ def test_a_tiff_read_lazily_has_the_same_values_and_spacing(tmp_path, layout):
     np.testing.assert_array_equal(np.asarray(lazy.array), vol)
 
 
-def test_a_truncated_tiff_read_lazily_is_a_clear_error(tmp_path):
+def test_a_truncated_or_colour_tiff_read_lazily_is_a_clear_error(tmp_path):
+    import tifffile
+
+    rgb = tmp_path / "rgb.tif"
+    tifffile.imwrite(rgb, np.zeros((32, 32, 3), np.uint8), photometric="rgb")
+    with pytest.raises(ValueError, match="colour TIFF"):
+        read_image(rgb, lazy=True)
+    assert read_image(rgb).array.shape == (32, 32, 3)  # read whole, it is a colour picture
     f = tmp_path / "s.tif"
     write_image(f, np.zeros((4, 32, 32), np.uint8))
     f.write_bytes(f.read_bytes()[:100])

@@ -308,6 +308,9 @@ def _read_tiff_lazy(p: Path) -> Image:
 
     arr = open_tiff(p)
     with tiff_errors(p), tifffile.TiffFile(p) as tf:  # the tags only
+        if tf.pages[0].samplesperpixel > 1:
+            raise ValueError(f"{p}: a colour TIFF ({tf.pages[0].samplesperpixel} samples per pixel) is not read lazily; "
+                             "read it whole, or save one channel")  # fmt: skip
         spacing = _tiff_spacing(tf, np.broadcast_to(np.zeros((), arr.dtype), arr.shape))
     if len(spacing) != len(arr.shape):
         n = len(arr.shape)
