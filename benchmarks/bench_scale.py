@@ -195,11 +195,13 @@ def main() -> None:
     runs = [cold_trace(store, pts) for _ in range(args.runs)]
     for r in runs:
         print({k: v for k, v in r.items() if k != "points"}, file=sys.stderr)
-    crop = crop_trace(store, pts, runs[0])
-    print(crop, file=sys.stderr)
+    # the children before the in-memory crop: a child's ru_maxrss starts from its parent's
+    # resident size when it was spawned (Linux keeps it across exec), and the crop is large
     marches = [cold_march(store, pts, MARCH_DISTANCE) for _ in range(args.runs)]
     for r in marches:
         print(r, file=sys.stderr)
+    crop = crop_trace(store, pts, runs[0])
+    print(crop, file=sys.stderr)
     mm = {k: float(np.median([r[k] for r in marches])) for k in ("calibrate_s", "march_s", "total_s", "rss_mib")}
     box = np.array(marches[0]["box"])
     med = {k: float(np.median([r[k] for r in runs])) for k in ("total_s", "import_s", "trace_s", "rss_mib")}
