@@ -140,7 +140,7 @@ def _trace_command(sub: Any, fmt: type) -> None:  # sub: what ArgumentParser.add
     z = t.add_argument_group("zarr store or big TIFF (the lazy vesselness: boxes filtered where the trace goes)")
     z.add_argument("--lazy", action="store_true",
                    help="read a TIFF lazily too (default: only one whose float64 copy would not fit in half the memory)")
-    z.add_argument("--calibrate", type=int, default=0, metavar="N",
+    z.add_argument("--calibrate", type=at_least(0), default=0, metavar="N",
                    help="fix the normalisation from about N sample boxes spread over the store, the same for any points "
                         "(default: 0, from the first box read)")
     z.add_argument("--gamma", type=positive, default=None, help="Frangi's gamma (printed after a trace; default: as --calibrate)")

@@ -81,8 +81,6 @@ def build_metric(
     if image.chunked:  # a zarr store: the vesselness of the boxes the trace goes through
         if kind != "vesselness":
             raise UsageError(f"--kind: a chunked input (zarr, lazy TIFF) is marched with the lazy vesselness only, not {kind!r}")
-        if opts.get("calibrate", 0) < 0:
-            raise UsageError(f"--calibrate: expected a number of sample boxes >= 0, got {opts['calibrate']}")
         with option_errors(option_flags(kind)):
             m = metrics.vesselness(image.array, spacing=image.spacing, origin=image.origin, lazy=True,
                                    gamma=opts.get("gamma"), vmax=opts.get("vmax"), **options)  # fmt: skip

@@ -187,7 +187,7 @@ def trace_task(inp: Path, out: Path, opts: dict, points: dict, progress: Progres
     pts, _ = _points(image, points, "points")
     if len(pts) < 2:
         raise UsageError("--points: a trace needs at least 2 points")
-    if not image.chunked and (lazy.get("read") or lazy.get("calibrate") or lazy.get("gamma") or lazy.get("vmax")):
+    if not image.chunked and any(lazy.values()):  # --lazy, --calibrate N > 0, --gamma, --vmax
         raise UsageError("--lazy, --calibrate, --gamma, --vmax: for a zarr store or a TIFF only (an image in memory is "
                          "normalised whole)")  # fmt: skip
     m = build_metric(image, opts | lazy, _stage(progress, "metric"))

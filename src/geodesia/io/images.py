@@ -297,10 +297,7 @@ def _read_tiff(p: Path) -> Image:
         check_tiff_pages(p, tf, arr)
         spacing = _tiff_spacing(tf, arr)
     arr = np.squeeze(arr)
-    nd = _spatial_ndim(arr)
-    if len(spacing) != nd:
-        spacing = spacing[-nd:] if len(spacing) > nd else (1.0,) * (nd - len(spacing)) + spacing
-    return Image(arr, spacing)
+    return Image(arr, _fit_spacing(spacing, _spatial_ndim(arr)))
 
 
 def _read_tiff_lazy(p: Path) -> Image:
@@ -312,10 +309,14 @@ def _read_tiff_lazy(p: Path) -> Image:
             raise ValueError(f"{p}: a colour TIFF ({tf.pages[0].samplesperpixel} samples per pixel) is not read lazily; "
                              "read it whole, or save one channel")  # fmt: skip
         spacing = _tiff_spacing(tf, np.broadcast_to(np.zeros((), arr.dtype), arr.shape))
-    if len(spacing) != len(arr.shape):
-        n = len(arr.shape)
-        spacing = spacing[-n:] if len(spacing) > n else (1.0,) * (n - len(spacing)) + spacing
-    return Image(arr, spacing)
+    return Image(arr, _fit_spacing(spacing, len(arr.shape)))
+
+
+def _fit_spacing(spacing: tuple[float, ...], nd: int) -> tuple[float, ...]:
+    """A TIFF's spacing for ``nd`` spatial axes: its last ``nd`` values, or 1 in front."""
+    if len(spacing) == nd:
+        return spacing
+    return spacing[-nd:] if len(spacing) > nd else (1.0,) * (nd - len(spacing)) + spacing
 
 
 def _tiff_spacing(tf, arr: np.ndarray) -> tuple[float, ...]:
