@@ -47,13 +47,13 @@ def test_round_trip_meets_the_rate_and_is_deterministic(cartoon, stream):
     a, b = decompress(stream), decompress(stream)
     assert a.dtype == np.uint8 and a.shape == cartoon.shape and np.array_equal(a, b)
     assert compress(cartoon, 0.4) == stream  # the encoder is deterministic too
-    assert psnr(a, cartoon) > 27.0  # measured 31.2
+    assert psnr(a, cartoon) > 36.0  # measured 39.4 (32.9 without the relocation)
 
 
 def test_the_encoder_measures_what_the_decoder_returns(cartoon, stream):
     f = cartoon.astype(np.float64)
     samples = image_samples(image_metric(f, 60), 60).points
-    e = encode_at(f, samples, 60, 26)
+    e = encode_at(f, samples[:60], 26)
     assert e.n_vertices == 60
     np.testing.assert_array_equal(decompress(e.data).astype(float), np.clip(e.image, 0, 255))  # flags 0: float out
     pts, _, _, hdr = decode_mesh(stream)

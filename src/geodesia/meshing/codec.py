@@ -38,8 +38,10 @@ from scipy.spatial import Delaunay
 
 from .flips import l2_flips, tv_flips
 from .metrics import image_metric
+from .._validate import as_int
 from .rangecoder import RangeDecoder, RangeEncoder
 from .raster import fit_p1, orient_ccw, rasterize, render_p1
+from .relocate import relocate_vertices
 from .streams import decode_flips, decode_points, decode_values, encode_flips, encode_points, encode_values
 from .triangulate import image_samples
 
@@ -49,6 +51,7 @@ MAGIC = b"GT"
 VERSION = 1
 _STEPS = (12, 18, 26, 36, 52)  # quantisers searched (quarter units of [0, 255])
 _BITS_PER_VERTEX = 16.0  # first guess of the rate search (measured 15-19 on 256^2)
+_ROOM = 0.94  # the relocation starts from this share of the vertex count the search found
 
 
 def _varint(v: int) -> bytes:
@@ -86,12 +89,15 @@ def _mesh(points: np.ndarray) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray]
 
 
 class Encoded:
-    """One encoding: the bytes and what the decoder will return."""
+    """One encoding: the bytes and what the decoder will return (its mesh, the values on
+    the [0, 255] scale, the image) and that image's squared error."""
 
-    __slots__ = ("data", "image", "n_vertices", "step")
+    __slots__ = ("data", "error", "faces", "image", "n_vertices", "points", "step", "values")
 
-    def __init__(self, data: bytes, image: np.ndarray, n_vertices: int, step: int) -> None:
-        self.data, self.image, self.n_vertices, self.step = data, image, n_vertices, step
+    def __init__(self, data: bytes, image: np.ndarray, points: np.ndarray, faces: np.ndarray, values: np.ndarray,
+                 step: int, error: float) -> None:  # fmt: skip
+        self.data, self.image, self.step, self.error = data, image, step, error
+        self.points, self.faces, self.values, self.n_vertices = points, faces, values, len(points)
 
     def __repr__(self) -> str:
         return f"Encoded({len(self.data)} bytes, {self.n_vertices} vertices, step {self.step / 4:g})"
@@ -105,12 +111,12 @@ def _header(shape: tuple[int, int], flags: int, lohi: tuple[float, float] | None
 
 
 class _Base:
-    """What an encoding with ``n`` vertices shares across quantisers: the coded positions,
-    the mesh before flips and its L2 fit."""
+    """What an encoding of a point set shares across quantisers: the coded positions, the
+    mesh before flips and its L2 fit."""
 
-    def __init__(self, f255: np.ndarray, samples: np.ndarray, n: int) -> None:
+    def __init__(self, f255: np.ndarray, points: np.ndarray) -> None:
         self.enc = RangeEncoder()
-        rest = samples[4:n]
+        rest = np.asarray(points[4:], dtype=np.int64)
         order = encode_points(self.enc, rest, f255.shape)
         self.n_rest = len(rest)
         self.points = np.vstack([_corners(*f255.shape), rest[order]]).astype(np.float64)
@@ -118,22 +124,20 @@ class _Base:
         self.values = fit_p1(rasterize(self.points, self.faces, f255.shape), f255)
 
 
-def encode_at(f255: np.ndarray, samples: np.ndarray, n: int, step: int, *, flags: int = 0,
+def encode_at(f255: np.ndarray, points: np.ndarray, step: int, *, flags: int = 0,
               lohi: tuple[float, float] | None = None, rounds: int = 2, refits: int = 3,
-              cache: dict | None = None) -> Encoded:  # fmt: skip
-    """Encode the image ``f255`` (values on the [0, 255] scale) with the first ``n``
-    samples (corners first), quantiser ``step`` (quarter units) and ``rounds`` rounds of
-    coded L2 flips.
+              base: _Base | None = None) -> Encoded:  # fmt: skip
+    """Encode the image ``f255`` (values on the [0, 255] scale) on the vertices ``points``
+    (distinct grid points, the four corners first), quantiser ``step`` (quarter units) and
+    ``rounds`` rounds of coded L2 flips.
 
     The values are the L2 fit on a mesh, and the decoder's mesh depends on the values: the
     fit starts on the Delaunay mesh flipped once by the encoder's rules, then is redone
     ``refits - 1`` times on the mesh the decoder would build; the candidate with the
-    smallest error is coded.
+    smallest error is coded. ``base``: the point set's shared part (:class:`_Base`), when
+    the caller keeps it across quantisers.
     """
-    cache = {} if cache is None else cache
-    base = cache.get(n)
-    if base is None:
-        base = cache[n] = _Base(f255, samples, n)
+    base = _Base(f255, points) if base is None else base
     shape, pts, q = f255.shape, base.points, step / 4.0
     qv = np.round(np.clip(base.values, 0, 255) / q)
     faces = l2_flips(pts, tv_flips(pts, base.faces, qv * q), qv * q, f255, max_rounds=max(rounds, 1))
@@ -146,10 +150,10 @@ def encode_at(f255: np.ndarray, samples: np.ndarray, n: int, step: int, *, flags
         recon = np.clip(render_p1(rasterize(pts, faces, shape), qv * q), 0, 255)
         err = _mse(recon, f255)
         if best is None or err < best[0]:
-            best = (err, enc.finish(), recon)
-    _, payload, recon = best
+            best = (err, enc.finish(), recon, faces, qv * q)
+    err, payload, recon, faces, values = best
     data = _header(shape, flags, lohi, step, base.n_rest, len(payload)) + payload
-    return Encoded(data, recon, len(pts), step)
+    return Encoded(data, recon, pts, faces, values, step, err * recon.size)
 
 
 def _as_input(image: object) -> tuple[np.ndarray, int, tuple[float, float] | None]:
@@ -168,7 +172,8 @@ def _as_input(image: object) -> tuple[np.ndarray, int, tuple[float, float] | Non
     return (f - lo) * scale, 1, (lo, hi)
 
 
-def compress(image: object, bpp: float = 0.1, *, steps: tuple[int, ...] = _STEPS, max_vertices: int | None = None) -> bytes:
+def compress(image: object, bpp: float = 0.1, *, steps: tuple[int, ...] = _STEPS, max_vertices: int | None = None,
+             optimize: int = 20) -> bytes:  # fmt: skip
     """Compress a grey image to about ``bpp`` bits per pixel (within 2 %, header
     included, for streams of 100 bytes and more; less when fewer bytes are exact).
 
@@ -182,6 +187,10 @@ def compress(image: object, bpp: float = 0.1, *, steps: tuple[int, ...] = _STEPS
         Quantiser steps searched, in quarter units of the [0, 255] scale.
     max_vertices : int, optional
         Upper bound of the vertex count (default: from the rate).
+    optimize : int
+        Rounds of vertex relocation after the search (each one encoding: see
+        :func:`~geodesia.meshing.relocate.relocate_vertices`); 0 codes the farthest-point
+        samples as they are.
 
     Returns
     -------
@@ -201,16 +210,24 @@ def compress(image: object, bpp: float = 0.1, *, steps: tuple[int, ...] = _STEPS
     f, flags, lohi = _as_input(image)
     if not steps or any(int(s) != s or not 1 <= s <= 255 for s in steps):
         raise ValueError(f"steps: expected integers in [1, 255], got {steps!r}")
+    optimize = as_int("optimize", optimize, low=0)
     budget = int(bpp * f.size / 8)
     guess = max(8, int(budget * 8 / _BITS_PER_VERTEX))
     cap = min(f.size, max_vertices or int(1.35 * guess) + 16)
     metric = image_metric(f, max(guess, 8), beta=2.0)
     while True:
         samples = image_samples(metric, cap).points
-        best = _Search(f, samples, budget, flags, lohi).best(list(steps))
+        search = _Search(f, samples, budget, flags, lohi)
+        best = search.best(list(steps))
         if best.n_vertices < cap or len(best.data) >= 0.98 * budget or cap == f.size or max_vertices:
-            return best.data
+            break
         cap = min(f.size, 2 * cap)  # every sample fitted: sample more
+    if optimize and best.n_vertices > 8:  # moves need room in the budget: start a few vertices short
+        start = search.encode(max(4, int(_ROOM * best.n_vertices)), best.step)
+        moved = search.relocate(start, optimize)
+        if moved.error < best.error and (len(moved.data) >= 0.98 * budget or len(moved.data) >= len(best.data)):
+            best = moved
+    return best.data
 
 
 class _Search:
@@ -224,7 +241,10 @@ class _Search:
         self.n_guess = min(len(samples), max(5, int(budget * 8 / _BITS_PER_VERTEX)))
 
     def encode(self, n: int, step: int) -> Encoded:
-        return encode_at(self.f, self.samples, n, step, flags=self.flags, lohi=self.lohi, cache=self.cache)
+        base = self.cache.get(n)
+        if base is None:
+            base = self.cache[n] = _Base(self.f, self.samples[:n])
+        return encode_at(self.f, self.samples[:n], step, flags=self.flags, lohi=self.lohi, base=base)
 
     def fit(self, step: int) -> Encoded | None:
         """The best encoding with quantiser ``step`` within the budget, or None."""
@@ -247,7 +267,35 @@ class _Search:
                 break
             n = nxt
         self.n_guess = lo_n
-        return low if _mse(low.image, self.f) <= _mse(lo_e.image, self.f) * (1 + 1e-6) else lo_e  # no gain from more
+        return low if low.error <= lo_e.error * (1 + 1e-6) else lo_e  # no gain from more
+
+    def relocate(self, start: Encoded, rounds: int) -> Encoded:
+        """``start`` with its vertices moved (:func:`relocate_vertices`, the error of the
+        decoder's image, streams over the budget refused), then the budget filled with
+        the next samples (secant steps on the size, as in :meth:`fit`)."""
+
+        def evaluate(points: np.ndarray, faces: np.ndarray) -> Encoded:
+            e = encode_at(self.f, points, start.step, flags=self.flags, lohi=self.lohi)
+            if len(e.data) > self.budget:
+                e.error = np.inf
+            return e
+
+        best = relocate_vertices(start.points, self.f, evaluate, state=start, rounds=rounds).state
+        moved = best.points
+        taken = {tuple(p) for p in moved.astype(np.int64).tolist()}
+        extra = np.array([p for p in self.samples[start.n_vertices :].tolist() if tuple(p) not in taken], dtype=np.int64)
+        lo, hi = 0, len(extra) + 1  # extra samples: a count that fits, one that does not
+        for _ in range(6):
+            if len(best.data) >= 0.985 * self.budget or hi - lo <= 1:
+                break
+            per = max((len(best.data) - 24) / best.n_vertices, 0.25)
+            k = min(max(lo + int((self.budget - len(best.data)) / per), lo + 1), hi - 1)
+            e = encode_at(self.f, np.vstack([moved, extra[:k]]), start.step, flags=self.flags, lohi=self.lohi)
+            if len(e.data) > self.budget:
+                hi = k
+            else:
+                lo, best = k, e
+        return best
 
     def best(self, steps: list[int]) -> Encoded:
         """Walk the sorted quantisers from the middle one while the error falls."""
@@ -258,14 +306,14 @@ class _Search:
             if i not in done:
                 done[i] = self.fit(steps[i])
             e = done[i]
-            return np.inf if e is None else _mse(e.image, self.f)
+            return np.inf if e is None else e.error
 
         i = len(steps) // 2
         for d in (-1, 1):
             while 0 <= i + d < len(steps) and err(i + d) < err(i):
                 i += d
         if done.get(i) is None:
-            return encode_at(self.f, self.samples, 4, steps[-1], flags=self.flags, lohi=self.lohi)
+            return encode_at(self.f, self.samples[:4], steps[-1], flags=self.flags, lohi=self.lohi)
         return done[i]
 
 

@@ -13,8 +13,9 @@ from __future__ import annotations
 import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.linalg import spsolve
+from scipy.spatial import Delaunay
 
-__all__ = ["Raster", "barycentric", "fit_p0", "fit_p1", "orient_ccw", "rasterize", "render_p1", "scan_pixels", "signed_areas"]
+__all__ = ["Raster", "barycentric", "delaunay_faces", "fit_p0", "fit_p1", "orient_ccw", "rasterize", "render_p1", "scan_pixels", "signed_areas"]
 
 
 class Raster:
@@ -69,6 +70,19 @@ def orient_ccw(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
     neg = signed_areas(points, f) < 0
     f[neg] = f[neg][:, [0, 2, 1]]
     return f
+
+
+def delaunay_faces(points: object) -> np.ndarray:
+    """The Euclidean Delaunay triangles of 2-D points, counter-clockwise in ``(row, col)``
+    (Qhull, deterministic for a given input).
+
+    Examples
+    --------
+    >>> delaunay_faces([[0, 0], [0, 4], [4, 0]]).shape
+    (1, 3)
+    """
+    p = np.asarray(points, dtype=np.float64)
+    return orient_ccw(p, Delaunay(p).simplices)
 
 
 def rasterize(points: object, faces: object, shape: tuple[int, int]) -> Raster:

@@ -12,8 +12,9 @@ geodesic Delaunay ones wherever the quad is convex.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
-from scipy.spatial import Delaunay
 
 from .._validate import as_int
 from ..eikonal import march
@@ -23,9 +24,10 @@ from ..sampling.sampling import Sampling
 from .flips import EdgeTable, flip_edges, l2_flips
 from .imagemesh import ImageMesh
 from .metrics import image_metric
-from .raster import fit_p0, fit_p1, orient_ccw, rasterize
+from .raster import delaunay_faces, fit_p0, fit_p1, rasterize
+from .relocate import relocate_vertices
 
-__all__ = ["delaunay_faces", "image_samples", "mesh_image"]
+__all__ = ["MeshFit", "delaunay_faces", "fixed_connectivity", "image_samples", "mesh_image"]
 
 
 def image_samples(metric: object, n: int) -> Sampling:
@@ -75,13 +77,6 @@ def image_samples(metric: object, n: int) -> Sampling:
     return Sampling(np.asarray(points), distance, labels, np.r_[[np.inf] * 3, radii], m)
 
 
-def delaunay_faces(points: object) -> np.ndarray:
-    """The Euclidean Delaunay triangles of 2-D points, counter-clockwise in ``(row, col)``
-    (Qhull, deterministic for a given input)."""
-    p = np.asarray(points, dtype=np.float64)
-    return orient_ccw(p, Delaunay(p).simplices)
-
-
 def _towards(faces: np.ndarray, points: np.ndarray, target: np.ndarray) -> np.ndarray:
     """Flip edges that are not in ``target`` (triangles) into ones that are."""
     n = len(points)
@@ -112,8 +107,10 @@ def mesh_image(image: object, n: int, *, metric: object = None, approximation: s
         Triangles: the geodesic Delaunay ones (conformed to the square), or the
         Euclidean Delaunay triangulation of the samples.
     optimize : int
-        Rounds of mesh optimisation (P1): edge flips that lower the L2 error, then a
-        refit; a round is kept only if the error went down.
+        Rounds of mesh optimisation (P1): vertex relocation on the pixel grid
+        (:func:`~geodesia.meshing.relocate.relocate_vertices`) and the edge flips that
+        lower the L2 error, each followed by a refit; a round is kept only if the error
+        went down.
 
     Returns
     -------
@@ -144,19 +141,45 @@ def mesh_image(image: object, n: int, *, metric: object = None, approximation: s
     r = rasterize(pts, faces, f.shape)
     if approximation == "P0":
         return ImageMesh(pts, faces, fit_p0(r, f), f.shape, "P0")
-    values = fit_p1(r, f)
-    err = _sq_error(r, values, f)
-    for _ in range(optimize):
-        nf = l2_flips(pts, faces, values, f)
-        nr = rasterize(pts, nf, f.shape)
-        nv = fit_p1(nr, f)
-        ne = _sq_error(nr, nv, f)
-        if ne >= err:
-            break
-        faces, values, err = nf, nv, ne
-    return ImageMesh(pts, faces, values, f.shape, "P1")
+    if optimize == 0:
+        return ImageMesh(pts, faces, fit_p1(r, f), f.shape, "P1")
+    evaluate = fixed_connectivity(f)
+    fit = relocate_vertices(pts, f, evaluate, state=evaluate(pts, faces), rounds=optimize).state
+    return ImageMesh(fit.points, fit.faces, fit.values, f.shape, "P1")
 
 
-def _sq_error(r: object, values: np.ndarray, f: np.ndarray) -> float:
-    a = r.matrix()
-    return float(np.sum((a @ values - f.ravel()) ** 2))
+class MeshFit:
+    """A mesh with its L2-optimal P1 values and their squared error on the image."""
+
+    __slots__ = ("error", "faces", "points", "values")
+
+    def __init__(self, points: np.ndarray, faces: np.ndarray, values: np.ndarray, error: float) -> None:
+        self.points, self.faces, self.values, self.error = points, faces, values, error
+
+    def __repr__(self) -> str:
+        return f"MeshFit({len(self.points)} vertices, {len(self.faces)} triangles, error {self.error:.6g})"
+
+
+def fixed_connectivity(image: object, flip_rounds: int = 2) -> Callable[..., MeshFit]:
+    """The evaluation of moved points that keeps the mesh: refit, ``flip_rounds`` rounds
+    of the flips that lower the L2 error (:func:`~geodesia.meshing.flips.l2_flips`), refit.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> ev = fixed_connectivity(np.add.outer(np.arange(5.0), np.arange(5.0)) ** 2)
+    >>> pts = np.array([[0, 0], [0, 4], [4, 0], [4, 4], [2, 2]], float)
+    >>> ev(pts, delaunay_faces(pts))
+    MeshFit(5 vertices, 4 triangles, error 55.7143)
+    """
+    f = np.asarray(image, dtype=np.float64)
+
+    def evaluate(points: np.ndarray, faces: np.ndarray) -> MeshFit:
+        r = rasterize(points, faces, f.shape)
+        if flip_rounds:
+            faces = l2_flips(points, faces, fit_p1(r, f), f, max_rounds=flip_rounds)
+            r = rasterize(points, faces, f.shape)
+        values = fit_p1(r, f)
+        return MeshFit(points, faces, values, float(np.sum((r.matrix() @ values - f.ravel()) ** 2)))
+
+    return evaluate
