@@ -42,6 +42,6 @@ def test_usage_and_data_errors_exit_cleanly(png, tmp_path, capsys):
         main(["mesh", str(png), "--vertices", "3", "-o", str(tmp_path / "m.obj")])
     assert exc.value.code == 2 and "--vertices" in capsys.readouterr().err
     bad = tmp_path / "bad.gtri"
-    bad.write_bytes(b"GT\x01\x00")
+    bad.write_bytes(b"GT\x02\x00")
     assert main(["decompress", str(bad), "-o", str(tmp_path / "x.png")]) == 1
     assert "truncated header" in capsys.readouterr().err

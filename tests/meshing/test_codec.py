@@ -10,7 +10,9 @@ import numpy as np
 import pytest
 
 from geodesia.meshing import cartoon_image, compress, decompress, image_metric, image_samples, psnr
-from geodesia.meshing.codec import MAGIC, VERSION, decode_mesh, encode_at
+from geodesia.meshing.codec import MAGIC, VERSION, decode_mesh, encode_mesh
+from geodesia.meshing.raster import delaunay_faces
+from geodesia.meshing.triangulate import fixed_connectivity
 from geodesia.meshing.rangecoder import RangeDecoder, RangeEncoder, contexts
 
 
@@ -52,10 +54,15 @@ def test_round_trip_meets_the_rate_and_is_deterministic(cartoon, stream):
 
 def test_the_encoder_measures_what_the_decoder_returns(cartoon, stream):
     f = cartoon.astype(np.float64)
-    samples = image_samples(image_metric(f, 60), 60).points
-    e = encode_at(f, samples[:60], 26)
+    pts = image_samples(image_metric(f, 60), 60).points.astype(float)
+    m = fixed_connectivity(f, flip_rounds=6)(pts, delaunay_faces(pts))
+    e = encode_mesh(f, m.points, m.faces, 26)
     assert e.n_vertices == 60
     np.testing.assert_array_equal(decompress(e.data).astype(float), np.clip(e.image, 0, 255))  # flags 0: float out
+    dp, df, dv, _ = decode_mesh(e.data)
+    assert np.array_equal(dp, e.points) and np.array_equal(df, e.faces) and np.array_equal(dv, e.values)
+    keys = {tuple(sorted(t)) for t in (np.argsort(np.lexsort(e.points.T[::-1]))[df]).tolist()}
+    assert keys == {tuple(sorted(t)) for t in (np.argsort(np.lexsort(m.points.T[::-1]))[m.faces]).tolist()}  # the mesh itself
     pts, _, _, hdr = decode_mesh(stream)
     assert hdr["shape"] == cartoon.shape and len(pts) == hdr["n"] + 4
     assert {(0, 0), (0, 63), (63, 0), (63, 63)} <= {tuple(p) for p in pts.astype(int).tolist()}

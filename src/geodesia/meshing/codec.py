@@ -2,19 +2,20 @@
 :func:`decompress`.
 
 The encoder samples the image by farthest points under its sizing field (from the four
-corners; any prefix of the sampling is a sampling with fewer points), and for a vertex
-count and a quantiser fits the L2-optimal P1 function on the mesh. The decoder re-derives
-the mesh from what it reads: the Delaunay triangulation of the positions (Qhull), then the
-data-dependent edge flips that lower the total variation of the decoded values (so the
-triangles follow the edges without coding the connectivity). The encoder runs the same
-steps, so what it measures is what the decoder returns; it searches the vertex count
-(secant steps on the coded size) for each of a few quantisers and keeps the best PSNR
-within the rate.
+corners; any prefix of the sampling is a sampling with fewer points), meshes the samples
+(their Delaunay triangulation with the flips that lower the L2 error), searches the vertex
+count for each of a few quantisers (secant steps on the coded size) and keeps the best
+PSNR within the rate; then it relocates the vertices on the pixel grid
+(:func:`~geodesia.meshing.relocate.relocate_vertices`, flips and refits between moves) and
+fills the budget again with the next samples. The stream holds the positions, the mesh (as
+edge flips from the Delaunay triangulation of the positions, which the decoder rebuilds)
+and the quantised L2-optimal values; the encoder renders what the decoder will, so what it
+measures is what the decoder returns.
 
-Format (version 1), all integers unsigned LEB128 varints unless said::
+Format (version 2), all integers unsigned LEB128 varints unless said::
 
     magic    2 bytes  b"GT"
-    version  1 byte   1
+    version  1 byte   2
     flags    1 byte   bit 0: value range stored (else 8-bit data, range [0, 255]);
                       bit 1: the original was uint8 (decompress returns uint8)
     height, width     varints (>= 2 each)
@@ -22,9 +23,10 @@ Format (version 1), all integers unsigned LEB128 varints unless said::
     step     1 byte   quantiser step in units of 1/4 (of the [0, 255] scale), >= 1
     n                 varint, vertices besides the four corners
     length            varint, bytes of the payload that follows (the whole rest)
-    payload           range coded: the n positions (kd-tree counts, see
-                      geodesia.meshing.streams), then the n + 4 quantised values
-                      (corners first), each predicted from its decoded Delaunay neighbours
+    payload           range coded: the n positions (kd-tree counts), the mesh (rounds of
+                      edge flips from the Delaunay triangulation of the corners and the
+                      positions), then the n + 4 quantised values (corners first), each
+                      predicted from its decoded neighbours; see geodesia.meshing.streams
 
 The rate is ``8 * len(data) / (height * width)`` bits per pixel, header included.
 """
@@ -34,24 +36,22 @@ from __future__ import annotations
 import struct
 
 import numpy as np
-from scipy.spatial import Delaunay
 
-from .flips import l2_flips, tv_flips
-from .metrics import image_metric
 from .._validate import as_int
+from .metrics import image_metric
 from .rangecoder import RangeDecoder, RangeEncoder
-from .raster import fit_p1, orient_ccw, rasterize, render_p1
+from .raster import delaunay_faces, fit_p1, rasterize, render_p1
 from .relocate import relocate_vertices
-from .streams import decode_flips, decode_points, decode_values, encode_flips, encode_points, encode_values
-from .triangulate import image_samples
+from .streams import decode_connectivity, decode_points, decode_values, encode_connectivity, encode_points, encode_values, mesh_neighbours
+from .triangulate import MeshFit, fixed_connectivity, image_samples, insert_vertices
 
-__all__ = ["Encoded", "compress", "decode_mesh", "decompress", "encode_at"]
+__all__ = ["Encoded", "compress", "decode_mesh", "decompress", "encode_mesh"]
 
 MAGIC = b"GT"
-VERSION = 1
+VERSION = 2
 _STEPS = (12, 18, 26, 36, 52)  # quantisers searched (quarter units of [0, 255])
 _BITS_PER_VERTEX = 16.0  # first guess of the rate search (measured 15-19 on 256^2)
-_ROOM = 0.94  # the relocation starts from this share of the vertex count the search found
+_ROOM = 0.85  # the relocation starts from this share of the vertex count the search found
 
 
 def _varint(v: int) -> bytes:
@@ -83,11 +83,6 @@ def _corners(h: int, w: int) -> np.ndarray:
     return np.array([[0, 0], [0, w - 1], [h - 1, 0], [h - 1, w - 1]], dtype=np.int64)
 
 
-def _mesh(points: np.ndarray) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray]]:
-    tri = Delaunay(points)
-    return orient_ccw(points, tri.simplices), tri.vertex_neighbor_vertices
-
-
 class Encoded:
     """One encoding: the bytes and what the decoder will return (its mesh, the values on
     the [0, 255] scale, the image) and that image's squared error."""
@@ -110,50 +105,27 @@ def _header(shape: tuple[int, int], flags: int, lohi: tuple[float, float] | None
     return h + bytes([step]) + _varint(n) + _varint(length)
 
 
-class _Base:
-    """What an encoding of a point set shares across quantisers: the coded positions, the
-    mesh before flips and its L2 fit."""
-
-    def __init__(self, f255: np.ndarray, points: np.ndarray) -> None:
-        self.enc = RangeEncoder()
-        rest = np.asarray(points[4:], dtype=np.int64)
-        order = encode_points(self.enc, rest, f255.shape)
-        self.n_rest = len(rest)
-        self.points = np.vstack([_corners(*f255.shape), rest[order]]).astype(np.float64)
-        self.faces, self.nbrs = _mesh(self.points)
-        self.values = fit_p1(rasterize(self.points, self.faces, f255.shape), f255)
-
-
-def encode_at(f255: np.ndarray, points: np.ndarray, step: int, *, flags: int = 0,
-              lohi: tuple[float, float] | None = None, rounds: int = 2, refits: int = 3,
-              base: _Base | None = None) -> Encoded:  # fmt: skip
-    """Encode the image ``f255`` (values on the [0, 255] scale) on the vertices ``points``
-    (distinct grid points, the four corners first), quantiser ``step`` (quarter units) and
-    ``rounds`` rounds of coded L2 flips.
-
-    The values are the L2 fit on a mesh, and the decoder's mesh depends on the values: the
-    fit starts on the Delaunay mesh flipped once by the encoder's rules, then is redone
-    ``refits - 1`` times on the mesh the decoder would build; the candidate with the
-    smallest error is coded. ``base``: the point set's shared part (:class:`_Base`), when
-    the caller keeps it across quantisers.
-    """
-    base = _Base(f255, points) if base is None else base
-    shape, pts, q = f255.shape, base.points, step / 4.0
-    qv = np.round(np.clip(base.values, 0, 255) / q)
-    faces = l2_flips(pts, tv_flips(pts, base.faces, qv * q), qv * q, f255, max_rounds=max(rounds, 1))
-    best = None
-    for _ in range(max(refits, 1)):
-        qv = np.round(np.clip(fit_p1(rasterize(pts, faces, shape), f255), 0, 255) / q).astype(np.int64)
-        enc = base.enc.copy()
-        encode_values(enc, qv, base.nbrs, round(128 / q))
-        faces = encode_flips(enc, pts, tv_flips(pts, base.faces, qv * q), qv * q, q, f255, rounds)
-        recon = np.clip(render_p1(rasterize(pts, faces, shape), qv * q), 0, 255)
-        err = _mse(recon, f255)
-        if best is None or err < best[0]:
-            best = (err, enc.finish(), recon, faces, qv * q)
-    err, payload, recon, faces, values = best
-    data = _header(shape, flags, lohi, step, base.n_rest, len(payload)) + payload
-    return Encoded(data, recon, pts, faces, values, step, err * recon.size)
+def encode_mesh(f255: np.ndarray, points: np.ndarray, faces: np.ndarray, step: int, *, flags: int = 0,
+                lohi: tuple[float, float] | None = None) -> Encoded:  # fmt: skip
+    """Encode the image ``f255`` (values on the [0, 255] scale) on the triangulation
+    ``faces`` of ``points`` (distinct grid points, the four corners first) with quantiser
+    ``step`` (quarter units): the values are the L2 fit on the mesh the decoder builds."""
+    shape = f255.shape
+    enc = RangeEncoder()
+    order = encode_points(enc, np.asarray(points[4:], dtype=np.int64), shape)
+    perm = np.r_[np.arange(4), 4 + order]
+    inverse = np.empty(len(perm), dtype=np.int64)
+    inverse[perm] = np.arange(len(perm))
+    pts = np.asarray(points, dtype=np.float64)[perm]
+    faces = encode_connectivity(enc, pts, inverse[np.asarray(faces, dtype=np.int64)])
+    r = rasterize(pts, faces, shape)
+    q = step / 4.0
+    qv = np.round(np.clip(fit_p1(r, f255), 0, 255) / q).astype(np.int64)
+    encode_values(enc, qv, mesh_neighbours(faces, len(pts)), round(128 / q))
+    recon = np.clip(render_p1(r, qv * q), 0, 255)
+    payload = enc.finish()
+    data = _header(shape, flags, lohi, step, len(pts) - 4, len(payload)) + payload
+    return Encoded(data, recon, pts, faces, qv * q, step, float(np.sum((recon - f255) ** 2)))
 
 
 def _as_input(image: object) -> tuple[np.ndarray, int, tuple[float, float] | None]:
@@ -222,10 +194,9 @@ def compress(image: object, bpp: float = 0.1, *, steps: tuple[int, ...] = _STEPS
         if best.n_vertices < cap or len(best.data) >= 0.98 * budget or cap == f.size or max_vertices:
             break
         cap = min(f.size, 2 * cap)  # every sample fitted: sample more
-    if optimize and best.n_vertices > 8:  # moves need room in the budget: start a few vertices short
-        start = search.encode(max(4, int(_ROOM * best.n_vertices)), best.step)
-        moved = search.relocate(start, optimize)
-        if moved.error < best.error and (len(moved.data) >= 0.98 * budget or len(moved.data) >= len(best.data)):
+    if optimize and best.n_vertices > 8:
+        moved = search.relocate(best, optimize)
+        if moved is not None and moved.error < best.error and (len(moved.data) >= 0.98 * budget or len(moved.data) >= len(best.data)):
             best = moved
     return best.data
 
@@ -237,14 +208,22 @@ class _Search:
 
     def __init__(self, f: np.ndarray, samples: np.ndarray, budget: int, flags: int, lohi: object) -> None:
         self.f, self.samples, self.budget, self.flags, self.lohi = f, samples, budget, flags, lohi
-        self.cache: dict = {}
+        self.meshes: dict[int, MeshFit] = {}
+        self.evaluate = fixed_connectivity(f)
         self.n_guess = min(len(samples), max(5, int(budget * 8 / _BITS_PER_VERTEX)))
 
+    def mesh(self, n: int) -> MeshFit:
+        """The first ``n`` samples' mesh: their Delaunay triangulation, L2 flips, the fit."""
+        if n not in self.meshes:
+            pts = self.samples[:n].astype(np.float64)
+            self.meshes[n] = self.evaluate(pts, delaunay_faces(pts))
+        return self.meshes[n]
+
+    def encode_fit(self, m: MeshFit, step: int) -> Encoded:
+        return encode_mesh(self.f, m.points, m.faces, step, flags=self.flags, lohi=self.lohi)
+
     def encode(self, n: int, step: int) -> Encoded:
-        base = self.cache.get(n)
-        if base is None:
-            base = self.cache[n] = _Base(self.f, self.samples[:n])
-        return encode_at(self.f, self.samples[:n], step, flags=self.flags, lohi=self.lohi, base=base)
+        return self.encode_fit(self.mesh(n), step)
 
     def fit(self, step: int) -> Encoded | None:
         """The best encoding with quantiser ``step`` within the budget, or None."""
@@ -269,28 +248,33 @@ class _Search:
         self.n_guess = lo_n
         return low if low.error <= lo_e.error * (1 + 1e-6) else lo_e  # no gain from more
 
-    def relocate(self, start: Encoded, rounds: int) -> Encoded:
-        """``start`` with its vertices moved (:func:`relocate_vertices`, the error of the
-        decoder's image, streams over the budget refused), then the budget filled with
-        the next samples (secant steps on the size, as in :meth:`fit`)."""
-
-        def evaluate(points: np.ndarray, faces: np.ndarray) -> Encoded:
-            e = encode_at(self.f, points, start.step, flags=self.flags, lohi=self.lohi)
-            if len(e.data) > self.budget:
-                e.error = np.inf
-            return e
-
-        best = relocate_vertices(start.points, self.f, evaluate, state=start, rounds=rounds).state
-        moved = best.points
-        taken = {tuple(p) for p in moved.astype(np.int64).tolist()}
-        extra = np.array([p for p in self.samples[start.n_vertices :].tolist() if tuple(p) not in taken], dtype=np.int64)
-        lo, hi = 0, len(extra) + 1  # extra samples: a count that fits, one that does not
+    def relocate(self, found: Encoded, rounds: int) -> Encoded | None:
+        """The vertices moved (:func:`relocate_vertices`, with flips and refits), from a
+        share of the vertex count the search ``found`` (the moves lengthen the flips that
+        code the mesh), then the budget filled with the next samples (secant steps on the
+        size, as in :meth:`fit`). None when even a smaller start overflows the budget."""
+        n, moved = int(_ROOM * found.n_vertices), None
+        for _ in range(3):
+            if n <= 4:
+                return None
+            start = self.mesh(n)
+            moved = relocate_vertices(start.points, self.f, self.evaluate, state=start, rounds=rounds).state
+            best = self.encode_fit(moved, found.step)
+            if len(best.data) <= self.budget:
+                break
+            n = int(n * 0.97 * self.budget / len(best.data))
+        else:
+            return None
+        taken = {tuple(p) for p in moved.points.astype(np.int64).tolist()}
+        extra = np.array([p for p in self.samples[n:].tolist() if tuple(p) not in taken], dtype=np.int64).reshape(-1, 2)
+        lo, hi = 0, len(extra) + 1  # extra samples offered: a count that fits, one that does not
         for _ in range(6):
             if len(best.data) >= 0.985 * self.budget or hi - lo <= 1:
                 break
             per = max((len(best.data) - 24) / best.n_vertices, 0.25)
             k = min(max(lo + int((self.budget - len(best.data)) / per), lo + 1), hi - 1)
-            e = encode_at(self.f, np.vstack([moved, extra[:k]]), start.step, flags=self.flags, lohi=self.lohi)
+            pts, faces = insert_vertices(moved.points, moved.faces, extra[:k], self.f.shape)
+            e = self.encode_fit(self.evaluate(pts, faces), found.step)
             if len(e.data) > self.budget:
                 hi = k
             else:
@@ -313,12 +297,8 @@ class _Search:
             while 0 <= i + d < len(steps) and err(i + d) < err(i):
                 i += d
         if done.get(i) is None:
-            return encode_at(self.f, self.samples[:4], steps[-1], flags=self.flags, lohi=self.lohi)
+            return self.encode(4, steps[-1])
         return done[i]
-
-
-def _mse(a: np.ndarray, b: np.ndarray) -> float:
-    return float(np.mean((np.clip(a, 0, 255) - b) ** 2))
 
 
 def _parse_header(data: bytes) -> dict:
@@ -369,10 +349,9 @@ def decode_mesh(data: bytes) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
     h, w = hdr["shape"]
     rest = decode_points(dec, hdr["n"], (h, w))
     pts = np.vstack([_corners(h, w), rest]).astype(np.float64)
-    faces0, nbrs = _mesh(pts)
+    faces = decode_connectivity(dec, pts)
     q = hdr["step"] / 4.0
-    values = decode_values(dec, len(pts), nbrs, round(128 / q)) * q
-    faces = decode_flips(dec, pts, tv_flips(pts, faces0, values), values, q)
+    values = decode_values(dec, len(pts), mesh_neighbours(faces, len(pts)), round(128 / q)) * q
     if dec.overrun > 16:
         raise ValueError("data: corrupt stream (the payload ends before its symbols)")
     return pts, faces, values, hdr
@@ -390,7 +369,7 @@ def decompress(data: bytes) -> np.ndarray:
 
     Examples
     --------
-    >>> decompress(b"GT\\x01\\x00\\x40")
+    >>> decompress(b"GT\\x02\\x00\\x40")
     Traceback (most recent call last):
     ...
     ValueError: data: truncated header (in the width field)

@@ -14,6 +14,10 @@ Two gains:
   has the smaller variation.
 - ``l2_flips``: the L2 error of the P1 function against an image (the encoder's, or a
   mesh optimisation's criterion).
+
+And Lawson's flips towards the Delaunay triangulation (``delaunay_path``), which reach it
+from any triangulation: recorded, they are the way back from the Delaunay triangulation to
+the one they started from (the codec's connectivity).
 """
 
 from __future__ import annotations
@@ -24,8 +28,8 @@ import numpy as np
 
 from .raster import scan_pixels, signed_areas
 
-__all__ = ["EdgeTable", "apply_flips", "convex_edges", "edge_table", "flip_edges", "l2_flips", "l2_gains", "select_flips",
-           "tv_flips"]  # fmt: skip
+__all__ = ["EdgeTable", "apply_flips", "convex_edges", "delaunay_path", "edge_table", "edge_keys", "flip_edges",
+           "incircle", "l2_flips", "l2_gains", "select_flips", "tv_flips"]  # fmt: skip
 
 
 class EdgeTable:
@@ -190,3 +194,53 @@ def l2_gains(points: np.ndarray, faces: np.ndarray, e: EdgeTable, values: np.nda
     new = _tri_errors(points, values, np.concatenate([np.stack([c, a, d], 1), np.stack([d, b, c], 1)]), image)
     out[idx] = err[t1] + err[t2] - new[: len(idx)] - new[len(idx) :]
     return out
+
+
+def incircle(points: np.ndarray, e: EdgeTable) -> np.ndarray:
+    """How far ``d`` lies inside the circumcircle of ``(a, b, c)`` for each interior edge,
+    relative to the quad's size (> 0: the edge is not locally Delaunay)."""
+    p = np.asarray(points, dtype=np.float64)
+    a, b, c = p[e.a] - p[e.d], p[e.b] - p[e.d], p[e.c] - p[e.d]
+    det = (
+        (a * a).sum(1) * (b[:, 0] * c[:, 1] - b[:, 1] * c[:, 0])
+        - (b * b).sum(1) * (a[:, 0] * c[:, 1] - a[:, 1] * c[:, 0])
+        + (c * c).sum(1) * (a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])
+    )
+    size = np.maximum((a * a).sum(1), (c * c).sum(1))
+    return det / np.maximum(size, 1e-300) ** 2
+
+
+def edge_keys(faces: np.ndarray, n_vertices: int) -> np.ndarray:
+    """The sorted keys ``min * n + max`` of every edge of ``faces``."""
+    t = np.sort(np.asarray(faces, dtype=np.int64), axis=1)
+    return np.unique(np.concatenate([t[:, 0] * n_vertices + t[:, 1], t[:, 1] * n_vertices + t[:, 2],
+                                     t[:, 0] * n_vertices + t[:, 2]]))  # fmt: skip
+
+
+def delaunay_path(points: object, faces: object, *, max_rounds: int = 1000) -> tuple[np.ndarray, list[np.ndarray]]:
+    """Lawson's flips from ``faces`` to a Delaunay triangulation, in rounds of edges that
+    share no triangle: returns the Delaunay faces and, per round, the keys of the edges the
+    round created (flipping those back, last round first, returns to ``faces``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> pts = np.array([[0, 0], [0, 4], [4, 0], [4, 5]], dtype=float)
+    >>> end, path = delaunay_path(pts, [[0, 3, 1], [0, 2, 3]])     # the long diagonal 0-3
+    >>> [k.tolist() for k in path], sorted(sorted(t) for t in end.tolist())
+    ([[6]], [[0, 1, 2], [1, 2, 3]])
+    """
+    p = np.asarray(points, dtype=np.float64)
+    f = np.array(faces, dtype=np.int64)
+    n = len(p)
+    path: list[np.ndarray] = []
+    for _ in range(max_rounds):
+        e = edge_table(f, n)
+        g = incircle(p, e)
+        ok = convex_edges(p, f, e) & (g > 1e-12)
+        if not ok.any():
+            return f, path
+        take = select_flips(g, ok, e, len(f))
+        path.append(np.sort(np.minimum(e.c[take], e.d[take]) * n + np.maximum(e.c[take], e.d[take])))
+        f = apply_flips(f, e, take)
+    raise RuntimeError(f"delaunay_path: no Delaunay triangulation after {max_rounds} rounds")

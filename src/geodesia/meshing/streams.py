@@ -9,26 +9,30 @@ spread samples split near evenly, so most differences are 0 or +-1. The points c
 the tree's depth-first order, which is the order the values are coded in.
 
 Values: integers (quantised), each predicted by the median of the neighbours already coded
-(in the Delaunay graph of the positions, which the decoder builds first), else the value
-coded just before it; the residual is coded as a signed Exp-Golomb integer under one of
+(in the mesh, which the decoder has built by then), else the value coded just before it; the residual is coded as a signed Exp-Golomb integer under one of
 four sets of contexts, chosen by the spread (max - min) of those neighbours: 0, <= 2,
 <= 6, more (or no neighbour).
 
-Connectivity: the decoder's mesh starts as the Delaunay triangulation of the positions,
-flipped by the data-dependent (total variation) rule; then come ``rounds`` rounds of
-flips chosen by the encoder to lower the L2 error, one bit per flippable edge per round
-(an independent set of edges; contexts by the variation of the values across the quad and
-by whether a flip of the previous round touched the edge).
+Connectivity: the decoder's mesh starts as the Delaunay triangulation of the positions
+(Qhull), and rounds of edge flips take it to the encoder's mesh: Lawson's flips from the
+encoder's mesh to the Delaunay one, recorded (:func:`~geodesia.meshing.flips.delaunay_path`)
+and played back last round first (preceded, where cocircular points let Qhull's
+triangulation differ from Lawson's, by the flips from one to the other). Each round codes
+one bit per flippable edge (the flips of a round share no triangle), under contexts by how
+near the edge's quad is to cocircular and by whether a flip of the previous round touched
+the edge.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .flips import EdgeTable, apply_flips, convex_edges, edge_table, l2_gains, select_flips
+from .flips import apply_flips, convex_edges, delaunay_path, edge_keys, edge_table, incircle, select_flips
 from .rangecoder import RangeDecoder, RangeEncoder, contexts
+from .raster import delaunay_faces
 
-__all__ = ["decode_flips", "decode_points", "decode_values", "encode_flips", "encode_points", "encode_values"]
+__all__ = ["decode_connectivity", "decode_points", "decode_values", "encode_connectivity", "encode_points", "encode_values",
+           "mesh_neighbours"]
 
 _CAP = 15
 
@@ -135,6 +139,15 @@ def _prediction(nbrs: list[list[int]], i: int, q: list[int], last: int) -> tuple
     return v[len(v) // 2], sum(spread > b for b in _SPREADS)
 
 
+def mesh_neighbours(faces: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The CSR adjacency ``(indptr, indices)`` of a triangulation's vertices, sorted."""
+    keys = edge_keys(faces, n)
+    a, b = keys // n, keys % n
+    src, dst = np.concatenate([a, b]), np.concatenate([b, a])
+    order = np.lexsort((dst, src))
+    return np.r_[0, np.cumsum(np.bincount(src, minlength=n))], dst[order]
+
+
 def _lists(neighbours: tuple[np.ndarray, np.ndarray]) -> list[list[int]]:
     indptr, indices = neighbours
     ind = indices.tolist()
@@ -144,7 +157,7 @@ def _lists(neighbours: tuple[np.ndarray, np.ndarray]) -> list[list[int]]:
 
 def encode_values(enc: RangeEncoder, values: np.ndarray, neighbours: tuple[np.ndarray, np.ndarray], start: int) -> None:
     """Code integer ``values`` in index order, each predicted from its coded neighbours
-    (``neighbours``: the CSR adjacency ``(indptr, indices)`` of the Delaunay graph)."""
+    (``neighbours``: the CSR adjacency ``(indptr, indices)`` of the mesh)."""
     q = [int(v) for v in values]
     nbrs = _lists(neighbours)
     probs = [contexts(24) for _ in range(len(_SPREADS) + 1)]
@@ -168,59 +181,82 @@ def decode_values(dec: RangeDecoder, n: int, neighbours: tuple[np.ndarray, np.nd
     return np.asarray(q, dtype=np.int64)
 
 
-def _flip_contexts(e: EdgeTable, values: np.ndarray, step: float, touched: np.ndarray) -> np.ndarray:
-    """Context of each edge's flip bit: how much the values vary across the quad (0, 1,
-    2+ steps) and, after the first round, whether a flip of the last round touched it."""
-    dv = np.maximum(np.abs(values[e.a] - values[e.b]), np.abs(values[e.c] - values[e.d])) / step
-    bucket = np.minimum(np.round(dv).astype(np.int64), 3) - 1
-    return np.maximum(bucket, 0) + 3 * (touched[e.t1] | touched[e.t2])
+_MARGINS = (-1e-3, -1e-2, -0.05, -0.2)  # context bounds of an edge's incircle value (<= 0: Delaunay)
 
 
-def _flip_round(points: np.ndarray, faces: np.ndarray, values: np.ndarray) -> tuple[EdgeTable, np.ndarray]:
-    """The interior edges and which of them carry a flip bit: convex quads whose four
-    values are not all equal (a flip there changes nothing)."""
-    e = edge_table(faces, len(points))
-    same = (values[e.a] == values[e.b]) & (values[e.a] == values[e.c]) & (values[e.a] == values[e.d])
-    return e, convex_edges(points, faces, e) & ~same
+def _flip_contexts(points: np.ndarray, e: object, touched: np.ndarray, first: bool) -> np.ndarray:
+    """Context of each edge's flip bit: its incircle bucket, whether a flip of the last
+    round touched it, and whether this is the first round."""
+    bucket = np.sum(incircle(points, e)[:, None] < np.asarray(_MARGINS)[None, :], axis=1)
+    return bucket + (len(_MARGINS) + 1) * ((touched[e.t1] | touched[e.t2]) + 2 * first)
 
 
-def encode_flips(enc: RangeEncoder, points: np.ndarray, faces: np.ndarray, values: np.ndarray, step: float,
-                 image: np.ndarray, rounds: int) -> np.ndarray:  # fmt: skip
-    """Code up to ``rounds`` rounds of the flips that lower the L2 error against ``image``
-    (values fixed): per round, one bit per flippable edge; returns the flipped faces."""
-    enc.uint(rounds, contexts(4))
-    models = contexts(6)
-    touched = np.zeros(len(faces), dtype=bool)
-    for _ in range(rounds):
-        e, ok = _flip_round(points, faces, values)
-        g = l2_gains(points, faces, e, values, image, ok)
-        take = select_flips(g, ok & (g > 1e-9 * max(float(np.abs(g).max(initial=0.0)), 1e-300)), e, len(faces))
-        bits = np.zeros(len(e), dtype=np.int64)
-        bits[take] = 1
-        ctx = _flip_contexts(e, values, step, touched)
+def _flip_rounds(points: np.ndarray, start: np.ndarray, target: np.ndarray) -> list[np.ndarray]:
+    """Per round, the keys of the edges to flip: from ``start`` (a Delaunay triangulation)
+    to ``target``."""
+    n = len(points)
+    end, path = delaunay_path(points, target)
+    rounds: list[np.ndarray] = []
+    want = edge_keys(end, n)
+    f = start
+    for _ in range(64):  # Qhull's triangulation to Lawson's: cocircular quads
+        e = edge_table(f, n)
+        new = np.minimum(e.c, e.d) * n + np.maximum(e.c, e.d)
+        gain = np.isin(new, want).astype(np.float64) - np.isin(e.key, want)
+        take = select_flips(gain, convex_edges(points, f, e) & (gain > 0), e, len(f))
+        if len(take) == 0:
+            break
+        rounds.append(np.sort(e.key[take]))
+        f = apply_flips(f, e, take)
+    return rounds + path[::-1]
+
+
+def encode_connectivity(enc: RangeEncoder, points: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Code the triangulation ``faces`` of ``points`` as flips from their Delaunay
+    triangulation; returns the mesh the decoder will build (``faces``, unless Qhull's
+    triangulation could not be flipped into Lawson's)."""
+    n = len(points)
+    f = delaunay_faces(points)
+    rounds = _flip_rounds(points, f, np.asarray(faces, dtype=np.int64))
+    enc.uint(len(rounds), contexts(12))
+    models = contexts(4 * (len(_MARGINS) + 1))
+    touched = np.zeros(len(f), dtype=bool)
+    for r, keys in enumerate(rounds):
+        e = edge_table(f, n)
+        ok = convex_edges(points, f, e)
+        bits = np.isin(e.key, keys) & ok
+        take = select_flips(bits.astype(np.float64), bits, e, len(f))  # (independent already)
+        bits[:] = False
+        bits[take] = True
+        ctx = _flip_contexts(points, e, touched, r == 0)
         for i in np.flatnonzero(ok).tolist():
             enc.bit(models, int(ctx[i]), int(bits[i]))
-        faces = apply_flips(faces, e, take)
-        touched = np.zeros(len(faces), dtype=bool)
+        f = apply_flips(f, e, take)
+        touched = np.zeros(len(f), dtype=bool)
         touched[e.t1[take]] = touched[e.t2[take]] = True
-    return faces
+    return f
 
 
-def decode_flips(dec: RangeDecoder, points: np.ndarray, faces: np.ndarray, values: np.ndarray, step: float) -> np.ndarray:
-    """Decode and apply the flips of :func:`encode_flips`."""
-    rounds = dec.uint(contexts(4))
-    if rounds > 64:
-        raise ValueError(f"data: corrupt connectivity stream ({rounds} flip rounds)")
-    models = contexts(6)
-    touched = np.zeros(len(faces), dtype=bool)
-    for _ in range(rounds):
-        e, ok = _flip_round(points, faces, values)
-        ctx = _flip_contexts(e, values, step, touched)
+def decode_connectivity(dec: RangeDecoder, points: np.ndarray) -> np.ndarray:
+    """Decode the mesh of :func:`encode_connectivity`."""
+    n = len(points)
+    rounds = dec.uint(contexts(12))
+    if rounds > 4 * n + 64:
+        raise ValueError(f"data: corrupt connectivity stream ({rounds} flip rounds for {n} vertices)")
+    models = contexts(4 * (len(_MARGINS) + 1))
+    f = delaunay_faces(points)
+    touched = np.zeros(len(f), dtype=bool)
+    for r in range(rounds):
+        e = edge_table(f, n)
+        ok = convex_edges(points, f, e)
+        ctx = _flip_contexts(points, e, touched, r == 0)
         take = np.asarray([i for i in np.flatnonzero(ok).tolist() if dec.bit(models, int(ctx[i]))], dtype=np.int64)
         tris = np.concatenate([e.t1[take], e.t2[take]])
         if len(np.unique(tris)) != len(tris):
             raise ValueError("data: corrupt connectivity stream (two flips share a triangle)")
-        faces = apply_flips(faces, e, take)
-        touched = np.zeros(len(faces), dtype=bool)
+        f = apply_flips(f, e, take)
+        touched = np.zeros(len(f), dtype=bool)
         touched[tris] = True
-    return faces
+        if dec.overrun > 16:
+            raise ValueError("data: corrupt stream (the payload ends before its symbols)")
+    return f

@@ -27,7 +27,7 @@ from .metrics import image_metric
 from .raster import delaunay_faces, fit_p0, fit_p1, rasterize
 from .relocate import relocate_vertices
 
-__all__ = ["MeshFit", "delaunay_faces", "fixed_connectivity", "image_samples", "mesh_image"]
+__all__ = ["MeshFit", "delaunay_faces", "fixed_connectivity", "image_samples", "insert_vertices", "mesh_image"]
 
 
 def image_samples(metric: object, n: int) -> Sampling:
@@ -183,3 +183,35 @@ def fixed_connectivity(image: object, flip_rounds: int = 2) -> Callable[..., Mes
         return MeshFit(points, faces, values, float(np.sum((r.matrix() @ values - f.ravel()) ** 2)))
 
     return evaluate
+
+
+def insert_vertices(points: np.ndarray, faces: np.ndarray, new: np.ndarray, shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """Insert grid points into a triangulation of the grid by splitting the triangle that
+    holds each in three; a point on a side, or a second point in a triangle, is left out.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> pts = np.array([[0, 0], [0, 4], [4, 0], [4, 4]], float)
+    >>> p, f = insert_vertices(pts, delaunay_faces(pts), np.array([[1, 2], [3, 2]]), (5, 5))
+    >>> len(p), len(f)
+    (6, 6)
+    """
+    r = rasterize(points, faces, shape)
+    owner = np.full(shape[0] * shape[1], -1, dtype=np.int64)
+    owner[r.pixel] = r.face
+    weights = np.zeros((shape[0] * shape[1], 3))
+    weights[r.pixel] = r.weights
+    flat = new[:, 0] * shape[1] + new[:, 1]
+    tri = owner[flat]
+    inside = (tri >= 0) & (weights[flat].min(axis=1) > 1e-9)
+    keep = np.flatnonzero(inside)
+    keep = keep[np.unique(tri[keep], return_index=True)[1]]  # the first point of each triangle
+    keep.sort()
+    t = tri[keep]
+    ids = len(points) + np.arange(len(keep))
+    a, b, c = faces[t, 0], faces[t, 1], faces[t, 2]
+    out = np.array(faces, dtype=np.int64)
+    out[t] = np.stack([a, b, ids], axis=1)
+    out = np.vstack([out, np.stack([b, c, ids], axis=1), np.stack([c, a, ids], axis=1)])
+    return np.vstack([points, new[keep].astype(np.float64)]), out
