@@ -16,6 +16,7 @@ import numpy as np
 from .. import meshing
 from ..io import read_image, write_image, write_mesh
 from ._errors import UsageError
+from .values import at_least
 
 __all__ = ["add_commands", "compress", "decompress", "mesh"]
 
@@ -40,15 +41,18 @@ def add_commands(sub: Any, fmt: type) -> None:  # sub: what ArgumentParser.add_s
     m.add_argument("--vertices", type=int, default=1000, metavar="N", help="vertex count (default: %(default)s)")
     m.add_argument("--lift", type=float, default=0.0, metavar="S",
                    help="z = S * value (the height field; default 0: a flat mesh)")  # fmt: skip
-    m.add_argument("--optimize", type=int, default=0, metavar="K", help="rounds of L2 edge flips (default: %(default)s)")
+    m.add_argument("--optimize", type=at_least(0), default=0, metavar="K",
+                   help="rounds of vertex relocation with L2 edge flips (default: %(default)s)")  # fmt: skip
     m.add_argument("--render", default=None, metavar="PATH", help="also write the P1 approximation as an image")
     m.set_defaults(run=mesh)
     c = sub.add_parser("compress", help="compress a grey image with the mesh codec", formatter_class=fmt,
-                       description="The mesh codec of geodesia.meshing (format v1, docs/meshing.md).",
+                       description="The mesh codec of geodesia.meshing (format v2, docs/meshing.md).",
                        epilog="example:\n  geodesia compress cameraman.png --bpp 0.1 -o out.gtri")  # fmt: skip
     c.add_argument("input", help="grey image")
     c.add_argument("-o", "--output", required=True, help="the stream (.gtri)")
     c.add_argument("--bpp", type=float, default=0.1, help="target rate in bits per pixel (default: %(default)s)")
+    c.add_argument("--optimize", type=at_least(0), default=20, metavar="K",
+                   help="rounds of vertex relocation (default: %(default)s; 0 is faster and codes the samples as placed)")  # fmt: skip
     c.set_defaults(run=compress)
     d = sub.add_parser("decompress", help="decode a mesh codec stream to an image", formatter_class=fmt,
                        epilog="example:\n  geodesia decompress out.gtri -o back.png")  # fmt: skip
@@ -81,7 +85,7 @@ def mesh(args: argparse.Namespace) -> int:
     img = _grey(args.input)
     if args.vertices > img.size:
         raise UsageError(f"--vertices: {args.vertices} exceeds the image's {img.size} pixels")
-    m = meshing.mesh_image(img.astype(np.float64), args.vertices, optimize=max(args.optimize, 0))
+    m = meshing.mesh_image(img.astype(np.float64), args.vertices, optimize=args.optimize)
     write_mesh(args.output, m.lift(args.lift))
     if args.render:
         write_image(args.render, np.clip(np.round(m.render()), 0, 255).astype(np.uint8) if img.dtype == np.uint8 else m.render())
@@ -108,7 +112,7 @@ def compress(args: argparse.Namespace) -> int:
     if not args.bpp > 0:
         raise UsageError(f"--bpp: expected a rate > 0, got {args.bpp}")
     img = _grey(args.input)
-    data = meshing.compress(img, args.bpp)
+    data = meshing.compress(img, args.bpp, optimize=args.optimize)
     Path(args.output).write_bytes(data)
     back = meshing.decompress(data)
     print(f"geodesia compress: {len(data)} bytes, {8 * len(data) / img.size:.4f} bpp, "

@@ -49,7 +49,8 @@ class MeshImageWidget(Container):
         self.viewer = napari_viewer
         self._layer = ComboBox(label="image", choices=self._layer_choices, tooltip="a 2-D image layer (RGB: its grey level)")
         self._vertices = SpinBox(label="vertices", value=2000, min=4, max=200_000, step=100, tooltip="the mesh's vertex budget")
-        self._optimize = SpinBox(label="flip rounds", value=0, min=0, max=10, tooltip="rounds of L2 edge flips after the fit")
+        self._optimize = SpinBox(label="optimise rounds", value=0, min=0, max=40,
+                                 tooltip="rounds of vertex relocation with L2 edge flips after the fit")
         self._run = PushButton(text="Mesh")
         self.jobs = JobBar()
         self.jobs.status.native.setWordWrap(True)
