@@ -18,6 +18,7 @@
 #include "bindings_common.hpp"
 #include "isotropic.hpp"
 #include "riemann.hpp"
+#include "riemann_fps.hpp"
 #include "selling.hpp"
 
 namespace nb = nanobind;
@@ -255,6 +256,48 @@ nb::dict march_riemann(const Stencils& st, CArray<const double> tensors, CArray<
     return geodesia::bind::info_dict(info);
 }
 
+// Farthest-point sampling of a 2-D Riemannian metric (riemann_fps.hpp): samples first..n - 1
+// into points and radii from the map (distance, labels) of the first ones, on the field's
+// grid (no ghost cells), distances in the core's unit. Returns how many samples there are.
+int64_t fps_riemann(const Stencils& st, CArray<const double> tensors, std::optional<CArray<const uint8_t>> mask,
+                    CArray<double> distance, CArray<int32_t> labels, CArray<int64_t> points, CArray<double> radii,
+                    int64_t first, int order, bool factoring, bool stop_unreachable, geodesia::Progress* progress) {
+    require(st.d == 2, "farthest-point sampling in the core needs a 2-D metric");
+    require(tensors.ndim() == 4 && tensors.shape(2) == 2 && tensors.shape(3) == 2 && tensors.shape(0) == st.inner[0] &&
+                tensors.shape(1) == st.inner[1],
+            "tensors must have shape (h, w, 2, 2) and match the stencils");
+    grid_shaped(distance, st.inner, "distance");
+    grid_shaped(labels, st.inner, "labels");
+    if (mask) grid_shaped(*mask, st.shape, "mask (ghost cells included)");
+    const size_t n = points.ndim() == 2 ? points.shape(0) : 0;
+    require(points.ndim() == 2 && points.shape(1) == 2, "points must have shape (n, 2)");
+    require(radii.ndim() == 1 && radii.shape(0) == n, "radii must have one value per point");
+    require(n < (size_t(1) << 31), "too many samples");
+    require(first >= 1 && static_cast<size_t>(first) <= n, "first must be in [1, n]");
+    require(order == 1 || order == 2, "order must be 1 or 2");
+    for (size_t i = 0; i < distance.size(); ++i)
+        require(distance.data()[i] >= 0, "distance must be >= 0 (inf: unreached), without NaN");
+    geodesia::RiemannInput in;
+    in.tensors = tensors.data();
+    in.mask = mask ? mask->data() : nullptr;
+    in.factoring = factoring;
+    in.order = order;
+    geodesia::FpsState s;
+    s.distance = distance.data();
+    s.labels = labels.data();
+    s.points = points.data();
+    s.radii = radii.data();
+    s.first = first;
+    s.n = static_cast<int64_t>(n);
+    s.stop_unreachable = stop_unreachable;
+    return geodesia::bind::released(progress, [&](geodesia::Progress* prog) {
+        in.progress = prog;
+        if (prog) prog->total.store(s.n - s.first, std::memory_order_relaxed);
+        geodesia::RiemannFps<2> fps(*st.s2, in);
+        return fps.run(s);
+    });
+}
+
 }  // namespace
 
 void bind_paths(nb::module_& m);  // bindings_paths.cpp
@@ -291,6 +334,11 @@ NB_MODULE(_core, m) {
           "progress"_a.none() = nb::none(),
           "Riemannian fast marching or sweeps into the caller's distance, labels and state (the solver's grid, "
           "ghost cells included); see geodesia.march. Returns the info dict.");
+    m.def("fps_riemann", &fps_riemann, nb::kw_only(), "stencils"_a, "tensors"_a, "mask"_a.none(),
+          "distance"_a.noconvert(), "labels"_a.noconvert(), "points"_a.noconvert(), "radii"_a.noconvert(), "first"_a,
+          "order"_a, "factoring"_a, "stop_unreachable"_a, "progress"_a.none() = nb::none(),
+          "Farthest-point sampling of a 2-D Riemannian metric from the map of the first samples (in place); returns "
+          "the number of samples.");
     m.def("edge_reach", &edge_reach, "tensors"_a, "spacing"_a, "pad"_a,
           "Ghost cells: how far the Selling offsets of each face reach out (in place); false if one does not settle.");
     m.def("selling_decomposition", &selling_decomposition, "tensors"_a, "rho"_a, "offsets"_a,

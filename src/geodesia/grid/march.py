@@ -21,7 +21,7 @@ from .front import Front
 from .metric import GridMetric, IsotropicMetric
 from .riemannian import RiemannianMetric
 
-__all__ = ["grid_factoring", "grid_seeds", "isolated_point_sources", "march_grid", "target_indices"]
+__all__ = ["core_metric", "grid_factoring", "grid_seeds", "isolated_point_sources", "march_grid", "target_indices"]
 
 
 def march_grid(
@@ -88,7 +88,7 @@ def _march_riemann(
     factoring = grid_factoring(options, pts, values)
     walls = as_mask(mask, m.shape)
     target_idx = target_indices(targets, m.shape)
-    core, unit = _core_metric(m)
+    core, unit = core_metric(m)
     # the solver's grid: with edges="extend", the grid inside a margin of ghost cells
     pad = core.ghost_cells()
     shape = tuple(n + a + b for n, (a, b) in zip(m.shape, pad, strict=True))
@@ -129,7 +129,7 @@ def _march_riemann(
     )
 
 
-def _core_metric(m: RiemannianMetric) -> tuple[RiemannianMetric, float]:
+def core_metric(m: RiemannianMetric) -> tuple[RiemannianMetric, float]:
     """The metric the core marches on and its unit of distance: ``m`` itself, or ``m``
     with its tensors divided by ``unit**2`` (:func:`tensor_unit`), distances in ``unit``."""
     unit = tensor_unit(m.tensors)

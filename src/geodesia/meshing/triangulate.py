@@ -17,6 +17,7 @@ from scipy.spatial import Delaunay
 
 from .._validate import as_int
 from ..eikonal import march
+from ..grid.riemann_fps import riemann_fps
 from ..grid.riemannian import RiemannianMetric
 from ..sampling.delaunay import geodesic_delaunay
 from ..sampling.sampling import Sampling
@@ -57,6 +58,9 @@ def image_samples(metric: object, n: int) -> Sampling:
     n = as_int("n", n, low=4, high=shape[0] * shape[1])
     corners = np.array([[0, 0], [0, shape[1] - 1], [shape[0] - 1, 0], [shape[0] - 1, shape[1] - 1]], dtype=np.int64)
     front = march(m, corners.astype(float), labels=True)
+    if isinstance(m, RiemannianMetric) and m.ndim == 2:  # the whole loop in the core, same samples
+        points, distance, labels, radii = riemann_fps(m, front.distance, front.labels, corners, n)
+        return Sampling(points, distance, labels, np.r_[[np.inf] * 3, radii[3:]], m)
     distance = np.array(front.distance)
     labels = np.asarray(front.labels, dtype=np.int32).copy()
     points, radii = list(corners), []

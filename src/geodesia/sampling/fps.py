@@ -17,8 +17,12 @@ import math
 import numpy as np
 
 from .._result import State
+from .._solve import MarchOptions
 from .._validate import as_vertex_indices
 from ..eikonal import march
+from ..grid.march import grid_factoring
+from ..grid.riemann_fps import riemann_fps
+from ..grid.riemannian import RiemannianMetric
 from ..mesh.march import march_bounded
 from ..mesh.metric import MeshMetric, as_mesh_metric
 from ..mesh.trimesh import TriMesh
@@ -106,6 +110,8 @@ def _fps_grid(domain: object, n: int, start: object, kwargs: dict) -> Sampling:
     front = march(domain, s[None].astype(float), **kwargs)
     distance = np.array(front.distance)
     labels = np.where(front.state == State.ACCEPTED, 0, -1).astype(np.int32)
+    if isinstance(domain, RiemannianMetric) and domain.ndim == 2 and set(kwargs) <= {"order", "mask", "factoring"}:
+        return _fps_core(domain, n, s, distance, labels, kwargs)
     points, radii = [s.astype(np.int64)], []
     for k in range(1, n + 1):
         finite = np.where(np.isfinite(distance), distance, -1.0)
@@ -123,6 +129,20 @@ def _fps_grid(domain: object, n: int, start: object, kwargs: dict) -> Sampling:
         labels[closer] = k
         points.append(p)
     return Sampling(np.asarray(points), distance, labels, np.asarray(radii), domain)
+
+
+def _fps_core(domain: RiemannianMetric, n: int, s: np.ndarray, distance: np.ndarray, labels: np.ndarray,
+              kwargs: dict) -> Sampling:  # fmt: skip
+    """The loop of :func:`_fps_grid` in the core (the same samples, map and labels)."""
+    opts = MarchOptions(order=kwargs.get("order"), factoring=kwargs.get("factoring"))
+    factoring = grid_factoring(opts, s[None].astype(float), np.zeros(1))
+    points, distance, labels, radii = riemann_fps(
+        domain, distance, labels, s[None].astype(np.int64), n, order=opts.order or 2, factoring=factoring,
+        mask=kwargs.get("mask"), stop_unreachable=True,
+    )
+    if len(points) < n:
+        raise ValueError(f"n: only {len(points)} grid points are reachable from the first sample")
+    return Sampling(points, distance, labels, np.where(np.isfinite(radii), radii, -1.0), domain)
 
 
 def grid_shape(domain: object) -> tuple[int, ...]:
