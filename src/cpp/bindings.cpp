@@ -304,12 +304,14 @@ void bind_paths(nb::module_& m);  // bindings_paths.cpp
 void bind_mesh(nb::module_& m);   // bindings_mesh.cpp
 void bind_filters(nb::module_& m);  // bindings_filters.cpp
 void bind_shapes(nb::module_& m);   // bindings_shapes.cpp
+void bind_raster(nb::module_& m);   // bindings_raster.cpp
 
 NB_MODULE(_core, m) {
     bind_paths(m);
     bind_mesh(m);
     bind_filters(m);
     bind_shapes(m);
+    bind_raster(m);
     m.doc() = "geodesia native core (fast marching and iterative eikonal solvers)";
     geodesia::bind::signal_thread() =
         nb::cast<unsigned long>(nb::module_::import_("threading").attr("main_thread")().attr("ident"));

@@ -65,8 +65,8 @@ def riemann_fps(metric: RiemannianMetric, distance: object, labels: object, poin
     >>> m = RiemannianMetric(np.broadcast_to(np.eye(2), (9, 9, 2, 2)))
     >>> f = geodesia.march(m, [[0.0, 0.0]], labels=True)
     >>> p, d, lab, r = riemann_fps(m, f.distance, f.labels, [[0, 0]], 3)
-    >>> p.tolist(), bool(d.max() < r[1] < r[0])
-    ([[0, 0], [8, 8], [0, 8]], True)
+    >>> p.tolist(), r.round(6).tolist(), bool(d.max() == r[2])
+    ([[0, 0], [8, 8], [0, 8]], [11.313708, 8.0, 8.0], True)
     """
     if not isinstance(metric, RiemannianMetric) or metric.ndim != 2:
         raise TypeError(f"metric: expected a 2-D RiemannianMetric, got {type(metric).__name__}")

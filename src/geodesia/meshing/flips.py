@@ -22,7 +22,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .raster import scan_pixels, signed_areas
+from .. import _core
+from .raster import as_mesh_grid, signed_areas
 
 __all__ = ["EdgeTable", "apply_flips", "convex_edges", "edge_table", "flip_edges", "l2_flips", "l2_gains", "select_flips",
            "tv_flips"]  # fmt: skip
@@ -148,10 +149,14 @@ def tv_flips(points: object, faces: object, values: object, **kwargs: object) ->
 
 def _tri_errors(p: np.ndarray, v: np.ndarray, tri: np.ndarray, image: np.ndarray) -> np.ndarray:
     """The squared error of the P1 function on each triangle's own pixels (a pixel on a
-    shared side counts in both)."""
-    pix, face, bary = scan_pixels(p, tri, image.shape)
-    pred = np.einsum("ij,ij->i", bary, v[tri[face]])
-    return np.bincount(face, weights=(pred - image.ravel()[pix]) ** 2, minlength=len(tri))
+    shared side counts in both), in the core (the pixels of :func:`scan_pixels`)."""
+    pts, faces, _ = as_mesh_grid(p, tri, image.shape)
+    values = np.ascontiguousarray(v, dtype=np.float64)
+    if values.shape != (len(pts),):
+        raise ValueError(f"values: expected one value per point ({len(pts)}), got shape {values.shape}")
+    err = np.empty(len(faces))
+    _core.raster_errors(pts, faces, values, np.ascontiguousarray(image, dtype=np.float64), err)
+    return err
 
 
 def l2_flips(points: object, faces: object, values: object, image: object, **kwargs: object) -> np.ndarray:

@@ -3,9 +3,9 @@ approximations of an image on them.
 
 Vertices are in index coordinates ``(row, col)`` and pixels are the grid points
 ``(i, j)``: a mesh whose vertices include the four corners of the grid and whose triangles
-tile its bounding square covers every pixel. The rasterisation is vectorised by scanlines:
-the rows of every triangle at once, then the columns between its sides on each row, then
-the barycentric coordinates of all those pixels in one pass.
+tile its bounding square covers every pixel. The rasterisation runs by scanlines in the
+core (``src/cpp/raster.hpp``): each triangle's rows, the columns between its sides on each
+row, and the barycentric coordinates of those pixels.
 """
 
 from __future__ import annotations
@@ -14,7 +14,9 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.linalg import spsolve
 
-__all__ = ["Raster", "barycentric", "fit_p0", "fit_p1", "orient_ccw", "rasterize", "render_p1", "scan_pixels", "signed_areas"]
+from .. import _core
+
+__all__ = ["Raster", "as_mesh_grid", "barycentric", "fit_p0", "fit_p1", "orient_ccw", "rasterize", "render_p1", "scan_pixels", "signed_areas"]
 
 
 class Raster:
@@ -95,20 +97,25 @@ def rasterize(points: object, faces: object, shape: tuple[int, int]) -> Raster:
     >>> r.covered, float(r.weights.sum(axis=1).round(12).min())
     (True, 1.0)
     """
-    p = np.asarray(points, dtype=np.float64)
-    f = np.asarray(faces, dtype=np.int64)
+    p, f, (h, w) = as_mesh_grid(points, faces, shape)
+    pixel, face, weights = _core.raster_cover(p, f, h, w)  # one triangle per pixel: the last that holds it
+    return Raster((h, w), pixel, face, weights, f, len(p))
+
+
+def as_mesh_grid(points: object, faces: object, shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray, tuple[int, int]]:
+    """Points ``(n, 2)`` (finite, float64), faces ``(m, 3)`` (int64 indices into them) and
+    a grid shape ``(h, w)`` (>= 1 each), checked and contiguous."""
+    p = np.ascontiguousarray(points, dtype=np.float64)
+    f = np.ascontiguousarray(faces, dtype=np.int64)
     if p.ndim != 2 or p.shape[1] != 2:
         raise ValueError(f"points: expected shape (n, 2), got {p.shape}")
+    if not np.isfinite(p).all():
+        raise ValueError("points: NaN or infinite coordinates")
     if f.ndim != 2 or f.shape[1] != 3 or (f.size and (f.min() < 0 or f.max() >= len(p))):
         raise ValueError(f"faces: expected (m, 3) indices into {len(p)} points")
-    h, w = int(shape[0]), int(shape[1])
-    pix, fid, _ = scan_pixels(p, f, (h, w))
-    owner = np.full(h * w, -1, dtype=np.int64)
-    owner[pix] = fid  # one triangle per pixel (values agree on shared sides)
-    pixel = np.flatnonzero(owner >= 0)
-    face = owner[pixel]
-    weights = barycentric(p[f[face]], pixel // w, pixel % w)
-    return Raster((h, w), pixel, face, weights, f, len(p))
+    if len(shape) != 2 or not all(isinstance(s, int | np.integer) and 1 <= s < 2**31 for s in shape):
+        raise ValueError(f"shape: expected two sizes in [1, 2**31), got {shape!r}")
+    return p, f, (int(shape[0]), int(shape[1]))
 
 
 def barycentric(tri: np.ndarray, r: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -124,37 +131,18 @@ def barycentric(tri: np.ndarray, r: np.ndarray, q: np.ndarray) -> np.ndarray:
 def scan_pixels(points: np.ndarray, faces: np.ndarray, shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Every (pixel, triangle) pair with the pixel in the closed triangle (a pixel on a
     shared side comes once per triangle), by scanlines: each triangle's rows, and on each
-    row the columns between its sides. Returns flat pixel indices, triangle indices and
-    barycentric coordinates."""
-    h, w = shape
-    t = points[faces]
-    order = np.argsort(t[:, :, 0], axis=1, kind="stable")
-    s = np.take_along_axis(t, order[:, :, None], axis=1)
-    area = np.abs((s[:, 1, 0] - s[:, 0, 0]) * (s[:, 2, 1] - s[:, 0, 1]) - (s[:, 1, 1] - s[:, 0, 1]) * (s[:, 2, 0] - s[:, 0, 0]))
-    eps = 1e-9
-    r_lo = np.clip(np.ceil(s[:, 0, 0] - eps), 0, h - 1).astype(np.int64)
-    r_hi = np.clip(np.floor(s[:, 2, 0] + eps), 0, h - 1).astype(np.int64)
-    nrows = np.where(area > 0, np.maximum(r_hi - r_lo + 1, 0), 0)
-    tid = np.repeat(np.arange(len(faces)), nrows)
-    row = r_lo[tid] + np.arange(int(nrows.sum())) - np.repeat(np.cumsum(nrows) - nrows, nrows)
-    v = s[tid]
-    y = row.astype(np.float64)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        x_long = v[:, 0, 1] + (y - v[:, 0, 0]) * (v[:, 2, 1] - v[:, 0, 1]) / (v[:, 2, 0] - v[:, 0, 0])
-        upper = (y <= v[:, 1, 0]) & (v[:, 1, 0] > v[:, 0, 0])
-        x_up = v[:, 0, 1] + (y - v[:, 0, 0]) * (v[:, 1, 1] - v[:, 0, 1]) / (v[:, 1, 0] - v[:, 0, 0])
-        x_dn = v[:, 1, 1] + (y - v[:, 1, 0]) * (v[:, 2, 1] - v[:, 1, 1]) / (v[:, 2, 0] - v[:, 1, 0])
-    x_short = np.where(upper, x_up, x_dn)
-    c_lo = np.clip(np.ceil(np.minimum(x_long, x_short) - eps), 0, w - 1).astype(np.int64)
-    c_hi = np.clip(np.floor(np.maximum(x_long, x_short) + eps), 0, w - 1).astype(np.int64)
-    ncols = np.maximum(c_hi - c_lo + 1, 0)
-    ncols[~(np.isfinite(x_long) & np.isfinite(x_short))] = 0
-    seg = np.repeat(np.arange(len(row)), ncols)
-    col = c_lo[seg] + np.arange(int(ncols.sum())) - np.repeat(np.cumsum(ncols) - ncols, ncols)
-    fid = tid[seg]
-    rr = row[seg]
-    bary = barycentric(t[fid], rr.astype(np.float64), col.astype(np.float64))
-    return rr * w + col, fid, bary
+    row the columns between its sides (in the core, ``src/cpp/raster.hpp``). Returns flat
+    pixel indices, triangle indices and barycentric coordinates, triangle by triangle, row
+    by row.
+
+    Examples
+    --------
+    >>> pix, tri, bary = scan_pixels([[0, 0], [0, 2], [2, 0]], [[0, 2, 1]], (3, 3))
+    >>> pix.tolist(), tri.tolist(), bary[1].tolist()
+    ([0, 1, 2, 3, 4, 6], [0, 0, 0, 0, 0, 0], [0.5, 0.0, 0.5])
+    """
+    p, f, (h, w) = as_mesh_grid(points, faces, shape)
+    return _core.raster_scan(p, f, h, w)
 
 
 def render_p1(raster: Raster, values: object) -> np.ndarray:
