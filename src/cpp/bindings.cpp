@@ -275,8 +275,9 @@ int64_t fps_riemann(const Stencils& st, CArray<const double> tensors, std::optio
     require(n < (size_t(1) << 31), "too many samples");
     require(first >= 1 && static_cast<size_t>(first) <= n, "first must be in [1, n]");
     require(order == 1 || order == 2, "order must be 1 or 2");
-    for (size_t i = 0; i < distance.size(); ++i)
-        require(distance.data()[i] >= 0, "distance must be >= 0 (inf: unreached), without NaN");
+    bool ok = true;  // (one require: a message is a std::string)
+    for (size_t i = 0; i < distance.size(); ++i) ok &= distance.data()[i] >= 0;
+    require(ok, "distance must be >= 0 (inf: unreached), without NaN");
     geodesia::RiemannInput in;
     in.tensors = tensors.data();
     in.mask = mask ? mask->data() : nullptr;

@@ -4,6 +4,7 @@
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -28,9 +29,11 @@ geodesia::RasterGrid raster_grid(const CArray<const double>& points, const CArra
     require(faces.ndim() == 2 && faces.shape(1) == 3, "faces must have shape (m, 3)");
     require(h >= 1 && w >= 1 && h < (int64_t(1) << 31) && w < (int64_t(1) << 31), "shape must be two sizes in [1, 2^31)");
     const size_t n = points.shape(0);
-    for (size_t i = 0; i < 2 * n; ++i) require(std::isfinite(points.data()[i]), "points must be finite");
-    for (size_t i = 0; i < 3 * faces.shape(0); ++i)
-        require(faces.data()[i] >= 0 && static_cast<size_t>(faces.data()[i]) < n, "faces index out of range");
+    bool finite = true, inside = true;  // (one require each: a message is a std::string)
+    for (size_t i = 0; i < 2 * n; ++i) finite &= std::isfinite(points.data()[i]);
+    for (size_t i = 0; i < 3 * faces.shape(0); ++i) inside &= faces.data()[i] >= 0 && static_cast<size_t>(faces.data()[i]) < n;
+    require(finite, "points must be finite");
+    require(inside, "faces index out of range");
     return geodesia::RasterGrid{points.data(), faces.data(), h, w};
 }
 
@@ -65,15 +68,17 @@ nb::tuple rasterize(CArray<const double> points, CArray<const int64_t> faces, in
     {
         nb::gil_scoped_release release;
         geodesia::pixel_owners(g, static_cast<int64_t>(faces.shape(0)), owner.data());
+        const size_t k = static_cast<size_t>(std::count_if(owner.begin(), owner.end(), [](int64_t t) { return t >= 0; }));
+        pix.resize(k), tri.resize(k), bary.resize(3 * k);
+        size_t q = 0;
         for (int64_t i = 0; i < h * w; ++i) {
             const int64_t t = owner[i];
             if (t < 0) continue;
-            pix.push_back(i), tri.push_back(t);
+            pix[q] = i, tri[q] = t;
             const double* a[3];
             geodesia::corners(g, t, a);
-            double b[3];
-            geodesia::barycentric(a[0], a[1], a[2], static_cast<double>(i / w), static_cast<double>(i % w), b);
-            bary.insert(bary.end(), b, b + 3);
+            geodesia::barycentric(a[0], a[1], a[2], static_cast<double>(i / w), static_cast<double>(i % w), &bary[3 * q]);
+            ++q;
         }
     }
     const size_t k = pix.size();
@@ -93,6 +98,53 @@ void triangle_errors(CArray<const double> points, CArray<const int64_t> faces, C
     geodesia::triangle_errors(g, static_cast<int64_t>(faces.shape(0)), values.data(), image.data(), err.data());
 }
 
+// A raster's pixels (k,), their triangles (k,) and weights (k, 3), checked against faces
+// (m, 3) indexing nv vertices on a grid of size pixels.
+void check_raster(const CArray<const int64_t>& pixel, const CArray<const int64_t>& face, const CArray<const double>& weights,
+                  const CArray<const int64_t>& faces, int64_t nv, size_t size) {
+    require(pixel.ndim() == 1 && face.ndim() == 1 && face.shape(0) == pixel.shape(0), "pixel and face must be (k,)");
+    require(weights.ndim() == 2 && weights.shape(0) == pixel.shape(0) && weights.shape(1) == 3, "weights must be (k, 3)");
+    require(faces.ndim() == 2 && faces.shape(1) == 3, "faces must have shape (m, 3)");
+    require(nv >= 0 && nv < (int64_t(1) << 31), "n_vertices must be in [0, 2^31)");
+    bool ok = true;  // (one require each: a message is a std::string)
+    for (size_t i = 0; i < 3 * faces.shape(0); ++i) ok &= faces.data()[i] >= 0 && faces.data()[i] < nv;
+    require(ok, "faces index out of range");
+    const int64_t m = static_cast<int64_t>(faces.shape(0));
+    bool pix_ok = true, face_ok = true;
+    for (size_t q = 0; q < pixel.shape(0); ++q) {
+        pix_ok &= pixel.data()[q] >= 0 && static_cast<size_t>(pixel.data()[q]) < size;
+        face_ok &= face.data()[q] >= 0 && face.data()[q] < m;
+    }
+    require(pix_ok, "pixel index out of range");
+    require(face_ok, "face index out of range");
+}
+
+// (indptr, indices, data, rhs): A^T A (CSR) and A^T f of the P1 fit on a raster.
+nb::tuple normal_equations(CArray<const int64_t> pixel, CArray<const int64_t> face, CArray<const double> weights,
+                           CArray<const int64_t> faces, int64_t n_vertices, CArray<const double> image) {
+    check_raster(pixel, face, weights, faces, n_vertices, image.size());
+    geodesia::NormalEquations ne;
+    {
+        nb::gil_scoped_release release;
+        ne = geodesia::p1_normal_equations(pixel.data(), face.data(), weights.data(), static_cast<int64_t>(pixel.shape(0)),
+                                           faces.data(), static_cast<int64_t>(faces.shape(0)), n_vertices, image.data());
+    }
+    const size_t nnz = ne.data.size(), rows = ne.indptr.size(), nv = ne.rhs.size();
+    return nb::make_tuple(to_numpy(std::move(ne.indptr), rows, 0), to_numpy(std::move(ne.indices), nnz, 0),
+                          to_numpy(std::move(ne.data), nnz, 0), to_numpy(std::move(ne.rhs), nv, 0));
+}
+
+// The P1 values at a raster's pixels, into out (k,).
+void render(CArray<const int64_t> pixel, CArray<const int64_t> face, CArray<const double> weights,
+            CArray<const int64_t> faces, CArray<const double> values, CArray<double> out) {
+    require(values.ndim() == 1, "values must be (n_vertices,)");
+    require(out.ndim() == 1 && out.shape(0) == pixel.shape(0), "out must have one value per pixel");
+    check_raster(pixel, face, weights, faces, static_cast<int64_t>(values.shape(0)), size_t(-1));
+    nb::gil_scoped_release release;
+    geodesia::p1_render(face.data(), weights.data(), static_cast<int64_t>(pixel.shape(0)), faces.data(), values.data(),
+                        out.data());
+}
+
 }  // namespace
 
 void bind_raster(nb::module_& m) {
@@ -100,6 +152,10 @@ void bind_raster(nb::module_& m) {
           "Every (pixel, triangle) pair with the pixel in the closed triangle, with barycentric coordinates.");
     m.def("raster_cover", &rasterize, "points"_a, "faces"_a, "h"_a, "w"_a,
           "Each covered pixel once (held by the last triangle that holds it), its triangle and barycentric coordinates.");
+    m.def("raster_normal_equations", &normal_equations, "pixel"_a, "face"_a, "weights"_a, "faces"_a, "n_vertices"_a,
+          "image"_a, "The normal equations of the P1 fit on a raster: (indptr, indices, data) of A^T A (CSR), A^T f.");
+    m.def("raster_render", &render, "pixel"_a, "face"_a, "weights"_a, "faces"_a, "values"_a, "out"_a.noconvert(),
+          "The P1 values of a raster's pixels (in place).");
     m.def("raster_errors", &triangle_errors, "points"_a, "faces"_a, "values"_a, "image"_a, "err"_a.noconvert(),
           "The squared error of the P1 function per triangle (in place).");
 }

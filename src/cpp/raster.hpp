@@ -67,6 +67,9 @@ inline void corners(const RasterGrid& g, int64_t t, const double** a) {
 // barycentric coordinates (appended to pix, tri, bary).
 inline void scan_pixels(const RasterGrid& g, int64_t m, std::vector<int64_t>& pix, std::vector<int64_t>& tri,
                         std::vector<double>& bary) {
+    size_t k = 0;  // (counted first: the vectors are allocated once)
+    for (int64_t t = 0; t < m; ++t) scan_triangle(g, t, [&](int64_t, int64_t c0, int64_t c1) { k += c1 - c0 + 1; });
+    pix.reserve(pix.size() + k), tri.reserve(tri.size() + k), bary.reserve(bary.size() + 3 * k);
     for (int64_t t = 0; t < m; ++t) {
         const double* a[3];
         corners(g, t, a);
@@ -109,6 +112,71 @@ inline void triangle_errors(const RasterGrid& g, int64_t m, const double* values
             }
         });
         err[t] = sum;
+    }
+}
+
+// The normal equations of the L2 fit of P1 values on a raster (pixel k: pixel[k], in
+// increasing order, held by triangle face[k] with weights[3 k..3 k + 3)): A^T A as CSR
+// (sorted columns, exact zeros dropped) and A^T f, every entry summed pixel by pixel in
+// increasing pixel order, as scipy's sparse products sum them (so the same to the bit).
+struct NormalEquations {
+    std::vector<int64_t> indptr, indices;
+    std::vector<double> data, rhs;
+};
+inline NormalEquations p1_normal_equations(const int64_t* pixel, const int64_t* face, const double* weights, int64_t k,
+                                           const int64_t* faces, int64_t m, int64_t nv, const double* image) {
+    NormalEquations out;
+    std::vector<uint8_t> used(static_cast<size_t>(m), 0);
+    for (int64_t q = 0; q < k; ++q) used[face[q]] = 1;
+    std::vector<int64_t> keys;  // i nv + j of every pair of vertices of a triangle that holds a pixel
+    for (int64_t t = 0; t < m; ++t)
+        if (used[t])
+            for (int a = 0; a < 3; ++a)
+                for (int b = 0; b < 3; ++b) keys.push_back(faces[3 * t + a] * nv + faces[3 * t + b]);
+    std::sort(keys.begin(), keys.end());
+    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+    out.indptr.assign(static_cast<size_t>(nv) + 1, 0);
+    for (const int64_t key : keys) ++out.indptr[key / nv + 1], out.indices.push_back(key % nv);
+    for (int64_t i = 0; i < nv; ++i) out.indptr[i + 1] += out.indptr[i];
+    std::vector<int64_t> slot(static_cast<size_t>(9 * m), -1);  // per triangle, where its 9 pairs sum
+    for (int64_t t = 0; t < m; ++t)
+        if (used[t])
+            for (int a = 0; a < 3; ++a)
+                for (int b = 0; b < 3; ++b) {
+                    const int64_t key = faces[3 * t + a] * nv + faces[3 * t + b];
+                    slot[9 * t + 3 * a + b] = std::lower_bound(keys.begin(), keys.end(), key) - keys.begin();
+                }
+    out.data.assign(keys.size(), 0.0);
+    out.rhs.assign(static_cast<size_t>(nv), 0.0);
+    for (int64_t q = 0; q < k; ++q) {
+        const double* w = weights + 3 * q;
+        const int64_t* s = slot.data() + 9 * face[q];
+        const int64_t* f = faces + 3 * face[q];
+        for (int a = 0; a < 3; ++a) {
+            for (int b = 0; b < 3; ++b) out.data[s[3 * a + b]] += w[a] * w[b];
+            out.rhs[f[a]] += w[a] * image[pixel[q]];
+        }
+    }
+    // exact zeros dropped (scipy's products store none)
+    int64_t at = 0;
+    for (int64_t i = 0, e = 0; i < nv; ++i) {
+        for (const int64_t end = out.indptr[i + 1]; e < end; ++e)
+            if (out.data[e] != 0) out.data[at] = out.data[e], out.indices[at++] = out.indices[e];
+        out.indptr[i + 1] = at;
+    }
+    out.data.resize(static_cast<size_t>(at));
+    out.indices.resize(static_cast<size_t>(at));
+    return out;
+}
+
+// The P1 image of values on a raster, at its pixels (out[k] for pixel k), summed as numpy's
+// einsum("ij,ij->i") sums three terms.
+inline void p1_render(const int64_t* face, const double* weights, int64_t k, const int64_t* faces, const double* values,
+                      double* out) {
+    for (int64_t q = 0; q < k; ++q) {
+        const double* w = weights + 3 * q;
+        const int64_t* f = faces + 3 * face[q];
+        out[q] = (w[0] * values[f[0]] + w[2] * values[f[2]]) + w[1] * values[f[1]];
     }
 }
 

@@ -135,3 +135,48 @@ def test_the_core_checks_its_arguments():
         _core.raster_errors(p, f, np.zeros(3), np.zeros((3, 3)), np.zeros(2))
     with pytest.raises(ValueError, match="image must be 2-D"):
         _core.raster_errors(p, f, np.zeros(3), np.zeros(9), np.zeros(1))
+
+
+@pytest.mark.parametrize("case", [0, 1, 5])
+def test_p1_fit_and_render_equal_the_sparse_reference(case):
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.linalg import spsolve
+
+    from geodesia.meshing.raster import fit_p1, render_p1
+
+    pts, faces, shape = _meshes()[case]
+    rng = np.random.default_rng(case)
+    image = rng.uniform(0, 255, shape)
+    r = rasterize(pts, faces, shape)
+    a = r.matrix()
+    ata = (a.T @ a).tocsc()
+    diag = ata.diagonal()
+    blind = diag <= 0
+    reg = 1e-12 * max(float(diag.max(initial=0.0)), 1.0)
+    ata = ata + csr_matrix((np.where(blind, 1.0, reg), (np.arange(len(diag)),) * 2), shape=ata.shape).tocsc()
+    ref = spsolve(ata, np.where(blind, float(image.mean()), a.T @ image.ravel()))
+    np.testing.assert_array_equal(fit_p1(r, image), ref)
+    values = rng.uniform(0, 255, len(pts))
+    img = np.full(shape[0] * shape[1], np.nan)
+    img[r.pixel] = np.einsum("ij,ij->i", r.weights, values[r.faces[r.face]])
+    np.testing.assert_array_equal(render_p1(r, values).ravel(), img)
+    with pytest.raises(ValueError, match="values: expected one value per vertex"):
+        render_p1(r, values[:-1])
+    with pytest.raises(ValueError, match="image: expected"):
+        fit_p1(r, image[:-1])
+
+
+def test_the_core_checks_raster_arrays():
+    p, f = np.array([[0.0, 0.0], [0.0, 2.0], [2.0, 0.0]]), np.array([[0, 2, 1]])
+    r = rasterize(p, f, (3, 3))
+    args = (r.pixel, r.face, r.weights, r.faces)
+    with pytest.raises(ValueError, match="faces index out of range"):
+        _core.raster_normal_equations(*args, 2, np.zeros(9))
+    with pytest.raises(ValueError, match="pixel index out of range"):
+        _core.raster_normal_equations(*args, 3, np.zeros(4))
+    with pytest.raises(ValueError, match="face index out of range"):
+        _core.raster_render(r.pixel, r.face + 1, r.weights, r.faces, np.zeros(3), np.zeros(len(r.pixel)))
+    with pytest.raises(ValueError, match="weights must be"):
+        _core.raster_render(r.pixel, r.face, r.weights[:, :2].copy(), r.faces, np.zeros(3), np.zeros(len(r.pixel)))
+    with pytest.raises(ValueError, match="out must have one value per pixel"):
+        _core.raster_render(*args, np.zeros(3), np.zeros(1))

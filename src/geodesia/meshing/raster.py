@@ -155,15 +155,20 @@ def render_p1(raster: Raster, values: object) -> np.ndarray:
     >>> render_p1(r, [0.0, 4.0, 0.0, 4.0])[2].tolist()        # the column index
     [0.0, 1.0, 2.0, 3.0, 4.0]
     """
-    v = np.asarray(values, dtype=np.float64)
+    v = np.ascontiguousarray(values, dtype=np.float64)
+    if v.shape != (raster.n_vertices,):
+        raise ValueError(f"values: expected one value per vertex ({raster.n_vertices}), got shape {v.shape}")
     out = np.full(raster.shape[0] * raster.shape[1], np.nan)
-    out[raster.pixel] = np.einsum("ij,ij->i", raster.weights, v[raster.faces[raster.face]])
+    at = np.empty(len(raster.pixel))
+    _core.raster_render(raster.pixel, raster.face, raster.weights, raster.faces, v, at)
+    out[raster.pixel] = at
     return out.reshape(raster.shape)
 
 
 def fit_p1(raster: Raster, image: object) -> np.ndarray:
     """The L2-optimal vertex values: ``argmin_v ||A v - f||^2`` over the covered pixels
-    (normal equations, sparse LU). A vertex no pixel sees gets the mean of the image.
+    (normal equations, assembled in the core, sparse LU). A vertex no pixel sees gets the
+    mean of the image.
 
     Examples
     --------
@@ -172,10 +177,12 @@ def fit_p1(raster: Raster, image: object) -> np.ndarray:
     >>> fit_p1(r, np.add.outer(np.arange(5.0), 2 * np.arange(5.0))).round(6).tolist()  # linear: exact
     [0.0, 8.0, 4.0, 12.0]
     """
-    f = np.asarray(image, dtype=np.float64).ravel()
-    a = raster.matrix()
-    ata = (a.T @ a).tocsc()
-    rhs = a.T @ f
+    f = np.ascontiguousarray(image, dtype=np.float64).ravel()
+    if f.size != raster.shape[0] * raster.shape[1]:
+        raise ValueError(f"image: expected {raster.shape[0]} x {raster.shape[1]} pixels, got {f.size}")
+    nv = raster.n_vertices
+    indptr, indices, data, rhs = _core.raster_normal_equations(raster.pixel, raster.face, raster.weights, raster.faces, nv, f)
+    ata = csr_matrix((data, indices, indptr), shape=(nv, nv)).tocsc()  # A^T A, summed as scipy's product sums it
     diag = ata.diagonal()
     blind = diag <= 0
     reg = 1e-12 * max(float(diag.max(initial=0.0)), 1.0)  # keeps the system definite
