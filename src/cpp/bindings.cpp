@@ -306,6 +306,7 @@ void bind_mesh(nb::module_& m);   // bindings_mesh.cpp
 void bind_filters(nb::module_& m);  // bindings_filters.cpp
 void bind_shapes(nb::module_& m);   // bindings_shapes.cpp
 void bind_raster(nb::module_& m);   // bindings_raster.cpp
+void bind_coder(nb::module_& m);    // bindings_coder.cpp
 
 NB_MODULE(_core, m) {
     bind_paths(m);
@@ -313,6 +314,7 @@ NB_MODULE(_core, m) {
     bind_filters(m);
     bind_shapes(m);
     bind_raster(m);
+    bind_coder(m);
     m.doc() = "geodesia native core (fast marching and iterative eikonal solvers)";
     geodesia::bind::signal_thread() =
         nb::cast<unsigned long>(nb::module_::import_("threading").attr("main_thread")().attr("ident"));

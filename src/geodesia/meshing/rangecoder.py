@@ -11,6 +11,8 @@ codec's header holds it).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 __all__ = ["RangeDecoder", "RangeEncoder", "contexts"]
 
 _TOP = 1 << 24
@@ -104,6 +106,30 @@ class RangeEncoder:
             self.bit(probs, min(base + j, last), 1)
         self.bit(probs, min(base + k, last), 0)
         self.raw(v - (1 << k), k)
+
+    def run(self, kernel: Callable[..., tuple], *args: object) -> tuple:
+        """Code with a core kernel (``geodesia._core.range_bits``, ``range_values``,
+        ``range_points``): it continues from this encoder's state, which takes the state
+        and the bytes it returns; returns what else it returns.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from geodesia import _core
+        >>> a, b = RangeEncoder(), RangeEncoder()
+        >>> ctx = contexts(2)
+        >>> for i, v in [(0, 1), (1, 0), (0, 1), (0, 1)]:
+        ...     a.bit(ctx, i, v)
+        >>> probs = np.full(2, 1024, dtype=np.int32)
+        >>> b.run(_core.range_bits, probs, np.array([0, 1, 0, 0]), np.array([1, 0, 1, 1]))
+        ()
+        >>> a.finish() == b.finish(), probs.tolist() == ctx
+        (True, True)
+        """
+        low, rng, cache, size, out, *rest = kernel(self.low, self.range, self.cache, self.cache_size, *args)
+        self.low, self.range, self.cache, self.cache_size = int(low), int(rng), int(cache), int(size)
+        self.out += out
+        return tuple(rest)
 
     def copy(self) -> RangeEncoder:
         """An independent encoder in the same state (to try several continuations)."""

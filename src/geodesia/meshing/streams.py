@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import _core
 from .flips import EdgeTable, apply_flips, convex_edges, edge_table, l2_gains, select_flips
 from .rangecoder import RangeDecoder, RangeEncoder, contexts
 
@@ -58,36 +59,11 @@ def encode_points(enc: RangeEncoder, points: np.ndarray, shape: tuple[int, int])
     >>> bool((back == pts[order]).all())
     True
     """
-    pts = np.asarray(points, dtype=np.int64)
-    models = _models()
-    out: list[int] = []
-    stack = [(0, shape[0], 0, shape[1], np.arange(len(pts)))]
-    while stack:
-        r0, r1, c0, c1, idx = stack.pop()
-        c = len(idx)
-        if c == 0:
-            continue
-        if r1 - r0 == 1 and c1 - c0 == 1:
-            out.append(int(idx[0]))
-            continue
-        rows, mid = _split(r0, r1, c0, c1)
-        first = (pts[idx, 0] if rows else pts[idx, 1]) < mid
-        a, b = ((r0, mid, c0, c1), (mid, r1, c0, c1)) if rows else ((r0, r1, c0, mid), (r0, r1, mid, c1))
-        k = int(first.sum())
-        _code_split(enc, models, c, k, (a[1] - a[0]) * (a[3] - a[2]), (b[1] - b[0]) * (b[3] - b[2]))
-        stack.append((*b, idx[~first]))
-        stack.append((*a, idx[first]))
-    return np.asarray(out, dtype=np.int64)
-
-
-def _code_split(enc: RangeEncoder, models: dict, c: int, k: int, area1: int, area2: int) -> None:
-    lo, hi = max(0, c - area2), min(c, area1)
-    if lo == hi:
-        return
-    if c == 1:
-        enc.bit(models["one"], 0 if area1 == area2 else 1, k)
-        return
-    enc.sint(k - c // 2, models["diff"][min(c, _CAP)])
+    pts = np.ascontiguousarray(points, dtype=np.int64)
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise ValueError(f"points: expected shape (n, 2), got {pts.shape}")
+    (order,) = enc.run(_core.range_points, pts, int(shape[0]), int(shape[1]))  # the loop of decode_points, in the core
+    return order
 
 
 def decode_points(dec: RangeDecoder, n: int, shape: tuple[int, int]) -> np.ndarray:
@@ -145,14 +121,8 @@ def _lists(neighbours: tuple[np.ndarray, np.ndarray]) -> list[list[int]]:
 def encode_values(enc: RangeEncoder, values: np.ndarray, neighbours: tuple[np.ndarray, np.ndarray], start: int) -> None:
     """Code integer ``values`` in index order, each predicted from its coded neighbours
     (``neighbours``: the CSR adjacency ``(indptr, indices)`` of the Delaunay graph)."""
-    q = [int(v) for v in values]
-    nbrs = _lists(neighbours)
-    probs = [contexts(24) for _ in range(len(_SPREADS) + 1)]
-    last = start
-    for i in range(len(q)):
-        pred, ctx = _prediction(nbrs, i, q, last)
-        enc.sint(q[i] - pred, probs[ctx])
-        last = q[i]
+    indptr, indices = (np.ascontiguousarray(a, dtype=np.int64) for a in neighbours)
+    enc.run(_core.range_values, np.ascontiguousarray(values, dtype=np.int64), indptr, indices, int(start))  # in the core
 
 
 def decode_values(dec: RangeDecoder, n: int, neighbours: tuple[np.ndarray, np.ndarray], start: int) -> np.ndarray:
@@ -189,7 +159,7 @@ def encode_flips(enc: RangeEncoder, points: np.ndarray, faces: np.ndarray, value
     """Code up to ``rounds`` rounds of the flips that lower the L2 error against ``image``
     (values fixed): per round, one bit per flippable edge; returns the flipped faces."""
     enc.uint(rounds, contexts(4))
-    models = contexts(6)
+    models = np.asarray(contexts(6), dtype=np.int32)  # adapted in place by the core
     touched = np.zeros(len(faces), dtype=bool)
     for _ in range(rounds):
         e, ok = _flip_round(points, faces, values)
@@ -198,8 +168,7 @@ def encode_flips(enc: RangeEncoder, points: np.ndarray, faces: np.ndarray, value
         bits = np.zeros(len(e), dtype=np.int64)
         bits[take] = 1
         ctx = _flip_contexts(e, values, step, touched)
-        for i in np.flatnonzero(ok).tolist():
-            enc.bit(models, int(ctx[i]), int(bits[i]))
+        enc.run(_core.range_bits, models, np.ascontiguousarray(ctx[ok], dtype=np.int64), bits[ok])
         faces = apply_flips(faces, e, take)
         touched = np.zeros(len(faces), dtype=bool)
         touched[e.t1[take]] = touched[e.t2[take]] = True
