@@ -145,3 +145,19 @@ def test_a_cancelled_sampling_stops():
     handle.cancel()
     with pytest.raises(_core.Cancelled):
         _core.fps_riemann(**_core_args(m, 50), progress=handle)
+
+
+def test_pruned_marches_give_a_close_sampling():
+    img = geodesia.meshing.cartoon_image(64, seed=1)
+    m = RiemannianMetric(image_metric(img, 150), max_anisotropy=1e3)
+    corners = np.array([[0, 0], [0, 63], [63, 0], [63, 63]])
+    f = geodesia.march(m, corners.astype(float), labels=True)
+    exact = riemann_fps(m, f.distance, f.labels, corners, 150)
+    points, distance, labels, radii = riemann_fps(m, f.distance, f.labels, corners, 150, prune=True)
+    np.testing.assert_array_equal(points[:20], exact[0][:20])  # the first ones agree (measured: 41)
+    assert len({tuple(p) for p in points.tolist()}) == 150
+    assert np.all(np.diff(radii[3:]) <= 0) and radii[-1] == distance.max()
+    assert abs(radii[-1] / exact[3][-1] - 1) < 0.05  # the covering radius (measured: the same here, +0.2 % at 512^2)
+    assert labels.min() == 0 and labels.max() == 149
+    again = riemann_fps(m, f.distance, f.labels, corners, 90, prune=True)
+    np.testing.assert_array_equal(again[0], points[:90])  # prefixes still are samplings

@@ -261,7 +261,8 @@ nb::dict march_riemann(const Stencils& st, CArray<const double> tensors, CArray<
 // grid (no ghost cells), distances in the core's unit. Returns how many samples there are.
 int64_t fps_riemann(const Stencils& st, CArray<const double> tensors, std::optional<CArray<const uint8_t>> mask,
                     CArray<double> distance, CArray<int32_t> labels, CArray<int64_t> points, CArray<double> radii,
-                    int64_t first, int order, bool factoring, bool stop_unreachable, geodesia::Progress* progress) {
+                    int64_t first, int order, bool factoring, bool stop_unreachable, bool prune,
+                    geodesia::Progress* progress) {
     require(st.d == 2, "farthest-point sampling in the core needs a 2-D metric");
     require(tensors.ndim() == 4 && tensors.shape(2) == 2 && tensors.shape(3) == 2 && tensors.shape(0) == st.inner[0] &&
                 tensors.shape(1) == st.inner[1],
@@ -291,6 +292,7 @@ int64_t fps_riemann(const Stencils& st, CArray<const double> tensors, std::optio
     s.first = first;
     s.n = static_cast<int64_t>(n);
     s.stop_unreachable = stop_unreachable;
+    s.prune = prune;
     return geodesia::bind::released(progress, [&](geodesia::Progress* prog) {
         in.progress = prog;
         if (prog) prog->total.store(s.n - s.first, std::memory_order_relaxed);
@@ -341,7 +343,7 @@ NB_MODULE(_core, m) {
           "ghost cells included); see geodesia.march. Returns the info dict.");
     m.def("fps_riemann", &fps_riemann, nb::kw_only(), "stencils"_a, "tensors"_a, "mask"_a.none(),
           "distance"_a.noconvert(), "labels"_a.noconvert(), "points"_a.noconvert(), "radii"_a.noconvert(), "first"_a,
-          "order"_a, "factoring"_a, "stop_unreachable"_a, "progress"_a.none() = nb::none(),
+          "order"_a, "factoring"_a, "stop_unreachable"_a, "prune"_a = false, "progress"_a.none() = nb::none(),
           "Farthest-point sampling of a 2-D Riemannian metric from the map of the first samples (in place); returns "
           "the number of samples.");
     m.def("edge_reach", &edge_reach, "tensors"_a, "spacing"_a, "pad"_a,

@@ -34,6 +34,10 @@ struct FpsState {
     double* radii = nullptr;     // (n) out: radii[k - 1], the largest distance with k samples, k in [first, n]
     int64_t first = 1, n = 1;
     bool stop_unreachable = false;  // stop when the largest distance is not > 0 and finite
+    // A march stops at the points it does not bring closer: they keep the value it gives them
+    // (their neighbours read it) but update no dependent. Not the same map as a march to r
+    // (near the cells' sides a value may miss a term), and much less work.
+    bool prune = false;
 };
 
 // The largest value of each tile of the map (non-finite values count as -1, as
@@ -118,6 +122,11 @@ public:
             check();
             s.points[2 * k] = idx / w, s.points[2 * k + 1] = idx % w;
             const double seed[2] = {static_cast<double>(idx / w + st_.lo[0]), static_cast<double>(idx % w + st_.lo[1])};
+            if (s.prune && !bound_) {  // the map on the solver's grid (ghost cells: what the marches gave)
+                best_.assign(static_cast<size_t>(g_.size), kInf);
+                for (int64_t i = 0; i < h * w; ++i) best_[(i / w + st_.lo[0]) * g_.stride[0] + i % w + st_.lo[1]] = s.distance[i];
+                bound_ = best_.data();
+            }
             if (st_.compact) march(st_.rec8.data(), seed, r);
             else march(st_.rec16.data(), seed, r);
             merge(s, k, tiles);
@@ -170,15 +179,18 @@ private:
             const Entry<uint32_t> e = queue.pop();
             const int64_t p = e.i;
             if ((skip_[p] >> 3) != e.p || e.key != u_[p]) continue;
-            Entry<uint32_t> next;
-            if (queue.top(&next, stale)) __builtin_prefetch(&st_.rev[next.i]);
+            Entry<uint32_t> next;  // what the next point reads, fetched while this one is processed
+            if (queue.top(&next, stale)) __builtin_prefetch(&st_.rev[next.i]), __builtin_prefetch(u_ + next.i);
             if (e.key > in_.max_distance) break;
             skip_[p] |= 4;
             front = std::max(front, e.key);
+            if (bound_ && !(e.key < bound_[p])) continue;  // pruned: not brought closer
             if ((++accepted & 0x3fff) == 0) check();
             deps_.clear();
-            st_.for_each_dependent(p, [&](int64_t x) {
-                if (!(skip_[x] & 7)) deps_.push_back(static_cast<uint32_t>(x));
+            st_.for_each_dependent(p, [&](int64_t x) {  // (scattered: all their loads start at once)
+                if (skip_[x] & 7) return;
+                deps_.push_back(static_cast<uint32_t>(x));
+                __builtin_prefetch(slots + x);
             });
             for (const uint32_t x : deps_) update(slots, queue, x, front);
             if (!blocked_.empty()) face_steps(slots, queue, p, front);
@@ -217,11 +229,13 @@ private:
         const int64_t w = st_.n0[1];
         for (const int64_t x : touched_) {
             const int64_t r = x / g_.stride[0] - st_.lo[0], c = x % g_.stride[0] - st_.lo[1];
-            if ((skip_[x] & 4) && r >= 0 && r < st_.n0[0] && c >= 0 && c < w && u_[x] < s.distance[r * w + c]) {
+            const bool inner = r >= 0 && r < st_.n0[0] && c >= 0 && c < w;
+            if ((skip_[x] & 4) && inner && u_[x] < s.distance[r * w + c]) {
                 s.distance[r * w + c] = u_[x];
                 s.labels[r * w + c] = static_cast<int32_t>(k);
                 tiles.touch(r * w + c);
             }
+            if (bound_ && (skip_[x] & 4)) bound_[x] = std::min(bound_[x], u_[x]);
             u_[x] = kInf;
             skip_[x] = wall_[x] ? 1 : 0;
             frozen_flag_[x] = 0;
@@ -232,6 +246,8 @@ private:
     std::vector<uint8_t> skip_;  // as RiemannSolver's: wall, frozen, accepted, push count
     std::vector<int64_t> touched_;  // the points the march gave a value
     std::vector<uint32_t> deps_;
+    std::vector<double> best_;  // with prune: the map on the solver's grid
+    double* bound_ = nullptr;   // best_.data() once pruning
 };
 
 }  // namespace geodesia

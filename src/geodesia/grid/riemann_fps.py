@@ -24,7 +24,7 @@ __all__ = ["riemann_fps"]
 
 def riemann_fps(metric: RiemannianMetric, distance: object, labels: object, points: object, n: int, *, order: int = 2,
                 factoring: bool = True, mask: object = None,
-                stop_unreachable: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+                stop_unreachable: bool = False, prune: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
     """Farthest-point samples ``len(points)..n - 1`` of a 2-D Riemannian metric, from the
     map of the first ones.
 
@@ -48,6 +48,10 @@ def riemann_fps(metric: RiemannianMetric, distance: object, labels: object, poin
         True where the fronts may travel.
     stop_unreachable : bool
         Stop when the largest finite distance is not > 0 (no point left to reach).
+    prune : bool
+        Stop each march at the points it does not bring closer (they keep its value, but
+        update no neighbour): much less work, and not the same map as one march per
+        sample (near the sides of the cells a value may miss a term).
 
     Returns
     -------
@@ -99,7 +103,7 @@ def riemann_fps(metric: RiemannianMetric, distance: object, labels: object, poin
         count = _core.fps_riemann(
             stencils=core.stencil_set, tensors=core.tensors, mask=walls, distance=dist, labels=lab, points=out,
             radii=radii, first=len(first), order=order, factoring=bool(factoring), stop_unreachable=bool(stop_unreachable),
-            progress=progress,
+            prune=bool(prune), progress=progress,
         )
         return {"count": count}
 
