@@ -3,15 +3,18 @@
 // run with the GIL released.
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
+#include <nanobind/stl/optional.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "bindings_common.hpp"
+#include "flips.hpp"
 #include "raster.hpp"
 
 namespace nb = nanobind;
@@ -145,6 +148,28 @@ void render(CArray<const int64_t> pixel, CArray<const int64_t> face, CArray<cons
                         out.data());
 }
 
+// Rounds of TV (image: none) or L2 flips of counter-clockwise faces; returns the new faces.
+nb::ndarray<nb::numpy, int64_t> flips(CArray<const double> points, CArray<const int64_t> faces, CArray<const double> values,
+                                      std::optional<CArray<const double>> image, int max_rounds, double tol) {
+    int64_t h = 1, w = 1;
+    if (image) {
+        require(image->ndim() == 2 && image->shape(0) >= 1 && image->shape(1) >= 1, "image must be 2-D");
+        h = static_cast<int64_t>(image->shape(0)), w = static_cast<int64_t>(image->shape(1));
+    }
+    const geodesia::RasterGrid g = raster_grid(points, faces, h, w);
+    require(values.ndim() == 1 && values.shape(0) == points.shape(0), "values must have one value per point");
+    require(max_rounds >= 0, "max_rounds must be >= 0");
+    require(!std::isnan(tol), "tol must be a number");
+    const int64_t m = static_cast<int64_t>(faces.shape(0)), nv = static_cast<int64_t>(points.shape(0));
+    std::vector<int64_t> f(faces.data(), faces.data() + 3 * m);
+    {
+        nb::gil_scoped_release release;
+        if (image) geodesia::l2_flips(g.points, nv, f.data(), m, values.data(), image->data(), h, w, max_rounds, tol);
+        else geodesia::tv_flips(g.points, nv, f.data(), m, values.data(), max_rounds, tol);
+    }
+    return to_numpy(std::move(f), static_cast<size_t>(m), 3);
+}
+
 }  // namespace
 
 void bind_raster(nb::module_& m) {
@@ -156,6 +181,8 @@ void bind_raster(nb::module_& m) {
           "image"_a, "The normal equations of the P1 fit on a raster: (indptr, indices, data) of A^T A (CSR), A^T f.");
     m.def("raster_render", &render, "pixel"_a, "face"_a, "weights"_a, "faces"_a, "values"_a, "out"_a.noconvert(),
           "The P1 values of a raster's pixels (in place).");
+    m.def("mesh_flips", &flips, "points"_a, "faces"_a, "values"_a, "image"_a.none(), "max_rounds"_a, "tol"_a,
+          "Rounds of edge flips lowering the total variation (image None) or the L2 error of the P1 function.");
     m.def("raster_errors", &triangle_errors, "points"_a, "faces"_a, "values"_a, "image"_a, "err"_a.noconvert(),
           "The squared error of the P1 function per triangle (in place).");
 }

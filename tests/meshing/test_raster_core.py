@@ -180,3 +180,43 @@ def test_the_core_checks_raster_arrays():
         _core.raster_render(r.pixel, r.face, r.weights[:, :2].copy(), r.faces, np.zeros(3), np.zeros(len(r.pixel)))
     with pytest.raises(ValueError, match="out must have one value per pixel"):
         _core.raster_render(*args, np.zeros(3), np.zeros(1))
+
+
+def _tv_reference(p: np.ndarray, v: np.ndarray):
+    def tv(tri: np.ndarray) -> np.ndarray:
+        dv1, dv2 = v[tri[:, 1]] - v[tri[:, 0]], v[tri[:, 2]] - v[tri[:, 0]]
+        e1, e2 = p[tri[:, 1]] - p[tri[:, 0]], p[tri[:, 2]] - p[tri[:, 0]]
+        return np.hypot(dv1 * e2[:, 1] - dv2 * e1[:, 1], dv2 * e1[:, 0] - dv1 * e2[:, 0])
+
+    def gain(f: np.ndarray, e: object, ok: np.ndarray) -> np.ndarray:
+        return tv(f[e.t1]) + tv(f[e.t2]) - (tv(np.stack([e.c, e.a, e.d], 1)) + tv(np.stack([e.d, e.b, e.c], 1)))
+
+    return gain
+
+
+@pytest.mark.parametrize("case", range(5))
+def test_core_flips_equal_the_python_rounds(case):
+    from geodesia.meshing.flips import flip_edges, l2_flips, tv_flips
+
+    pts, faces, shape = _meshes()[case]
+    rng = np.random.default_rng(case)
+    values = np.round(rng.uniform(0, 255, len(pts)) / 8) * 8  # quantised: ties among the gains
+    image = rng.uniform(0, 255, shape)
+    tv = tv_flips(pts, faces, values, max_rounds=30)
+    np.testing.assert_array_equal(tv, flip_edges(pts, faces, _tv_reference(pts, values), max_rounds=30))
+    l2 = l2_flips(pts, tv, values, image, max_rounds=3)
+    ref = flip_edges(pts, tv, lambda f, e, ok: l2_gains(pts, f, e, values, image, ok), max_rounds=3)
+    np.testing.assert_array_equal(l2, ref)
+    np.testing.assert_array_equal(tv_flips(pts, faces, values, max_rounds=0), faces)
+
+
+def test_core_flips_check_their_arguments():
+    p, f = np.array([[0.0, 0.0], [0.0, 2.0], [2.0, 0.0]]), np.array([[0, 2, 1]])
+    with pytest.raises(ValueError, match="max_rounds"):
+        _core.mesh_flips(p, f, np.zeros(3), None, -1, 1e-9)
+    with pytest.raises(ValueError, match="values must have one value per point"):
+        _core.mesh_flips(p, f, np.zeros(2), None, 1, 1e-9)
+    with pytest.raises(ValueError, match="tol must be a number"):
+        _core.mesh_flips(p, f, np.zeros(3), None, 1, np.nan)
+    with pytest.raises(ValueError, match="faces index out of range"):
+        _core.mesh_flips(p, np.array([[0, 2, 7]]), np.zeros(3), np.zeros((3, 3)), 1, 1e-9)

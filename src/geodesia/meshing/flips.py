@@ -23,6 +23,7 @@ from collections.abc import Callable
 import numpy as np
 
 from .. import _core
+from .._validate import as_int
 from .raster import as_mesh_grid, signed_areas
 
 __all__ = ["EdgeTable", "apply_flips", "convex_edges", "edge_table", "flip_edges", "l2_flips", "l2_gains", "select_flips",
@@ -138,6 +139,8 @@ def tv_flips(points: object, faces: object, values: object, **kwargs: object) ->
     """
     p = np.asarray(points, dtype=np.float64)
     v = np.asarray(values, dtype=np.float64)
+    if set(kwargs) <= {"max_rounds", "tol"}:  # the rounds of flip_edges in the core, same faces
+        return _core_flips(p, faces, v, None, **kwargs)
 
     def gain(f: np.ndarray, e: EdgeTable, ok: np.ndarray) -> np.ndarray:
         old = _tv(p, v, f[e.t1]) + _tv(p, v, f[e.t2])
@@ -175,7 +178,23 @@ def l2_flips(points: object, faces: object, values: object, image: object, **kwa
     p = np.asarray(points, dtype=np.float64)
     v = np.asarray(values, dtype=np.float64)
     img = np.asarray(image, dtype=np.float64)
+    if set(kwargs) <= {"max_rounds", "tol"}:  # the rounds of flip_edges in the core, same faces
+        return _core_flips(p, faces, v, img, **kwargs)
     return flip_edges(p, faces, lambda f, e, ok: l2_gains(p, f, e, v, img, ok), **kwargs)
+
+
+def _core_flips(points: np.ndarray, faces: object, values: np.ndarray, image: np.ndarray | None, *, max_rounds: int = 100,
+                tol: float = 1e-9) -> np.ndarray:  # fmt: skip
+    """:func:`flip_edges` with the TV gain (``image`` None) or the L2 one, in the core."""
+    p, f, _ = as_mesh_grid(points, faces, (1, 1) if image is None else image.shape)
+    v = np.ascontiguousarray(values, dtype=np.float64)
+    if v.shape != (len(p),):
+        raise ValueError(f"values: expected one value per point ({len(p)}), got shape {v.shape}")
+    if image is not None and image.ndim != 2:
+        raise ValueError(f"image: expected a 2-D array, got shape {image.shape}")
+    rounds = as_int("max_rounds", max_rounds, low=0, high=2**31 - 1)
+    img = None if image is None else np.ascontiguousarray(image)
+    return _core.mesh_flips(p, f, v, img, rounds, float(tol))
 
 
 def l2_gains(points: np.ndarray, faces: np.ndarray, e: EdgeTable, values: np.ndarray, image: np.ndarray,
