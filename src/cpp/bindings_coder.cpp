@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "bindings_common.hpp"
+#include "bindings_coder.hpp"
 #include "rangecoder.hpp"
 
 namespace nb = nanobind;
@@ -19,22 +20,10 @@ using namespace nb::literals;
 namespace {
 
 using geodesia::bind::CArray;
+using geodesia::bind::coder;
+using geodesia::bind::kValueLimit;
 using geodesia::bind::require;
-
-constexpr int64_t kValueLimit = int64_t(1) << 40;  // |values| coded (the Exp-Golomb codes stay within 64 bits)
-
-geodesia::RangeCoder coder(uint64_t low, uint64_t range, uint64_t cache, int64_t cache_size) {
-    require(low < (uint64_t(1) << 33) && range >= 1 && range <= 0xFFFFFFFFu && cache <= 0xFF && cache_size >= 1,
-            "not a range coder state");
-    geodesia::RangeCoder rc;
-    rc.low = low, rc.range = range, rc.cache = cache, rc.cache_size = cache_size;
-    return rc;
-}
-
-nb::tuple state(const geodesia::RangeCoder& rc) {
-    return nb::make_tuple(rc.low, rc.range, rc.cache, rc.cache_size,
-                          nb::bytes(reinterpret_cast<const char*>(rc.out.data()), rc.out.size()));
-}
+using geodesia::bind::state;
 
 // Bits values[j] under probs[ctx[j]] (probs adapted in place).
 nb::tuple range_bits(uint64_t low, uint64_t range, uint64_t cache, int64_t cache_size, CArray<int32_t> probs,

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numeric>
+#include <unordered_map>
 #include <vector>
 
 #include "raster.hpp"
@@ -80,6 +81,12 @@ inline std::vector<int64_t> select_flips(const std::vector<double>& g, const std
     return take;
 }
 
+// The faces with the edges take (sharing no triangle) flipped (apply_flips).
+inline void apply_flips(int64_t* f, const Edges& e, const std::vector<int64_t>& take) {
+    for (const int64_t q : take) f[3 * e.t1[q]] = e.c[q], f[3 * e.t1[q] + 1] = e.a[q], f[3 * e.t1[q] + 2] = e.d[q];
+    for (const int64_t q : take) f[3 * e.t2[q]] = e.d[q], f[3 * e.t2[q] + 1] = e.b[q], f[3 * e.t2[q] + 2] = e.c[q];
+}
+
 // Rounds of flips while the gain is above tol times its largest value (flip_edges), faces
 // (m, 3) counter-clockwise, flipped in place. gain(faces, edges, ok, out): the gain of the ok
 // edges (0 elsewhere).
@@ -98,9 +105,7 @@ void flip_rounds(const double* p, int64_t nv, int64_t* f, int64_t m, int max_rou
         bool any = false;
         for (size_t q = 0; q < e.size(); ++q) any |= (ok[q] = ok[q] && g[q] > bar);
         if (!any) return;
-        const std::vector<int64_t> take = select_flips(g, ok, e, m);
-        for (const int64_t q : take) f[3 * e.t1[q]] = e.c[q], f[3 * e.t1[q] + 1] = e.a[q], f[3 * e.t1[q] + 2] = e.d[q];
-        for (const int64_t q : take) f[3 * e.t2[q]] = e.d[q], f[3 * e.t2[q] + 1] = e.b[q], f[3 * e.t2[q] + 2] = e.c[q];
+        apply_flips(f, e, select_flips(g, ok, e, m));
     }
 }
 
@@ -127,23 +132,51 @@ inline double triangle_error(const double* p, int64_t w, int64_t h, const double
     return err;
 }
 
+// The L2 gains of flips (flips.l2_gains): the errors of the triangles (i, j, k), in that
+// order (the scan and the arithmetic depend on it), computed once and kept, for the rounds
+// of one set of values and image.
+class L2Gains {
+public:
+    L2Gains(const double* p, const double* v, const double* image, int64_t h, int64_t w)
+        : p_(p), v_(v), image_(image), h_(h), w_(w) {}
+    double error(int64_t i, int64_t j, int64_t k) {
+        const auto [it, fresh] = cache_.try_emplace(Tri{i, j, k}, 0.0);
+        if (fresh) it->second = triangle_error(p_, w_, h_, v_, image_, i, j, k);
+        return it->second;
+    }
+    // g[q] for the ok edges of faces fc
+    void operator()(const int64_t* fc, const Edges& e, const std::vector<uint8_t>& ok, std::vector<double>& g) {
+        for (size_t q = 0; q < e.size(); ++q) {
+            if (!ok[q]) continue;
+            const int64_t *u = fc + 3 * e.t1[q], *x = fc + 3 * e.t2[q];
+            const double n1 = error(e.c[q], e.a[q], e.d[q]), n2 = error(e.d[q], e.b[q], e.c[q]);
+            g[q] = error(u[0], u[1], u[2]) + error(x[0], x[1], x[2]) - n1 - n2;
+        }
+    }
+
+private:
+    struct Tri {
+        int64_t i, j, k;
+        bool operator==(const Tri& o) const { return i == o.i && j == o.j && k == o.k; }
+    };
+    struct Hash {
+        size_t operator()(const Tri& t) const {
+            uint64_t x = static_cast<uint64_t>(t.i) * 0x9E3779B97F4A7C15ull;
+            x ^= static_cast<uint64_t>(t.j) + 0x7F4A7C159E3779B9ull + (x << 6) + (x >> 2);
+            x ^= static_cast<uint64_t>(t.k) + 0x94D049BB133111EBull + (x << 6) + (x >> 2);
+            return static_cast<size_t>(x);
+        }
+    };
+    const double *p_, *v_, *image_;
+    int64_t h_, w_;
+    std::unordered_map<Tri, double, Hash> cache_;
+};
+
 // l2_flips: the squared error of the P1 function of values against image (h, w).
 inline void l2_flips(const double* p, int64_t nv, int64_t* f, int64_t m, const double* v, const double* image, int64_t h,
                      int64_t w, int max_rounds, double tol) {
-    flip_rounds(p, nv, f, m, max_rounds, tol, [&](const int64_t* fc, const Edges& e, const std::vector<uint8_t>& ok,
-                                                   std::vector<double>& g) {
-        std::vector<double> err(static_cast<size_t>(m), -1.0);  // per triangle of an ok edge, once
-        const auto own = [&](int64_t t) {
-            if (err[t] < 0) err[t] = triangle_error(p, w, h, v, image, fc[3 * t], fc[3 * t + 1], fc[3 * t + 2]);
-            return err[t];
-        };
-        for (size_t q = 0; q < e.size(); ++q) {
-            if (!ok[q]) continue;
-            const double n1 = triangle_error(p, w, h, v, image, e.c[q], e.a[q], e.d[q]);
-            const double n2 = triangle_error(p, w, h, v, image, e.d[q], e.b[q], e.c[q]);
-            g[q] = own(e.t1[q]) + own(e.t2[q]) - n1 - n2;
-        }
-    });
+    L2Gains gains(p, v, image, h, w);
+    flip_rounds(p, nv, f, m, max_rounds, tol, gains);
 }
 
 }  // namespace geodesia

@@ -116,3 +116,61 @@ def _state() -> tuple[int, int, int, int]:
 def test_the_core_checks_its_arguments(call, message):
     with pytest.raises(ValueError, match=message):
         call()
+
+
+def _flips_reference(enc: RangeEncoder, points, faces, values, step, image, rounds) -> np.ndarray:
+    from geodesia.meshing.flips import apply_flips, convex_edges, edge_table, l2_gains, select_flips
+
+    enc.uint(rounds, contexts(4))
+    models = contexts(6)
+    touched = np.zeros(len(faces), dtype=bool)
+    for _ in range(rounds):
+        e = edge_table(faces, len(points))
+        same = (values[e.a] == values[e.b]) & (values[e.a] == values[e.c]) & (values[e.a] == values[e.d])
+        ok = convex_edges(points, faces, e) & ~same
+        g = l2_gains(points, faces, e, values, image, ok)
+        take = select_flips(g, ok & (g > 1e-9 * max(float(np.abs(g).max(initial=0.0)), 1e-300)), e, len(faces))
+        bits = np.zeros(len(e), dtype=np.int64)
+        bits[take] = 1
+        dv = np.maximum(np.abs(values[e.a] - values[e.b]), np.abs(values[e.c] - values[e.d])) / step
+        ctx = np.maximum(np.minimum(np.round(dv).astype(np.int64), 3) - 1, 0) + 3 * (touched[e.t1] | touched[e.t2])
+        for i in np.flatnonzero(ok).tolist():
+            enc.bit(models, int(ctx[i]), int(bits[i]))
+        faces = apply_flips(faces, e, take)
+        touched = np.zeros(len(faces), dtype=bool)
+        touched[e.t1[take]] = touched[e.t2[take]] = True
+    return faces
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_flips_match_the_python_coder_and_decode(seed):
+    from geodesia.meshing.flips import tv_flips
+    from geodesia.meshing.raster import fit_p1, rasterize
+    from geodesia.meshing.streams import decode_flips, encode_flips
+    from geodesia.meshing.triangulate import delaunay_faces
+
+    rng = np.random.default_rng(seed)
+    image = np.round(rng.uniform(0, 255, (40, 50)))
+    pts = np.unique(np.vstack([[[0, 0], [0, 49], [39, 0], [39, 49]], rng.integers(0, [40, 50], (120, 2))]), axis=0)
+    pts = pts.astype(float)
+    q = 3.0
+    faces0 = delaunay_faces(pts)
+    values = np.round(np.clip(fit_p1(rasterize(pts, faces0, image.shape), image), 0, 255) / q) * q
+    faces = tv_flips(pts, faces0, values)
+    ref, got = RangeEncoder(), RangeEncoder()
+    expected = _flips_reference(ref, pts, faces, values, q, image, 3)
+    out = encode_flips(got, pts, faces, values, q, image, 3)
+    np.testing.assert_array_equal(out, expected)
+    data = got.finish()
+    assert data == ref.finish()
+    np.testing.assert_array_equal(decode_flips(RangeDecoder(data), pts, faces, values, q), out)
+
+
+def test_coded_flips_check_their_arguments():
+    p, f = np.array([[0.0, 0.0], [0.0, 2.0], [2.0, 0.0]]), np.array([[0, 2, 1]])
+    with pytest.raises(ValueError, match="rounds must be"):
+        _core.range_flips(*_state(), p, f, np.zeros(3), 1.0, np.zeros((3, 3)), 65)
+    with pytest.raises(ValueError, match="step must be"):
+        _core.range_flips(*_state(), p, f, np.zeros(3), 0.0, np.zeros((3, 3)), 1)
+    with pytest.raises(ValueError, match="values must have one value per point"):
+        _core.range_flips(*_state(), p, f, np.zeros(4), 1.0, np.zeros((3, 3)), 1)

@@ -26,8 +26,9 @@ from __future__ import annotations
 import numpy as np
 
 from .. import _core
-from .flips import EdgeTable, apply_flips, convex_edges, edge_table, l2_gains, select_flips
+from .flips import EdgeTable, apply_flips, convex_edges, edge_table
 from .rangecoder import RangeDecoder, RangeEncoder, contexts
+from .raster import as_mesh_grid
 
 __all__ = ["decode_flips", "decode_points", "decode_values", "encode_flips", "encode_points", "encode_values"]
 
@@ -159,20 +160,10 @@ def encode_flips(enc: RangeEncoder, points: np.ndarray, faces: np.ndarray, value
     """Code up to ``rounds`` rounds of the flips that lower the L2 error against ``image``
     (values fixed): per round, one bit per flippable edge; returns the flipped faces."""
     enc.uint(rounds, contexts(4))
-    models = np.asarray(contexts(6), dtype=np.int32)  # adapted in place by the core
-    touched = np.zeros(len(faces), dtype=bool)
-    for _ in range(rounds):
-        e, ok = _flip_round(points, faces, values)
-        g = l2_gains(points, faces, e, values, image, ok)
-        take = select_flips(g, ok & (g > 1e-9 * max(float(np.abs(g).max(initial=0.0)), 1e-300)), e, len(faces))
-        bits = np.zeros(len(e), dtype=np.int64)
-        bits[take] = 1
-        ctx = _flip_contexts(e, values, step, touched)
-        enc.run(_core.range_bits, models, np.ascontiguousarray(ctx[ok], dtype=np.int64), bits[ok])
-        faces = apply_flips(faces, e, take)
-        touched = np.zeros(len(faces), dtype=bool)
-        touched[e.t1[take]] = touched[e.t2[take]] = True
-    return faces
+    p, f, _ = as_mesh_grid(points, faces, np.shape(image))
+    v = np.ascontiguousarray(values, dtype=np.float64)
+    (faces,) = enc.run(_core.range_flips, p, f, v, float(step), np.ascontiguousarray(image, dtype=np.float64), int(rounds))
+    return faces  # the rounds in the core: the same bits and faces as the decoder's loop reads
 
 
 def decode_flips(dec: RangeDecoder, points: np.ndarray, faces: np.ndarray, values: np.ndarray, step: float) -> np.ndarray:
