@@ -6,7 +6,7 @@ largest distance (the covering radius) is at most twice the best possible, and t
 are at least that far apart. Each new sample updates the distance map by a march that only
 visits the points it brings closer: on meshes a march bounded by the current map (in the
 core), on grids a march stopped at the current covering radius (a new sample's cell lies
-within it). The labels of the map are the geodesic Voronoi cells; cells that meet at a
+within it; for a 2-D RiemannianMetric the whole loop runs in the core, grid.riemann_fps). The labels of the map are the geodesic Voronoi cells; cells that meet at a
 face (mesh) or at a 2 x 2 block of pixels (grid) give the geodesic Delaunay triangles.
 """
 
