@@ -26,7 +26,9 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .raster import scan_pixels, signed_areas
+from .. import _core
+from .._validate import as_int
+from .raster import as_mesh_grid, signed_areas
 
 __all__ = ["EdgeTable", "apply_flips", "convex_edges", "delaunay_path", "edge_table", "edge_keys", "flip_edges",
            "incircle", "l2_flips", "l2_gains", "select_flips", "tv_flips"]  # fmt: skip
@@ -141,6 +143,8 @@ def tv_flips(points: object, faces: object, values: object, **kwargs: object) ->
     """
     p = np.asarray(points, dtype=np.float64)
     v = np.asarray(values, dtype=np.float64)
+    if set(kwargs) <= {"max_rounds", "tol"}:  # the rounds of flip_edges in the core, same faces
+        return _core_flips(p, faces, v, None, **kwargs)
 
     def gain(f: np.ndarray, e: EdgeTable, ok: np.ndarray) -> np.ndarray:
         old = _tv(p, v, f[e.t1]) + _tv(p, v, f[e.t2])
@@ -152,10 +156,14 @@ def tv_flips(points: object, faces: object, values: object, **kwargs: object) ->
 
 def _tri_errors(p: np.ndarray, v: np.ndarray, tri: np.ndarray, image: np.ndarray) -> np.ndarray:
     """The squared error of the P1 function on each triangle's own pixels (a pixel on a
-    shared side counts in both)."""
-    pix, face, bary = scan_pixels(p, tri, image.shape)
-    pred = np.einsum("ij,ij->i", bary, v[tri[face]])
-    return np.bincount(face, weights=(pred - image.ravel()[pix]) ** 2, minlength=len(tri))
+    shared side counts in both), in the core (the pixels of :func:`scan_pixels`)."""
+    pts, faces, _ = as_mesh_grid(p, tri, image.shape)
+    values = np.ascontiguousarray(v, dtype=np.float64)
+    if values.shape != (len(pts),):
+        raise ValueError(f"values: expected one value per point ({len(pts)}), got shape {values.shape}")
+    err = np.empty(len(faces))
+    _core.raster_errors(pts, faces, values, np.ascontiguousarray(image, dtype=np.float64), err)
+    return err
 
 
 def l2_flips(points: object, faces: object, values: object, image: object, **kwargs: object) -> np.ndarray:
@@ -174,7 +182,23 @@ def l2_flips(points: object, faces: object, values: object, image: object, **kwa
     p = np.asarray(points, dtype=np.float64)
     v = np.asarray(values, dtype=np.float64)
     img = np.asarray(image, dtype=np.float64)
+    if set(kwargs) <= {"max_rounds", "tol"}:  # the rounds of flip_edges in the core, same faces
+        return _core_flips(p, faces, v, img, **kwargs)
     return flip_edges(p, faces, lambda f, e, ok: l2_gains(p, f, e, v, img, ok), **kwargs)
+
+
+def _core_flips(points: np.ndarray, faces: object, values: np.ndarray, image: np.ndarray | None, *, max_rounds: int = 100,
+                tol: float = 1e-9) -> np.ndarray:  # fmt: skip
+    """:func:`flip_edges` with the TV gain (``image`` None) or the L2 one, in the core."""
+    p, f, _ = as_mesh_grid(points, faces, (1, 1) if image is None else image.shape)
+    v = np.ascontiguousarray(values, dtype=np.float64)
+    if v.shape != (len(p),):
+        raise ValueError(f"values: expected one value per point ({len(p)}), got shape {v.shape}")
+    if image is not None and image.ndim != 2:
+        raise ValueError(f"image: expected a 2-D array, got shape {image.shape}")
+    rounds = as_int("max_rounds", max_rounds, low=0, high=2**31 - 1)
+    img = None if image is None else np.ascontiguousarray(image)
+    return _core.mesh_flips(p, f, v, img, rounds, float(tol))
 
 
 def l2_gains(points: np.ndarray, faces: np.ndarray, e: EdgeTable, values: np.ndarray, image: np.ndarray,
