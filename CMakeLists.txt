@@ -11,7 +11,7 @@ find_package(Python 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(nanobind CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 
-nanobind_add_module(_core NB_STATIC src/cpp/bindings.cpp src/cpp/bindings_paths.cpp src/cpp/bindings_mesh.cpp src/cpp/bindings_filters.cpp src/cpp/bindings_shapes.cpp src/cpp/bindings_raster.cpp src/cpp/bindings_coder.cpp)
+nanobind_add_module(_core NB_STATIC src/cpp/bindings.cpp src/cpp/bindings_paths.cpp src/cpp/bindings_mesh.cpp src/cpp/bindings_filters.cpp src/cpp/bindings_shapes.cpp src/cpp/bindings_raster.cpp src/cpp/bindings_coder.cpp src/cpp/bindings_relocate.cpp)
 target_include_directories(_core PRIVATE src/cpp)
 target_link_libraries(_core PRIVATE Threads::Threads)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")

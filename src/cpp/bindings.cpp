@@ -307,6 +307,7 @@ void bind_paths(nb::module_& m);  // bindings_paths.cpp
 void bind_mesh(nb::module_& m);   // bindings_mesh.cpp
 void bind_filters(nb::module_& m);  // bindings_filters.cpp
 void bind_shapes(nb::module_& m);   // bindings_shapes.cpp
+void bind_relocate(nb::module_& m);  // bindings_relocate.cpp
 void bind_raster(nb::module_& m);   // bindings_raster.cpp
 void bind_coder(nb::module_& m);    // bindings_coder.cpp
 
@@ -315,6 +316,7 @@ NB_MODULE(_core, m) {
     bind_mesh(m);
     bind_filters(m);
     bind_shapes(m);
+    bind_relocate(m);
     bind_raster(m);
     bind_coder(m);
     m.doc() = "geodesia native core (fast marching and iterative eikonal solvers)";

@@ -5,7 +5,7 @@ A round proposes, for every vertex at once, the best of its grid moves (the 8 di
 at a few step lengths): with the connectivity fixed, moving vertex ``i`` changes only the
 triangles of its star, and with the other values fixed the error there is a quadratic in
 ``i``'s value, so each candidate's error (value refitted) is exact on the star's pixels
-and all candidates are scored in one vectorised pass. A move must keep every triangle of
+and all candidates are scored in one pass (in the core). A move must keep every triangle of
 the star counter-clockwise (the mesh stays a triangulation), border vertices move along
 their side, corners stay (so no two vertices meet: a move onto another vertex
 flattens a triangle). The moves made together share no triangle (a greedy
@@ -22,7 +22,8 @@ from typing import Protocol
 import numpy as np
 
 from .._validate import as_int
-from .raster import delaunay_faces, scan_pixels, signed_areas
+from .. import _core
+from .raster import delaunay_faces
 
 __all__ = ["MeshState", "Relocation", "move_gains", "relocate_vertices", "star_independent"]
 
@@ -47,7 +48,8 @@ class MeshState(Protocol):
 def move_gains(points: np.ndarray, faces: np.ndarray, values: np.ndarray, image: np.ndarray,
                moves: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
     """For each vertex, its best move (index into ``moves``, 0: stay) and how much it
-    lowers the squared error on the vertex's star (its value refitted, the others fixed).
+    lowers the squared error on the vertex's star (its value refitted, the others fixed);
+    in the core (``relocate.hpp``), on all cores.
 
     Examples
     --------
@@ -59,44 +61,12 @@ def move_gains(points: np.ndarray, faces: np.ndarray, values: np.ndarray, image:
     >>> grid_moves((1, 2))[best[4]].tolist(), bool(gain[4] > 0), gain[:4].tolist()  # onto it
     ([0, 2], True, [0.0, 0.0, 0.0, 0.0])
     """
-    h, w = image.shape
-    n, m, k = len(points), len(faces), len(moves)
-    tri = np.repeat(faces, 3 * k, axis=0)  # rows: (face, corner, move)
-    corner = np.tile(np.repeat(np.arange(3), k), m)
-    cand = np.tile(np.arange(k), 3 * m)
-    rows = np.arange(len(tri))
-    vid = tri[rows, corner]
-    moved = points[vid] + moves[cand]
-    on_row_side = (points[vid, 0] == 0) | (points[vid, 0] == h - 1)
-    on_col_side = (points[vid, 1] == 0) | (points[vid, 1] == w - 1)
-    bad = (on_row_side & (moves[cand, 0] != 0)) | (on_col_side & (moves[cand, 1] != 0))
-    bad |= (moved[:, 0] < 0) | (moved[:, 0] > h - 1) | (moved[:, 1] < 0) | (moved[:, 1] > w - 1)
-    pts = np.vstack([points, moved])
-    moved_tri = tri.copy()
-    moved_tri[rows, corner] = n + rows
-    bad |= signed_areas(pts, moved_tri) <= 1e-9
-    pix, fid, bary = scan_pixels(pts, moved_tri, (h, w))
-    lam = bary[np.arange(len(fid)), corner[fid]]
-    rest = np.einsum("ij,ij->i", bary, values[tri[fid]]) - lam * values[vid[fid]] - image.ravel()[pix]
-    key = vid[fid] * k + cand[fid]
-    # a pixel on a side shared by two triangles of the star counts once (scan_pixels gives it twice)
-    _, inverse, count = np.unique(key * (h * w) + pix, return_inverse=True, return_counts=True)
-    share = 1.0 / count[inverse]
-    s_rr = np.bincount(key, share * rest * rest, minlength=n * k)
-    s_lr = np.bincount(key, share * lam * rest, minlength=n * k)
-    s_ll = np.bincount(key, share * lam * lam, minlength=n * k)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        err = (s_rr - np.where(s_ll > 0, s_lr**2 / s_ll, 0.0)).reshape(n, k)
-    blocked = np.zeros(n * k, dtype=bool)
-    np.logical_or.at(blocked, vid * k + cand, bad)
-    err[blocked.reshape(n, k)] = np.inf
-    corners = ((points[:, 0] == 0) | (points[:, 0] == h - 1)) & ((points[:, 1] == 0) | (points[:, 1] == w - 1))
-    err[corners, 1:] = np.inf
-    best = np.argmin(err, axis=1)
-    gain = err[:, 0] - err[np.arange(n), best]
-    gain[(best == 0) | ~np.isfinite(gain)] = 0.0
-    best[gain <= 0] = 0
-    return best, gain
+    best, gain = _core.move_gains(
+        points=np.ascontiguousarray(points, dtype=np.float64), faces=np.ascontiguousarray(faces, dtype=np.int64),
+        values=np.ascontiguousarray(values, dtype=np.float64), image=np.ascontiguousarray(image, dtype=np.float64),
+        moves=np.ascontiguousarray(moves, dtype=np.int64),
+    )
+    return np.asarray(best), np.asarray(gain)
 
 
 def star_independent(gain: np.ndarray, faces: np.ndarray, passes: int = 4) -> np.ndarray:

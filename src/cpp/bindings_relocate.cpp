@@ -1,0 +1,88 @@
+// nanobind binding of the vertex relocation kernel (relocate.hpp) of
+// geodesia.meshing.relocate.move_gains: shapes, indices and values checked here; the vertices
+// are scored in blocks on all cores with the GIL released (Ctrl-C stops it between blocks).
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/pair.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <utility>
+
+#include "bindings_common.hpp"
+#include "relocate.hpp"
+
+namespace nb = nanobind;
+using namespace nb::literals;
+
+namespace {
+
+using geodesia::bind::CArray;
+using geodesia::bind::require;
+template <class T>
+using Out = nb::ndarray<nb::numpy, T>;
+
+template <class T>
+Out<T> owned(size_t n, T** data) {
+    *data = new T[std::max<size_t>(n, 1)];
+    nb::capsule owner(*data, [](void* p) noexcept { delete[] static_cast<T*>(p); });
+    return Out<T>(*data, {n}, owner);
+}
+
+std::pair<Out<int64_t>, Out<double>> move_gains(CArray<const double> points, CArray<const int64_t> faces,
+                                                CArray<const double> values, CArray<const double> image,
+                                                CArray<const int64_t> moves, int threads) {
+    require(points.ndim() == 2 && points.shape(1) == 2, "points must be an (n, 2) array");
+    require(faces.ndim() == 2 && faces.shape(1) == 3, "faces must be an (m, 3) array");
+    require(image.ndim() == 2 && image.shape(0) >= 1 && image.shape(1) >= 1, "image must be a non-empty 2-D array");
+    require(moves.ndim() == 2 && moves.shape(1) == 2 && moves.shape(0) >= 1, "moves must be a (k, 2) array, k >= 1");
+    require(threads >= 0, "threads must be >= 0 (0: all cores)");
+    const int64_t n = int64_t(points.shape(0)), m = int64_t(faces.shape(0)), k = int64_t(moves.shape(0));
+    require(values.ndim() == 1 && int64_t(values.shape(0)) == n, "values must have one entry per point");
+    const int64_t h = int64_t(image.shape(0)), w = int64_t(image.shape(1));
+    bool ok = true;
+    for (int64_t i = 0; i < 2 * n; ++i) ok &= std::isfinite(points.data()[i]);
+    require(ok, "points must be finite");
+    for (int64_t i = 0; i < n; ++i) ok &= std::isfinite(values.data()[i]);
+    require(ok, "values must be finite");
+    for (int64_t i = 0; i < h * w; ++i) ok &= std::isfinite(image.data()[i]);
+    require(ok, "image must be finite");
+    for (int64_t i = 0; i < 3 * m; ++i) ok &= faces.data()[i] >= 0 && faces.data()[i] < n;
+    require(ok, "faces must index the points");
+    for (int64_t i = 0; i < 2 * k; ++i) ok &= std::abs(moves.data()[i]) <= (int64_t(1) << 30);
+    require(ok && moves.data()[0] == 0 && moves.data()[1] == 0, "moves must start with (0, 0) and stay below 2**30");
+    int64_t* best;
+    double* gain;
+    Out<int64_t> best_out = owned<int64_t>(size_t(n), &best);
+    Out<double> gain_out = owned<double>(size_t(n), &gain);
+    const geodesia::meshing::MoveInput in{points.data(), n, faces.data(), m, values.data(), image.data(),
+                                          h, w, moves.data(), k};
+    const unsigned nt = threads == 0 ? 1024u : unsigned(threads);
+    geodesia::bind::released(nullptr, [&](geodesia::Progress* prog) {
+        const geodesia::meshing::Stars stars(in);
+        constexpr int64_t per = 64;  // vertices per block
+        std::atomic<bool> cancelled{false};
+        geodesia::for_blocks((n + per - 1) / per, nt, [&](int64_t blk) {
+            if (prog && prog->stop_requested()) {
+                cancelled = true;
+                return false;
+            }
+            geodesia::meshing::best_moves(in, stars, blk * per, std::min(n, (blk + 1) * per), best, gain);
+            return true;
+        });
+        if (cancelled) throw geodesia::Cancelled();
+        return 0;
+    });
+    return {best_out, gain_out};
+}
+
+}  // namespace
+
+void bind_relocate(nb::module_& m) {
+    m.def("move_gains", &move_gains, nb::kw_only(), "points"_a, "faces"_a, "values"_a, "image"_a, "moves"_a,
+          "threads"_a = 0,
+          "For each vertex of a counter-clockwise planar mesh, its best move (index into moves, 0: stay) and "
+          "how much it lowers the squared P1 error on its star, its value refitted; see "
+          "geodesia.meshing.relocate.move_gains.");
+}
