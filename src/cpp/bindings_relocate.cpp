@@ -39,11 +39,14 @@ std::pair<Out<int64_t>, Out<double>> move_gains(CArray<const double> points, CAr
     require(moves.ndim() == 2 && moves.shape(1) == 2 && moves.shape(0) >= 1, "moves must be a (k, 2) array, k >= 1");
     require(threads >= 0, "threads must be >= 0 (0: all cores)");
     const int64_t n = int64_t(points.shape(0)), m = int64_t(faces.shape(0)), k = int64_t(moves.shape(0));
-    require(values.ndim() == 1 && int64_t(values.shape(0)) == n, "values must have one entry per point");
     const int64_t h = int64_t(image.shape(0)), w = int64_t(image.shape(1));
+    require(values.ndim() == 1 && int64_t(values.shape(0)) == n, "values must have one entry per point");
     bool ok = true;
-    for (int64_t i = 0; i < 2 * n; ++i) ok &= std::isfinite(points.data()[i]);
-    require(ok, "points must be finite");
+    for (int64_t i = 0; i < n; ++i) {
+        const double r = points.data()[2 * i], c = points.data()[2 * i + 1];
+        ok &= r == std::floor(r) && c == std::floor(c) && r >= 0 && c >= 0 && r <= double(h - 1) && c <= double(w - 1);
+    }
+    require(ok, "points must be grid points (integer row, col) inside the image");
     for (int64_t i = 0; i < n; ++i) ok &= std::isfinite(values.data()[i]);
     require(ok, "values must be finite");
     for (int64_t i = 0; i < h * w; ++i) ok &= std::isfinite(image.data()[i]);
