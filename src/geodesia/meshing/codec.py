@@ -51,7 +51,7 @@ MAGIC = b"GT"
 VERSION = 2
 _STEPS = (12, 18, 26, 36, 52)  # quantisers searched (quarter units of [0, 255])
 _BITS_PER_VERTEX = 16.0  # first guess of the rate search (measured 15-19 on 256^2)
-_ROOM = 0.85  # the relocation starts from this share of the vertex count the search found
+_ROOM = 0.8  # the relocation starts from this share of the vertex count the search found
 
 
 def _varint(v: int) -> bytes:
@@ -279,7 +279,15 @@ class _Search:
                 hi = k
             else:
                 lo, best = k, e
-        return best
+
+        def within_budget(points: np.ndarray, faces: np.ndarray) -> Encoded:
+            e = self.encode_fit(self.evaluate(points, faces), found.step)
+            if len(e.data) > self.budget:
+                e.error = np.inf
+            return e
+
+        # the inserted samples and their neighbours move too, the stream held to the budget
+        return relocate_vertices(best.points, self.f, within_budget, state=best, rounds=max(1, rounds // 2)).state
 
     def best(self, steps: list[int]) -> Encoded:
         """Walk the sorted quantisers from the middle one while the error falls."""
