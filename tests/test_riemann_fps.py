@@ -103,6 +103,8 @@ def test_bad_inputs_are_refused():
         riemann_fps(m, d, lab.T, p, 5)
     with pytest.raises(ValueError, match="points: expected integer grid indices"):
         riemann_fps(m, d, lab, [[0.5, 0.0]], 5)
+    with pytest.raises(ValueError, match="points: grid indices outside"):
+        riemann_fps(m, d, lab, [[0, 12]], 5)
     with pytest.raises(ValueError, match="n:"):
         riemann_fps(m, d, lab, [[0, 0], [9, 9]], 1)
     with pytest.raises(ValueError, match="n:"):

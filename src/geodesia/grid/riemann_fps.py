@@ -86,6 +86,8 @@ def riemann_fps(metric: RiemannianMetric, distance: object, labels: object, poin
     first = np.asarray(points)
     if first.ndim != 2 or first.shape[1] != 2 or len(first) < 1 or not np.issubdtype(first.dtype, np.integer):
         raise ValueError(f"points: expected integer grid indices of shape (k, 2), k >= 1, got {first.shape}")
+    if np.any(first < 0) or np.any(first >= np.asarray(shape)):
+        raise ValueError(f"points: grid indices outside the grid of shape {shape}")
     n = as_int("n", n, low=len(first), high=min(shape[0] * shape[1], 2**31 - 1))
     order = as_int("order", order, low=1, high=2)
     walls = as_mask(mask, shape)
