@@ -1,8 +1,9 @@
 """Ctrl-C stops solves that run in the calling thread (below THREAD_MIN_SIZE points), issue 16.
 
 The cases: isotropic sweeps through a serpentine maze, Riemannian sweeps on a strongly
-anisotropic rotating field, mesh sweeps through a serpentine mesh, and one scale of the
-native vesselness filter (which always runs in the calling thread).
+anisotropic rotating field, mesh sweeps through a serpentine mesh, one scale of the
+native vesselness filter (which always runs in the calling thread), and farthest-point
+sampling of a rotating field (its whole loop is one core call).
 
 Each case runs in a child interpreter: a slow solve smaller than THREAD_MIN_SIZE starts, the child
 sends itself SIGINT 0.3 s after the core call began, and the KeyboardInterrupt must arrive within
@@ -87,7 +88,16 @@ CHILD = textwrap.dedent(
         held = [mesh.vertices, mesh.faces]
         solve = lambda **kw: geodesia.march(mesh, [0], **kw)
         core = "march_mesh"
-    if case == "vesselness":  # one scale of a 160^3 volume: a single core call of about a second
+    if case == "riemann_fps":  # farthest points of a 700^2 anisotropic field, the whole loop in one core call
+        from geodesia.grid.riemann_fps import riemann_fps
+        metric = RiemannianMetric(rotating(700, 5.0))
+        start = np.array([[0, 0]])
+        f0 = geodesia.march(metric, start.astype(float), labels=True)
+        held = [metric.tensors, f0.distance, f0.labels]
+        slow = lambda: riemann_fps(metric, f0.distance, f0.labels, start, 100_000)
+        quick = lambda: riemann_fps(metric, f0.distance, f0.labels, start, 5)[1]
+        core = "fps_riemann"
+    elif case == "vesselness":  # one scale of a 160^3 volume: a single core call of about a second
         image = np.random.default_rng(0).random((160, 160, 160)).astype(np.float32)
         held = [image]
         slow = lambda: vesselness_filter(image, [4.0])
@@ -120,7 +130,7 @@ def run_child(case: str, *extra: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-c", CHILD, case, *extra], check=False, capture_output=True, text=True, timeout=120)
 
 
-@pytest.mark.parametrize("case", ["grid_iterative", "riemann_iterative", "mesh_iterative", "vesselness"])
+@pytest.mark.parametrize("case", ["grid_iterative", "riemann_iterative", "mesh_iterative", "vesselness", "riemann_fps"])
 def test_ctrl_c_stops_a_small_solve_in_the_calling_thread(case):
     proc = run_child(case)
     assert proc.returncode == 0, proc.stderr
