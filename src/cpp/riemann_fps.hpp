@@ -10,7 +10,8 @@
 // bit for bit. What is kept across samples: the march's arrays (distances, skip bytes,
 // frozen flags; every march resets only the points it touched) and the largest distance of
 // each tile of 16 x 16 points of the map (a march re-scans the tiles it lowered; the
-// argmax reads the tiles only).
+// argmax reads the tiles only). With FpsState::prune the marches stop where they bring no
+// point closer: less work, other samples.
 #pragma once
 
 #include <algorithm>

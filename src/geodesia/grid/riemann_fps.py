@@ -5,8 +5,8 @@ of largest distance in the map (the first one in C order among equal ones), its 
 the solver's own fast march from that point to that distance, and the map keeps the
 smaller distance, with the new label where it is smaller. The samples, map and labels are
 those of one :func:`geodesia.march` per sample (``max_distance`` the current largest
-distance), bit for bit; each march only touches the points it reaches, and the argmax reads
-per-tile maxima that the marches keep up to date.
+distance), bit for bit (unless ``prune``); each march only touches the points it reaches, and
+the argmax reads per-tile maxima that the marches keep up to date.
 """
 
 from __future__ import annotations
