@@ -5,8 +5,8 @@ of largest distance in the map (the first one in C order among equal ones), its 
 the solver's own fast march from that point to that distance, and the map keeps the
 smaller distance, with the new label where it is smaller. The samples, map and labels are
 those of one :func:`geodesia.march` per sample (``max_distance`` the current largest
-distance), bit for bit; each march only touches the points it reaches, and the argmax reads
-per-tile maxima that the marches keep up to date.
+distance), bit for bit (unless ``prune``); each march only touches the points it reaches, and
+the argmax reads per-tile maxima that the marches keep up to date.
 """
 
 from __future__ import annotations
@@ -86,6 +86,8 @@ def riemann_fps(metric: RiemannianMetric, distance: object, labels: object, poin
     first = np.asarray(points)
     if first.ndim != 2 or first.shape[1] != 2 or len(first) < 1 or not np.issubdtype(first.dtype, np.integer):
         raise ValueError(f"points: expected integer grid indices of shape (k, 2), k >= 1, got {first.shape}")
+    if np.any(first < 0) or np.any(first >= np.asarray(shape)):
+        raise ValueError(f"points: grid indices outside the grid of shape {shape}")
     n = as_int("n", n, low=len(first), high=min(shape[0] * shape[1], 2**31 - 1))
     order = as_int("order", order, low=1, high=2)
     walls = as_mask(mask, shape)
