@@ -171,28 +171,6 @@ nb::ndarray<nb::numpy, int64_t> flips(CArray<const double> points, CArray<const 
     return to_numpy(std::move(f), static_cast<size_t>(m), 3);
 }
 
-// Rounds of coded L2 flips (streams.encode_flips) from a range coder's state; returns the
-// new state, the bytes and the flipped faces.
-nb::tuple range_flips(uint64_t low, uint64_t range, uint64_t cache, int64_t cache_size, CArray<const double> points,
-                      CArray<const int64_t> faces, CArray<const double> values, double step, CArray<const double> image,
-                      int rounds) {
-    geodesia::RangeCoder rc = geodesia::bind::coder(low, range, cache, cache_size);
-    require(image.ndim() == 2 && image.shape(0) >= 1 && image.shape(1) >= 1, "image must be 2-D");
-    const int64_t h = static_cast<int64_t>(image.shape(0)), w = static_cast<int64_t>(image.shape(1));
-    const geodesia::RasterGrid g = raster_grid(points, faces, h, w);
-    require(values.ndim() == 1 && values.shape(0) == points.shape(0), "values must have one value per point");
-    require(rounds >= 0 && rounds <= 64, "rounds must be in [0, 64]");
-    require(step > 0 && std::isfinite(step), "step must be finite and > 0");
-    const int64_t m = static_cast<int64_t>(faces.shape(0)), nv = static_cast<int64_t>(points.shape(0));
-    std::vector<int64_t> f(faces.data(), faces.data() + 3 * m);
-    {
-        nb::gil_scoped_release release;
-        geodesia::code_flips(rc, g.points, nv, f.data(), m, values.data(), step, image.data(), h, w, rounds);
-    }
-    nb::tuple st = geodesia::bind::state(rc);
-    return nb::make_tuple(st[0], st[1], st[2], st[3], st[4], to_numpy(std::move(f), static_cast<size_t>(m), 3));
-}
-
 }  // namespace
 
 void bind_raster(nb::module_& m) {
@@ -206,10 +184,6 @@ void bind_raster(nb::module_& m) {
           "The P1 values of a raster's pixels (in place).");
     m.def("mesh_flips", &flips, "points"_a, "faces"_a, "values"_a, "image"_a.none(), "max_rounds"_a, "tol"_a,
           "Rounds of edge flips lowering the total variation (image None) or the L2 error of the P1 function.");
-    m.def("range_flips", &range_flips, "low"_a, "range"_a, "cache"_a, "cache_size"_a, "points"_a, "faces"_a, "values"_a,
-          "step"_a, "image"_a, "rounds"_a,
-          "Range-code rounds of L2 flips (geodesia.meshing.streams.encode_flips); returns the new state, the bytes and the "
-          "flipped faces.");
     m.def("raster_errors", &triangle_errors, "points"_a, "faces"_a, "values"_a, "image"_a, "err"_a.noconvert(),
           "The squared error of the P1 function per triangle (in place).");
 }

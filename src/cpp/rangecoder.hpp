@@ -10,8 +10,6 @@
 #include <stdexcept>
 #include <vector>
 
-#include "flips.hpp"
-
 namespace geodesia {
 
 class RangeCoder {
@@ -71,7 +69,7 @@ private:
     }
 };
 
-// Bits values[j] under probs[ctx[j]] (streams.encode_flips).
+// Bits values[j] under probs[ctx[j]] (streams.encode_connectivity).
 inline void code_bits(RangeCoder& rc, int32_t* probs, const int64_t* ctx, const int64_t* values, int64_t n) {
     for (int64_t j = 0; j < n; ++j) rc.bit(probs[ctx[j]], values[j] != 0);
 }
@@ -139,44 +137,6 @@ inline void code_points(RangeCoder& rc, const int64_t* pts, int64_t n, int64_t h
         }
         stack.push_back(b);
         stack.push_back(a);
-    }
-}
-
-// Rounds of the L2 flips (values fixed), one bit per flippable edge per round under 6
-// contexts: how much the values vary across the quad (0-1, 2, 3+ steps) and whether a flip
-// of the last round touched it (streams.encode_flips). Flippable: a convex quad whose four
-// values are not all equal. faces (m, 3) are flipped in place.
-inline void code_flips(RangeCoder& rc, const double* p, int64_t nv, int64_t* f, int64_t m, const double* v, double step,
-                       const double* image, int64_t h, int64_t w, int rounds) {
-    std::vector<int32_t> probs(6, 1024);
-    std::vector<uint8_t> touched(static_cast<size_t>(m), 0);
-    L2Gains gains(p, v, image, h, w);
-    for (int round = 0; round < rounds; ++round) {
-        const Edges e = edge_table(f, m, nv);
-        std::vector<uint8_t> ok(e.size()), sel(e.size());
-        for (size_t q = 0; q < e.size(); ++q) {
-            const double va = v[e.a[q]];
-            ok[q] = convex(p, f, e, q) && !(va == v[e.b[q]] && va == v[e.c[q]] && va == v[e.d[q]]);
-        }
-        std::vector<double> g(e.size(), 0.0);
-        gains(f, e, ok, g);
-        double top = 0.0;
-        for (const double x : g) top = std::max(top, std::fabs(x));
-        const double bar = 1e-9 * std::max(top, 1e-300);
-        for (size_t q = 0; q < e.size(); ++q) sel[q] = ok[q] && g[q] > bar;
-        const std::vector<int64_t> take = select_flips(g, sel, e, m);
-        std::vector<uint8_t> bit(e.size(), 0);
-        for (const int64_t q : take) bit[q] = 1;
-        for (size_t q = 0; q < e.size(); ++q) {
-            if (!ok[q]) continue;
-            const double dv = std::max(std::fabs(v[e.a[q]] - v[e.b[q]]), std::fabs(v[e.c[q]] - v[e.d[q]])) / step;
-            const double r = std::nearbyint(dv);  // np.round: half to even
-            const int bucket = r >= 3 ? 2 : (r >= 2 ? 1 : 0);
-            rc.bit(probs[bucket + 3 * (touched[e.t1[q]] | touched[e.t2[q]])], bit[q]);
-        }
-        apply_flips(f, e, take);
-        std::fill(touched.begin(), touched.end(), uint8_t(0));
-        for (const int64_t q : take) touched[e.t1[q]] = touched[e.t2[q]] = 1;
     }
 }
 

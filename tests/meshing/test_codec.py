@@ -130,3 +130,11 @@ def test_bad_arguments(cartoon):
 def test_docstring_examples_run(module):
     result = doctest.testmod(importlib.import_module(f"geodesia.meshing.{module}"), optionflags=doctest.NORMALIZE_WHITESPACE)
     assert result.failed == 0 and result.attempted > 0
+
+
+def test_rates_land_within_two_percent_with_the_relocation():
+    for seed in range(4):  # small streams (100-400 bytes): a vertex is several bytes, the quantiser fills the rest
+        img = np.clip(np.round(cartoon_image(64, seed=seed)), 0, 255).astype(np.uint8)
+        for bpp in (0.2, 0.3, 0.5, 0.8):
+            data = compress(img, bpp)
+            assert abs(8 * len(data) / img.size - bpp) <= 0.02 * bpp, (seed, bpp, len(data))

@@ -189,14 +189,14 @@ def compress(image: object, bpp: float = 0.1, *, steps: tuple[int, ...] = _STEPS
     metric = image_metric(f, max(guess, 8), beta=2.0)
     while True:
         samples = image_samples(metric, cap).points
-        search = _Search(f, samples, budget, flags, lohi)
+        search = _Search(f, samples, budget, flags, lohi, 0.98 * bpp * f.size / 8)
         best = search.best(list(steps))
         if best.n_vertices < cap or len(best.data) >= 0.98 * budget or cap == f.size or max_vertices:
             break
         cap = min(f.size, 2 * cap)  # every sample fitted: sample more
     if optimize and best.n_vertices > 8:
         moved = search.relocate(best, optimize)
-        if moved is not None and moved.error < best.error and (len(moved.data) >= 0.98 * budget or len(moved.data) >= len(best.data)):
+        if moved is not None and search.rank(moved) < search.rank(best):
             best = moved
     return best.data
 
@@ -206,8 +206,8 @@ class _Search:
     the budget (secant steps on the size); over the quantisers, a walk from the middle
     one towards lower error (the error is taken unimodal in the step)."""
 
-    def __init__(self, f: np.ndarray, samples: np.ndarray, budget: int, flags: int, lohi: object) -> None:
-        self.f, self.samples, self.budget, self.flags, self.lohi = f, samples, budget, flags, lohi
+    def __init__(self, f: np.ndarray, samples: np.ndarray, budget: int, flags: int, lohi: object, floor: float) -> None:
+        self.f, self.samples, self.budget, self.flags, self.lohi, self.floor = f, samples, budget, flags, lohi, floor
         self.meshes: dict[int, MeshFit] = {}
         self.evaluate = fixed_connectivity(f)
         self.n_guess = min(len(samples), max(5, int(budget * 8 / _BITS_PER_VERTEX)))
@@ -287,7 +287,17 @@ class _Search:
             return e
 
         # the inserted samples and their neighbours move too, the stream held to the budget
-        return relocate_vertices(best.points, self.f, within_budget, state=best, rounds=max(1, rounds // 2)).state
+        best = relocate_vertices(best.points, self.f, within_budget, state=best, rounds=max(1, rounds // 2)).state
+        for step in range(best.step - 1, max(0, best.step - 1 - best.step // 3), -1):  # what is left of the budget:
+            e = self.encode_fit(best, step)  # finer values (a vertex is too coarse a unit of rate)
+            if len(e.data) > self.budget:
+                break
+            best = min(best, e, key=self.rank)
+        return best
+
+    def rank(self, e: Encoded) -> tuple[bool, float]:
+        """Streams within 2 % of the target rate first, then by error."""
+        return len(e.data) < self.floor, e.error
 
     def best(self, steps: list[int]) -> Encoded:
         """Walk the sorted quantisers from the middle one while the error falls."""

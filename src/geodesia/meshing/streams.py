@@ -189,7 +189,7 @@ def encode_connectivity(enc: RangeEncoder, points: np.ndarray, faces: np.ndarray
     f = delaunay_faces(points)
     rounds = _flip_rounds(points, f, np.asarray(faces, dtype=np.int64))
     enc.uint(len(rounds), contexts(12))
-    models = contexts(4 * (len(_MARGINS) + 1))
+    models = np.asarray(contexts(4 * (len(_MARGINS) + 1)), dtype=np.int32)  # adapted in place by the core
     touched = np.zeros(len(f), dtype=bool)
     for r, keys in enumerate(rounds):
         e = edge_table(f, n)
@@ -199,8 +199,7 @@ def encode_connectivity(enc: RangeEncoder, points: np.ndarray, faces: np.ndarray
         bits[:] = False
         bits[take] = True
         ctx = _flip_contexts(points, e, touched, r == 0)
-        for i in np.flatnonzero(ok).tolist():
-            enc.bit(models, int(ctx[i]), int(bits[i]))
+        enc.run(_core.range_bits, models, np.ascontiguousarray(ctx[ok], dtype=np.int64), bits[ok].astype(np.int64))
         f = apply_flips(f, e, take)
         touched = np.zeros(len(f), dtype=bool)
         touched[e.t1[take]] = touched[e.t2[take]] = True
