@@ -106,10 +106,11 @@ def _header(shape: tuple[int, int], flags: int, lohi: tuple[float, float] | None
 
 
 def encode_mesh(f255: np.ndarray, points: np.ndarray, faces: np.ndarray, step: int, *, flags: int = 0,
-                lohi: tuple[float, float] | None = None) -> Encoded:  # fmt: skip
+                lohi: tuple[float, float] | None = None, values: np.ndarray | None = None) -> Encoded:  # fmt: skip
     """Encode the image ``f255`` (values on the [0, 255] scale) on the triangulation
     ``faces`` of ``points`` (distinct grid points, the four corners first) with quantiser
-    ``step`` (quarter units): the values are the L2 fit on the mesh the decoder builds."""
+    ``step`` (quarter units): the values are the L2 fit on the mesh the decoder builds
+    (``values``: that fit on ``faces``, when the caller has it)."""
     shape = f255.shape
     enc = RangeEncoder()
     order = encode_points(enc, np.asarray(points[4:], dtype=np.int64), shape)
@@ -117,10 +118,12 @@ def encode_mesh(f255: np.ndarray, points: np.ndarray, faces: np.ndarray, step: i
     inverse = np.empty(len(perm), dtype=np.int64)
     inverse[perm] = np.arange(len(perm))
     pts = np.asarray(points, dtype=np.float64)[perm]
-    faces = encode_connectivity(enc, pts, inverse[np.asarray(faces, dtype=np.int64)])
+    wanted = inverse[np.asarray(faces, dtype=np.int64)]
+    faces = encode_connectivity(enc, pts, wanted)
     r = rasterize(pts, faces, shape)
     q = step / 4.0
-    qv = np.round(np.clip(fit_p1(r, f255), 0, 255) / q).astype(np.int64)
+    fit = values[perm] if values is not None and np.array_equal(faces, wanted) else fit_p1(r, f255)
+    qv = np.round(np.clip(fit, 0, 255) / q).astype(np.int64)
     encode_values(enc, qv, mesh_neighbours(faces, len(pts)), round(128 / q))
     recon = np.clip(render_p1(r, qv * q), 0, 255)
     payload = enc.finish()
@@ -219,8 +222,9 @@ class _Search:
             self.meshes[n] = self.evaluate(pts, delaunay_faces(pts))
         return self.meshes[n]
 
-    def encode_fit(self, m: MeshFit, step: int) -> Encoded:
-        return encode_mesh(self.f, m.points, m.faces, step, flags=self.flags, lohi=self.lohi)
+    def encode_fit(self, m: MeshFit | Encoded, step: int) -> Encoded:
+        values = m.values if isinstance(m, MeshFit) else None  # (an Encoded's are quantised)
+        return encode_mesh(self.f, m.points, m.faces, step, flags=self.flags, lohi=self.lohi, values=values)
 
     def encode(self, n: int, step: int) -> Encoded:
         return self.encode_fit(self.mesh(n), step)

@@ -25,7 +25,7 @@ from ..sampling.sampling import Sampling
 from .flips import EdgeTable, flip_edges, l2_flips
 from .imagemesh import ImageMesh
 from .metrics import image_metric
-from .raster import delaunay_faces, fit_p0, fit_p1, rasterize
+from .raster import delaunay_faces, fit_p0, fit_p1, rasterize, render_p1
 from .relocate import relocate_vertices
 
 __all__ = ["MeshFit", "delaunay_faces", "fixed_connectivity", "image_samples", "insert_vertices", "mesh_image"]
@@ -184,7 +184,7 @@ def fixed_connectivity(image: object, flip_rounds: int = 2) -> Callable[..., Mes
             faces = l2_flips(points, faces, fit_p1(r, f), f, max_rounds=flip_rounds)
             r = rasterize(points, faces, f.shape)
         values = fit_p1(r, f)
-        return MeshFit(points, faces, values, float(np.sum((r.matrix() @ values - f.ravel()) ** 2)))
+        return MeshFit(points, faces, values, float(np.sum((render_p1(r, values) - f) ** 2)))
 
     return evaluate
 
