@@ -138,3 +138,10 @@ def test_rates_land_within_two_percent_with_the_relocation():
         for bpp in (0.2, 0.3, 0.5, 0.8):
             data = compress(img, bpp)
             assert abs(8 * len(data) / img.size - bpp) <= 0.02 * bpp, (seed, bpp, len(data))
+
+
+def test_a_header_announcing_more_vertices_than_the_payload_can_hold_is_refused():
+    # 16384 x 16384, step 4, every pixel a vertex, a 3-byte payload: refused before any decoding
+    data = MAGIC + bytes([VERSION, 0]) + bytes([0x80, 0x80, 0x01]) * 2 + bytes([4]) + bytes([0xFC, 0xFF, 0xFF, 0x7F]) + bytes([3, 0, 0, 0])
+    with pytest.raises(ValueError, match="cannot fit in 3 payload bytes"):
+        decompress(data)

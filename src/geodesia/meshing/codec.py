@@ -51,6 +51,7 @@ MAGIC = b"GT"
 VERSION = 2
 _STEPS = (12, 18, 26, 36, 52)  # quantisers searched (quarter units of [0, 255])
 _BITS_PER_VERTEX = 16.0  # first guess of the rate search (measured 15-19 on 256^2)
+_MAX_VERTICES_PER_BYTE = 400  # a decoder's bound: 8 / 0.022 bits, the cheapest value
 _ROOM = 0.8  # the relocation starts from this share of the vertex count the search found
 
 
@@ -355,6 +356,8 @@ def _parse_header(data: bytes) -> dict:
     if n > h * w - 4:
         raise ValueError(f"data: corrupt header ({n} vertices on a {h} x {w} image)")
     length, pos = _read_varint(data, pos, "length")
+    if n > _MAX_VERTICES_PER_BYTE * (length + 1):  # each value costs >= 0.022 bits (the coder's surest bit)
+        raise ValueError(f"data: corrupt header ({n} vertices cannot fit in {length} payload bytes)")
     return {"shape": (h, w), "flags": flags, "lohi": lohi, "step": step, "n": n, "length": length, "payload": pos}
 
 
