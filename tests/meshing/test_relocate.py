@@ -79,6 +79,23 @@ def test_relocation_lowers_the_error_and_reports_it(cartoon, mesh):
     assert relocate_vertices(pts, cartoon, evaluate, rounds=0).rounds == 0
 
 
+def test_relocation_reports_progress_and_stops_when_told(cartoon, mesh):
+    pts, faces, _ = mesh
+    evaluate = fixed_connectivity(cartoon)
+    seen: list[float] = []
+    r = relocate_vertices(pts, cartoon, evaluate, rounds=4, progress=seen.append)
+    assert seen == [(k + 1) / 4 for k in range(r.rounds)] and seen
+
+    class Stop(Exception):
+        pass
+
+    def stop(fraction: float) -> None:
+        raise Stop
+
+    with pytest.raises(Stop):  # a GUI's cancel
+        mesh_image(cartoon, 60, optimize=5, progress=stop)
+
+
 def test_mesh_optimisation_gains_measured(cartoon):
     plain = mesh_image(cartoon, 90).psnr(cartoon)
     two = mesh_image(cartoon, 90, optimize=2).psnr(cartoon)

@@ -52,3 +52,43 @@ def test_too_many_vertices_and_no_layer_are_reported(make_napari_viewer, qtbot):
     widget._vertices.value = 100
     widget.run()
     assert "more than the image's 64 pixels" in widget.jobs.status.value
+
+
+def test_optimise_rounds_relocate_and_cancel_stops_them(make_napari_viewer, qtbot, monkeypatch):
+    import threading
+
+    from geodesia.meshing import relocate
+
+    viewer = make_napari_viewer()
+    img = cartoon_image(64, seed=2)
+    layer = viewer.add_image(img, name="cartoon")
+    widget = plugin_widget(viewer, "Mesh image")
+    widget._layer.value, widget._vertices.value = layer, 120
+    widget.run()
+    qtbot.waitUntil(lambda: not widget.busy and widget.result is not None, timeout=TIMEOUT)
+    first = widget.result
+    widget._optimize.value = 6
+    widget.run()
+    qtbot.waitUntil(lambda: not widget.busy and widget.result is not first, timeout=TIMEOUT)
+    plain = first.psnr(img)
+    assert widget.result.psnr(img) > plain + 4.0  # measured +6.0 dB (64^2 cartoon, 120 vertices, 6 rounds)
+
+    started, release = threading.Event(), threading.Event()
+    real = relocate.move_gains
+
+    def slow(*args, **kwargs):  # each round waits: the job is cancelled between rounds
+        started.set()
+        release.wait(0.05)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(relocate, "move_gains", slow)
+    widget._optimize.value = 40
+    before = widget.result
+    try:
+        widget.run()
+        qtbot.waitUntil(started.is_set, timeout=TIMEOUT)
+        widget.jobs.cancel()
+        qtbot.waitUntil(lambda: not widget.busy, timeout=TIMEOUT)
+    finally:
+        release.set()
+    assert widget.jobs.status.value == "mesh: cancelled" and widget.result is before

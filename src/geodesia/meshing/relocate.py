@@ -103,7 +103,7 @@ class Relocation:
 
 def relocate_vertices(points: object, image: object, evaluate: Callable[[np.ndarray, np.ndarray], MeshState], *,
                       state: MeshState | None = None, rounds: int = 20, steps: tuple[int, ...] = (1, 2, 4),
-                      min_fraction: float = 0.1) -> Relocation:  # fmt: skip
+                      min_fraction: float = 0.1, progress: Callable[[float], None] | None = None) -> Relocation:  # fmt: skip
     """Move vertices on the pixel grid while the error ``evaluate`` measures falls.
 
     Parameters
@@ -125,6 +125,9 @@ def relocate_vertices(points: object, image: object, evaluate: Callable[[np.ndar
         Move lengths, pixels.
     min_fraction : float
         A rejected round is retried with the better half of its moves, down to this share.
+    progress : callable, optional
+        Called with the share of ``rounds`` done after each round (it may raise to stop
+        the relocation: a GUI's cancel).
 
     Returns
     -------
@@ -165,6 +168,8 @@ def relocate_vertices(points: object, image: object, evaluate: Callable[[np.ndar
         q[idx] += moves[best[idx]]
         done += 1
         new = evaluate(q, state.faces)
+        if progress is not None:
+            progress(done / rounds)
         if new.error < state.error:
             p, state, frac, moved = np.asarray(new.points, dtype=np.float64), new, 1.0, moved + len(idx)
         else:

@@ -95,7 +95,8 @@ def _towards(faces: np.ndarray, points: np.ndarray, target: np.ndarray) -> np.nd
 
 
 def mesh_image(image: object, n: int, *, metric: object = None, approximation: str = "P1",
-               connectivity: str = "geodesic", optimize: int = 0) -> ImageMesh:  # fmt: skip
+               connectivity: str = "geodesic", optimize: int = 0,
+               progress: Callable[[float], None] | None = None) -> ImageMesh:  # fmt: skip
     """Mesh an image with ``n`` vertices and approximate it on the mesh (L2-optimal).
 
     Parameters
@@ -115,6 +116,8 @@ def mesh_image(image: object, n: int, *, metric: object = None, approximation: s
         (:func:`~geodesia.meshing.relocate.relocate_vertices`) and the edge flips that
         lower the L2 error, each followed by a refit; a round is kept only if the error
         went down.
+    progress : callable, optional
+        Called with the share of the optimisation rounds done (it may raise to stop).
 
     Returns
     -------
@@ -148,7 +151,7 @@ def mesh_image(image: object, n: int, *, metric: object = None, approximation: s
     if optimize == 0:
         return ImageMesh(pts, faces, fit_p1(r, f), f.shape, "P1")
     evaluate = fixed_connectivity(f)
-    fit = relocate_vertices(pts, f, evaluate, state=evaluate(pts, faces), rounds=optimize).state
+    fit = relocate_vertices(pts, f, evaluate, state=evaluate(pts, faces), rounds=optimize, progress=progress).state
     return ImageMesh(fit.points, fit.faces, fit.values, f.shape, "P1")
 
 

@@ -87,7 +87,7 @@ class MeshImageWidget(Container):
             progress(0.0)
             metric = meshing.image_metric(data, n)
             progress(0.3)
-            out = meshing.mesh_image(data, n, metric=metric, optimize=rounds)
+            out = meshing.mesh_image(data, n, metric=metric, optimize=rounds, progress=lambda f: progress(0.3 + 0.7 * f))
             progress(1.0)
             return out
 
