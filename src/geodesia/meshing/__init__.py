@@ -2,8 +2,9 @@
 approximation, and an image codec on the meshes, measured against JPEG2000.
 
 Layered bottom up: ``metrics`` (sizing fields), ``raster`` (rasterisation, L2 fits),
-``rangecoder``, ``cartoon`` < ``flips`` (data-dependent triangulations), ``imagemesh``
-(:class:`ImageMesh`), ``streams`` (the codec's symbol streams) < ``triangulate``
+``rangecoder``, ``cartoon`` < ``flips`` (data-dependent triangulations), ``relocate``
+(vertex relocation), ``imagemesh`` (:class:`ImageMesh`), ``streams`` (the codec's symbol
+streams) < ``triangulate``
 (:func:`mesh_image`), ``domain`` (:func:`mesh_domain`: shapes), ``surface``
 (:func:`remesh_surface`: curvature-adapted surfaces) < ``codec`` (:func:`compress`, :func:`decompress`) < ``compare``
 (:func:`compare_jpeg2000`). Names load on first use.
@@ -22,6 +23,7 @@ if TYPE_CHECKING:
     from .imagemesh import ImageMesh, psnr
     from .metrics import blend_metrics, edge_metric, gradation, hessian_metric, image_metric, metric_complexity, scale_to_budget
     from .raster import fit_p0, fit_p1, rasterize, render_p1
+    from .relocate import relocate_vertices
     from .surface import curvature_metric, curvature_tensors, remesh_surface
     from .triangulate import image_samples, mesh_image
 
@@ -52,6 +54,7 @@ __getattr__, __dir__, __all__ = attach(
         "metric_complexity": "metrics",
         "psnr": "imagemesh",
         "rasterize": "raster",
+        "relocate_vertices": "relocate",
         "remesh_surface": "surface",
         "render_p1": "raster",
         "scale_to_budget": "metrics",
