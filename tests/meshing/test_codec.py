@@ -11,9 +11,9 @@ import pytest
 
 from geodesia.meshing import cartoon_image, compress, decompress, image_metric, image_samples, psnr
 from geodesia.meshing.codec import MAGIC, VERSION, decode_mesh, encode_mesh
+from geodesia.meshing.rangecoder import RangeDecoder, RangeEncoder, contexts
 from geodesia.meshing.raster import delaunay_faces
 from geodesia.meshing.triangulate import fixed_connectivity
-from geodesia.meshing.rangecoder import RangeDecoder, RangeEncoder, contexts
 
 
 @pytest.fixture(scope="module")

@@ -80,7 +80,7 @@ def test_relocation_lowers_the_error_and_reports_it(cartoon, mesh):
 
 
 def test_relocation_reports_progress_and_stops_when_told(cartoon, mesh):
-    pts, faces, _ = mesh
+    pts, _, _ = mesh
     evaluate = fixed_connectivity(cartoon)
     seen: list[float] = []
     r = relocate_vertices(pts, cartoon, evaluate, rounds=4, progress=seen.append)
@@ -114,7 +114,7 @@ def test_relocation_in_the_codec_keeps_the_rate(cartoon):
 
 
 def test_bad_arguments(cartoon, mesh):
-    pts, faces, _ = mesh
+    pts, _, _ = mesh
     evaluate = fixed_connectivity(cartoon)
     with pytest.raises(ValueError, match="points"):
         relocate_vertices(pts + 0.5, cartoon, evaluate)

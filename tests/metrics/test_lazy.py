@@ -119,6 +119,22 @@ def test_calibrate_makes_the_costs_independent_of_the_read_order():
         a.calibrate(size=4)
 
 
+def test_cached_tiles_inside_the_missing_ones_are_not_filtered_again():
+    vol = tube((24, 160, 160))
+    lazy = LazyVesselness(vol, sigmas=[1], tile=16)
+    lazy.window([0, 32, 32], [24, 128, 128])  # the centre: 6 x 6 tiles (of 16) in y, x
+    inner = lazy.computed
+    w = lazy.window([0, 16, 16], [24, 144, 144])  # a ring of missing tiles around them
+    assert lazy.computed - inner == 24 * (128 * 128 - 96 * 96)  # the four sides of the ring, not the whole box
+    full = vesselness(vol, sigmas=[1], gamma=lazy.gamma, vmax=lazy.vmax)
+    np.testing.assert_array_equal(w.cost, full.cost[:, 16:144, 16:144])
+    small = LazyVesselness(vol, sigmas=[1], tile=16)
+    small.window([0, 64, 64], [24, 96, 96])  # 2 x 2 cached tiles: cutting around them would read more (halos)
+    before = small.computed
+    small.window([0, 16, 16], [24, 144, 144])
+    assert small.computed - before == 24 * 128 * 128
+
+
 def test_a_lazy_trace_equals_the_in_memory_trace():
     vol = tube((36, 40, 220))
     pts = [[18, 20, 10], [18, 20, 120], [18, 21, 200]]

@@ -42,7 +42,15 @@ from .metrics import image_metric
 from .rangecoder import RangeDecoder, RangeEncoder
 from .raster import delaunay_faces, fit_p1, rasterize, render_p1
 from .relocate import relocate_vertices
-from .streams import decode_connectivity, decode_points, decode_values, encode_connectivity, encode_points, encode_values, mesh_neighbours
+from .streams import (
+    decode_connectivity,
+    decode_points,
+    decode_values,
+    encode_connectivity,
+    encode_points,
+    encode_values,
+    mesh_neighbours,
+)
 from .triangulate import MeshFit, fixed_connectivity, image_samples, insert_vertices
 
 __all__ = ["Encoded", "compress", "decode_mesh", "decompress", "encode_mesh"]

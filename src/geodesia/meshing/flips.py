@@ -30,8 +30,20 @@ from .. import _core
 from .._validate import as_int
 from .raster import as_mesh_grid, signed_areas
 
-__all__ = ["EdgeTable", "apply_flips", "convex_edges", "delaunay_path", "edge_table", "edge_keys", "flip_edges",
-           "incircle", "l2_flips", "l2_gains", "select_flips", "tv_flips"]  # fmt: skip
+__all__ = [
+    "EdgeTable",
+    "apply_flips",
+    "convex_edges",
+    "delaunay_path",
+    "edge_keys",
+    "edge_table",
+    "flip_edges",
+    "incircle",
+    "l2_flips",
+    "l2_gains",
+    "select_flips",
+    "tv_flips",
+]  # fmt: skip
 
 
 class EdgeTable:

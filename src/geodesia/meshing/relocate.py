@@ -21,8 +21,8 @@ from typing import Protocol
 
 import numpy as np
 
-from .._validate import as_int
 from .. import _core
+from .._validate import as_int
 from .raster import delaunay_faces
 
 __all__ = ["MeshState", "Relocation", "move_gains", "relocate_vertices", "star_independent"]

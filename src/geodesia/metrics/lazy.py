@@ -152,8 +152,8 @@ class LazyVesselness(WindowedMetric):
         self.cache_bytes = int(cache_bytes)
         self.halo = _halo(self.sigmas, self.grid.spacing)
         self._limit = RADIUS_FACTOR[len(shape)] * float(self.sigmas.max()) if len(self.sigmas) > 1 else None
-        #: Voxels filtered so far (halos not counted; a cached tile inside the bounding box of
-        #: missing ones is filtered again and counted), and tiles served from the cache.
+        #: Voxels filtered so far (halos not counted; a cached tile inside a block of missing
+        #: ones is filtered again and counted), and tiles served from the cache.
         self.computed = 0
         self.hits = 0
         self._tiles: OrderedDict[tuple[int, ...], tuple[np.ndarray, np.ndarray]] = OrderedDict()
@@ -179,8 +179,8 @@ class LazyVesselness(WindowedMetric):
     def window(self, lo: object, hi: object) -> IsotropicMetric:
         """The cost on the box ``lo <= index < hi`` (origin at ``lo``), with the radius map.
 
-        Tiles not cached are read with the halo and filtered together (one filter call for
-        the bounding box of the missing tiles).
+        Tiles not cached are read with the halo and filtered in blocks (the bounding box of
+        the missing tiles, split where that reads less: see ``_blocks``).
         """
         a, b = self.check_box(lo, hi)
         # the window's tiles must fit in the cache together (they are assembled from it)
@@ -207,10 +207,10 @@ class LazyVesselness(WindowedMetric):
 
     def _assemble(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         keys = list(product(*self._tile_range(a, b)))
-        missing = [k for k in keys if k not in self._tiles]
+        missing = np.array([k for k in keys if k not in self._tiles], dtype=np.int64).reshape(-1, self.ndim)
         fresh: dict[tuple[int, ...], tuple[np.ndarray, np.ndarray]] = {}
-        if missing:
-            fresh = self._compute(np.min(missing, axis=0), np.max(missing, axis=0) + 1)
+        for k0, k1 in self._blocks(missing)[1]:
+            fresh.update(self._compute(k0, k1))
         response = np.empty(tuple(b - a), dtype=np.float32)
         scale = np.empty(tuple(b - a), dtype=np.float64)
         for k in keys:
@@ -227,6 +227,47 @@ class LazyVesselness(WindowedMetric):
         for k, v in fresh.items():
             self._store(k, v)
         return response, scale
+
+    def _blocks(self, missing: np.ndarray) -> tuple[float, list[tuple[np.ndarray, np.ndarray]]]:
+        """Boxes of tiles ``(k0, k1)`` that cover the ``missing`` tiles, and the voxels their
+        filters read (halos included): the bounding box as one block, or cut in two where
+        that reads less, so that cached tiles inside it are not filtered again (at the price
+        of more halos). The cut peels off a side slab of missing tiles if there is one (a
+        ring around cached tiles comes apart in its four sides), else halves the longest
+        side."""
+        if len(missing) == 0:
+            return 0.0, []
+        k0, k1 = missing.min(axis=0), missing.max(axis=0) + 1
+        whole = self._read_volume(k0, k1)
+        if len(missing) == int(np.prod(k1 - k0)):
+            return whole, [(k0, k1)]
+        cut = self._peel(missing, k0, k1)
+        if cut is None:
+            axis = int(np.argmax(k1 - k0))
+            cut = (missing[:, axis] < (k0[axis] + k1[axis]) // 2) if k1[axis] - k0[axis] > 1 else None
+        if cut is None:
+            return whole, [(k0, k1)]
+        low, high = self._blocks(missing[cut]), self._blocks(missing[~cut])
+        if low[0] + high[0] < whole:
+            return low[0] + high[0], low[1] + high[1]
+        return whole, [(k0, k1)]
+
+    def _peel(self, missing: np.ndarray, k0: np.ndarray, k1: np.ndarray) -> np.ndarray | None:
+        """The tiles of a side slab of the box ``k0 <= k < k1`` whose tiles all miss, as a
+        mask of ``missing``, or None."""
+        for axis in range(self.ndim):
+            others = int(np.prod(np.delete(k1 - k0, axis)))
+            for side in (k0[axis], k1[axis] - 1):
+                on = missing[:, axis] == side
+                if int(on.sum()) == others:
+                    return on
+        return None
+
+    def _read_volume(self, k0: np.ndarray, k1: np.ndarray) -> float:
+        """Voxels a filter of the tiles ``k0 <= k < k1`` reads (the halo included)."""
+        shape = np.asarray(self.shape)
+        t0, t1 = k0 * self.tile, np.minimum(k1 * self.tile, shape)
+        return float(np.prod(np.minimum(t1 + self.halo, shape) - np.maximum(t0 - self.halo, 0)))
 
     def _filter(self, t0: np.ndarray, t1: np.ndarray, gamma: float | None) -> tuple[np.ndarray, np.ndarray, float | None]:
         """The response and scale of the box ``t0 <= index < t1``, read with the halo (so
