@@ -264,9 +264,10 @@ class _Search:
     def relocate(self, found: Encoded, rounds: int) -> Encoded | None:
         """The vertices moved (:func:`relocate_vertices`, with flips and refits), from a
         share of the vertex count the search ``found`` (the moves lengthen the flips that
-        code the mesh), then the budget filled with the next samples (secant steps on the
-        size, as in :meth:`fit`). None when even a smaller start overflows the budget."""
-        n, moved = int(_ROOM * found.n_vertices), None
+        code the mesh), the budget filled with the next samples, a second relocation held
+        to the budget, then finer values where bytes are left. None when even a smaller
+        start overflows the budget."""
+        n = int(_ROOM * found.n_vertices)
         for _ in range(3):
             if n <= 4:
                 return None
@@ -278,20 +279,7 @@ class _Search:
             n = int(n * 0.97 * self.budget / len(best.data))
         else:
             return None
-        taken = {tuple(p) for p in moved.points.astype(np.int64).tolist()}
-        extra = np.array([p for p in self.samples[n:].tolist() if tuple(p) not in taken], dtype=np.int64).reshape(-1, 2)
-        lo, hi = 0, len(extra) + 1  # extra samples offered: a count that fits, one that does not
-        for _ in range(6):
-            if len(best.data) >= 0.985 * self.budget or hi - lo <= 1:
-                break
-            per = max((len(best.data) - 24) / best.n_vertices, 0.25)
-            k = min(max(lo + int((self.budget - len(best.data)) / per), lo + 1), hi - 1)
-            pts, faces = insert_vertices(moved.points, moved.faces, extra[:k], self.f.shape)
-            e = self.encode_fit(self.evaluate(pts, faces), found.step)
-            if len(e.data) > self.budget:
-                hi = k
-            else:
-                lo, best = k, e
+        best = self.fill(moved, self.samples[n:], best)
 
         def within_budget(points: np.ndarray, faces: np.ndarray) -> Encoded:
             e = self.encode_fit(self.evaluate(points, faces), found.step)
@@ -306,6 +294,25 @@ class _Search:
             if len(e.data) > self.budget:
                 break
             best = min(best, e, key=self.rank)
+        return best
+
+    def fill(self, mesh: MeshFit, samples: np.ndarray, best: Encoded) -> Encoded:
+        """``mesh`` (encoded as ``best``) with the first of ``samples`` that are not vertices
+        inserted, as many as the budget holds (secant steps on the size, as in :meth:`fit`)."""
+        taken = {tuple(p) for p in mesh.points.astype(np.int64).tolist()}
+        extra = np.array([p for p in samples.tolist() if tuple(p) not in taken], dtype=np.int64).reshape(-1, 2)
+        lo, hi = 0, len(extra) + 1  # extra samples offered: a count that fits, one that does not
+        for _ in range(6):
+            if len(best.data) >= 0.985 * self.budget or hi - lo <= 1:
+                break
+            per = max((len(best.data) - 24) / best.n_vertices, 0.25)
+            k = min(max(lo + int((self.budget - len(best.data)) / per), lo + 1), hi - 1)
+            pts, faces = insert_vertices(mesh.points, mesh.faces, extra[:k], self.f.shape)
+            e = self.encode_fit(self.evaluate(pts, faces), best.step)
+            if len(e.data) > self.budget:
+                hi = k
+            else:
+                lo, best = k, e
         return best
 
     def rank(self, e: Encoded) -> tuple[bool, float]:
