@@ -124,5 +124,9 @@ def test_bad_arguments(cartoon, mesh):
         relocate_vertices(pts, cartoon, evaluate, rounds=-1)
     with pytest.raises(ValueError, match="steps"):
         relocate_vertices(pts, cartoon, evaluate, steps=(0,))
+    with pytest.raises(ValueError, match="min_fraction"):
+        relocate_vertices(pts, cartoon, evaluate, min_fraction=0.0)
+    with pytest.raises(ValueError, match="grid points"):  # the core checks its inputs too
+        move_gains(pts + [0, 900], delaunay_faces(pts), np.zeros(len(pts)), cartoon, grid_moves())
     with pytest.raises(ValueError, match="optimize"):
         compress(np.zeros((8, 8), np.uint8), 0.5, optimize=-2)

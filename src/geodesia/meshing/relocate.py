@@ -153,6 +153,8 @@ def relocate_vertices(points: object, image: object, evaluate: Callable[[np.ndar
     rounds = as_int("rounds", rounds, low=0)
     if not steps or any(int(s) != s or s < 1 for s in steps):
         raise ValueError(f"steps: expected positive integers, got {steps!r}")
+    if isinstance(min_fraction, bool) or not isinstance(min_fraction, int | float) or not 0 < min_fraction <= 1:
+        raise ValueError(f"min_fraction: expected a share in (0, 1], got {min_fraction!r}")
     moves = grid_moves(tuple(int(s) for s in steps))
     state = evaluate(p, delaunay_faces(p)) if state is None else state
     p = np.asarray(state.points, dtype=np.float64)
