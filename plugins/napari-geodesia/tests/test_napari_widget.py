@@ -237,6 +237,7 @@ def test_a_dask_layer_is_traced_with_the_lazy_vesselness(make_napari_viewer, qtb
     qtbot.waitUntil(lambda: widget.session is not None and widget.session.metric is not None, timeout=TIMEOUT)
     metric = widget.session.metric
     assert isinstance(metric, LazyVesselness) and metric.computed == 0
+    assert len(metric.calibration_boxes) == 8 and metric.gamma is not None and metric.vmax is not None  # calibrated
     for x in (300, 360, 420):
         _click(widget, qtbot, _centre_at(centre, x))
     d = distance_to(centre, widget.binding.shapes.data[0])

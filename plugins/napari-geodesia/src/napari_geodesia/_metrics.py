@@ -22,8 +22,13 @@ from geodesia import metrics
 from geodesia.io.chunked import is_chunked_array
 
 __all__ = [
-    "KIND_BY_LABEL", "METRIC_NAMES", "Cancelled", "MetricCache", "MetricSpec", "as_scalar_image", "is_chunked", "parse_sigmas",
+    "CALIBRATION_BOXES", "KIND_BY_LABEL", "METRIC_NAMES", "Cancelled", "MetricCache", "MetricSpec", "as_scalar_image", "is_chunked",
+    "parse_sigmas",
 ]  # fmt: skip
+
+#: Sample boxes a lazy vesselness is calibrated on (its gamma and vmax: the costs then do not
+#: depend on which leg is traced first).
+CALIBRATION_BOXES = 8
 
 #: Display labels of the kinds of :data:`geodesia.metrics.METRIC_KINDS` whose label is not their key.
 _LABELS: dict[str, str] = {"background": "background removal"}
@@ -166,7 +171,9 @@ class MetricSpec:
         image : ndarray, or a dask / zarr array
             2D or 3D, numpy axis order. A chunked array gets the lazy vesselness
             (:class:`geodesia.metrics.LazyVesselness`: only the boxes around the traced legs
-            are read and filtered); for the other kinds the data are loaded into memory.
+            are read and filtered), calibrated on :data:`CALIBRATION_BOXES` sample boxes
+            (:meth:`~geodesia.metrics.LazyVesselness.calibrate`); for the other kinds the
+            data are loaded into memory.
         spacing, origin : sequence of float
             Physical voxel size and position of index 0 (the layer's scale and translate).
         progress : callable, optional
@@ -183,7 +190,11 @@ class MetricSpec:
         if is_chunked(image):
             if kind == "vesselness":
                 given = {k: v for k, v in options.items() if v is not None}
-                return metrics.vesselness(image, spacing=spc, origin=org, lazy=True, **given)
+                lazy = metrics.vesselness(image, spacing=spc, origin=org, lazy=True, **given)
+                if progress:
+                    progress(0.0)
+                lazy.calibrate(samples=CALIBRATION_BOXES)  # the same costs whichever leg is clicked first
+                return lazy
             image = np.asarray(image, dtype=np.float32)  # the other kinds: loaded (small dask layers)
         if progress:
             progress(0.0)
