@@ -5,7 +5,6 @@
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/pair.h>
 
-#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <utility>
@@ -65,16 +64,9 @@ std::pair<Out<int64_t>, Out<double>> move_gains(CArray<const double> points, CAr
     geodesia::bind::released(nullptr, [&](geodesia::Progress* prog) {
         const geodesia::meshing::Stars stars(in);
         constexpr int64_t per = 64;  // vertices per block
-        std::atomic<bool> cancelled{false};
-        geodesia::for_blocks((n + per - 1) / per, nt, [&](int64_t blk) {
-            if (prog && prog->stop_requested()) {
-                cancelled = true;
-                return false;
-            }
+        geodesia::for_blocks_cancellable((n + per - 1) / per, nt, prog, [&](int64_t blk) {
             geodesia::meshing::best_moves(in, stars, blk * per, std::min(n, (blk + 1) * per), best, gain);
-            return true;
         });
-        if (cancelled) throw geodesia::Cancelled();
         return 0;
     });
     return {best_out, gain_out};

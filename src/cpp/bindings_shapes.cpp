@@ -5,7 +5,6 @@
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 
-#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -45,19 +44,12 @@ nb::ndarray<nb::numpy, double> match_pairs(CArray<const float> a, CArray<const f
     const unsigned nt = threads == 0 ? 1024u : unsigned(threads);
     geodesia::bind::released(nullptr, [&](geodesia::Progress* prog) {
         constexpr int64_t per = 64;  // pairs per block
-        std::atomic<bool> cancelled{false};
-        geodesia::for_blocks((p + per - 1) / per, nt, [&](int64_t blk) {
-            if (prog && prog->stop_requested()) {
-                cancelled = true;
-                return false;
-            }
+        geodesia::for_blocks_cancellable((p + per - 1) / per, nt, prog, [&](int64_t blk) {
             std::vector<double> scratch;
             for (int64_t i = blk * per; i < std::min(p, (blk + 1) * per); ++i)
                 out[i] = geodesia::shapes::match_contours(pa + pr[2 * i] * k * bins, pb + pr[2 * i + 1] * k * bins, k,
                                                           bins, st[i], skip, band, scratch);
-            return true;
         });
-        if (cancelled) throw geodesia::Cancelled();
         return 0;
     });
     return nb::ndarray<nb::numpy, double>(out, {size_t(p)}, owner);

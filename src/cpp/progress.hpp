@@ -84,4 +84,20 @@ void for_blocks(int64_t blocks, unsigned max_threads, Work&& work) {
     for (auto& t : pool) t.join();
 }
 
+// for_blocks, stopping between blocks when progress asks (then Cancelled is thrown once
+// every thread is back); work(b) returns nothing.
+template <class Work>
+void for_blocks_cancellable(int64_t blocks, unsigned max_threads, Progress* progress, Work&& work) {
+    std::atomic<bool> cancelled{false};
+    for_blocks(blocks, max_threads, [&](int64_t b) {
+        if (progress && progress->stop_requested()) {
+            cancelled = true;
+            return false;
+        }
+        work(b);
+        return true;
+    });
+    if (cancelled) throw Cancelled();
+}
+
 }  // namespace geodesia

@@ -305,15 +305,8 @@ private:
     // the unfactored key, and the final value may exceed it).
     template <class S>
     void relax_face_steps(Marcher<S>& m, int64_t p, double front) const {
-        int64_t c[D];
-        g_.coords(p, c);
         const double lim = std::max(front, u_[p]);
-        for (int r = 0; r < D; ++r)
-            for (int t = 0; t < 2; ++t) {
-                if (t ? c[r] + 1 >= g_.n[r] : c[r] < 1) continue;
-                const int64_t x = t ? p + g_.stride[r] : p - g_.stride[r];
-                if (!(m.skip[x] & 7) && near_wall(x)) full_update(m, x, front, lim);
-            }
+        this->for_face_steps(p, m.skip.data(), [&](int64_t x) { full_update(m, x, front, lim); });
     }
 
     // x's full update, from its neighbours known below lim (the front, by default)

@@ -213,15 +213,8 @@ private:
     // Beside walls: p's face neighbours that p's acceptance may lower (as RiemannSolver).
     template <class S>
     void face_steps(const S* slots, RadixHeap<uint32_t>& queue, int64_t p, double front) {
-        int64_t c[D];
-        g_.coords(p, c);
         const double lim = std::max(front, u_[p]);
-        for (int r = 0; r < D; ++r)
-            for (int t = 0; t < 2; ++t) {
-                if (t ? c[r] + 1 >= g_.n[r] : c[r] < 1) continue;
-                const int64_t x = t ? p + g_.stride[r] : p - g_.stride[r];
-                if (!(skip_[x] & 7) && near_wall(x)) update(slots, queue, x, front, lim);
-            }
+        this->for_face_steps(p, skip_.data(), [&](int64_t x) { update(slots, queue, x, front, lim); });
     }
 
     // The accepted points of the field's grid that the march brought closer take its

@@ -262,6 +262,20 @@ protected:
     // Whether a side of x's stencil is blocked by a wall (walls.hpp).
     GEODESIA_INLINE bool near_wall(int64_t x) const { return !blocked_.empty() && blocked_[x] != 0; }
 
+    // f(x) for p's face neighbours x beside walls that a march has not settled (skip[x]'s
+    // bits 0-2: wall, frozen, accepted): the points p's acceptance may lower by face steps.
+    template <class F>
+    void for_face_steps(int64_t p, const uint8_t* skip, F&& f) const {
+        int64_t c[D];
+        g_.coords(p, c);
+        for (int r = 0; r < D; ++r)
+            for (int t = 0; t < 2; ++t) {
+                if (t ? c[r] + 1 >= g_.n[r] : c[r] < 1) continue;
+                const int64_t x = t ? p + g_.stride[r] : p - g_.stride[r];
+                if (!(skip[x] & 7) && near_wall(x)) f(x);
+            }
+    }
+
     // Beside a wall a stencil can lose every side that leads on (in a one-cell gap no offset
     // of a strongly anisotropic stencil may pass without touching a wall's corner), and the
     // points behind it would stay unreached. There x also takes the straight steps from its
