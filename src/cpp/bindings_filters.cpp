@@ -14,6 +14,7 @@
 
 #include "bindings_common.hpp"
 #include "filters.hpp"
+#include "vessel_rows.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -99,43 +100,28 @@ double vesselness_scale(CArray<const float> image, CArray<const double> spacing,
         ks[a] = {gf::gaussian_kernel(s, 0, kTruncate), gf::gaussian_kernel(s, 1, kTruncate)};
     }
     // scale normalisation sigma^2 / (h_i h_j), in float32 as the numpy path
-    float scale[6];
+    gf::RowTask task;
+    task.d = d;
     for (int i = 0, c = 0; i < d; ++i)
-        for (int j = i; j < d; ++j, ++c) scale[c] = static_cast<float>(h[i] * h[j]);
-    const float sig2 = static_cast<float>(sigma * sigma);
-    gf::VesselParams vp{sato, alpha, beta};
-    const float two_g2 = static_cast<float>(2 * gamma * gamma);
-    float* f_out = first ? first->data() : nullptr;
-    float* s_out = s2 ? s2->data() : nullptr;
-    const bool run_best = out.all();
-    const bool norm_only = !run_best && !f_out;  // the first pass of the automatic gamma
-    gf::Best bst = run_best ? out.view() : gf::Best{};
-    const int nc = d * (d + 1) / 2;
+        for (int j = i; j < d; ++j, ++c) task.scale[c] = static_cast<float>(h[i] * h[j]);
+    task.sig2 = static_cast<float>(sigma * sigma);
+    task.vp = gf::VesselParams{sato, alpha, beta};
+    task.two_g2 = static_cast<float>(2 * gamma * gamma);
+    task.first = first ? first->data() : nullptr;
+    task.s2 = s2 ? s2->data() : nullptr;
+    task.run_best = out.all();
+    task.norm_only = !task.run_best && !task.first;  // the first pass of the automatic gamma
+    if (task.run_best) task.best = out.view();
+    task.k = k;
     gf::Scratch scratch;
     std::vector<double> block_max;
     geodesia::bind::released(nullptr, [&](geodesia::Progress* prog) {  // Ctrl-C stops it between blocks
         int64_t n0 = shape[0], plane = 1;
         for (int a = 1; a < d; ++a) plane *= shape[a];
-        const int64_t per = std::max<int64_t>(1, (1 << 14) / plane);
-        block_max.assign((n0 + per - 1) / per, 0.0);
+        block_max.assign(gf::stage_b_blocks(n0, plane), 0.0);
         gf::hessian_rows(image.data(), d, shape.data(), ks, scratch, nt, prog,
                          [&](int64_t b, int64_t off, int64_t n, const float* const* hr) {
-                             double m = block_max[b];
-                             for (int64_t x = 0; x < n; ++x) {
-                                 double hv[6];
-                                 for (int c = 0; c < nc; ++c) hv[c] = (hr[c][x] / scale[c]) * sig2;
-                                 double fa = 0, sq;
-                                 if (norm_only) sq = gf::frobenius2(d, hv);
-                                 else gf::vessel_terms(d, hv, vp, fa, sq);
-                                 const float ff = static_cast<float>(fa), fs = static_cast<float>(sq);
-                                 m = std::max(m, double(fs));
-                                 if (f_out) {
-                                     f_out[off + x] = ff;
-                                     s_out[off + x] = fs;
-                                 }
-                                 if (run_best) bst.update(off + x, k, gf::combine(ff, fs, two_g2, sato));
-                             }
-                             block_max[b] = m;
+                             block_max[b] = std::max(block_max[b], double(gf::vessel_row(task, off, n, hr)));
                          });
         return 0;
     });

@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "progress.hpp"
@@ -68,35 +69,66 @@ inline int64_t reflect(int64_t i, int64_t n) {
     return i < n ? i : p - 1 - i;
 }
 
+// reflect without the division for the indices inside (the passes' inner index loops).
+inline int64_t reflect_in(int64_t i, int64_t n) { return (i >= 0 && i < n) ? i : reflect(i, n); }
+
 // out[x] = sum_t k(t) (p[t][x] +- p[-t][x]) (+ k(0) p[0][x]) for x in [0, w), p[t] the
-// samples t after: a block of kBlock outputs stays in registers over t.
+// samples t after: a block of kBlock outputs stays in registers over t (GCC / Clang vector
+// types: four 8-lane accumulators; elsewhere an array the compiler may keep in memory). The
+// same operations in the same order either way, so the same sums.
 constexpr int64_t kBlock = 32;
+
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"  // inlined helpers: no call passes a V8
+typedef float V8 __attribute__((vector_size(32)));
+inline V8 load8(const float* p) {
+    V8 v;
+    __builtin_memcpy(&v, p, sizeof v);
+    return v;
+}
+inline void store8(float* p, V8 v) { __builtin_memcpy(p, &v, sizeof v); }
+
+template <bool Odd>
+inline void taps_block(const float* kw, int64_t r, const float* const* p, float* o, int64_t x0) {
+    V8 acc[4];
+    for (int j = 0; j < 4; ++j) acc[j] = Odd ? V8{} : kw[0] * load8(p[0] + x0 + 8 * j);
+    for (int64_t t = 1; t <= r; ++t) {
+        const float* a = p[-t] + x0;
+        const float* b = p[t] + x0;
+        const float wt = kw[t];
+        for (int j = 0; j < 4; ++j) {
+            if (Odd) acc[j] += (load8(b + 8 * j) - load8(a + 8 * j)) * wt;
+            else acc[j] += (load8(a + 8 * j) + load8(b + 8 * j)) * wt;
+        }
+    }
+    for (int j = 0; j < 4; ++j) store8(o + x0 + 8 * j, acc[j]);
+}
+#pragma GCC diagnostic pop
+#else
+template <bool Odd>
+inline void taps_block(const float* kw, int64_t r, const float* const* p, float* o, int64_t x0) {
+    float acc[kBlock];
+    for (int64_t j = 0; j < kBlock; ++j) acc[j] = Odd ? 0.0f : kw[0] * p[0][x0 + j];
+    for (int64_t t = 1; t <= r; ++t) {
+        const float* a = p[-t] + x0;
+        const float* b = p[t] + x0;
+        const float wt = kw[t];
+        for (int64_t j = 0; j < kBlock; ++j) acc[j] += (Odd ? b[j] - a[j] : a[j] + b[j]) * wt;
+    }
+    for (int64_t j = 0; j < kBlock; ++j) o[x0 + j] = acc[j];
+}
+#endif
 
 inline void taps(const Kernel& k, const float* const* p, float* o, int64_t w) {
     const float* kw = k.w.data();
-    const float* c = p[0];
     int64_t x0 = 0;
     for (; x0 + kBlock <= w; x0 += kBlock) {
-        float acc[kBlock];
-        if (k.odd) {
-            for (int64_t j = 0; j < kBlock; ++j) acc[j] = 0.0f;
-        } else {
-            for (int64_t j = 0; j < kBlock; ++j) acc[j] = kw[0] * c[x0 + j];
-        }
-        for (int64_t t = 1; t <= k.r; ++t) {
-            const float* a = p[-t] + x0;
-            const float* b = p[t] + x0;
-            const float wt = kw[t];
-            if (k.odd) {
-                for (int64_t j = 0; j < kBlock; ++j) acc[j] += (b[j] - a[j]) * wt;
-            } else {
-                for (int64_t j = 0; j < kBlock; ++j) acc[j] += (a[j] + b[j]) * wt;
-            }
-        }
-        for (int64_t j = 0; j < kBlock; ++j) o[x0 + j] = acc[j];
+        if (k.odd) taps_block<true>(kw, k.r, p, o, x0);
+        else taps_block<false>(kw, k.r, p, o, x0);
     }
     for (int64_t x = x0; x < w; ++x) {
-        float acc = k.odd ? 0.0f : kw[0] * c[x];
+        float acc = k.odd ? 0.0f : kw[0] * p[0][x];
         for (int64_t t = 1; t <= k.r; ++t) acc += (k.odd ? p[t][x] - p[-t][x] : p[-t][x] + p[t][x]) * kw[t];
         o[x] = acc;
     }
@@ -106,17 +138,25 @@ inline void taps(const Kernel& k, const float* const* p, float* o, int64_t w) {
 // out[i * os + x] = sum_t k(t) in[reflect(i + t) * is + x].
 GEODESIA_SIMD_CLONES inline void vpass(const float* in, int64_t is, float* out, int64_t os, int64_t n, int64_t w,
                                        const Kernel& k) {
-    std::vector<const float*> ptr(2 * k.r + 1);
+    const float* small[2 * 64 + 1];
+    std::vector<const float*> big;
+    const float** ptr = small;
+    if (k.r > 64) {
+        big.resize(2 * k.r + 1);
+        ptr = big.data();
+    }
     for (int64_t i = 0; i < n; ++i) {
-        for (int64_t t = -k.r; t <= k.r; ++t) ptr[t + k.r] = in + reflect(i + t, n) * is;
-        taps(k, ptr.data() + k.r, out + i * os, w);
+        for (int64_t t = -k.r; t <= k.r; ++t) ptr[t + k.r] = in + reflect_in(i + t, n) * is;
+        taps(k, ptr + k.r, out + i * os, w);
     }
 }
 
 // A contiguous line of n samples: out[i] = sum_t k(t) in[reflect(i + t)]; pad holds n + 2 r.
 GEODESIA_SIMD_CLONES inline void lpass(const float* in, float* out, int64_t n, const Kernel& k, float* pad) {
     const int64_t r = k.r;
-    for (int64_t i = -r; i < n + r; ++i) pad[i + r] = in[(i >= 0 && i < n) ? i : reflect(i, n)];
+    for (int64_t i = -r; i < 0; ++i) pad[i + r] = in[reflect(i, n)];
+    std::copy(in, in + n, pad + r);
+    for (int64_t i = n; i < n + r; ++i) pad[i + r] = in[reflect(i, n)];
     const float* ptr[2 * 64 + 1];
     std::vector<const float*> big;
     const float** p = ptr;
@@ -135,8 +175,20 @@ struct AxisKernels {
 
 // Scratch volumes of stage A (kept by the caller across scales).
 struct Scratch {
-    std::vector<float> v00, v10, v11;
+    std::unique_ptr<float[]> v00, v10, v11;  // uninitialised: every value is written first
+    size_t size = 0;
+    void resize(size_t n) {
+        if (n == size) return;
+        v00.reset(new float[n]);
+        v10.reset(new float[n]);
+        v11.reset(new float[n]);
+        size = n;
+    }
 };
+
+// Stage B's blocks: axis-0 indices per block, and their number.
+inline int64_t stage_b_per(int64_t plane) { return std::max<int64_t>(1, (1 << 14) / plane); }
+inline int64_t stage_b_blocks(int64_t n0, int64_t plane) { return (n0 + stage_b_per(plane) - 1) / stage_b_per(plane); }
 
 // Calls row(block, offset, n, h) for every row of the grid (the last axis), h[c] pointing at
 // the row's n values of the Hessian entry c in np.triu_indices order, unscaled (index units).
@@ -150,9 +202,7 @@ int64_t hessian_rows(const float* img, int d, const int64_t* shape, const std::v
     const int64_t ny = d == 3 ? shape[1] : 1;
     const int64_t plane = ny * nx;  // voxels per axis-0 index
     const size_t total = static_cast<size_t>(n0 * plane);
-    s.v00.resize(total);
-    s.v10.resize(total);
-    s.v11.resize(total);
+    s.resize(total);
     // stage A: axis 0, chunks of the trailing offsets
     const int64_t cw = 512;
     const int64_t chunks = (plane + cw - 1) / cw;
@@ -163,18 +213,18 @@ int64_t hessian_rows(const float* img, int d, const int64_t* shape, const std::v
             return false;
         }
         const int64_t a = c * cw, w = std::min(cw, plane - a);
-        std::vector<float> i0(n0 * w), i1(n0 * w);
-        vpass(img + a, plane, i0.data(), w, n0, w, ks[0].g0);
-        vpass(img + a, plane, i1.data(), w, n0, w, ks[0].g1);
-        vpass(i0.data(), w, s.v00.data() + a, plane, n0, w, ks[0].g0);
-        vpass(i1.data(), w, s.v10.data() + a, plane, n0, w, ks[0].g0);
-        vpass(i1.data(), w, s.v11.data() + a, plane, n0, w, ks[0].g1);
+        std::unique_ptr<float[]> i0(new float[n0 * w]), i1(new float[n0 * w]);
+        vpass(img + a, plane, i0.get(), w, n0, w, ks[0].g0);
+        vpass(img + a, plane, i1.get(), w, n0, w, ks[0].g1);
+        vpass(i0.get(), w, s.v00.get() + a, plane, n0, w, ks[0].g0);
+        vpass(i1.get(), w, s.v10.get() + a, plane, n0, w, ks[0].g0);
+        vpass(i1.get(), w, s.v11.get() + a, plane, n0, w, ks[0].g1);
         return true;
     });
     if (cancelled) throw Cancelled();
     // stage B: blocks of axis-0 indices
-    const int64_t per = std::max<int64_t>(1, (1 << 14) / plane);
-    const int64_t blocks = (n0 + per - 1) / per;
+    const int64_t per = stage_b_per(plane);
+    const int64_t blocks = stage_b_blocks(n0, plane);
     const AxisKernels& kx = ks[d - 1];
     const int64_t rmax = std::max(kx.g0.r, kx.g1.r);
     const int nc = d * (d + 1) / 2;
@@ -183,19 +233,22 @@ int64_t hessian_rows(const float* img, int d, const int64_t* shape, const std::v
             cancelled = true;
             return false;
         }
-        std::vector<float> pad(nx + 2 * rmax), tmp(nx), out(nc * nx);
-        std::vector<float> pl;  // d = 3: 4 y intermediates, 6 y results
-        if (d == 3) pl.resize(10 * plane);
+        // uninitialised: pad, tmp, out; d = 3: 4 y intermediates, 6 y results
+        std::unique_ptr<float[]> buf(new float[(nx + 2 * rmax) + nx + nc * nx + (d == 3 ? 10 * plane : 0)]);
+        float* pad = buf.get();
+        float* tmp = pad + nx + 2 * rmax;
+        float* out = tmp + nx;
+        float* pl = out + nc * nx;
         float* h[6];
-        for (int c = 0; c < nc; ++c) h[c] = out.data() + c * nx;
+        for (int c = 0; c < nc; ++c) h[c] = out + c * nx;
         const auto xx = [&](const float* in, const Kernel& a, const Kernel& bk, float* o) {
-            lpass(in, tmp.data(), nx, a, pad.data());
-            lpass(tmp.data(), o, nx, bk, pad.data());
+            lpass(in, tmp, nx, a, pad);
+            lpass(tmp, o, nx, bk, pad);
         };
         for (int64_t i = b * per; i < std::min(n0, (b + 1) * per); ++i) {
-            const float* p00 = s.v00.data() + i * plane;
-            const float* p10 = s.v10.data() + i * plane;
-            const float* p11 = s.v11.data() + i * plane;
+            const float* p00 = s.v00.get() + i * plane;
+            const float* p10 = s.v10.get() + i * plane;
+            const float* p11 = s.v11.get() + i * plane;
             if (d == 2) {
                 xx(p11, kx.g0, kx.g0, h[0]);
                 xx(p10, kx.g0, kx.g1, h[1]);
@@ -204,7 +257,7 @@ int64_t hessian_rows(const float* img, int d, const int64_t* shape, const std::v
                 continue;
             }
             const AxisKernels& ky = ks[1];
-            float* ja0 = pl.data();
+            float* ja0 = pl;
             float* ja1 = ja0 + plane;
             float* jb0 = ja1 + plane;
             float* jc0 = jb0 + plane;
@@ -274,8 +327,6 @@ struct VesselParams {
     double alpha = 0.5, beta = 0.5;
 };
 
-// Frangi's gamma-free factor A (0 off bright tubes) or Sato's response, and S^2 = sum l_i^2,
-// of one scale-normalised Hessian h (np.triu_indices order), as vessels._terms.
 // S^2 = sum l_i^2, the squared Frobenius norm of h (np.triu_indices order).
 inline double frobenius2(int d, const double* h) {
     if (d == 2) return h[0] * h[0] + h[2] * h[2] + 2.0 * h[1] * h[1];
@@ -288,26 +339,23 @@ inline double frobenius2(int d, const double* h) {
 // interlacing a minor of a matrix whose least eigenvalue is -e >= -tol is at least -e times
 // the norm's power), select the voxels whose eigenvalues are worth computing: a superset
 // of the bright-tube voxels, so the eigenvalues alone still decide.
-inline bool tube_candidate(const double* h, double tr) {
-    const double n00 = h[0] - tr, n11 = h[3] - tr, n22 = h[5] - tr;
-    const double n01 = h[1], n02 = h[2], n12 = h[4];
-    const double f2 = n00 * n00 + n11 * n11 + n22 * n22 + 2.0 * (n01 * n01 + n02 * n02 + n12 * n12);
+// Branch-free (the row loop vectorises it), with the trace's sign: the row's screen in 3-D.
+inline bool tube_candidate(double h0, double h1, double h2, double h3, double h4, double h5) {
+    const double tr = h0 + h3 + h5;
+    const double n00 = h0 - tr, n11 = h3 - tr, n22 = h5 - tr;
+    const double f2 = n00 * n00 + n11 * n11 + n22 * n22 + 2.0 * (h1 * h1 + h2 * h2 + h4 * h4);
     const double f = std::sqrt(f2), tol = 1e-9 * f;
-    if (n00 < -tol) return false;
-    const double d2 = n00 * n11 - n01 * n01;
-    if (d2 < -tol * f) return false;
-    const double d3 = n00 * (n11 * n22 - n12 * n12) - n01 * (n01 * n22 - n12 * n02) + n02 * (n01 * n12 - n11 * n02);
-    return d3 >= -tol * f2;
+    const double d2 = n00 * n11 - h1 * h1;
+    const double d3 = n00 * (n11 * n22 - h4 * h4) - h1 * (h1 * n22 - h4 * h2) + h2 * (h1 * h4 - n11 * h2);
+    return (tr < 0) & (n00 >= -tol) & (d2 >= -tol * f) & (d3 >= -tol * f2);
 }
 
-// S^2 is the squared Frobenius norm; a bright tube (the two largest |l| negative) has a
-// negative trace (l1 + l2 <= |l1| - |l2| <= 0, and ld < 0), so the others skip the eigenvalues.
-inline void vessel_terms(int d, const double* h, const VesselParams& vp, double& first, double& s2) {
-    s2 = frobenius2(d, h);
-    first = 0;
-    const double tr = d == 2 ? h[0] + h[2] : h[0] + h[3] + h[5];
-    if (!(tr < 0)) return;
-    if (d == 3 && !tube_candidate(h, tr)) return;
+// Frangi's gamma-free factor A (0 off bright tubes) or Sato's response of one
+// scale-normalised Hessian h (np.triu_indices order), as vessels._terms, for a voxel that
+// passed the row's screen (a negative trace, and in 3-D tube_candidate): a bright tube has a
+// negative trace (l1 + l2 <= |l1| - |l2| <= 0, and ld < 0), so the others skip the
+// eigenvalues and their A is 0.
+inline double tube_first(int d, const double* h, const VesselParams& vp) {
     double lam[3];
     if (d == 2) eig2(h, lam);
     else eig3(h, lam);
@@ -315,21 +363,17 @@ inline void vessel_terms(int d, const double* h, const VesselParams& vp, double&
     for (int i = 1; i < d; ++i)
         for (int j = i; j > 0 && std::fabs(lam[j]) < std::fabs(lam[j - 1]); --j) std::swap(lam[j], lam[j - 1]);
     const bool ok = lam[1] < 0 && (d == 2 || lam[2] < 0);
-    if (!ok) return;
-    if (vp.sato) {
-        first = d == 2 ? -lam[1] : std::sqrt(lam[1] * lam[2]);
-        return;
-    }
+    if (!ok) return 0.0;
+    if (vp.sato) return d == 2 ? -lam[1] : std::sqrt(lam[1] * lam[2]);
     if (d == 2) {
         const double rb = lam[0] / -lam[1];
-        first = std::exp(-(rb * rb) / (2 * vp.beta * vp.beta));
-        return;
+        return std::exp(-(rb * rb) / (2 * vp.beta * vp.beta));
     }
     const double m0 = -lam[1], m1 = -lam[2];
     const double rb2 = lam[0] * lam[0] / (m0 * m1);
     const double ra = m0 / m1;
     const double plate = 1.0 - std::exp(-(ra * ra) / (2 * vp.alpha * vp.alpha));
-    first = plate * std::exp(-rb2 / (2 * vp.beta * vp.beta));
+    return plate * std::exp(-rb2 / (2 * vp.beta * vp.beta));
 }
 
 // The running best over the scales (vessels._best_scale, one voxel): scale k's response v.
@@ -353,8 +397,10 @@ struct Best {
 };
 
 // Frangi's combination with gamma, in float32 as vessels._combine.
+// A zero first term (off tubes: most voxels) gives 0 without the exponential, as the product.
 inline float combine(float first, float s2, float two_g2, bool sato) {
-    return sato ? first : first * (1.0f - std::exp(-s2 / two_g2));
+    if (sato || first == 0.0f) return first;
+    return first * (1.0f - std::exp(-s2 / two_g2));
 }
 
 }  // namespace geodesia::filters
