@@ -17,6 +17,9 @@ target_link_libraries(_core PRIVATE Threads::Threads)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   # -O3 without -ffast-math: the solvers rely on IEEE inf/NaN semantics.
   target_compile_options(_core PRIVATE -O3 -fno-math-errno -Wall -Wextra)
+  # The vesselness terms' selects vectorise only if FP compares may be assumed not to trap
+  # (tube_terms3.hpp); no result changes.
+  set_source_files_properties(src/cpp/bindings_filters.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 endif()
 
 install(TARGETS _core LIBRARY DESTINATION geodesia)

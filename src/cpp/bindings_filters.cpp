@@ -170,7 +170,9 @@ void vesselness_refine(CArray<const double> logsig, CArray<const float> best, CA
     int64_t n = 1;
     for (auto s : shape) n *= s;
     const int32_t* kb = kbest.data();
-    for (int64_t i = 0; i < n; ++i) require(kb[i] >= 0 && kb[i] < ns, "kbest must index logsig");
+    bool in_range = true;  // one require: its message is a std::string built per call
+    for (int64_t i = 0; i < n; ++i) in_range &= kb[i] >= 0 && kb[i] < ns;
+    require(in_range, "kbest must index logsig");
     const float *bst = best.data(), *y0 = before.data(), *y2 = after.data();
     double* out = scale.data();
     const unsigned nt = thread_count(threads);

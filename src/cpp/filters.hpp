@@ -340,14 +340,14 @@ inline double frobenius2(int d, const double* h) {
 // the norm's power), select the voxels whose eigenvalues are worth computing: a superset
 // of the bright-tube voxels, so the eigenvalues alone still decide.
 // Branch-free (the row loop vectorises it), with the trace's sign: the row's screen in 3-D.
-inline bool tube_candidate(double h0, double h1, double h2, double h3, double h4, double h5) {
+inline int32_t tube_candidate(double h0, double h1, double h2, double h3, double h4, double h5) {
     const double tr = h0 + h3 + h5;
     const double n00 = h0 - tr, n11 = h3 - tr, n22 = h5 - tr;
     const double f2 = n00 * n00 + n11 * n11 + n22 * n22 + 2.0 * (h1 * h1 + h2 * h2 + h4 * h4);
     const double f = std::sqrt(f2), tol = 1e-9 * f;
     const double d2 = n00 * n11 - h1 * h1;
     const double d3 = n00 * (n11 * n22 - h4 * h4) - h1 * (h1 * n22 - h4 * h2) + h2 * (h1 * h4 - n11 * h2);
-    return (tr < 0) & (n00 >= -tol) & (d2 >= -tol * f) & (d3 >= -tol * f2);
+    return int32_t(tr < 0) & int32_t(n00 >= -tol) & int32_t(d2 >= -tol * f) & int32_t(d3 >= -tol * f2);
 }
 
 // Frangi's gamma-free factor A (0 off bright tubes) or Sato's response of one
