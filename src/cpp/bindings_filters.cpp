@@ -150,7 +150,12 @@ void vesselness_update(int k, CArray<const float> first, CArray<const float> s2,
     nb::gil_scoped_release release;
     const int64_t cw = 1 << 16;
     geodesia::for_blocks((n + cw - 1) / cw, nt, [&](int64_t b) {
-        for (int64_t i = b * cw; i < std::min(n, (b + 1) * cw); ++i) bst.update(i, k, gf::combine(f[i], q[i], two_g2, sato));
+        float resp[256];
+        for (int64_t i0 = b * cw; i0 < std::min(n, (b + 1) * cw); i0 += 256) {
+            const int64_t w = std::min<int64_t>(256, n - i0);
+            for (int64_t j = 0; j < w; ++j) resp[j] = gf::combine(f[i0 + j], q[i0 + j], two_g2, sato);
+            bst.update(i0, w, k, resp);
+        }
         return true;
     });
 }

@@ -383,16 +383,22 @@ struct Best {
     float* before;
     float* after;
     float* prev;  // the previous scale's response, replaced by this one
-    inline void update(int64_t i, int k, float v) const {
+    // Voxels i0 .. i0 + n - 1, responses v[0 .. n-1]: branch-free (vectorised where FP
+    // compares may be assumed not to trap), every array written.
+    inline void update(int64_t i0, int64_t n, int k, const float* v) const {
         const float nan = std::nanf("");
-        if (k > 0 && kbest[i] == k - 1) after[i] = v;
-        if (v > best[i]) {
-            best[i] = v;
-            kbest[i] = k;
-            after[i] = nan;
-            before[i] = k == 0 ? nan : prev[i];
+        for (int64_t j = 0; j < n; ++j) {
+            const int64_t i = i0 + j;
+            const float vi = v[j], b = best[i], pv = prev[i];
+            const int32_t kb = kbest[i];
+            const bool up = vi > b;
+            const float a = (k > 0 && kb == k - 1) ? vi : after[i];
+            best[i] = up ? vi : b;
+            kbest[i] = up ? k : kb;
+            after[i] = up ? nan : a;
+            before[i] = up ? (k == 0 ? nan : pv) : before[i];
+            prev[i] = vi;
         }
-        prev[i] = v;
     }
 };
 

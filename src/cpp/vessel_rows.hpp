@@ -99,8 +99,11 @@ GEODESIA_SIMD_CLONES inline float vessel_row(const RowTask& T, int64_t off, int6
             std::copy(fa, fa + w, T.first + o);
             std::copy(sq, sq + w, T.s2 + o);
         }
-        if (T.run_best)
-            for (int64_t x = 0; x < w; ++x) T.best.update(o + x, T.k, combine(fa[x], sq[x], T.two_g2, T.vp.sato));
+        if (T.run_best) {
+            float resp[kChunk];
+            for (int64_t x = 0; x < w; ++x) resp[x] = combine(fa[x], sq[x], T.two_g2, T.vp.sato);
+            T.best.update(o, w, T.k, resp);
+        }
     }
     return m;
 }
