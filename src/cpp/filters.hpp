@@ -104,6 +104,31 @@ inline void taps_block(const float* kw, int64_t r, const float* const* p, float*
     }
     for (int j = 0; j < 4; ++j) store8(o + x0 + 8 * j, acc[j]);
 }
+
+// An even (k0) and an odd (k1) kernel of one radius on the same input: taps_block's two sums,
+// one load of each sample pair.
+inline void taps2_block(const float* k0, const float* k1, int64_t r, const float* const* p, float* o0, float* o1,
+                        int64_t x0) {
+    V8 e[4], od[4];
+    for (int j = 0; j < 4; ++j) {
+        e[j] = k0[0] * load8(p[0] + x0 + 8 * j);
+        od[j] = V8{};
+    }
+    for (int64_t t = 1; t <= r; ++t) {
+        const float* a = p[-t] + x0;
+        const float* b = p[t] + x0;
+        const float w0 = k0[t], w1 = k1[t];
+        for (int j = 0; j < 4; ++j) {
+            const V8 va = load8(a + 8 * j), vb = load8(b + 8 * j);
+            e[j] += (va + vb) * w0;
+            od[j] += (vb - va) * w1;
+        }
+    }
+    for (int j = 0; j < 4; ++j) {
+        store8(o0 + x0 + 8 * j, e[j]);
+        store8(o1 + x0 + 8 * j, od[j]);
+    }
+}
 #pragma GCC diagnostic pop
 #else
 template <bool Odd>
@@ -117,6 +142,12 @@ inline void taps_block(const float* kw, int64_t r, const float* const* p, float*
         for (int64_t j = 0; j < kBlock; ++j) acc[j] += (Odd ? b[j] - a[j] : a[j] + b[j]) * wt;
     }
     for (int64_t j = 0; j < kBlock; ++j) o[x0 + j] = acc[j];
+}
+
+inline void taps2_block(const float* k0, const float* k1, int64_t r, const float* const* p, float* o0, float* o1,
+                        int64_t x0) {
+    taps_block<false>(k0, r, p, o0, x0);
+    taps_block<true>(k1, r, p, o1, x0);
 }
 #endif
 
@@ -134,6 +165,21 @@ inline void taps(const Kernel& k, const float* const* p, float* o, int64_t w) {
     }
 }
 
+// taps of the even k0 into o0 and the odd k1 (of k0's radius) into o1.
+inline void taps2(const Kernel& k0, const Kernel& k1, const float* const* p, float* o0, float* o1, int64_t w) {
+    int64_t x0 = 0;
+    for (; x0 + kBlock <= w; x0 += kBlock) taps2_block(k0.w.data(), k1.w.data(), k0.r, p, o0, o1, x0);
+    for (int64_t x = x0; x < w; ++x) {
+        float e = k0.w[0] * p[0][x], od = 0.0f;
+        for (int64_t t = 1; t <= k0.r; ++t) {
+            e += (p[-t][x] + p[t][x]) * k0.w[t];
+            od += (p[t][x] - p[-t][x]) * k1.w[t];
+        }
+        o0[x] = e;
+        o1[x] = od;
+    }
+}
+
 // Along a strided axis of n elements, each a contiguous vector of width w:
 // out[i * os + x] = sum_t k(t) in[reflect(i + t) * is + x].
 GEODESIA_SIMD_CLONES inline void vpass(const float* in, int64_t is, float* out, int64_t os, int64_t n, int64_t w,
@@ -148,6 +194,27 @@ GEODESIA_SIMD_CLONES inline void vpass(const float* in, int64_t is, float* out, 
     for (int64_t i = 0; i < n; ++i) {
         for (int64_t t = -k.r; t <= k.r; ++t) ptr[t + k.r] = in + reflect_in(i + t, n) * is;
         taps(k, ptr + k.r, out + i * os, w);
+    }
+}
+
+// vpass of the even k0 into out0 and the odd k1 into out1 (the same sums), one pass over in.
+GEODESIA_SIMD_CLONES inline void vpass2(const float* in, int64_t is, float* out0, float* out1, int64_t os, int64_t n,
+                                        int64_t w, const Kernel& k0, const Kernel& k1) {
+    if (k0.odd || !k1.odd || k0.r != k1.r) {
+        vpass(in, is, out0, os, n, w, k0);
+        vpass(in, is, out1, os, n, w, k1);
+        return;
+    }
+    const float* small[2 * 64 + 1];
+    std::vector<const float*> big;
+    const float** ptr = small;
+    if (k0.r > 64) {
+        big.resize(2 * k0.r + 1);
+        ptr = big.data();
+    }
+    for (int64_t i = 0; i < n; ++i) {
+        for (int64_t t = -k0.r; t <= k0.r; ++t) ptr[t + k0.r] = in + reflect_in(i + t, n) * is;
+        taps2(k0, k1, ptr + k0.r, out0 + i * os, out1 + i * os, w);
     }
 }
 
@@ -204,7 +271,7 @@ int64_t hessian_rows(const float* img, int d, const int64_t* shape, const std::v
     const size_t total = static_cast<size_t>(n0 * plane);
     s.resize(total);
     // stage A: axis 0, chunks of the trailing offsets
-    const int64_t cw = 512;
+    const int64_t cw = 128;
     const int64_t chunks = (plane + cw - 1) / cw;
     std::atomic<bool> cancelled{false};
     for_blocks(chunks, threads, [&](int64_t c) {
@@ -214,11 +281,9 @@ int64_t hessian_rows(const float* img, int d, const int64_t* shape, const std::v
         }
         const int64_t a = c * cw, w = std::min(cw, plane - a);
         std::unique_ptr<float[]> i0(new float[n0 * w]), i1(new float[n0 * w]);
-        vpass(img + a, plane, i0.get(), w, n0, w, ks[0].g0);
-        vpass(img + a, plane, i1.get(), w, n0, w, ks[0].g1);
+        vpass2(img + a, plane, i0.get(), i1.get(), w, n0, w, ks[0].g0, ks[0].g1);
         vpass(i0.get(), w, s.v00.get() + a, plane, n0, w, ks[0].g0);
-        vpass(i1.get(), w, s.v10.get() + a, plane, n0, w, ks[0].g0);
-        vpass(i1.get(), w, s.v11.get() + a, plane, n0, w, ks[0].g1);
+        vpass2(i1.get(), w, s.v10.get() + a, s.v11.get() + a, plane, n0, w, ks[0].g0, ks[0].g1);
         return true;
     });
     if (cancelled) throw Cancelled();
@@ -267,15 +332,12 @@ int64_t hessian_rows(const float* img, int d, const int64_t* shape, const std::v
             float* y01b = y10a + plane;  // from v10: y g0 g1, y g0 g0
             float* y00b = y01b + plane;
             float* y00c = y00b + plane;  // from v11: y g0 g0
-            vpass(p00, nx, ja0, nx, ny, nx, ky.g0);
-            vpass(p00, nx, ja1, nx, ny, nx, ky.g1);
+            vpass2(p00, nx, ja0, ja1, nx, ny, nx, ky.g0, ky.g1);
             vpass(p10, nx, jb0, nx, ny, nx, ky.g0);
             vpass(p11, nx, jc0, nx, ny, nx, ky.g0);
             vpass(ja0, nx, y00a, nx, ny, nx, ky.g0);
-            vpass(ja1, nx, y11a, nx, ny, nx, ky.g1);
-            vpass(ja1, nx, y10a, nx, ny, nx, ky.g0);
-            vpass(jb0, nx, y01b, nx, ny, nx, ky.g1);
-            vpass(jb0, nx, y00b, nx, ny, nx, ky.g0);
+            vpass2(ja1, nx, y10a, y11a, nx, ny, nx, ky.g0, ky.g1);
+            vpass2(jb0, nx, y00b, y01b, nx, ny, nx, ky.g0, ky.g1);
             vpass(jc0, nx, y00c, nx, ny, nx, ky.g0);
             for (int64_t y = 0; y < ny; ++y) {
                 const int64_t o = y * nx;
