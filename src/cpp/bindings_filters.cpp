@@ -5,6 +5,7 @@
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/optional.h>
+#include <nanobind/stl/vector.h>
 
 #include <cmath>
 #include <cstdint>
@@ -69,7 +70,8 @@ double vesselness_scale(CArray<const float> image, CArray<const double> spacing,
                         double beta, double gamma, int k, std::optional<CArray<float>> first,
                         std::optional<CArray<float>> s2, std::optional<CArray<float>> best,
                         std::optional<CArray<int32_t>> kbest, std::optional<CArray<float>> before,
-                        std::optional<CArray<float>> after, std::optional<CArray<float>> prev, int threads) {
+                        std::optional<CArray<float>> after, std::optional<CArray<float>> prev,
+                        std::optional<CArray<float>> scratch, int threads) {
     const int d = static_cast<int>(image.ndim());
     require(d == 2 || d == 3, "image must be 2- or 3-dimensional");
     const auto shape = shape_of(image);
@@ -113,13 +115,19 @@ double vesselness_scale(CArray<const float> image, CArray<const double> spacing,
     task.norm_only = !task.run_best && !task.first;  // the first pass of the automatic gamma
     if (task.run_best) task.best = out.view();
     task.k = k;
-    gf::Scratch scratch;
+    gf::Scratch work;
+    if (scratch) {
+        int64_t n = 1;
+        for (auto v : shape) n *= v;
+        require(scratch->ndim() == 1 && int64_t(scratch->shape(0)) == 3 * n, "scratch must hold 3 floats per voxel");
+        work.use(scratch->data(), size_t(n));
+    }
     std::vector<double> block_max;
     geodesia::bind::released(nullptr, [&](geodesia::Progress* prog) {  // Ctrl-C stops it between blocks
         int64_t n0 = shape[0], plane = 1;
         for (int a = 1; a < d; ++a) plane *= shape[a];
         block_max.assign(gf::stage_b_blocks(n0, plane), 0.0);
-        gf::hessian_rows(image.data(), d, shape.data(), ks, scratch, nt, prog,
+        gf::hessian_rows(image.data(), d, shape.data(), ks, work, nt, prog,
                          [&](int64_t b, int64_t off, int64_t n, const float* const* hr) {
                              block_max[b] = std::max(block_max[b], double(gf::vessel_row(task, off, n, hr)));
                          });
@@ -130,14 +138,19 @@ double vesselness_scale(CArray<const float> image, CArray<const double> spacing,
     return m;
 }
 
-// Scale k's response from its kept terms, folded into the running best.
-void vesselness_update(int k, CArray<const float> first, CArray<const float> s2, double gamma, bool sato,
-                       CArray<float> best, CArray<int32_t> kbest, CArray<float> before, CArray<float> after,
+// Scales 0 .. K-1's responses from their kept terms (first[k], s2[k]), folded into the
+// running best in order: voxel chunk by voxel chunk, so that the running best stays in cache
+// over the scales (the same updates as K calls of one scale each).
+void vesselness_update(std::vector<CArray<const float>> first, std::vector<CArray<const float>> s2, double gamma,
+                       bool sato, CArray<float> best, CArray<int32_t> kbest, CArray<float> before, CArray<float> after,
                        CArray<float> prev, int threads) {
-    const auto shape = shape_of(first);
-    require(k >= 0, "k must be >= 0");
+    require(!first.empty() && first.size() == s2.size(), "give first and s2 for each of the scales, at least one");
     require(sato || (std::isfinite(gamma) && gamma > 0), "gamma must be finite and > 0");
-    same_shape(s2, shape, "s2");
+    const auto shape = shape_of(best);
+    for (size_t k = 0; k < first.size(); ++k) {
+        same_shape(first[k], shape, "first");
+        same_shape(s2[k], shape, "s2");
+    }
     Outputs out{best, before, after, prev, kbest};
     out.check(shape);
     const unsigned nt = thread_count(threads);
@@ -145,16 +158,22 @@ void vesselness_update(int k, CArray<const float> first, CArray<const float> s2,
     for (auto s : shape) n *= s;
     const float two_g2 = static_cast<float>(2 * gamma * gamma);
     gf::Best bst = out.view();
-    const float* f = first.data();
-    const float* q = s2.data();
+    std::vector<const float*> f, q;
+    for (size_t k = 0; k < first.size(); ++k) {
+        f.push_back(first[k].data());
+        q.push_back(s2[k].data());
+    }
+    const int ns = static_cast<int>(f.size());
     nb::gil_scoped_release release;
     const int64_t cw = 1 << 16;
     geodesia::for_blocks((n + cw - 1) / cw, nt, [&](int64_t b) {
         float resp[256];
         for (int64_t i0 = b * cw; i0 < std::min(n, (b + 1) * cw); i0 += 256) {
             const int64_t w = std::min<int64_t>(256, n - i0);
-            for (int64_t j = 0; j < w; ++j) resp[j] = gf::combine(f[i0 + j], q[i0 + j], two_g2, sato);
-            bst.update(i0, w, k, resp);
+            for (int k = 0; k < ns; ++k) {
+                for (int64_t j = 0; j < w; ++j) resp[j] = gf::combine(f[k][i0 + j], q[k][i0 + j], two_g2, sato);
+                bst.update(i0, w, k, resp);
+            }
         }
         return true;
     });
@@ -207,13 +226,15 @@ void bind_filters(nb::module_& m) {
     m.def("vesselness_scale", &vesselness_scale, nb::kw_only(), "image"_a, "spacing"_a, "sigma"_a, "sato"_a, "alpha"_a,
           "beta"_a, "gamma"_a, "k"_a, "first"_a.noconvert().none(), "s2"_a.noconvert().none(),
           "best"_a.noconvert().none(), "kbest"_a.noconvert().none(), "before"_a.noconvert().none(),
-          "after"_a.noconvert().none(), "prev"_a.noconvert().none(), "threads"_a = 0,
+          "after"_a.noconvert().none(), "prev"_a.noconvert().none(), "scratch"_a.noconvert().none() = nb::none(),
+          "threads"_a = 0,
           "One scale of the Hessian vesselness (float32 Gaussian derivatives, closed-form eigenvalues): the "
           "gamma-free terms into first/s2, or the response folded into the running best; see "
           "geodesia.metrics.vesselness_filter. Returns the largest S^2.");
-    m.def("vesselness_update", &vesselness_update, nb::kw_only(), "k"_a, "first"_a, "s2"_a, "gamma"_a, "sato"_a,
+    m.def("vesselness_update", &vesselness_update, nb::kw_only(), "first"_a, "s2"_a, "gamma"_a, "sato"_a,
           "best"_a.noconvert(), "kbest"_a.noconvert(), "before"_a.noconvert(), "after"_a.noconvert(),
-          "prev"_a.noconvert(), "threads"_a = 0, "Scale k's response from its kept terms, folded into the running best.");
+          "prev"_a.noconvert(), "threads"_a = 0,
+          "Scales 0..K-1's responses from their kept terms (lists first, s2), folded into the running best in order.");
     m.def("vesselness_refine", &vesselness_refine, nb::kw_only(), "logsig"_a, "best"_a, "kbest"_a, "before"_a,
           "after"_a, "scale"_a.noconvert(), "threads"_a = 0,
           "The best scale per voxel refined on log(sigma) between its neighbours (0 where best <= 0).");

@@ -242,13 +242,25 @@ struct AxisKernels {
 
 // Scratch volumes of stage A (kept by the caller across scales).
 struct Scratch {
-    std::unique_ptr<float[]> v00, v10, v11;  // uninitialised: every value is written first
+    float* v00 = nullptr;  // uninitialised: every value is written first
+    float* v10 = nullptr;
+    float* v11 = nullptr;
     size_t size = 0;
+    std::unique_ptr<float[]> own;
+    // The caller's 3 n floats (kept across scales: no fresh pages to fault in per scale).
+    void use(float* ext, size_t n) {
+        own.reset();
+        v00 = ext;
+        v10 = ext + n;
+        v11 = ext + 2 * n;
+        size = n;
+    }
     void resize(size_t n) {
         if (n == size) return;
-        v00.reset(new float[n]);
-        v10.reset(new float[n]);
-        v11.reset(new float[n]);
+        own.reset(new float[3 * n]);
+        v00 = own.get();
+        v10 = v00 + n;
+        v11 = v10 + n;
         size = n;
     }
 };
@@ -282,8 +294,8 @@ int64_t hessian_rows(const float* img, int d, const int64_t* shape, const std::v
         const int64_t a = c * cw, w = std::min(cw, plane - a);
         std::unique_ptr<float[]> i0(new float[n0 * w]), i1(new float[n0 * w]);
         vpass2(img + a, plane, i0.get(), i1.get(), w, n0, w, ks[0].g0, ks[0].g1);
-        vpass(i0.get(), w, s.v00.get() + a, plane, n0, w, ks[0].g0);
-        vpass2(i1.get(), w, s.v10.get() + a, s.v11.get() + a, plane, n0, w, ks[0].g0, ks[0].g1);
+        vpass(i0.get(), w, s.v00 + a, plane, n0, w, ks[0].g0);
+        vpass2(i1.get(), w, s.v10 + a, s.v11 + a, plane, n0, w, ks[0].g0, ks[0].g1);
         return true;
     });
     if (cancelled) throw Cancelled();
@@ -311,9 +323,9 @@ int64_t hessian_rows(const float* img, int d, const int64_t* shape, const std::v
             lpass(tmp, o, nx, bk, pad);
         };
         for (int64_t i = b * per; i < std::min(n0, (b + 1) * per); ++i) {
-            const float* p00 = s.v00.get() + i * plane;
-            const float* p10 = s.v10.get() + i * plane;
-            const float* p11 = s.v11.get() + i * plane;
+            const float* p00 = s.v00 + i * plane;
+            const float* p10 = s.v10 + i * plane;
+            const float* p11 = s.v11 + i * plane;
             if (d == 2) {
                 xx(p11, kx.g0, kx.g0, h[0]);
                 xx(p10, kx.g0, kx.g1, h[1]);

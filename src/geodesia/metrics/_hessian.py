@@ -73,7 +73,8 @@ def vesselness_maps(
             report(done / steps)
 
     spc = np.asarray(spacing, dtype=np.float64)
-    common = {"image": img, "spacing": spc, "sato": sato, "alpha": float(alpha), "beta": float(beta)}
+    work = np.empty(3 * img.size, dtype=np.float32)  # the core's partly filtered copies, reused over the scales
+    common = {"image": img, "spacing": spc, "sato": sato, "alpha": float(alpha), "beta": float(beta), "scratch": work}
     state = _Best(img.shape)
     g = 1.0 if gamma is None or sato else float(gamma)
     kept: list[tuple[np.ndarray, np.ndarray]] = []
@@ -88,12 +89,11 @@ def vesselness_maps(
             tick()
         smax = math.sqrt(smax2)
         g = smax / 2 if smax > 0 else 1.0
-    for k, s in enumerate(sigmas):
-        if keep:
-            first, s2 = kept[k]
-            _core.vesselness_update(k=k, first=first, s2=s2, gamma=g, sato=sato, **state.arrays())
-            kept[k] = (np.empty(0, np.float32), np.empty(0, np.float32))  # free as we go
-        else:
+    if keep:  # all scales at once, chunk by chunk (the running best stays in cache)
+        _core.vesselness_update(first=[t[0] for t in kept], s2=[t[1] for t in kept], gamma=g, sato=sato, **state.arrays())
+        kept.clear()
+    else:
+        for k, s in enumerate(sigmas):
             _core.vesselness_scale(**common, sigma=float(s), gamma=g, k=k, first=None, s2=None, **state.arrays())
             tick()
     del state.prev
