@@ -11,10 +11,15 @@
 //
 // Layout of one scale's work (d = 3, axes z, y, x; d = 2 drops the plane stage's y passes):
 //  stage A, chunks of the trailing offsets: the axis-0 passes of the three axis-0 variants
-//           (g0 g0, g1 g0, g1 g1) into three volumes (reused across scales);
+//           (g0 g0, g1 g0, g1 g1) into three volumes (the caller's Scratch, reused across
+//           scales);
 //  stage B, blocks of axis-0 indices: the remaining passes of the six (three) entries in
 //           per-thread plane and row buffers, and a caller's per-row callback on the entries
-//           (eigenvalues, responses, the running best scale): no per-entry volume.
+//           (vessel_rows.hpp: eigenvalues, responses, the running best scale): no per-entry
+//           volume.
+// Where an even and an odd kernel filter the same input along a strided axis, one pass
+// (vpass2) computes both from the same loads (5 of the 15 strided passes). Each output's sum
+// is the same sequence of float operations whichever pass computes it.
 #pragma once
 
 #include <algorithm>

@@ -123,6 +123,8 @@ def _call(**over):
         ({"first": np.zeros((6, 7, 9), np.float32), "s2": np.zeros((6, 7, 8), np.float32)}, ValueError),
         ({"best": np.zeros((6, 7, 8), np.float32)}, ValueError),  # the rest missing
         ({"k": -1}, ValueError),
+        ({"scratch": np.zeros(3 * 6 * 7 * 8 - 1, np.float32)}, ValueError),  # 3 floats per voxel
+        ({"scratch": np.zeros(3 * 6 * 7 * 8, np.float64)}, TypeError),
     ],
 )
 def test_core_checks_its_arguments(over, exc):
@@ -135,3 +137,48 @@ def test_core_terms_of_a_constant_are_zero():
     assert _call(image=np.full((6, 7, 8), 3.0, np.float32), first=first, s2=s2) < 1e-20
     assert not first.any()
     assert float(s2.max()) < 1e-20
+
+
+def _state(shape):
+    return {
+        "best": np.zeros(shape, np.float32),
+        "kbest": np.zeros(shape, np.int32),
+        "before": np.full(shape, np.nan, np.float32),
+        "after": np.full(shape, np.nan, np.float32),
+        "prev": np.zeros(shape, np.float32),
+    }
+
+
+def test_core_update_of_all_scales_matches_the_running_best():
+    """vesselness_update folds K scales chunk by chunk: the running best of scipy_vesselness
+    (_best_scale's rules) over the responses first * (1 - exp(-s2 / 2 gamma^2))."""
+    rng = np.random.default_rng(1)
+    shape = (3, 70000)  # more than one chunk of 2^16 voxels
+    first = [np.where(rng.random(shape) < 0.3, rng.random(shape), 0).astype(np.float32) for _ in range(3)]
+    s2 = [rng.random(shape).astype(np.float32) for _ in range(3)]
+    got = _state(shape)
+    _core.vesselness_update(first=first, s2=s2, gamma=0.4, sato=False, **got)
+    resp = [f * (1 - np.exp(-q / np.float32(2 * 0.4**2))) for f, q in zip(first, s2, strict=True)]
+    stack = np.stack([np.zeros(shape, np.float32), *resp])  # the initial best is 0
+    k = np.argmax(stack, axis=0)  # the first maximum, as "v > best"
+    kbest = np.maximum(k - 1, 0)
+    best = np.take_along_axis(stack, k[None], 0)[0]
+    pad = np.concatenate([stack, np.full((1, *shape), np.nan, np.float32)])
+    before = np.where(k >= 2, np.take_along_axis(pad, np.maximum(k - 1, 0)[None], 0)[0], np.nan)
+    after = np.take_along_axis(pad, (kbest + 2)[None], 0)[0]  # the next scale's (kbest 0 when none beat 0)
+    np.testing.assert_array_equal(got["kbest"], kbest)
+    np.testing.assert_allclose(got["best"], best, rtol=1e-6, atol=1.5e-7)  # 1 - exp(-s2 ...) in float32
+    np.testing.assert_allclose(got["before"], before, rtol=1e-6, atol=1.5e-7)  # 1 - exp(-s2 ...) in float32
+    np.testing.assert_allclose(got["after"], after, rtol=1e-6, atol=1.5e-7)  # 1 - exp(-s2 ...) in float32
+    assert (kbest == 2).any() and (kbest == 0).any() and np.isfinite(after).any()
+
+
+@pytest.mark.parametrize(
+    "over",
+    [{"first": [], "s2": []}, {"s2": [np.zeros((2, 3), np.float32)] * 2}, {"first": [np.zeros((2, 4), np.float32)]}],
+)
+def test_core_update_checks_its_arguments(over):
+    kw = {"first": [np.zeros((2, 3), np.float32)], "s2": [np.zeros((2, 3), np.float32)], "gamma": 1.0, "sato": False}
+    kw.update(over)
+    with pytest.raises(ValueError):
+        _core.vesselness_update(**kw, **_state((2, 3)))

@@ -128,8 +128,10 @@ def vesselness_filter(
     about 9 float32 volumes whatever the number of scales (the image, three partly filtered
     copies, the running best response, its scale index, its neighbours' responses and the
     previous scale's), plus the two float64 output maps (and, for the automatic ``gamma``,
-    the kept terms). Eigenvalues use the closed-form (trigonometric) solution. Results equal
-    the former scipy.ndimage path's to float32 round-off (same kernels, float32 sums).
+    the kept terms). Eigenvalues use the closed-form (trigonometric) solution in float64 (in
+    3-D with polynomial cosine, sine and exponential, vectorised: within 2e-14 of the library
+    functions' result). Results equal the former scipy.ndimage path's to float32 round-off
+    (same kernels, float32 sums).
     ``benchmarks/RESULTS_filters.md`` times a 160^3 volume against SimpleITK and
     scikit-image.
 
