@@ -97,10 +97,10 @@ CHILD = textwrap.dedent(
         slow = lambda: riemann_fps(metric, f0.distance, f0.labels, start, 100_000)
         quick = lambda: riemann_fps(metric, f0.distance, f0.labels, start, 5)[1]
         core = "fps_riemann"
-    elif case == "vesselness":  # one scale of a 160^3 volume: a single core call of about a second
-        image = np.random.default_rng(0).random((160, 160, 160)).astype(np.float32)
+    elif case == "vesselness":  # one scale of a 224^3 volume: a single core call of about a second
+        image = np.random.default_rng(0).random((224, 224, 224)).astype(np.float32)
         held = [image]
-        slow = lambda: vesselness_filter(image, [4.0])
+        slow = lambda: vesselness_filter(image, [10.0])
         quick = lambda: vesselness_filter(image[:24, :24, :24], [1.0]).response
         core = "vesselness_scale"
     else:
