@@ -73,8 +73,8 @@ def vesselness_maps(
             report(done / steps)
 
     spc = np.asarray(spacing, dtype=np.float64)
-    work = np.empty(3 * img.size, dtype=np.float32)  # the core's partly filtered copies, reused over the scales
-    common = {"image": img, "spacing": spc, "sato": sato, "alpha": float(alpha), "beta": float(beta), "scratch": work}
+    common = {"image": img, "spacing": spc, "sato": sato, "alpha": float(alpha), "beta": float(beta)}
+    common["scratch"] = np.empty(3 * img.size, dtype=np.float32)  # the core's partly filtered copies, over the scales
     state = _Best(img.shape)
     g = 1.0 if gamma is None or sato else float(gamma)
     kept: list[tuple[np.ndarray, np.ndarray]] = []
@@ -90,12 +90,14 @@ def vesselness_maps(
         smax = math.sqrt(smax2)
         g = smax / 2 if smax > 0 else 1.0
     if keep:  # all scales at once, chunk by chunk (the running best stays in cache)
+        del common["scratch"]  # freed before the update, as before
         _core.vesselness_update(first=[t[0] for t in kept], s2=[t[1] for t in kept], gamma=g, sato=sato, **state.arrays())
         kept.clear()
     else:
         for k, s in enumerate(sigmas):
             _core.vesselness_scale(**common, sigma=float(s), gamma=g, k=k, first=None, s2=None, **state.arrays())
             tick()
+        del common["scratch"]  # freed before the outputs, as before
     del state.prev
     scale = np.empty(img.shape, dtype=np.float64)
     _core.vesselness_refine(
