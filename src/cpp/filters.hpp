@@ -84,8 +84,10 @@ inline int64_t reflect_in(int64_t i, int64_t n) { return (i >= 0 && i < n) ? i :
 constexpr int64_t kBlock = 32;
 
 #if defined(__GNUC__)
+#if !defined(__clang__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wpsabi"  // inlined helpers: no call passes a V8
+#endif
 typedef float V8 __attribute__((vector_size(32)));
 inline V8 load8(const float* p) {
     V8 v;
@@ -134,7 +136,9 @@ inline void taps2_block(const float* k0, const float* k1, int64_t r, const float
         store8(o1 + x0 + 8 * j, od[j]);
     }
 }
+#if !defined(__clang__)
 #pragma GCC diagnostic pop
+#endif
 #else
 template <bool Odd>
 inline void taps_block(const float* kw, int64_t r, const float* const* p, float* o, int64_t x0) {
