@@ -5,6 +5,7 @@
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/optional.h>
+#include <nanobind/stl/vector.h>
 
 #include <cmath>
 #include <cstdint>
@@ -14,6 +15,7 @@
 
 #include "bindings_common.hpp"
 #include "filters.hpp"
+#include "vessel_rows.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -68,7 +70,8 @@ double vesselness_scale(CArray<const float> image, CArray<const double> spacing,
                         double beta, double gamma, int k, std::optional<CArray<float>> first,
                         std::optional<CArray<float>> s2, std::optional<CArray<float>> best,
                         std::optional<CArray<int32_t>> kbest, std::optional<CArray<float>> before,
-                        std::optional<CArray<float>> after, std::optional<CArray<float>> prev, int threads) {
+                        std::optional<CArray<float>> after, std::optional<CArray<float>> prev,
+                        std::optional<CArray<float>> scratch, int threads) {
     const int d = static_cast<int>(image.ndim());
     require(d == 2 || d == 3, "image must be 2- or 3-dimensional");
     const auto shape = shape_of(image);
@@ -99,43 +102,34 @@ double vesselness_scale(CArray<const float> image, CArray<const double> spacing,
         ks[a] = {gf::gaussian_kernel(s, 0, kTruncate), gf::gaussian_kernel(s, 1, kTruncate)};
     }
     // scale normalisation sigma^2 / (h_i h_j), in float32 as the numpy path
-    float scale[6];
+    gf::RowTask task;
+    task.d = d;
     for (int i = 0, c = 0; i < d; ++i)
-        for (int j = i; j < d; ++j, ++c) scale[c] = static_cast<float>(h[i] * h[j]);
-    const float sig2 = static_cast<float>(sigma * sigma);
-    gf::VesselParams vp{sato, alpha, beta};
-    const float two_g2 = static_cast<float>(2 * gamma * gamma);
-    float* f_out = first ? first->data() : nullptr;
-    float* s_out = s2 ? s2->data() : nullptr;
-    const bool run_best = out.all();
-    const bool norm_only = !run_best && !f_out;  // the first pass of the automatic gamma
-    gf::Best bst = run_best ? out.view() : gf::Best{};
-    const int nc = d * (d + 1) / 2;
-    gf::Scratch scratch;
+        for (int j = i; j < d; ++j, ++c) task.scale[c] = static_cast<float>(h[i] * h[j]);
+    task.sig2 = static_cast<float>(sigma * sigma);
+    task.vp = gf::VesselParams{sato, alpha, beta};
+    task.two_g2 = static_cast<float>(2 * gamma * gamma);
+    task.first = first ? first->data() : nullptr;
+    task.s2 = s2 ? s2->data() : nullptr;
+    task.run_best = out.all();
+    task.norm_only = !task.run_best && !task.first;  // the first pass of the automatic gamma
+    if (task.run_best) task.best = out.view();
+    task.k = k;
+    gf::Scratch work;
+    if (scratch) {
+        int64_t n = 1;
+        for (auto v : shape) n *= v;
+        require(scratch->ndim() == 1 && int64_t(scratch->shape(0)) == 3 * n, "scratch must hold 3 floats per voxel");
+        work.use(scratch->data(), size_t(n));
+    }
     std::vector<double> block_max;
     geodesia::bind::released(nullptr, [&](geodesia::Progress* prog) {  // Ctrl-C stops it between blocks
         int64_t n0 = shape[0], plane = 1;
         for (int a = 1; a < d; ++a) plane *= shape[a];
-        const int64_t per = std::max<int64_t>(1, (1 << 14) / plane);
-        block_max.assign((n0 + per - 1) / per, 0.0);
-        gf::hessian_rows(image.data(), d, shape.data(), ks, scratch, nt, prog,
+        block_max.assign(gf::stage_b_blocks(n0, plane), 0.0);
+        gf::hessian_rows(image.data(), d, shape.data(), ks, work, nt, prog,
                          [&](int64_t b, int64_t off, int64_t n, const float* const* hr) {
-                             double m = block_max[b];
-                             for (int64_t x = 0; x < n; ++x) {
-                                 double hv[6];
-                                 for (int c = 0; c < nc; ++c) hv[c] = (hr[c][x] / scale[c]) * sig2;
-                                 double fa = 0, sq;
-                                 if (norm_only) sq = gf::frobenius2(d, hv);
-                                 else gf::vessel_terms(d, hv, vp, fa, sq);
-                                 const float ff = static_cast<float>(fa), fs = static_cast<float>(sq);
-                                 m = std::max(m, double(fs));
-                                 if (f_out) {
-                                     f_out[off + x] = ff;
-                                     s_out[off + x] = fs;
-                                 }
-                                 if (run_best) bst.update(off + x, k, gf::combine(ff, fs, two_g2, sato));
-                             }
-                             block_max[b] = m;
+                             block_max[b] = std::max(block_max[b], double(gf::vessel_row(task, off, n, hr)));
                          });
         return 0;
     });
@@ -144,14 +138,19 @@ double vesselness_scale(CArray<const float> image, CArray<const double> spacing,
     return m;
 }
 
-// Scale k's response from its kept terms, folded into the running best.
-void vesselness_update(int k, CArray<const float> first, CArray<const float> s2, double gamma, bool sato,
-                       CArray<float> best, CArray<int32_t> kbest, CArray<float> before, CArray<float> after,
+// Scales 0 .. K-1's responses from their kept terms (first[k], s2[k]), folded into the
+// running best in order: voxel chunk by voxel chunk, so that the running best stays in cache
+// over the scales (the same updates as K calls of one scale each).
+void vesselness_update(std::vector<CArray<const float>> first, std::vector<CArray<const float>> s2, double gamma,
+                       bool sato, CArray<float> best, CArray<int32_t> kbest, CArray<float> before, CArray<float> after,
                        CArray<float> prev, int threads) {
-    const auto shape = shape_of(first);
-    require(k >= 0, "k must be >= 0");
+    require(!first.empty() && first.size() == s2.size(), "give first and s2 for each of the scales, at least one");
     require(sato || (std::isfinite(gamma) && gamma > 0), "gamma must be finite and > 0");
-    same_shape(s2, shape, "s2");
+    const auto shape = shape_of(best);
+    for (size_t k = 0; k < first.size(); ++k) {
+        same_shape(first[k], shape, "first");
+        same_shape(s2[k], shape, "s2");
+    }
     Outputs out{best, before, after, prev, kbest};
     out.check(shape);
     const unsigned nt = thread_count(threads);
@@ -159,12 +158,23 @@ void vesselness_update(int k, CArray<const float> first, CArray<const float> s2,
     for (auto s : shape) n *= s;
     const float two_g2 = static_cast<float>(2 * gamma * gamma);
     gf::Best bst = out.view();
-    const float* f = first.data();
-    const float* q = s2.data();
+    std::vector<const float*> f, q;
+    for (size_t k = 0; k < first.size(); ++k) {
+        f.push_back(first[k].data());
+        q.push_back(s2[k].data());
+    }
+    const int ns = static_cast<int>(f.size());
     nb::gil_scoped_release release;
     const int64_t cw = 1 << 16;
     geodesia::for_blocks((n + cw - 1) / cw, nt, [&](int64_t b) {
-        for (int64_t i = b * cw; i < std::min(n, (b + 1) * cw); ++i) bst.update(i, k, gf::combine(f[i], q[i], two_g2, sato));
+        float resp[256];
+        for (int64_t i0 = b * cw; i0 < std::min(n, (b + 1) * cw); i0 += 256) {
+            const int64_t w = std::min<int64_t>(256, n - i0);
+            for (int k = 0; k < ns; ++k) {
+                for (int64_t j = 0; j < w; ++j) resp[j] = gf::combine(f[k][i0 + j], q[k][i0 + j], two_g2, sato);
+                bst.update(i0, w, k, resp);
+            }
+        }
         return true;
     });
 }
@@ -184,7 +194,9 @@ void vesselness_refine(CArray<const double> logsig, CArray<const float> best, CA
     int64_t n = 1;
     for (auto s : shape) n *= s;
     const int32_t* kb = kbest.data();
-    for (int64_t i = 0; i < n; ++i) require(kb[i] >= 0 && kb[i] < ns, "kbest must index logsig");
+    bool in_range = true;  // one require: its message is a std::string built per call
+    for (int64_t i = 0; i < n; ++i) in_range &= kb[i] >= 0 && kb[i] < ns;
+    require(in_range, "kbest must index logsig");
     const float *bst = best.data(), *y0 = before.data(), *y2 = after.data();
     double* out = scale.data();
     const unsigned nt = thread_count(threads);
@@ -214,13 +226,15 @@ void bind_filters(nb::module_& m) {
     m.def("vesselness_scale", &vesselness_scale, nb::kw_only(), "image"_a, "spacing"_a, "sigma"_a, "sato"_a, "alpha"_a,
           "beta"_a, "gamma"_a, "k"_a, "first"_a.noconvert().none(), "s2"_a.noconvert().none(),
           "best"_a.noconvert().none(), "kbest"_a.noconvert().none(), "before"_a.noconvert().none(),
-          "after"_a.noconvert().none(), "prev"_a.noconvert().none(), "threads"_a = 0,
+          "after"_a.noconvert().none(), "prev"_a.noconvert().none(), "scratch"_a.noconvert().none() = nb::none(),
+          "threads"_a = 0,
           "One scale of the Hessian vesselness (float32 Gaussian derivatives, closed-form eigenvalues): the "
           "gamma-free terms into first/s2, or the response folded into the running best; see "
           "geodesia.metrics.vesselness_filter. Returns the largest S^2.");
-    m.def("vesselness_update", &vesselness_update, nb::kw_only(), "k"_a, "first"_a, "s2"_a, "gamma"_a, "sato"_a,
+    m.def("vesselness_update", &vesselness_update, nb::kw_only(), "first"_a, "s2"_a, "gamma"_a, "sato"_a,
           "best"_a.noconvert(), "kbest"_a.noconvert(), "before"_a.noconvert(), "after"_a.noconvert(),
-          "prev"_a.noconvert(), "threads"_a = 0, "Scale k's response from its kept terms, folded into the running best.");
+          "prev"_a.noconvert(), "threads"_a = 0,
+          "Scales 0..K-1's responses from their kept terms (lists first, s2), folded into the running best in order.");
     m.def("vesselness_refine", &vesselness_refine, nb::kw_only(), "logsig"_a, "best"_a, "kbest"_a, "before"_a,
           "after"_a, "scale"_a.noconvert(), "threads"_a = 0,
           "The best scale per voxel refined on log(sigma) between its neighbours (0 where best <= 0).");
