@@ -294,31 +294,20 @@ int64_t hessian_rows(const float* img, int d, const int64_t* shape, const std::v
     // stage A: axis 0, chunks of the trailing offsets
     const int64_t cw = 128;
     const int64_t chunks = (plane + cw - 1) / cw;
-    std::atomic<bool> cancelled{false};
-    for_blocks(chunks, threads, [&](int64_t c) {
-        if (prog && prog->stop_requested()) {
-            cancelled = true;
-            return false;
-        }
+    for_blocks_cancellable(chunks, threads, prog, [&](int64_t c) {
         const int64_t a = c * cw, w = std::min(cw, plane - a);
         std::unique_ptr<float[]> i0(new float[n0 * w]), i1(new float[n0 * w]);
         vpass2(img + a, plane, i0.get(), i1.get(), w, n0, w, ks[0].g0, ks[0].g1);
         vpass(i0.get(), w, s.v00 + a, plane, n0, w, ks[0].g0);
         vpass2(i1.get(), w, s.v10 + a, s.v11 + a, plane, n0, w, ks[0].g0, ks[0].g1);
-        return true;
     });
-    if (cancelled) throw Cancelled();
     // stage B: blocks of axis-0 indices
     const int64_t per = stage_b_per(plane);
     const int64_t blocks = stage_b_blocks(n0, plane);
     const AxisKernels& kx = ks[d - 1];
     const int64_t rmax = std::max(kx.g0.r, kx.g1.r);
     const int nc = d * (d + 1) / 2;
-    for_blocks(blocks, threads, [&](int64_t b) {
-        if (prog && prog->stop_requested()) {
-            cancelled = true;
-            return false;
-        }
+    for_blocks_cancellable(blocks, threads, prog, [&](int64_t b) {
         // uninitialised: pad, tmp, out; d = 3: 4 y intermediates, 6 y results
         std::unique_ptr<float[]> buf(new float[(nx + 2 * rmax) + nx + nc * nx + (d == 3 ? 10 * plane : 0)]);
         float* pad = buf.get();
@@ -371,9 +360,7 @@ int64_t hessian_rows(const float* img, int d, const int64_t* shape, const std::v
                 row(b, i * plane + o, nx, static_cast<const float* const*>(h));
             }
         }
-        return true;
     });
-    if (cancelled) throw Cancelled();
     return blocks;
 }
 
