@@ -145,3 +145,20 @@ def test_a_header_announcing_more_vertices_than_the_payload_can_hold_is_refused(
     data = MAGIC + bytes([VERSION, 0]) + bytes([0x80, 0x80, 0x01]) * 2 + bytes([4]) + bytes([0xFC, 0xFF, 0xFF, 0x7F]) + bytes([3, 0, 0, 0])
     with pytest.raises(ValueError, match="cannot fit in 3 payload bytes"):
         decompress(data)
+
+
+def test_compress_reports_progress_and_stops_when_told(cartoon):
+    seen: list[float] = []
+    assert compress(cartoon, 0.4, progress=seen.append) == compress(cartoon, 0.4)  # the same stream
+    assert seen[0] == 0.0 and seen[-1] == 1.0 and all(b >= a for a, b in zip(seen, seen[1:], strict=False))
+    assert len(seen) > 10  # stages and the relocation's rounds
+
+    class Stop(Exception):
+        pass
+
+    def stop(fraction: float) -> None:
+        if fraction > 0.5:
+            raise Stop
+
+    with pytest.raises(Stop):
+        compress(cartoon, 0.4, progress=stop)

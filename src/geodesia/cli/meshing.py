@@ -16,6 +16,7 @@ import numpy as np
 from .. import meshing
 from ..io import read_image, write_image, write_mesh
 from ._errors import UsageError
+from ._progress import progress_bars
 from .values import at_least
 
 __all__ = ["add_commands", "compress", "decompress", "mesh"]
@@ -112,7 +113,8 @@ def compress(args: argparse.Namespace) -> int:
     if not args.bpp > 0:
         raise UsageError(f"--bpp: expected a rate > 0, got {args.bpp}")
     img = _grey(args.input)
-    data = meshing.compress(img, args.bpp, optimize=args.optimize)
+    with progress_bars(getattr(args, "quiet", False)) as bar:
+        data = meshing.compress(img, args.bpp, optimize=args.optimize, progress=None if bar is None else (lambda f: bar("compress", f)))
     Path(args.output).write_bytes(data)
     back = meshing.decompress(data)
     print(f"geodesia compress: {len(data)} bytes, {8 * len(data) / img.size:.4f} bpp, "

@@ -34,6 +34,7 @@ The rate is ``8 * len(data) / (height * width)`` bits per pixel, header included
 from __future__ import annotations
 
 import struct
+from collections.abc import Callable
 
 import numpy as np
 
@@ -157,7 +158,7 @@ def _as_input(image: object) -> tuple[np.ndarray, int, tuple[float, float] | Non
 
 
 def compress(image: object, bpp: float = 0.1, *, steps: tuple[int, ...] = _STEPS, max_vertices: int | None = None,
-             optimize: int = 20) -> bytes:  # fmt: skip
+             optimize: int = 20, progress: Callable[[float], None] | None = None) -> bytes:  # fmt: skip
     """Compress a grey image to about ``bpp`` bits per pixel (within 2 %, header
     included, for streams of 100 bytes and more; less when fewer bytes are exact).
 
@@ -175,6 +176,9 @@ def compress(image: object, bpp: float = 0.1, *, steps: tuple[int, ...] = _STEPS
         Rounds of vertex relocation after the search (each one encoding: see
         :func:`~geodesia.meshing.relocate.relocate_vertices`); 0 codes the farthest-point
         samples as they are.
+    progress : callable, optional
+        Called with the share of the work done, never decreasing, ending at 1 (it may
+        raise to stop the encoder).
 
     Returns
     -------
@@ -195,22 +199,39 @@ def compress(image: object, bpp: float = 0.1, *, steps: tuple[int, ...] = _STEPS
     if not steps or any(int(s) != s or not 1 <= s <= 255 for s in steps):
         raise ValueError(f"steps: expected integers in [1, 255], got {steps!r}")
     optimize = as_int("optimize", optimize, low=0)
+    report = _Monotone(progress)
+    report(0.0)
     budget = int(bpp * f.size / 8)
     guess = max(8, int(budget * 8 / _BITS_PER_VERTEX))
     cap = min(f.size, max_vertices or int(1.35 * guess) + 16)
     metric = image_metric(f, max(guess, 8), beta=2.0)
     while True:
         samples = image_samples(metric, cap).points
+        report(0.3)
         search = _Search(f, samples, budget, flags, lohi, 0.98 * bpp * f.size / 8)
         best = search.best(list(steps))
+        report(0.45)
         if best.n_vertices < cap or len(best.data) >= 0.98 * budget or cap == f.size or max_vertices:
             break
         cap = min(f.size, 2 * cap)  # every sample fitted: sample more
     if optimize and best.n_vertices > 8:
-        moved = search.relocate(best, optimize)
+        moved = search.relocate(best, optimize, report)
         if moved is not None and search.rank(moved) < search.rank(best):
             best = moved
+    report(1.0)
     return best.data
+
+
+class _Monotone:
+    """A progress callable (or None) that never goes back."""
+
+    def __init__(self, progress: Callable[[float], None] | None) -> None:
+        self.progress, self.done = progress, 0.0
+
+    def __call__(self, fraction: float) -> None:
+        if self.progress is not None:
+            self.done = max(self.done, min(float(fraction), 1.0))
+            self.progress(self.done)
 
 
 class _Search:
@@ -261,7 +282,7 @@ class _Search:
         self.n_guess = lo_n
         return low if low.error <= lo_e.error * (1 + 1e-6) else lo_e  # no gain from more
 
-    def relocate(self, found: Encoded, rounds: int) -> Encoded | None:
+    def relocate(self, found: Encoded, rounds: int, report: Callable[[float], None]) -> Encoded | None:
         """The vertices moved (:func:`relocate_vertices`, with flips and refits), from a
         share of the vertex count the search ``found`` (the moves lengthen the flips that
         code the mesh), the budget filled with the next samples, a second relocation held
@@ -272,7 +293,8 @@ class _Search:
             if n <= 4:
                 return None
             start = self.mesh(n)
-            moved = relocate_vertices(start.points, self.f, self.evaluate, state=start, rounds=rounds).state
+            moved = relocate_vertices(start.points, self.f, self.evaluate, state=start, rounds=rounds,
+                                      progress=lambda x: report(0.45 + 0.4 * x)).state  # fmt: skip
             best = self.encode_fit(moved, found.step)
             if len(best.data) <= self.budget:
                 break
@@ -288,7 +310,8 @@ class _Search:
             return e
 
         # the inserted samples and their neighbours move too, the stream held to the budget
-        best = relocate_vertices(best.points, self.f, within_budget, state=best, rounds=max(1, rounds // 2)).state
+        best = relocate_vertices(best.points, self.f, within_budget, state=best, rounds=max(1, rounds // 2),
+                                 progress=lambda x: report(0.85 + 0.15 * x)).state  # fmt: skip
         for step in range(best.step - 1, max(0, best.step - 1 - best.step // 3), -1):  # what is left of the budget:
             e = self.encode_fit(best, step)  # finer values (a vertex is too coarse a unit of rate)
             if len(e.data) > self.budget:
