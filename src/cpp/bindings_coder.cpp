@@ -77,15 +77,13 @@ nb::tuple range_points(uint64_t low, uint64_t range, uint64_t cache, int64_t cac
         ok &= r >= 0 && r < h && c >= 0 && c < w;
     }
     require(ok, "points must lie in the grid");
-    auto* order = new std::vector<int64_t>(n);
-    nb::capsule owner(order, [](void* p) noexcept { delete static_cast<std::vector<int64_t>*>(p); });
+    std::vector<int64_t> order(n);
     {
         nb::gil_scoped_release release;
-        geodesia::code_points(rc, points.data(), static_cast<int64_t>(n), h, w, order->data());
+        geodesia::code_points(rc, points.data(), static_cast<int64_t>(n), h, w, order.data());
     }
-    const size_t shape[1] = {n};
     nb::tuple st = state(rc);
-    return nb::make_tuple(st[0], st[1], st[2], st[3], st[4], nb::ndarray<nb::numpy, int64_t>(order->data(), 1, shape, owner));
+    return nb::make_tuple(st[0], st[1], st[2], st[3], st[4], geodesia::bind::to_numpy(std::move(order), n));
 }
 
 }  // namespace

@@ -7,6 +7,8 @@
 
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "progress.hpp"
 #include "state.hpp"
@@ -18,6 +20,15 @@ namespace nb = nanobind;
 // C-contiguous CPU array of T (Python validates and converts before calling).
 template <class T>
 using CArray = nb::ndarray<T, nb::c_contig, nb::device::cpu>;
+
+// A numpy array that takes over v: (rows,) when cols is 0, else (rows, cols).
+template <class T>
+nb::ndarray<nb::numpy, T> to_numpy(std::vector<T>&& v, size_t rows, size_t cols = 0) {
+    auto* own = new std::vector<T>(std::move(v));
+    nb::capsule owner(own, [](void* p) noexcept { delete static_cast<std::vector<T>*>(p); });
+    const size_t shape[2] = {rows, cols};
+    return nb::ndarray<nb::numpy, T>(own->data(), cols ? 2 : 1, shape, owner);
+}
 
 // std::invalid_argument, which nanobind raises as ValueError.
 inline void require(bool ok, const std::string& msg) {

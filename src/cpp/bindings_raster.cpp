@@ -25,6 +25,7 @@ namespace {
 
 using geodesia::bind::CArray;
 using geodesia::bind::require;
+using geodesia::bind::to_numpy;
 
 // The points (n, 2), finite, and faces (m, 3) indexing them, on an h x w grid.
 geodesia::RasterGrid raster_grid(const CArray<const double>& points, const CArray<const int64_t>& faces, int64_t h,
@@ -39,14 +40,6 @@ geodesia::RasterGrid raster_grid(const CArray<const double>& points, const CArra
     require(finite, "points must be finite");
     require(inside, "faces index out of range");
     return geodesia::RasterGrid{points.data(), faces.data(), h, w};
-}
-
-template <class T>
-nb::ndarray<nb::numpy, T> to_numpy(std::vector<T>&& v, size_t rows, size_t cols) {
-    auto* own = new std::vector<T>(std::move(v));
-    nb::capsule owner(own, [](void* p) noexcept { delete static_cast<std::vector<T>*>(p); });
-    const size_t shape[2] = {rows, cols};
-    return nb::ndarray<nb::numpy, T>(own->data(), cols ? 2 : 1, shape, owner);
 }
 
 // (pixels, triangles, barycentric (k, 3)) of every pixel of every triangle, in order.

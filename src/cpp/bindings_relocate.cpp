@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <utility>
+#include <vector>
 
 #include "bindings_common.hpp"
 #include "relocate.hpp"
@@ -19,15 +20,9 @@ namespace {
 
 using geodesia::bind::CArray;
 using geodesia::bind::require;
+using geodesia::bind::to_numpy;
 template <class T>
 using Out = nb::ndarray<nb::numpy, T>;
-
-template <class T>
-Out<T> owned(size_t n, T** data) {
-    *data = new T[std::max<size_t>(n, 1)];
-    nb::capsule owner(*data, [](void* p) noexcept { delete[] static_cast<T*>(p); });
-    return Out<T>(*data, {n}, owner);
-}
 
 std::pair<Out<int64_t>, Out<double>> move_gains(CArray<const double> points, CArray<const int64_t> faces,
                                                 CArray<const double> values, CArray<const double> image,
@@ -54,10 +49,8 @@ std::pair<Out<int64_t>, Out<double>> move_gains(CArray<const double> points, CAr
     require(ok, "faces must index the points");
     for (int64_t i = 0; i < 2 * k; ++i) ok &= std::abs(moves.data()[i]) <= (int64_t(1) << 30);
     require(ok && moves.data()[0] == 0 && moves.data()[1] == 0, "moves must start with (0, 0) and stay below 2**30");
-    int64_t* best;
-    double* gain;
-    Out<int64_t> best_out = owned<int64_t>(size_t(n), &best);
-    Out<double> gain_out = owned<double>(size_t(n), &gain);
+    std::vector<int64_t> best(static_cast<size_t>(n));
+    std::vector<double> gain(static_cast<size_t>(n));
     const geodesia::meshing::MoveInput in{points.data(), n, faces.data(), m, values.data(), image.data(),
                                           h, w, moves.data(), k};
     const unsigned nt = threads == 0 ? 1024u : unsigned(threads);
@@ -65,11 +58,11 @@ std::pair<Out<int64_t>, Out<double>> move_gains(CArray<const double> points, CAr
         const geodesia::meshing::Stars stars(in);
         constexpr int64_t per = 64;  // vertices per block
         geodesia::for_blocks_cancellable((n + per - 1) / per, nt, prog, [&](int64_t blk) {
-            geodesia::meshing::best_moves(in, stars, blk * per, std::min(n, (blk + 1) * per), best, gain);
+            geodesia::meshing::best_moves(in, stars, blk * per, std::min(n, (blk + 1) * per), best.data(), gain.data());
         });
         return 0;
     });
-    return {best_out, gain_out};
+    return {to_numpy(std::move(best), size_t(n)), to_numpy(std::move(gain), size_t(n))};
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "bindings_common.hpp"
@@ -38,8 +39,7 @@ nb::ndarray<nb::numpy, double> match_pairs(CArray<const float> a, CArray<const f
     const int64_t* st = start.data();
     for (int64_t i = 0; i < 2 * p; ++i) require(pr[i] >= 0 && pr[i] < n, "pairs must index the shapes");
     for (int64_t i = 0; i < p; ++i) require(st[i] >= 0 && st[i] < k, "start must be in [0, samples)");
-    auto* out = new double[size_t(std::max<int64_t>(p, 1))];
-    nb::capsule owner(out, [](void* q) noexcept { delete[] static_cast<double*>(q); });
+    std::vector<double> out(static_cast<size_t>(p));
     const float *pa = a.data(), *pb = b.data();
     const unsigned nt = threads == 0 ? 1024u : unsigned(threads);
     geodesia::bind::released(nullptr, [&](geodesia::Progress* prog) {
@@ -52,7 +52,7 @@ nb::ndarray<nb::numpy, double> match_pairs(CArray<const float> a, CArray<const f
         });
         return 0;
     });
-    return nb::ndarray<nb::numpy, double>(out, {size_t(p)}, owner);
+    return geodesia::bind::to_numpy(std::move(out), size_t(p));
 }
 
 }  // namespace
